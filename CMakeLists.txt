@@ -1,0 +1,76 @@
+# libspine: patient-specific digital twins of the scoliotic spine.
+cmake_minimum_required(VERSION 3.22)
+# C is needed by PCL's CMake configuration (VTK's MPI target); keep it.
+project(libspine VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Debian's Simbody 3.7 was built without NDEBUG and its headers change class
+# layout with NDEBUG (SimTKcommon/internal/StateImpl.h): a translation unit
+# that includes Simbody and defines NDEBUG crashes in realizeTopology(). We
+# strip -DNDEBUG from every configuration of the whole build; the header
+# libspine/simulation/simbody_guard.h turns a regression into a compile error
+# and tests/ndebug_trap_test.cc into a failing test.
+foreach(config_flags CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_RELWITHDEBINFO
+                     CMAKE_CXX_FLAGS_MINSIZEREL CMAKE_C_FLAGS_RELEASE
+                     CMAKE_C_FLAGS_RELWITHDEBINFO CMAKE_C_FLAGS_MINSIZEREL)
+  string(REPLACE "-DNDEBUG" "" ${config_flags} "${${config_flags}}")
+endforeach()
+
+option(LIBSPINE_BUILD_TESTS "Build the ctest suite" ON)
+option(LIBSPINE_BUILD_BENCH "Build the benchmarks" ON)
+option(LIBSPINE_WERROR "Treat warnings as errors" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Simbody 3.7 REQUIRED CONFIG)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2.0 REQUIRED)
+find_package(fmt REQUIRED)
+
+add_library(libspine_warnings INTERFACE)
+target_compile_options(libspine_warnings INTERFACE -Wall -Wextra -Wpedantic
+  -Wno-deprecated-copy)  # Simbody 3.7 headers trip -Wdeprecated-copy.
+if(LIBSPINE_WERROR)
+  target_compile_options(libspine_warnings INTERFACE -Werror)
+endif()
+
+# Data files (stiffness tables, morphometry, examples) are found at run time
+# in the source tree when running from the build tree, else in the install
+# tree. LIBSPINE_SHARE_DIR overrides both.
+set(LIBSPINE_SOURCE_SHARE_DIR "${PROJECT_SOURCE_DIR}/share")
+set(LIBSPINE_INSTALL_SHARE_DIR "${CMAKE_INSTALL_FULL_DATADIR}/libspine")
+
+add_subdirectory(libspine)
+add_subdirectory(tools)
+
+if(LIBSPINE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LIBSPINE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- install and exported CMake package -------------------------------------
+include(CMakePackageConfigHelpers)
+install(DIRECTORY share/ DESTINATION ${CMAKE_INSTALL_DATADIR}/libspine)
+install(EXPORT libspineTargets NAMESPACE libspine::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/libspine)
+configure_package_config_file(cmake/libspineConfig.cmake.in
+  "${PROJECT_BINARY_DIR}/libspineConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/libspine)
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/libspineConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/libspineConfig.cmake"
+              "${PROJECT_BINARY_DIR}/libspineConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/libspine)

@@ -1,0 +1,2 @@
+add_executable(bench_bending bench_bending.cc)
+target_link_libraries(bench_bending PRIVATE libspine libspine_warnings)

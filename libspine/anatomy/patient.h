@@ -1,0 +1,61 @@
+#pragma once
+// A patient: 3D reconstruction, curve segments and bending measurements.
+// Everything in SI (m, rad), global X-ray frame G (X anterior, Y left,
+// Z cephalad). Files use mm and degrees; io/patient_json converts.
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "anatomy/curve_segment.h"
+#include "anatomy/landmarks.h"
+
+namespace spine {
+
+enum class Side { kLeft, kRight };
+std::string SideName(Side side);
+/// +1 for left (+Y), -1 for right.
+inline int SideSign(Side side) { return side == Side::kLeft ? +1 : -1; }
+
+/// Frontal-plane (Y, Z) endplate midpoints of one vertebra read on a bending
+/// radiograph, m.
+struct FrontalEndplateMidpoints {
+  Eigen::Vector2d superior;
+  Eigen::Vector2d inferior;
+};
+
+/// What was measured on one supine bending radiograph.
+struct BendingMeasurement {
+  /// Bending amplitude toward this side, rad: the angle between the T1-L5
+  /// line and the normal to the iliac-crest line, positive toward the side
+  /// of the bending (Petit 2004, section 2.2).
+  double amplitude_rad = 0.0;
+  /// Signed Ferguson angle per segment, rad (positive = convex toward the
+  /// segment's named side); nullopt when not measured.
+  std::array<std::optional<double>, kNumSegmentKinds> ferguson_rad;
+  /// Endplate midpoints per vertebra, when read on the radiograph.
+  std::array<std::optional<FrontalEndplateMidpoints>, kNumVertebrae> endplate_midpoints;
+};
+
+/// Optional per-vertebra overrides of the morphometric defaults.
+struct VertebraOverrides {
+  std::optional<double> superior_endplate_depth_m;
+};
+
+struct Patient {
+  std::string id;
+  SpineLandmarks vertebrae;
+  PelvisLandmarks pelvis;
+  std::array<VertebraOverrides, kNumVertebrae> overrides;
+  CurveSegments segments;
+  std::optional<BendingMeasurement> left_bending;
+  std::optional<BendingMeasurement> right_bending;
+
+  const std::optional<BendingMeasurement>& bending(Side side) const {
+    return side == Side::kLeft ? left_bending : right_bending;
+  }
+};
+
+}  // namespace spine

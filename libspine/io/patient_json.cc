@@ -1,0 +1,388 @@
+#include "io/patient_json.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/units.h"
+
+namespace spine {
+namespace {
+
+using nlohmann::json;
+
+const char* kLandmarkNames[6] = {"superior_endplate_centre", "inferior_endplate_centre",
+                                 "pedicle_left_superior",    "pedicle_left_inferior",
+                                 "pedicle_right_superior",   "pedicle_right_inferior"};
+const char* kPelvisNames[5] = {"iliac_crest_left", "iliac_crest_right", "sacral_plateau_centre",
+                               "acetabulum_left", "acetabulum_right"};
+
+// Plausible ranges that catch a file written in metres (or cm) instead of mm.
+constexpr double kMinBodyHeight_mm = 5.0;
+constexpr double kMaxBodyHeight_mm = 60.0;
+constexpr double kMinSpineSpan_mm = 150.0;
+constexpr double kMaxSpineSpan_mm = 900.0;
+constexpr double kMaxCoordinate_mm = 5000.0;
+
+Eigen::Vector3d* Landmark(VertebraLandmarks& v, int i) {
+  Eigen::Vector3d* p[6] = {&v.superior_endplate_centre, &v.inferior_endplate_centre,
+                           &v.pedicle_left_superior,    &v.pedicle_left_inferior,
+                           &v.pedicle_right_superior,   &v.pedicle_right_inferior};
+  return p[i];
+}
+const Eigen::Vector3d& Landmark(const VertebraLandmarks& v, int i) {
+  return *Landmark(const_cast<VertebraLandmarks&>(v), i);
+}
+Eigen::Vector3d* PelvisPoint(PelvisLandmarks& p, int i) {
+  Eigen::Vector3d* q[5] = {&p.iliac_crest_left, &p.iliac_crest_right, &p.sacral_plateau_centre,
+                           &p.acetabulum_left, &p.acetabulum_right};
+  return q[i];
+}
+
+// Reads fields of one JSON document, naming the file and the field on error.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
+    throw InputError(file_, field, problem);
+  }
+
+  const json& Child(const json& parent, const std::string& key, const std::string& field) const {
+    if (!parent.is_object()) Fail(field, "expected an object, got " + Show(parent));
+    const auto it = parent.find(key);
+    if (it == parent.end()) Fail(Join(field, key), "missing");
+    return *it;
+  }
+
+  void OnlyKeys(const json& object, const std::set<std::string>& allowed,
+                const std::string& field, const std::string& what) const {
+    if (!object.is_object()) Fail(field, "expected an object, got " + Show(object));
+    for (const auto& item : object.items()) {
+      if (!allowed.count(item.key())) Fail(Join(field, item.key()), "unknown " + what);
+    }
+  }
+
+  double Number(const json& value, const std::string& field) const {
+    if (!value.is_number()) Fail(field, "expected a number, got " + Show(value));
+    const double v = value.get<double>();
+    if (!std::isfinite(v)) Fail(field, "expected a finite number, got " + Show(value));
+    return v;
+  }
+
+  std::string String(const json& value, const std::string& field) const {
+    if (!value.is_string()) Fail(field, "expected a string, got " + Show(value));
+    return value.get<std::string>();
+  }
+
+  template <int N>
+  Eigen::Matrix<double, N, 1> Vector(const json& value, const std::string& field) const {
+    bool ok = value.is_array() && static_cast<int>(value.size()) == N;
+    Eigen::Matrix<double, N, 1> v;
+    for (int i = 0; ok && i < N; ++i) {
+      ok = value[i].is_number() && std::isfinite(value[i].get<double>());
+      if (ok) v[i] = value[i].get<double>();
+    }
+    if (!ok) {
+      Fail(field, "expected " + std::to_string(N) + " finite numbers, got " + Show(value));
+    }
+    return v;
+  }
+
+  Level ParseLevelName(const json& value, const std::string& field) const {
+    const std::string name = String(value, field);
+    const auto level = ParseLevel(name);
+    if (!level) Fail(field, "unknown vertebra '" + name + "' (expected T1..T12, L1..L5)");
+    return *level;
+  }
+
+  static std::string Join(const std::string& a, const std::string& b) {
+    return a.empty() ? b : a + "." + b;
+  }
+
+  static std::string Show(const json& value) {
+    std::string s = value.is_null() ? "null" : value.dump();
+    // NaN is not JSON; nlohmann writes it as null. Keep messages short.
+    if (s.size() > 80) s = s.substr(0, 77) + "...";
+    return s;
+  }
+
+ private:
+  std::string file_;
+};
+
+CurveSegments ReadSegments(const Reader& rd, const json& node) {
+  CurveSegments segments;
+  std::set<std::string> names;
+  for (int k = 0; k < kNumSegmentKinds; ++k) names.insert(SegmentName(static_cast<SegmentKind>(k)));
+  rd.OnlyKeys(node, names, "segments", "segment (expected left_thoracic, right_thoracic, left_lumbar)");
+  for (const auto& item : node.items()) {
+    const std::string field = "segments." + item.key();
+    rd.OnlyKeys(item.value(), {"upper_end", "apex", "lower_end"}, field, "field");
+    CurveSegment s;
+    s.kind = *ParseSegment(item.key());
+    s.upper_end = rd.ParseLevelName(rd.Child(item.value(), "upper_end", field), field + ".upper_end");
+    s.apex = rd.ParseLevelName(rd.Child(item.value(), "apex", field), field + ".apex");
+    s.lower_end = rd.ParseLevelName(rd.Child(item.value(), "lower_end", field), field + ".lower_end");
+    if (!(s.upper_end < s.apex && s.apex < s.lower_end)) {
+      rd.Fail(field, "expected upper_end above apex above lower_end, got " +
+                         LevelName(s.upper_end) + ", " + LevelName(s.apex) + ", " +
+                         LevelName(s.lower_end));
+    }
+    segments[static_cast<int>(s.kind)] = s;
+  }
+  // Segments are ordered LT above RT above LL and may share end vertebrae only.
+  int last_lower = -1;
+  std::string last_name;
+  for (const auto& s : segments) {
+    if (!s) continue;
+    if (s->upper_end < last_lower) {
+      rd.Fail("segments." + SegmentName(s->kind),
+              "overlaps " + last_name + " (upper_end " + LevelName(s->upper_end) +
+                  " is above its lower_end " + LevelName(last_lower) + ")");
+    }
+    last_lower = s->lower_end;
+    last_name = SegmentName(s->kind);
+  }
+  return segments;
+}
+
+BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::string& field) {
+  rd.OnlyKeys(node, {"amplitude", "ferguson", "endplate_midpoints"}, field, "field");
+  BendingMeasurement m;
+  const double amplitude_deg = rd.Number(rd.Child(node, "amplitude", field), field + ".amplitude");
+  if (std::abs(amplitude_deg) > 90.0) {
+    rd.Fail(field + ".amplitude", "implausible bending amplitude " + Reader::Show(amplitude_deg) +
+                                      " degrees (expected -90..90)");
+  }
+  m.amplitude_rad = units::DegToRad(amplitude_deg);
+  if (node.contains("ferguson")) {
+    const json& f = node["ferguson"];
+    std::set<std::string> names;
+    for (int k = 0; k < kNumSegmentKinds; ++k) names.insert(SegmentName(static_cast<SegmentKind>(k)));
+    rd.OnlyKeys(f, names, field + ".ferguson", "segment");
+    for (const auto& item : f.items()) {
+      const std::string sub = field + ".ferguson." + item.key();
+      const double deg = rd.Number(item.value(), sub);
+      if (std::abs(deg) > 180.0) rd.Fail(sub, "implausible Ferguson angle " + Reader::Show(deg));
+      m.ferguson_rad[static_cast<int>(*ParseSegment(item.key()))] = units::DegToRad(deg);
+    }
+  }
+  if (node.contains("endplate_midpoints")) {
+    const json& mids = node["endplate_midpoints"];
+    const std::string sub = field + ".endplate_midpoints";
+    if (!mids.is_object()) rd.Fail(sub, "expected an object, got " + Reader::Show(mids));
+    for (const auto& item : mids.items()) {
+      const auto level = ParseLevel(item.key());
+      if (!level) rd.Fail(sub + "." + item.key(), "unknown vertebra");
+      const std::string vf = sub + "." + item.key();
+      rd.OnlyKeys(item.value(), {"superior", "inferior"}, vf, "field");
+      FrontalEndplateMidpoints p;
+      p.superior = units::MmToM(1.0) * rd.Vector<2>(rd.Child(item.value(), "superior", vf), vf + ".superior");
+      p.inferior = units::MmToM(1.0) * rd.Vector<2>(rd.Child(item.value(), "inferior", vf), vf + ".inferior");
+      m.endplate_midpoints[*level] = p;
+    }
+  }
+  return m;
+}
+
+void CheckScale(const Reader& rd, const Patient& patient) {
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    const VertebraLandmarks& lm = patient.vertebrae[v];
+    for (int i = 0; i < 6; ++i) {
+      if (Landmark(lm, i).cwiseAbs().maxCoeff() > units::MmToM(kMaxCoordinate_mm)) {
+        rd.Fail("vertebrae." + LevelName(v) + "." + kLandmarkNames[i],
+                "coordinate beyond 5000 mm: units must be millimetres");
+      }
+    }
+    const double height_mm =
+        units::MToMm((lm.superior_endplate_centre - lm.inferior_endplate_centre).norm());
+    if (height_mm < kMinBodyHeight_mm || height_mm > kMaxBodyHeight_mm) {
+      rd.Fail("vertebrae." + LevelName(v),
+              "implausible vertebral body height " + std::to_string(height_mm) +
+                  " mm between the endplate centres (expected 5..60 mm; are the units mm?)");
+    }
+  }
+  const Eigen::Vector3d top =
+      0.5 * (patient.vertebrae[0].superior_endplate_centre + patient.vertebrae[0].inferior_endplate_centre);
+  const VertebraLandmarks& l5 = patient.vertebrae[kNumVertebrae - 1];
+  const Eigen::Vector3d bottom = 0.5 * (l5.superior_endplate_centre + l5.inferior_endplate_centre);
+  const double span_mm = units::MToMm((top - bottom).norm());
+  if (span_mm < kMinSpineSpan_mm || span_mm > kMaxSpineSpan_mm) {
+    rd.Fail("vertebrae", "implausible T1-L5 distance " + std::to_string(span_mm) +
+                             " mm (expected 150..900 mm; are the units mm?)");
+  }
+}
+
+// "line L, column C: <the offending line>" for a parse error at byte `byte`
+// (1-based), with a hint for NaN and Infinity, which JSON cannot hold.
+std::string DescribeParseError(const std::string& text, size_t byte) {
+  const size_t at = std::min(byte > 0 ? byte - 1 : 0, text.size());
+  const size_t begin = text.rfind('\n', at == 0 ? 0 : at - 1);
+  const size_t line_start = begin == std::string::npos ? 0 : begin + 1;
+  const size_t line_end = std::min(text.find('\n', at), text.size());
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + line_start, '\n'));
+  std::string snippet = text.substr(line_start, line_end - line_start);
+  snippet.erase(0, snippet.find_first_not_of(" \t"));
+  std::string message = "line " + std::to_string(line) + ", column " +
+                        std::to_string(at - line_start + 1) + ": '" + snippet + "'";
+  if (snippet.find("NaN") != std::string::npos || snippet.find("nan") != std::string::npos ||
+      snippet.find("Infinity") != std::string::npos) {
+    message += " (NaN and Infinity are not valid values: every coordinate must be a finite number)";
+  }
+  return message;
+}
+
+json Array(const Eigen::Vector3d& p_m) {
+  return json::array({units::MToMm(p_m.x()), units::MToMm(p_m.y()), units::MToMm(p_m.z())});
+}
+
+}  // namespace
+
+Patient ReadPatient(const std::string& patient_dir_or_file) {
+  std::filesystem::path path(patient_dir_or_file);
+  if (path.extension() != ".json") path /= "patient.json";
+  const std::string file = path.string();
+  const Reader rd(file);
+  std::ifstream in(path);
+  if (!in) throw InputError(file, "", "cannot open file for reading");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(file, "", "not valid JSON: " + DescribeParseError(text, e.byte));
+  }
+  rd.OnlyKeys(doc, {"format", "format_version", "patient_id", "units", "frame", "vertebrae",
+                    "pelvis", "segments", "bending", "standing", "comment"},
+              "", "top-level field");
+  if (rd.String(rd.Child(doc, "format", ""), "format") != kPatientFormatName) {
+    rd.Fail("format", "expected \"libspine-patient\", got " + Reader::Show(doc["format"]));
+  }
+  const json& version = rd.Child(doc, "format_version", "");
+  if (!version.is_number_integer() || version.get<int>() != kPatientFormatVersion) {
+    rd.Fail("format_version", "expected 1, got " + Reader::Show(version));
+  }
+  const json& unit = rd.Child(doc, "units", "");
+  rd.OnlyKeys(unit, {"length", "angle"}, "units", "field");
+  if (rd.String(rd.Child(unit, "length", "units"), "units.length") != "mm") {
+    rd.Fail("units.length", "expected \"mm\", got " + Reader::Show(unit["length"]));
+  }
+  if (rd.String(rd.Child(unit, "angle", "units"), "units.angle") != "deg") {
+    rd.Fail("units.angle", "expected \"deg\", got " + Reader::Show(unit["angle"]));
+  }
+
+  Patient patient;
+  patient.id = rd.String(rd.Child(doc, "patient_id", ""), "patient_id");
+
+  const json& vertebrae = rd.Child(doc, "vertebrae", "");
+  if (!vertebrae.is_object()) rd.Fail("vertebrae", "expected an object");
+  for (const auto& item : vertebrae.items()) {
+    if (!ParseLevel(item.key())) {
+      rd.Fail("vertebrae." + item.key(), "unknown vertebra name (expected T1..T12, L1..L5)");
+    }
+  }
+  std::set<std::string> vertebra_keys(std::begin(kLandmarkNames), std::end(kLandmarkNames));
+  vertebra_keys.insert("superior_endplate_depth");
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    const std::string field = "vertebrae." + LevelName(v);
+    const json& node = rd.Child(vertebrae, LevelName(v), "vertebrae");
+    rd.OnlyKeys(node, vertebra_keys, field, "landmark");
+    for (int i = 0; i < 6; ++i) {
+      *Landmark(patient.vertebrae[v], i) =
+          units::MmToM(1.0) *
+          rd.Vector<3>(rd.Child(node, kLandmarkNames[i], field), field + "." + kLandmarkNames[i]);
+    }
+    if (node.contains("superior_endplate_depth")) {
+      const std::string sub = field + ".superior_endplate_depth";
+      const double depth_mm = rd.Number(node["superior_endplate_depth"], sub);
+      if (depth_mm < 5.0 || depth_mm > 80.0) {
+        rd.Fail(sub, "implausible endplate depth " + Reader::Show(depth_mm) + " mm (expected 5..80)");
+      }
+      patient.overrides[v].superior_endplate_depth_m = units::MmToM(depth_mm);
+    }
+  }
+  const json& pelvis = rd.Child(doc, "pelvis", "");
+  rd.OnlyKeys(pelvis, std::set<std::string>(std::begin(kPelvisNames), std::end(kPelvisNames)),
+              "pelvis", "landmark");
+  for (int i = 0; i < 5; ++i) {
+    *PelvisPoint(patient.pelvis, i) =
+        units::MmToM(1.0) *
+        rd.Vector<3>(rd.Child(pelvis, kPelvisNames[i], "pelvis"), std::string("pelvis.") + kPelvisNames[i]);
+  }
+  CheckScale(rd, patient);
+  if (doc.contains("segments")) patient.segments = ReadSegments(rd, doc["segments"]);
+  if (doc.contains("bending")) {
+    const json& bending = doc["bending"];
+    rd.OnlyKeys(bending, {"left", "right"}, "bending", "side (expected left, right)");
+    if (bending.contains("left")) patient.left_bending = ReadBending(rd, bending["left"], "bending.left");
+    if (bending.contains("right")) patient.right_bending = ReadBending(rd, bending["right"], "bending.right");
+  }
+  return patient;
+}
+
+std::string PatientToJson(const Patient& patient) {
+  json doc;
+  doc["format"] = kPatientFormatName;
+  doc["format_version"] = kPatientFormatVersion;
+  doc["patient_id"] = patient.id;
+  doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
+  doc["frame"] = "X-ray frame: X anterior, Y left, Z cephalad";
+  json vertebrae = json::object();
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    json node;
+    for (int i = 0; i < 6; ++i) node[kLandmarkNames[i]] = Array(Landmark(patient.vertebrae[v], i));
+    if (patient.overrides[v].superior_endplate_depth_m) {
+      node["superior_endplate_depth"] = units::MToMm(*patient.overrides[v].superior_endplate_depth_m);
+    }
+    vertebrae[LevelName(v)] = node;
+  }
+  doc["vertebrae"] = vertebrae;
+  json pelvis;
+  for (int i = 0; i < 5; ++i) {
+    pelvis[kPelvisNames[i]] = Array(*PelvisPoint(const_cast<PelvisLandmarks&>(patient.pelvis), i));
+  }
+  doc["pelvis"] = pelvis;
+  json segments = json::object();
+  for (const auto& s : patient.segments) {
+    if (!s) continue;
+    segments[SegmentName(s->kind)] = {{"upper_end", LevelName(s->upper_end)},
+                                      {"apex", LevelName(s->apex)},
+                                      {"lower_end", LevelName(s->lower_end)}};
+  }
+  doc["segments"] = segments;
+  json bending = json::object();
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const auto& m = patient.bending(side);
+    if (!m) continue;
+    json node;
+    node["amplitude"] = units::RadToDeg(m->amplitude_rad);
+    json ferguson = json::object();
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      if (m->ferguson_rad[k]) {
+        ferguson[SegmentName(static_cast<SegmentKind>(k))] = units::RadToDeg(*m->ferguson_rad[k]);
+      }
+    }
+    node["ferguson"] = ferguson;
+    json mids = json::object();
+    for (Level v = 0; v < kNumVertebrae; ++v) {
+      const auto& p = m->endplate_midpoints[v];
+      if (!p) continue;
+      mids[LevelName(v)] = {
+          {"superior", {units::MToMm(p->superior.x()), units::MToMm(p->superior.y())}},
+          {"inferior", {units::MToMm(p->inferior.x()), units::MToMm(p->inferior.y())}}};
+    }
+    if (!mids.empty()) node["endplate_midpoints"] = mids;
+    bending[SideName(side)] = node;
+  }
+  doc["bending"] = bending;
+  return doc.dump(2) + "\n";
+}
+
+}  // namespace spine

@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(libspine_test_support STATIC test_support.cc)
+target_link_libraries(libspine_test_support PUBLIC libspine GTest::gtest)
+target_compile_definitions(libspine_test_support PUBLIC
+  LIBSPINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  LIBSPINE_SPINE_BEND="$<TARGET_FILE:spine-bend>")
+
+# One executable for the library's unit tests (one test file per concept),
+# one for the Simbody translation-unit trap, one for the tools.
+add_executable(libspine_tests
+  rotation_test.cc
+  vertebral_frame_test.cc
+  stiffness_matrix_test.cc
+  tables_test.cc
+  curve_angles_test.cc
+  patient_json_test.cc
+  lateral_bending_test.cc
+  output_dir_test.cc
+)
+target_link_libraries(libspine_tests PRIVATE libspine_test_support nlohmann_json::nlohmann_json GTest::gtest_main libspine_warnings)
+gtest_discover_tests(libspine_tests DISCOVERY_TIMEOUT 60)
+
+# Compiled with the project's flags; would crash in realizeTopology() if
+# NDEBUG crept into a Simbody translation unit.
+add_executable(ndebug_trap_test ndebug_trap_test.cc)
+target_link_libraries(ndebug_trap_test PRIVATE ${Simbody_LIBRARIES} GTest::gtest_main libspine_warnings)
+target_include_directories(ndebug_trap_test SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+target_include_directories(ndebug_trap_test PRIVATE ${PROJECT_SOURCE_DIR}/libspine)
+gtest_discover_tests(ndebug_trap_test DISCOVERY_TIMEOUT 60)
+
+add_executable(tools_test tools_test.cc)
+target_link_libraries(tools_test PRIVATE libspine_test_support nlohmann_json::nlohmann_json GTest::gtest_main libspine_warnings)
+add_dependencies(tools_test spine-bend)
+gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)

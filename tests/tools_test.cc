@@ -1,0 +1,122 @@
+// The tools as a user runs them: exit codes, messages and all-or-nothing
+// output folders.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+
+namespace spine {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int exit_code;
+  std::string stderr_text;
+};
+
+ToolRun RunCommand(const std::string& args, const std::string& dir) {
+  const std::string err = dir + "/stderr.txt";
+  const std::string cmd = std::string(LIBSPINE_SPINE_BEND) + " " + args + " 2> " + err + " > /dev/null";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err);
+  return {WEXITSTATUS(status), std::string(std::istreambuf_iterator<char>(in), {})};
+}
+
+std::string ExampleText() {
+  std::ifstream in(testing::ExamplePatientDir() + "/patient.json");
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(SpineBend, ExampleProducesResultAndPoses) {
+  const std::string dir = testing::MakeTempDir("bend");
+  const ToolRun run = RunCommand(testing::ExamplePatientDir() + " --side left --out " + dir + "/out", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  std::ifstream in(dir + "/out/result.json");
+  const nlohmann::json result = nlohmann::json::parse(in);
+  EXPECT_EQ(result["status"], "converged");
+  EXPECT_NEAR(result["amplitude"]["reached_deg"].get<double>(), 18.0, 0.05);
+  EXPECT_LT(result["equilibrium"]["max_generalized_force_Nm"].get<double>(), 1e-8);
+  EXPECT_EQ(result["model"]["joints"].size(), 16u);
+  EXPECT_EQ(result["levels"].size(), 16u);
+  EXPECT_TRUE(result["segments_bent"].contains("right_thoracic"));
+  EXPECT_TRUE(fs::exists(dir + "/out/poses.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(SpineBend, HelpAndVersion) {
+  const std::string dir = testing::MakeTempDir("bend");
+  EXPECT_EQ(RunCommand("--help", dir).exit_code, 0);
+  EXPECT_EQ(RunCommand("--version", dir).exit_code, 0);
+  EXPECT_EQ(RunCommand("--side up --out x y", dir).exit_code, 2);
+  fs::remove_all(dir);
+}
+
+// Each corruption: the message must name the field (or file) and the exit
+// code must be 2, with no output folder left behind.
+TEST(SpineBend, BadInputsExitTwoWithNamedFieldAndNoOutput) {
+  struct Case {
+    std::string name;
+    std::regex pattern;
+    std::string replacement;
+    std::string expected_in_message;
+  };
+  const std::vector<Case> cases = {
+      {"missing landmark", std::regex(",\\s*\"pedicle_right_inferior\": \\[[^\\]]*\\]"), "",
+       "pedicle_right_inferior: missing"},
+      {"NaN", std::regex("\"inferior_endplate_centre\": \\[\\s*[-0-9.e]+"), "\"inferior_endplate_centre\": [NaN",
+       "NaN"},
+      {"unknown vertebra", std::regex("\"L3\": \\{"), "\"L6\": {", "vertebrae.L6"},
+      {"wrong unit", std::regex("\"length\": \"mm\""), "\"length\": \"cm\"", "units.length"},
+  };
+  for (const Case& c : cases) {
+    const std::string dir = testing::MakeTempDir("bad");
+    fs::create_directories(dir + "/patient");
+    std::ofstream(dir + "/patient/patient.json")
+        << std::regex_replace(ExampleText(), c.pattern, c.replacement, std::regex_constants::format_first_only);
+    const ToolRun run = RunCommand(dir + "/patient --side right --out " + dir + "/out", dir);
+    EXPECT_EQ(run.exit_code, 2) << c.name << ": " << run.stderr_text;
+    EXPECT_NE(run.stderr_text.find(c.expected_in_message), std::string::npos) << c.name << ": " << run.stderr_text;
+    EXPECT_NE(run.stderr_text.find("patient.json"), std::string::npos) << c.name;
+    EXPECT_FALSE(fs::exists(dir + "/out")) << c.name;
+    fs::remove_all(dir);
+  }
+}
+
+TEST(SpineBend, MetresInsteadOfMillimetresAndUnreadableFile) {
+  const std::string dir = testing::MakeTempDir("bad");
+  fs::create_directories(dir + "/patient");
+  // Divide every landmark coordinate by 1000: a file written in metres.
+  const nlohmann::json doc = nlohmann::json::parse(ExampleText());
+  nlohmann::json metres = doc;
+  for (auto& v : metres["vertebrae"].items()) {
+    for (auto& lm : v.value().items()) {
+      if (lm.value().is_array()) {
+        for (auto& c : lm.value()) c = c.get<double>() / 1000.0;
+      }
+    }
+  }
+  std::ofstream(dir + "/patient/patient.json") << metres.dump(2);
+  ToolRun run = RunCommand(dir + "/patient --side left --out " + dir + "/out", dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("are the units mm?"), std::string::npos) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+
+  fs::remove(dir + "/patient/patient.json");
+  run = RunCommand(dir + "/patient --side left --out " + dir + "/out", dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("cannot open"), std::string::npos) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace spine

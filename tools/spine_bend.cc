@@ -1,0 +1,57 @@
+// spine-bend PATIENT_DIR --side left|right --out OUT_DIR
+// Simulates supine lateral bending of a patient to its measured amplitude.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <optional>
+
+#include "core/error.h"
+#include "io/bending_report_json.h"
+#include "io/output_dir.h"
+#include "io/patient_json.h"
+#include "io/tables.h"
+#include "io/units.h"
+#include "simulation/bend_patient.h"
+#include "tool_common.h"
+#include "version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Simulate supine lateral bending of a patient's flexible multibody spine "
+               "(Petit et al. 2004) to the measured bending amplitude."};
+  app.set_version_flag("--version", spine::Version());
+  std::string patient_dir, side_name, out_dir;
+  std::optional<double> amplitude_deg;
+  std::string stiffness_path = spine::DefaultStiffnessTablePath();
+  app.add_option("patient", patient_dir, "Patient folder (holding patient.json)")->required();
+  app.add_option("--side", side_name, "Bending side")
+      ->required()
+      ->check(CLI::IsMember({"left", "right"}));
+  app.add_option("--out", out_dir, "Output folder (written whole or not at all)")->required();
+  app.add_option("--amplitude", amplitude_deg,
+                 "Bending amplitude to reach, degrees (default: the patient's measured one)");
+  app.add_option("--stiffness", stiffness_path, "Stiffness table CSV (default: Table 1, 2004)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
+  }
+  return spine::tools::RunTool("spine-bend", [&]() {
+    const spine::Patient patient = spine::ReadPatient(patient_dir);
+    const spine::Side side = side_name == "left" ? spine::Side::kLeft : spine::Side::kRight;
+    const double target = amplitude_deg ? spine::units::DegToRad(*amplitude_deg)
+                                        : spine::MeasuredAmplitude(patient, side);
+    const spine::SpineModel model = spine::BuildSpineModel(
+        patient, spine::LoadStiffnessTable(stiffness_path),
+        spine::LoadMorphometryTable(spine::DefaultMorphometryPath()));
+    spine::LateralBendingSimulator simulator(model);
+    const spine::BendingReport report = spine::SimulateBending(model, simulator, patient, side, target);
+
+    spine::OutputDirectory out(out_dir);
+    out.WriteFile("result.json", spine::BendingReportToJson(model, report, spine::Version()));
+    out.WriteFile("poses.csv", spine::BendingPosesToCsv(model, report));
+    out.Commit();
+    std::cerr << "spine-bend: " << patient.id << " " << side_name << ": "
+              << report.summary.message << "\n";
+    return report.summary.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;
+  });
+}
