@@ -34,3 +34,8 @@ add_executable(tools_test tools_test.cc)
 target_link_libraries(tools_test PRIVATE libspine_test_support nlohmann_json::nlohmann_json GTest::gtest_main libspine_warnings)
 add_dependencies(tools_test spine-bend)
 gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
+
+# cmake --install, then find_package(libspine) from another project.
+add_test(NAME install_and_find_package
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_and_find_package PROPERTIES LABELS install TIMEOUT 600)

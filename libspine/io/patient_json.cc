@@ -239,8 +239,13 @@ std::string DescribeParseError(const std::string& text, size_t byte) {
   return message;
 }
 
+// Files carry 0.1 micrometre and 1e-6 degree resolution: far below any
+// measurement, and short enough to read.
+double RoundMm(double m) { return std::round(units::MToMm(m) * 1e4) / 1e4; }
+double RoundDeg(double rad) { return std::round(units::RadToDeg(rad) * 1e6) / 1e6; }
+
 json Array(const Eigen::Vector3d& p_m) {
-  return json::array({units::MToMm(p_m.x()), units::MToMm(p_m.y()), units::MToMm(p_m.z())});
+  return json::array({RoundMm(p_m.x()), RoundMm(p_m.y()), RoundMm(p_m.z())});
 }
 
 }  // namespace
@@ -339,7 +344,7 @@ std::string PatientToJson(const Patient& patient) {
     json node;
     for (int i = 0; i < 6; ++i) node[kLandmarkNames[i]] = Array(Landmark(patient.vertebrae[v], i));
     if (patient.overrides[v].superior_endplate_depth_m) {
-      node["superior_endplate_depth"] = units::MToMm(*patient.overrides[v].superior_endplate_depth_m);
+      node["superior_endplate_depth"] = RoundMm(*patient.overrides[v].superior_endplate_depth_m);
     }
     vertebrae[LevelName(v)] = node;
   }
@@ -362,11 +367,11 @@ std::string PatientToJson(const Patient& patient) {
     const auto& m = patient.bending(side);
     if (!m) continue;
     json node;
-    node["amplitude"] = units::RadToDeg(m->amplitude_rad);
+    node["amplitude"] = RoundDeg(m->amplitude_rad);
     json ferguson = json::object();
     for (int k = 0; k < kNumSegmentKinds; ++k) {
       if (m->ferguson_rad[k]) {
-        ferguson[SegmentName(static_cast<SegmentKind>(k))] = units::RadToDeg(*m->ferguson_rad[k]);
+        ferguson[SegmentName(static_cast<SegmentKind>(k))] = RoundDeg(*m->ferguson_rad[k]);
       }
     }
     node["ferguson"] = ferguson;
@@ -375,8 +380,8 @@ std::string PatientToJson(const Patient& patient) {
       const auto& p = m->endplate_midpoints[v];
       if (!p) continue;
       mids[LevelName(v)] = {
-          {"superior", {units::MToMm(p->superior.x()), units::MToMm(p->superior.y())}},
-          {"inferior", {units::MToMm(p->inferior.x()), units::MToMm(p->inferior.y())}}};
+          {"superior", {RoundMm(p->superior.x()), RoundMm(p->superior.y())}},
+          {"inferior", {RoundMm(p->inferior.x()), RoundMm(p->inferior.y())}}};
     }
     if (!mids.empty()) node["endplate_midpoints"] = mids;
     bending[SideName(side)] = node;

@@ -9,8 +9,9 @@
 namespace spine {
 
 /// The directory holding libspine's data: $LIBSPINE_SHARE_DIR if set, else
-/// the source tree's share/ when running from a build tree, else the
-/// installed PREFIX/share/libspine.
+/// EXE_DIR/../share/libspine for an installed program, else the source
+/// tree's share/ (running from a build tree), else the configured
+/// PREFIX/share/libspine.
 std::string ShareDirectory();
 
 /// share/stiffness/petit2004_table1.csv: Table 1 of Petit et al. 2004.

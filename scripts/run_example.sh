@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# README command (a): install what is needed, build, and run the main job on
+# the bundled example patient. Results go to ./out/example01/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+bash scripts/build.sh
+PATIENT=share/examples/example01
+OUT=out/example01
+mkdir -p "$OUT"
+for side in left right; do
+  ./build/tools/spine-bend "$PATIENT" --side "$side" --out "$OUT/bend-$side"
+done
+echo
+echo "Results in $OUT:"
+find "$OUT" -type f | sort
