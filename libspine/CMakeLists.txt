@@ -1,30 +1,17 @@
-# The libspine library, split by domain. Dependencies run one way:
-#   core <- anatomy <- model <- metrics <- simulation <- io
-# Simbody is private to simulation/ (its translation units include
-# simulation/simbody_guard.h first).
+# The libspine library, split by domain; dependencies run one way. Simbody is
+# private to simulation/ (its translation units include
+# simulation/simbody_guard.h first); other third-party libraries stay behind
+# the domain that needs them.
 configure_file(libspine_paths.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/libspine_paths.h" @ONLY)
 
-add_library(libspine
-  version.cc
-  core/error.cc
-  core/rotation.cc
-  anatomy/level.cc
-  anatomy/curve_segment.cc
-  anatomy/patient.cc
-  anatomy/vertebral_frame.cc
-  anatomy/parametric_spine.cc
-  model/stiffness_matrix.cc
-  model/spine_model.cc
-  metrics/curve_angles.cc
-  simulation/lateral_bending.cc
-  simulation/bend_patient.cc
-  io/csv.cc
-  io/tables.cc
-  io/patient_json.cc
-  io/bending_report_json.cc
-  io/output_dir.cc
-  phantom/example_patient.cc
-)
+add_library(libspine version.cc)
+# Each domain lists its own sources (one concept per file pair). Order
+# follows the dependency direction:
+#   core <- anatomy <- mesh <- model <- metrics <- simulation <- phantom
+#   <- rendering <- io
+foreach(domain core anatomy mesh model metrics simulation phantom rendering io)
+  add_subdirectory(${domain})
+endforeach()
 add_library(libspine::libspine ALIAS libspine)
 set_target_properties(libspine PROPERTIES OUTPUT_NAME spine EXPORT_NAME libspine)
 target_include_directories(libspine

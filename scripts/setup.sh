@@ -11,6 +11,11 @@ PACKAGES=(
   libcli11-dev            # command-line parsing (tools/)
   libfmt-dev              # formatting
   libgtest-dev            # tests
+  coinor-libipopt-dev     # nonlinear optimisation, C++ TNLP API (personalisation/, ik/)
+  libassimp-dev           # mesh reading: PLY, OBJ, STL (mesh/)
+  libcgal-dev             # point-to-surface distances, AABB trees (mesh/)
+  libosmesa6-dev          # headless OpenGL rendering (rendering/)
+  libpng-dev              # PNG output (rendering/)
 )
 
 SUDO=""

@@ -39,3 +39,7 @@ gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
 add_test(NAME install_and_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_and_find_package PROPERTIES LABELS install TIMEOUT 600)
+
+# Domain test suites kept in their own fragments.
+include(${CMAKE_CURRENT_SOURCE_DIR}/mesh_tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/rendering_tests.cmake OPTIONAL)

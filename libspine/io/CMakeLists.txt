@@ -1,0 +1,8 @@
+# libspine/io: sources of the io domain.
+target_sources(libspine PRIVATE
+  csv.cc
+  tables.cc
+  patient_json.cc
+  bending_report_json.cc
+  output_dir.cc
+)

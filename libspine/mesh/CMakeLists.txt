@@ -1,0 +1,1 @@
+# libspine/mesh: sources of the mesh domain (none yet).

@@ -1,0 +1,4 @@
+# libspine/metrics: sources of the metrics domain.
+target_sources(libspine PRIVATE
+  curve_angles.cc
+)

@@ -1,0 +1,1 @@
+# libspine/rendering: sources of the rendering domain (none yet).
