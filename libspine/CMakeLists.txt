@@ -7,9 +7,10 @@ configure_file(libspine_paths.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/libspi
 add_library(libspine version.cc)
 # Each domain lists its own sources (one concept per file pair). Order
 # follows the dependency direction:
-#   core <- anatomy <- mesh <- model <- metrics <- simulation <- phantom
+#   core <- anatomy <- mesh <- model <- metrics <- simulation
+#   <- personalisation <- phantom
 #   <- rendering <- io
-foreach(domain core anatomy mesh model metrics simulation phantom rendering io)
+foreach(domain core anatomy mesh model metrics simulation personalisation phantom rendering io)
   add_subdirectory(${domain})
 endforeach()
 add_library(libspine::libspine ALIAS libspine)

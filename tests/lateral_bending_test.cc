@@ -38,16 +38,26 @@ TEST(LateralBending, SimbodyGeneralizedForcesEqualTheClosedForm) {
   const EquilibriumPoint x = SomePoint();
   Eigen::VectorXd residual;
   f.simulator.CalcResidual(x, 0.0, &residual, nullptr);
+  EquilibriumPoint with_torque = x;
+  with_torque.t1_torque_G_Nm = Eigen::Vector3d(0.3, 0.2, -0.5);
+  Eigen::VectorXd residual_torque;
+  f.simulator.CalcResidual(with_torque, 0.0, &residual_torque, nullptr, T1Boundary::kRotationRestrained);
+  EXPECT_LT((residual_torque.head(3 * kNumJoints) - f.simulator.CalcGeneralizedForcesClosedForm(with_torque))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-10);
   const Eigen::VectorXd closed = f.simulator.CalcGeneralizedForcesClosedForm(x);
   EXPECT_LT((residual.head(3 * kNumJoints) - closed).cwiseAbs().maxCoeff(), 1e-10);
 }
 
-TEST(LateralBending, AnalyticJacobianMatchesFiniteDifferences) {
+void ExpectJacobianMatchesFiniteDifferences(T1Boundary boundary, double stiffening_per_rad2) {
   Fixture f(ReadPatient(testing::ExamplePatientDir()));
-  const EquilibriumPoint x = SomePoint();
+  f.simulator.SetSpringLaw(SpringLaw{stiffening_per_rad2});
+  EquilibriumPoint x = SomePoint();
+  if (boundary == T1Boundary::kRotationRestrained) x.t1_torque_G_Nm = Eigen::Vector3d(0.4, -1.1, 0.7);
   Eigen::VectorXd r0;
   Eigen::MatrixXd J;
-  f.simulator.CalcResidual(x, 0.1, &r0, &J);
+  f.simulator.CalcResidual(x, 0.1, &r0, &J, boundary);
   const Eigen::VectorXd x0 = x.Pack();
   Eigen::MatrixXd fd(J.rows(), J.cols());
   for (int i = 0; i < x0.size(); ++i) {
@@ -56,12 +66,31 @@ TEST(LateralBending, AnalyticJacobianMatchesFiniteDifferences) {
     Eigen::VectorXd xp = x0, xm = x0, rp, rm;
     xp[i] += h;
     xm[i] -= h;
-    f.simulator.CalcResidual(EquilibriumPoint::Unpack(xp), 0.1, &rp, nullptr);
-    f.simulator.CalcResidual(EquilibriumPoint::Unpack(xm), 0.1, &rm, nullptr);
+    f.simulator.CalcResidual(EquilibriumPoint::Unpack(xp), 0.1, &rp, nullptr, boundary);
+    f.simulator.CalcResidual(EquilibriumPoint::Unpack(xm), 0.1, &rm, nullptr, boundary);
     fd.col(i) = (rp - rm) / (2 * h);
   }
   const double scale = J.cwiseAbs().maxCoeff();
   EXPECT_LT((fd - J).cwiseAbs().maxCoeff(), 1e-6 * scale) << "max |J| = " << scale;
+}
+
+TEST(LateralBending, AnalyticJacobianMatchesFiniteDifferences) {
+  ExpectJacobianMatchesFiniteDifferences(T1Boundary::kFree, 0.0);
+}
+
+TEST(LateralBending, AnalyticJacobianMatchesFiniteDifferencesRestrainedT1AndStiffeningLaw) {
+  ExpectJacobianMatchesFiniteDifferences(T1Boundary::kRotationRestrained, 40.0);
+}
+
+TEST(LateralBending, RestrainedT1KeepsItsOrientation) {
+  Fixture f(ReadPatient(testing::ExamplePatientDir()));
+  BendingOptions options;
+  options.t1_boundary = T1Boundary::kRotationRestrained;
+  options.target_amplitude_rad = units::DegToRad(20);
+  const BendingSummary s = f.simulator.Solve(options);
+  ASSERT_TRUE(s.IsSolutionUsable()) << s.message;
+  EXPECT_LT((s.pose.X_G_V[0].linear() - f.model.X_G_V[0].linear()).norm(), 1e-8);
+  EXPECT_GT(s.solution.t1_torque_G_Nm.norm(), 0.01);
 }
 
 void ExpectSolved(Fixture& f, Side side, double amplitude_deg) {

@@ -5,4 +5,6 @@ target_sources(libspine PRIVATE
   patient_json.cc
   bending_report_json.cc
   output_dir.cc
+  personalisation_report.cc
+  sensitivity_report.cc
 )

@@ -31,10 +31,17 @@ bool ModelOptions::IsValid(std::string* error) const {
 }
 
 namespace {
-std::optional<SegmentKind> SegmentOfJoint(const CurveSegments& segments, int joint) {
+std::optional<SegmentKind> SegmentOfJoint(const CurveSegments& segments, int joint, bool extend_ends) {
+  const CurveSegment* top = nullptr;
+  const CurveSegment* bottom = nullptr;
   for (const auto& segment : segments) {
-    if (segment && segment->ContainsJoint(joint)) return segment->kind;
+    if (!segment) continue;
+    if (segment->ContainsJoint(joint)) return segment->kind;
+    if (!top || segment->upper_end < top->upper_end) top = &*segment;
+    if (!bottom || segment->lower_end > bottom->lower_end) bottom = &*segment;
   }
+  if (extend_ends && top && joint < top->upper_end) return top->kind;
+  if (extend_ends && bottom && joint >= bottom->lower_end) return bottom->kind;
   return std::nullopt;
 }
 
@@ -72,7 +79,7 @@ SpineModel BuildSpineModel(const Patient& patient, const StiffnessTable& stiffne
                     0.5 * depth_m * X_G_inf.linear().col(0) + options.joint_offset_G_m[j];
     joint.R_G_F = X_G_inf.linear();
     joint.coefficients = stiffness[j];
-    joint.segment = SegmentOfJoint(patient.segments, j);
+    joint.segment = SegmentOfJoint(patient.segments, j, options.extend_end_segments);
     joint.K_F = JointStiffness(joint, options.factors);
   }
   return model;

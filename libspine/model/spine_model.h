@@ -42,6 +42,11 @@ struct ModelOptions {
   /// study of Petit 2004, section 2.3, perturbs them with 10 mm SD).
   std::array<Eigen::Vector3d, kNumJoints> joint_offset_G_m{};
   SegmentFactors factors{};
+  /// Functional units cranial to the uppermost segment and caudal to the
+  /// lowest one belong to that segment (so the three segments partition
+  /// T1-L5 and every unit is modulated). See docs/model.md for why this is
+  /// the default; false leaves them at Table 1.
+  bool extend_end_segments = true;
 
   ModelOptions() {
     for (auto& offset : joint_offset_G_m) offset.setZero();

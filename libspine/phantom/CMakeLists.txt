@@ -1,4 +1,5 @@
-# libspine/phantom: sources of the phantom domain.
+# libspine/phantom: synthetic patients with a hidden truth.
 target_sources(libspine PRIVATE
   example_patient.cc
+  phantom_patient.cc
 )

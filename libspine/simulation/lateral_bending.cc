@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include <Eigen/LU>
 
@@ -44,6 +45,17 @@ class TorsionSpringsImpl : public SimTK::Force::Custom::Implementation {
 
   void SetStiffness(const std::array<Eigen::Matrix3d, kNumJoints>& K_F) { K_F_ = K_F; }
   const std::array<Eigen::Matrix3d, kNumJoints>& stiffness() const { return K_F_; }
+  void SetLaw(const SpringLaw& law) { law_ = law; }
+  const SpringLaw& law() const { return law_; }
+
+  /// M = (1 + c |r|^2) K r and its derivative.
+  Eigen::Vector3d Moment(int j, const Eigen::Vector3d& r, Eigen::Matrix3d* dM_dr) const {
+    const double c = law_.stiffening_per_rad2;
+    const Eigen::Vector3d Kr = K_F_[j] * r;
+    const double scale = 1.0 + c * r.squaredNorm();
+    if (dM_dr) *dM_dr = scale * K_F_[j] + 2.0 * c * Kr * r.transpose();
+    return scale * Kr;
+  }
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {
@@ -51,7 +63,7 @@ class TorsionSpringsImpl : public SimTK::Force::Custom::Implementation {
       const SimTK::MobilizedBody& child = matter_.getMobilizedBody(child_[j]);
       const SimTK::MobilizedBody& parent = child.getParentMobilizedBody();
       const Eigen::Vector3d r = LogSO3(ToEigen(child.getMobilizerTransform(state).R()));
-      const Eigen::Vector3d M_F = K_F_[j] * r;
+      const Eigen::Vector3d M_F = Moment(j, r, nullptr);
       const SimTK::Rotation R_GF = parent.getBodyRotation(state) * child.getInboardFrame(state).R();
       const SimTK::Vec3 M_G = R_GF * ToSimTK(M_F);
       child.applyBodyTorque(state, -M_G, body_forces);
@@ -77,6 +89,7 @@ class TorsionSpringsImpl : public SimTK::Force::Custom::Implementation {
   const SimTK::SimbodyMatterSubsystem& matter_;
   std::array<SimTK::MobilizedBodyIndex, kNumJoints> child_;
   std::array<Eigen::Matrix3d, kNumJoints> K_F_;
+  SpringLaw law_;
 };
 
 double InfNorm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
@@ -86,14 +99,16 @@ double InfNorm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoe
 Eigen::VectorXd EquilibriumPoint::Pack() const {
   Eigen::VectorXd x(kNumEquilibriumUnknowns);
   for (int j = 0; j < kNumJoints; ++j) x.segment<3>(3 * j) = r_F_rad[j];
-  x[3 * kNumJoints] = lateral_force_N;
+  x[kAmplitudeRow] = lateral_force_N;
+  x.tail<3>() = t1_torque_G_Nm;
   return x;
 }
 
 EquilibriumPoint EquilibriumPoint::Unpack(const Eigen::VectorXd& x) {
   EquilibriumPoint p;
   for (int j = 0; j < kNumJoints; ++j) p.r_F_rad[j] = x.segment<3>(3 * j);
-  p.lateral_force_N = x[3 * kNumJoints];
+  p.lateral_force_N = x[kAmplitudeRow];
+  p.t1_torque_G_Nm = x.tail<3>();
   return p;
 }
 
@@ -111,6 +126,14 @@ bool BendingOptions::IsValid(std::string* error) const {
   if (!(continuation_step_rad > 0.0)) return fail("continuation_step_rad must be positive");
   if (!(max_rotation_step_rad > 0.0)) return fail("max_rotation_step_rad must be positive");
   if (max_newton_iterations_per_step < 1) return fail("max_newton_iterations_per_step must be >= 1");
+  return true;
+}
+
+bool SpringLaw::IsValid(std::string* error) const {
+  if (!std::isfinite(stiffening_per_rad2) || stiffening_per_rad2 < 0.0) {
+    if (error) *error = "stiffening_per_rad2 must be finite and >= 0, got " + std::to_string(stiffening_per_rad2);
+    return false;
+  }
   return true;
 }
 
@@ -168,7 +191,7 @@ struct LateralBendingSimulator::Impl {
       Child(j).setQToFitRotation(state, ToSimTKRotation(ExpSO3(x.r_F_rad[j])));
     }
     loads.setOneBodyForce(state, Body(0),
-                          SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0, x.lateral_force_N, 0)));
+                          SimTK::SpatialVec(ToSimTK(x.t1_torque_G_Nm), SimTK::Vec3(0, x.lateral_force_N, 0)));
   }
 
   // Joint frame F in ground and T1 centre at the current (realized) state.
@@ -208,6 +231,32 @@ const std::array<Eigen::Matrix3d, kNumJoints>& LateralBendingSimulator::joint_st
   return impl_->springs->stiffness();
 }
 
+void LateralBendingSimulator::SetSpringLaw(const SpringLaw& law) {
+  std::string error;
+  if (!law.IsValid(&error)) throw std::invalid_argument("SpringLaw: " + error);
+  impl_->springs->SetLaw(law);
+  impl_->state.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+}
+
+const SpringLaw& LateralBendingSimulator::spring_law() const { return impl_->springs->law(); }
+
+Eigen::Vector3d LateralBendingSimulator::CalcSpringMoment(int joint, const Eigen::Vector3d& r,
+                                                          Eigen::Matrix3d* dM_dr) const {
+  return impl_->springs->Moment(joint, r, dM_dr);
+}
+
+BendingKinematics LateralBendingSimulator::CalcKinematics(const EquilibriumPoint& x) {
+  Impl& im = *impl_;
+  im.SetPoint(x);
+  im.system.realize(im.state, SimTK::Stage::Position);
+  BendingKinematics k;
+  im.JointFrames(&k.R_G_F, &k.p_G_J);
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    k.p_G_V[v] = ToEigen(im.Body(v).getBodyOriginLocation(im.state));
+  }
+  return k;
+}
+
 void LateralBendingSimulator::RealizeDynamics(const EquilibriumPoint& x) {
   impl_->SetPoint(x);
   impl_->system.realize(impl_->state, SimTK::Stage::Dynamics);
@@ -237,14 +286,15 @@ Eigen::VectorXd LateralBendingSimulator::CalcGeneralizedForcesClosedForm(const E
   const Eigen::Vector3d f_G(0.0, x.lateral_force_N, 0.0);
   Eigen::VectorXd g(3 * kNumJoints);
   for (int j = 0; j < kNumJoints; ++j) {
-    g.segment<3>(3 * j) = -joint_stiffness()[j] * x.r_F_rad[j] +
-                          R_GF[j].transpose() * (p_T1 - o_G[j]).cross(f_G);
+    g.segment<3>(3 * j) = -CalcSpringMoment(j, x.r_F_rad[j]) +
+                          R_GF[j].transpose() * ((p_T1 - o_G[j]).cross(f_G) + x.t1_torque_G_Nm);
   }
   return g;
 }
 
 void LateralBendingSimulator::CalcResidual(const EquilibriumPoint& x, double signed_target_rad,
-                                           Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian) {
+                                           Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian,
+                                           T1Boundary boundary) {
   Impl& im = *impl_;
   im.SetPoint(x);
   im.system.realize(im.state, SimTK::Stage::Dynamics);
@@ -263,7 +313,11 @@ void LateralBendingSimulator::CalcResidual(const EquilibriumPoint& x, double sig
   for (int j = 0; j < kNumJoints; ++j) {
     for (int i = 0; i < 3; ++i) (*residual)[3 * j + i] = f[im.u_index[j] + i];
   }
-  (*residual)[3 * kNumJoints] = amplitude - signed_target_rad;
+  (*residual)[kAmplitudeRow] = amplitude - signed_target_rad;
+  const bool restrained = boundary == T1Boundary::kRotationRestrained;
+  const Eigen::Matrix3d R_G_T1 = ToEigen(im.Body(0).getBodyRotation(im.state));
+  const Eigen::Vector3d orientation_error = LogSO3(R_G_T1 * im.model.X_G_V[0].linear().transpose());
+  residual->tail<3>() = restrained ? orientation_error : x.t1_torque_G_Nm;
   if (!jacobian) return;
 
   // Analytic Jacobian (docs/model.md, "Equilibrium"). Column block k first
@@ -274,7 +328,8 @@ void LateralBendingSimulator::CalcResidual(const EquilibriumPoint& x, double sig
   im.JointFrames(&R_GF, &o_G);
   const Eigen::Vector3d f_G(0.0, x.lateral_force_N, 0.0);
   const Eigen::Matrix3d Sf = Skew(f_G);
-  const auto& K = joint_stiffness();
+  const Eigen::Matrix3d Stau = Skew(x.t1_torque_G_Nm);
+  const Eigen::Matrix3d Jinv_orientation = InverseLeftJacobianSO3(orientation_error);
   Eigen::MatrixXd& J = *jacobian;
   J.setZero(kNumEquilibriumUnknowns, kNumEquilibriumUnknowns);
   for (int k = 0; k < kNumJoints; ++k) {
@@ -285,21 +340,28 @@ void LateralBendingSimulator::CalcResidual(const EquilibriumPoint& x, double sig
     for (int j = 0; j < kNumJoints; ++j) {
       Eigen::Matrix3d block;
       if (k > j) {
-        // Joint k is caudal to j: it turns j's frame and the arm p_T1 - o_j.
-        block = R_GF[j].transpose() * Skew(p_T1 - o_G[j]) * Sf * R_GF[k];
+        // Joint k is caudal to j: it turns j's frame and the arm p_T1 - o_j
+        // (the torque, fixed in ground, is seen turned the other way).
+        block = R_GF[j].transpose() * (Skew(p_T1 - o_G[j]) * Sf + Stau) * R_GF[k];
       } else {
         // Joint k at or above j: it moves only the point of application.
         block = R_GF[j].transpose() * Sf * Sb * R_GF[k];
       }
       J.block<3, 3>(3 * j, 3 * k) = block * Jl;
     }
-    J.block<3, 3>(3 * k, 3 * k) -= K[k];
-    J.block<1, 3>(3 * kNumJoints, 3 * k) = -grad_a.transpose() * Sb * R_GF[k] * Jl;
+    Eigen::Matrix3d dM_dr;
+    CalcSpringMoment(k, r, &dM_dr);
+    J.block<3, 3>(3 * k, 3 * k) -= dM_dr;
+    J.block<1, 3>(kAmplitudeRow, 3 * k) = -grad_a.transpose() * Sb * R_GF[k] * Jl;
+    // Every joint turns T1.
+    if (restrained) J.block<3, 3>(kAmplitudeRow + 1, 3 * k) = Jinv_orientation * R_GF[k] * Jl;
   }
   for (int j = 0; j < kNumJoints; ++j) {
-    J.block<3, 1>(3 * j, 3 * kNumJoints) =
+    J.block<3, 1>(3 * j, kAmplitudeRow) =
         R_GF[j].transpose() * (p_T1 - o_G[j]).cross(Eigen::Vector3d::UnitY());
+    J.block<3, 3>(3 * j, kAmplitudeRow + 1) = R_GF[j].transpose();
   }
+  if (!restrained) J.block<3, 3>(kAmplitudeRow + 1, kAmplitudeRow + 1).setIdentity();
 }
 
 BendingSummary LateralBendingSimulator::Solve(const BendingOptions& options,
@@ -320,25 +382,33 @@ BendingSummary LateralBendingSimulator::Solve(const BendingOptions& options,
 
   Eigen::VectorXd res;
   Eigen::MatrixXd jac;
-  CalcResidual(point, final_target, &res, nullptr);
-  const double start_amplitude = res[3 * kNumJoints] + final_target;
+  const T1Boundary boundary = options.t1_boundary;
+  CalcResidual(point, final_target, &res, nullptr, boundary);
+  const double start_amplitude = res[kAmplitudeRow] + final_target;
   const int steps = std::max(
       1, static_cast<int>(std::ceil(std::abs(final_target - start_amplitude) /
                                     options.continuation_step_rad)));
+  // The last three rows are orientation errors (rad) when T1 is restrained,
+  // torques (N*m) otherwise.
+  const double tail_weight = boundary == T1Boundary::kRotationRestrained ? kAmplitudeWeight_Nm_per_rad : 1.0;
+  const double tail_tolerance = boundary == T1Boundary::kRotationRestrained
+                                    ? options.amplitude_tolerance_rad
+                                    : options.moment_tolerance_Nm;
   auto merit = [&](const Eigen::VectorXd& r) {
-    const double c = kAmplitudeWeight_Nm_per_rad * r[3 * kNumJoints];
-    return r.head(3 * kNumJoints).squaredNorm() + c * c;
+    const double c = kAmplitudeWeight_Nm_per_rad * r[kAmplitudeRow];
+    return r.head(3 * kNumJoints).squaredNorm() + c * c + (tail_weight * r.tail<3>()).squaredNorm();
   };
   auto converged = [&](const Eigen::VectorXd& r) {
     return InfNorm(r.head(3 * kNumJoints)) < options.moment_tolerance_Nm &&
-           std::abs(r[3 * kNumJoints]) < options.amplitude_tolerance_rad;
+           std::abs(r[kAmplitudeRow]) < options.amplitude_tolerance_rad &&
+           InfNorm(r.tail<3>()) < tail_tolerance;
   };
 
   summary.status = SolveStatus::kConverged;
   for (int step = 1; step <= steps && summary.status == SolveStatus::kConverged; ++step) {
     const double target = start_amplitude + (final_target - start_amplitude) * step / steps;
     ++summary.continuation_steps;
-    CalcResidual(point, target, &res, &jac);
+    CalcResidual(point, target, &res, &jac, boundary);
     int iteration = 0;
     while (!converged(res)) {
       if (iteration++ >= options.max_newton_iterations_per_step) {
@@ -358,7 +428,7 @@ BendingSummary LateralBendingSimulator::Solve(const BendingOptions& options,
       Eigen::VectorXd trial_res;
       for (int b = 0; b < kMaxBacktracks; ++b, lambda *= 0.5) {
         const EquilibriumPoint trial = EquilibriumPoint::Unpack(x0 + lambda * dx);
-        CalcResidual(trial, target, &trial_res, nullptr);
+        CalcResidual(trial, target, &trial_res, nullptr, boundary);
         if (merit(trial_res) < merit0 || converged(trial_res)) {
           point = trial;
           accepted = true;
@@ -369,21 +439,21 @@ BendingSummary LateralBendingSimulator::Solve(const BendingOptions& options,
         summary.status = SolveStatus::kLineSearchFailed;
         break;
       }
-      CalcResidual(point, target, &res, &jac);
+      CalcResidual(point, target, &res, &jac, boundary);
     }
   }
 
-  CalcResidual(point, final_target, &res, nullptr);
+  CalcResidual(point, final_target, &res, nullptr, boundary);
   summary.solution = point;
   summary.residual_moment_Nm = InfNorm(res.head(3 * kNumJoints));
-  summary.amplitude_rad = SideSign(options.side) * (res[3 * kNumJoints] + final_target);
+  summary.amplitude_rad = SideSign(options.side) * (res[kAmplitudeRow] + final_target);
   summary.amplitude_error_rad = summary.amplitude_rad - options.target_amplitude_rad;
   summary.lateral_force_N = point.lateral_force_N;
   summary.pose = CalcPose(point);
   summary.t1_lateral_displacement_m =
       summary.pose.X_G_V[0].translation().y() - impl_->model.X_G_V[0].translation().y();
   for (int j = 0; j < kNumJoints; ++j) {
-    summary.moment_F_Nm[j] = joint_stiffness()[j] * point.r_F_rad[j];
+    summary.moment_F_Nm[j] = CalcSpringMoment(j, point.r_F_rad[j]);
   }
   std::ostringstream message;
   message << SolveStatusName(summary.status) << " after " << summary.newton_iterations

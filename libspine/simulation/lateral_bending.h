@@ -18,20 +18,34 @@ namespace spine {
 
 /// The unknowns of the equilibrium: the rotation vector r_j of each joint's
 /// relative rotation R_FM = exp([r_j]x), expressed in the joint frame F (rad),
-/// and the lateral force on T1 along global +Y (N).
+/// the lateral force on T1 along global +Y (N), and the reaction torque on T1
+/// (global frame, N*m) when T1's rotation is restrained (else zero).
 struct EquilibriumPoint {
   std::array<Eigen::Vector3d, kNumJoints> r_F_rad;
   double lateral_force_N = 0.0;
+  Eigen::Vector3d t1_torque_G_Nm = Eigen::Vector3d::Zero();
 
   EquilibriumPoint() {
     for (auto& r : r_F_rad) r.setZero();
   }
-  /// Packed as (r_0, .., r_15, F), size 3 * kNumJoints + 1.
+  /// Packed as (r_0, .., r_15, F, torque), size kNumEquilibriumUnknowns.
   Eigen::VectorXd Pack() const;
   static EquilibriumPoint Unpack(const Eigen::VectorXd& x);
 };
 
-inline constexpr int kNumEquilibriumUnknowns = 3 * kNumJoints + 1;
+inline constexpr int kNumEquilibriumUnknowns = 3 * kNumJoints + 4;
+/// Row / unknown index of the amplitude equation / lateral force.
+inline constexpr int kAmplitudeRow = 3 * kNumJoints;
+
+/// How T1 is held besides the lateral load.
+enum class T1Boundary {
+  /// All other T1 freedoms free (the reading of Petit 2004 section 2.2 used
+  /// by default): T1 may tilt and turn.
+  kFree,
+  /// T1's orientation held at its standing value (shoulders held by the
+  /// table, a candidate effect): a reaction torque is solved for.
+  kRotationRestrained,
+};
 
 struct BendingOptions {
   Side side = Side::kLeft;
@@ -49,6 +63,7 @@ struct BendingOptions {
   /// Largest change of any joint rotation component per Newton step, rad.
   double max_rotation_step_rad = 0.2;
   int max_newton_iterations_per_step = 30;
+  T1Boundary t1_boundary = T1Boundary::kFree;
 
   bool IsValid(std::string* error) const;
 };
@@ -76,6 +91,22 @@ struct BendingSummary {
   bool IsSolutionUsable() const { return status == SolveStatus::kConverged; }
 };
 
+/// The torsion-spring law. Linear (equation (1) of Petit 2004) by default;
+/// `stiffening_per_rad2` = c > 0 makes it stiffen with the rotation angle:
+///   M = (1 + c |r|^2) K r.
+/// The fitting models use the linear law; the phantom's truth may not.
+struct SpringLaw {
+  double stiffening_per_rad2 = 0.0;
+  bool IsValid(std::string* error) const;
+};
+
+/// Kinematics of an equilibrium point, global frame, m.
+struct BendingKinematics {
+  std::array<Eigen::Vector3d, kNumVertebrae> p_G_V;  ///< vertebral body centres
+  std::array<Eigen::Vector3d, kNumJoints> p_G_J;     ///< joint centres o_j
+  std::array<Eigen::Matrix3d, kNumJoints> R_G_F;     ///< joint frames F
+};
+
 /// Workspace for bending solves on one model. Not thread-safe; use one per
 /// thread. The model must outlive the simulator.
 class LateralBendingSimulator {
@@ -89,6 +120,15 @@ class LateralBendingSimulator {
   void SetJointStiffness(const std::array<Eigen::Matrix3d, kNumJoints>& K_F);
   const std::array<Eigen::Matrix3d, kNumJoints>& joint_stiffness() const;
 
+  /// Replaces the spring law. @throws std::invalid_argument if invalid.
+  void SetSpringLaw(const SpringLaw& law);
+  const SpringLaw& spring_law() const;
+
+  /// The spring moment M_F (N*m) of joint j at rotation r (rad) under the
+  /// current stiffness and law, and optionally dM/dr.
+  Eigen::Vector3d CalcSpringMoment(int joint, const Eigen::Vector3d& r,
+                                   Eigen::Matrix3d* dM_dr = nullptr) const;
+
   /// Solves for the equilibrium reaching options.target_amplitude_rad, by
   /// Newton's method on the residual below with continuation in amplitude,
   /// from `warm_start` (or the reference pose).
@@ -97,18 +137,24 @@ class LateralBendingSimulator {
   /// The residual of x for a signed target amplitude (rad, + = left):
   /// rows 0..47 the generalized forces of the ball mobilizers computed by
   /// Simbody (J^T times the applied body forces, N*m, frame F of each joint);
-  /// row 48 the amplitude error (rad). If jacobian is not null it receives
+  /// row 48 the amplitude error (rad); rows 49..51 T1's orientation error
+  /// Log(R_GT1 R_GT1_ref^T) (rad) when restrained, else the torque itself
+  /// (N*m, forcing it to zero). If jacobian is not null it receives
   /// d(residual)/d(x) (analytic, see docs/model.md).
   void CalcResidual(const EquilibriumPoint& x, double signed_target_rad,
-                    Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian);
+                    Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian,
+                    T1Boundary boundary = T1Boundary::kFree);
 
   /// The same 48 generalized forces from the closed form
-  /// g_j = -K_j r_j + R_GFj^T ((p_T1 - o_j) x F e_Y), using Simbody only for
+  /// g_j = -M_j(r_j) + R_GFj^T ((p_T1 - o_j) x F e_Y + tau), using Simbody only for
   /// positions. An independent check of the force element.
   Eigen::VectorXd CalcGeneralizedForcesClosedForm(const EquilibriumPoint& x);
 
   /// Vertebral poses at x.
   SpinePose CalcPose(const EquilibriumPoint& x);
+
+  /// Body centres, joint centres and joint frames at x.
+  BendingKinematics CalcKinematics(const EquilibriumPoint& x);
 
   /// One realize(Dynamics) of the system at x: the benchmark's yardstick.
   void RealizeDynamics(const EquilibriumPoint& x);

@@ -1,0 +1,108 @@
+#include "io/personalisation_report.h"
+
+#include <iomanip>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "io/units.h"
+
+namespace spine {
+namespace {
+using nlohmann::json;
+
+json Deg(const std::optional<double>& rad) {
+  return rad ? json(units::RadToDeg(*rad)) : json(nullptr);
+}
+json Value(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+double Deg2(double rad2) { return rad2 * units::RadToDeg(1.0) * units::RadToDeg(1.0); }
+
+json Moments(const Table3Moments& m) {
+  return {{"lt_apex", Value(m.lt_apex)}, {"t_limit", Value(m.t_limit)}, {"rt_apex", Value(m.rt_apex)},
+          {"tl_limit", Value(m.tl_limit)}, {"ll_apex", Value(m.ll_apex)}};
+}
+}  // namespace
+
+std::string PersonalisationResultToJson(const SpineModel& model, const PersonalisationResult& r,
+                                        const std::string& program_version) {
+  json doc;
+  doc["format"] = "libspine-personalize-result";
+  doc["format_version"] = 1;
+  doc["program_version"] = program_version;
+  doc["patient_id"] = model.patient_id;
+  doc["status"] = PersonalisationStatusName(r.status);
+  doc["message"] = r.message;
+  doc["protocol"] = ProtocolName(r.protocol);
+  doc["units"] = {{"angle", "deg"}, {"cost", "deg^2"}, {"moment", "N*m"}};
+  doc["ipopt"] = {{"status", r.ipopt_status}, {"iterations", r.ipopt_iterations}};
+  doc["equilibrium_solves"] = r.equilibrium_solves;
+  doc["cost_before_deg2"] = Deg2(r.total_cost_before_rad2);
+  doc["cost_after_deg2"] = Deg2(r.total_cost_after_rad2);
+  json segments = json::object();
+  for (const SegmentFit& s : r.segments) {
+    if (!model.segments[static_cast<int>(s.kind)]) continue;
+    segments[SegmentName(s.kind)] = {{"fitted", s.fitted},
+                                     {"alpha", s.alpha},
+                                     {"alpha_sd", s.alpha_sd},
+                                     {"log_alpha_sd", s.log_sd},
+                                     {"well_determined", s.well_determined},
+                                     {"classification", FlexibilityName(s.flexibility)}};
+  }
+  doc["segments"] = segments;
+  json sides = json::object();
+  for (const auto& side : r.sides) {
+    if (!side) continue;
+    json ferguson = json::object();
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      if (!model.segments[k]) continue;
+      ferguson[SegmentName(static_cast<SegmentKind>(k))] = {
+          {"measured_deg", Deg(side->measured_ferguson_rad[k])},
+          {"before_deg", Deg(side->ferguson_before_rad[k])},
+          {"after_deg", Deg(side->ferguson_after_rad[k])}};
+    }
+    sides[SideName(side->side)] = {{"amplitude_deg", units::RadToDeg(side->amplitude_rad)},
+                                   {"cost_before_deg2", Deg2(side->cost_before_rad2)},
+                                   {"cost_after_deg2", Deg2(side->cost_after_rad2)},
+                                   {"ferguson", ferguson},
+                                   {"frontal_moments_before_Nm", Moments(side->moments_before_Nm)},
+                                   {"frontal_moments_after_Nm", Moments(side->moments_after_Nm)},
+                                   {"equilibrium_after", side->bending_after.message}};
+  }
+  doc["sides"] = sides;
+  return doc.dump(2) + "\n";
+}
+
+std::string PersonalisationSegmentsCsv(const PersonalisationResult& r) {
+  std::ostringstream out;
+  out << std::setprecision(8);
+  out << "segment,fitted,alpha,alpha_sd,log_alpha_sd,well_determined,classification\n";
+  for (const SegmentFit& s : r.segments) {
+    out << SegmentName(s.kind) << ',' << (s.fitted ? 1 : 0) << ',' << s.alpha << ',' << s.alpha_sd << ','
+        << s.log_sd << ',' << (s.well_determined ? 1 : 0) << ',' << FlexibilityName(s.flexibility) << '\n';
+  }
+  return out.str();
+}
+
+std::string PersonalisationFergusonCsv(const PersonalisationResult& r) {
+  std::ostringstream out;
+  out << std::setprecision(8);
+  out << "side,segment,measured_deg,before_deg,after_deg\n";
+  auto cell = [](const std::optional<double>& v) {
+    std::ostringstream s;
+    s << std::setprecision(8);
+    if (v) s << units::RadToDeg(*v);
+    return s.str();
+  };
+  for (const auto& side : r.sides) {
+    if (!side) continue;
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      if (!side->ferguson_before_rad[k]) continue;
+      out << SideName(side->side) << ',' << SegmentName(static_cast<SegmentKind>(k)) << ','
+          << cell(side->measured_ferguson_rad[k]) << ',' << cell(side->ferguson_before_rad[k]) << ','
+          << cell(side->ferguson_after_rad[k]) << '\n';
+    }
+  }
+  return out.str();
+}
+
+}  // namespace spine

@@ -1,0 +1,457 @@
+#include "personalisation/personalisation.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include <coin/IpIpoptApplication.hpp>
+#include <coin/IpSolveStatistics.hpp>
+#include <coin/IpTNLP.hpp>
+
+#include "metrics/curve_angles.h"
+
+namespace spine {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+
+// One bending observation: a side simulated to its measured amplitude and the
+// Ferguson angles measured on it.
+struct Observation {
+  Side side = Side::kLeft;
+  BendingOptions options;
+  std::array<std::optional<double>, kNumSegmentKinds> measured_rad;
+};
+
+// Residuals r = Fs - Fb (rad) of every measured segment of every observation
+// and their Jacobian with respect to u, with warm-started equilibria.
+class FergusonResiduals {
+ public:
+  FergusonResiduals(const SpineModel& model, LateralBendingSimulator& simulator,
+                    std::vector<FactorParameter> parameters, SegmentFactors base,
+                    std::vector<Observation> observations, int* solves)
+      : model_(model),
+        simulator_(simulator),
+        parameters_(std::move(parameters)),
+        base_(base),
+        observations_(std::move(observations)),
+        warm_(observations_.size()),
+        solves_(solves) {}
+
+  int NumParameters() const { return static_cast<int>(parameters_.size()); }
+  int NumResiduals() const {
+    int m = 0;
+    for (const auto& o : observations_)
+      for (const auto& f : o.measured_rad) m += f.has_value();
+    return m;
+  }
+
+  /// False if an equilibrium could not be solved.
+  bool Evaluate(const Eigen::VectorXd& u, Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian) {
+    simulator_.SetJointStiffness(StiffnessForParameters(model_, parameters_, u, base_));
+    residual->resize(NumResiduals());
+    if (jacobian) jacobian->resize(NumResiduals(), NumParameters());
+    int row = 0;
+    for (size_t i = 0; i < observations_.size(); ++i) {
+      const Observation& o = observations_[i];
+      ++*solves_;
+      const FergusonSensitivity s = CalcFergusonSensitivity(
+          model_, simulator_, o.options, parameters_, warm_[i] ? &*warm_[i] : nullptr);
+      if (!s.summary.IsSolutionUsable()) return false;
+      warm_[i] = s.summary.solution;
+      for (int k = 0; k < kNumSegmentKinds; ++k) {
+        if (!o.measured_rad[k]) continue;
+        (*residual)[row] = *s.ferguson_rad[k] - *o.measured_rad[k];
+        if (jacobian) jacobian->row(row) = s.dferguson_du.row(k);
+        ++row;
+      }
+    }
+    return true;
+  }
+
+ private:
+  const SpineModel& model_;
+  LateralBendingSimulator& simulator_;
+  std::vector<FactorParameter> parameters_;
+  SegmentFactors base_;
+  std::vector<Observation> observations_;
+  std::vector<std::optional<EquilibriumPoint>> warm_;
+  int* solves_;
+};
+
+// Equation (2) as an Ipopt NLP in u = ln(alpha), objective in degrees^2,
+// exact gradient, Gauss-Newton Hessian 2 J^T J.
+class FergusonNlp : public Ipopt::TNLP {
+ public:
+  FergusonNlp(FergusonResiduals& residuals, Eigen::VectorXd u0, double lower, double upper)
+      : residuals_(residuals), u0_(std::move(u0)), lower_(lower), upper_(upper), u_final_(u0_) {}
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
+                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
+    n = residuals_.NumParameters();
+    m = 0;
+    nnz_jac_g = 0;
+    nnz_h_lag = n * (n + 1) / 2;
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
+                       Ipopt::Number*, Ipopt::Number*) override {
+    for (int i = 0; i < n; ++i) {
+      x_l[i] = lower_;
+      x_u[i] = upper_;
+    }
+    return true;
+  }
+
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool, Ipopt::Number*,
+                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
+    if (init_x) {
+      for (int i = 0; i < n; ++i) x[i] = u0_[i];
+    }
+    return true;
+  }
+
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
+    if (!Update(n, x)) return false;
+    obj_value = (kDegPerRad * residual_).squaredNorm();
+    return true;
+  }
+
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
+    if (!Update(n, x)) return false;
+    const Eigen::VectorXd g = 2.0 * kDegPerRad * kDegPerRad * jacobian_.transpose() * residual_;
+    for (int i = 0; i < n; ++i) grad_f[i] = g[i];
+    return true;
+  }
+
+  bool eval_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Number*) override {
+    return true;
+  }
+
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index,
+                  Ipopt::Index*, Ipopt::Index*, Ipopt::Number*) override {
+    return true;
+  }
+
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor,
+              Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* iRow,
+              Ipopt::Index* jCol, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      int k = 0;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j, ++k) {
+          iRow[k] = i;
+          jCol[k] = j;
+        }
+      return true;
+    }
+    if (!Update(n, x)) return false;
+    const Eigen::MatrixXd H = 2.0 * kDegPerRad * kDegPerRad * jacobian_.transpose() * jacobian_;
+    int k = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * H(i, j);
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    u_final_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+  }
+
+  const Eigen::VectorXd& u_final() const { return u_final_; }
+
+ private:
+  bool Update(Ipopt::Index n, const Ipopt::Number* x) {
+    const Eigen::Map<const Eigen::VectorXd> u(x, n);
+    if (valid_ && u == u_) return true;
+    u_ = u;
+    valid_ = residuals_.Evaluate(u_, &residual_, &jacobian_);
+    return valid_;
+  }
+
+  FergusonResiduals& residuals_;
+  Eigen::VectorXd u0_;
+  double lower_, upper_;
+  Eigen::VectorXd u_final_;
+  Eigen::VectorXd u_;
+  Eigen::VectorXd residual_;
+  Eigen::MatrixXd jacobian_;
+  bool valid_ = false;
+};
+
+std::string IpoptStatusName(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates:
+      return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed:
+      return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    default:
+      return "Ipopt_status_" + std::to_string(static_cast<int>(status));
+  }
+}
+
+bool IpoptSucceeded(Ipopt::ApplicationReturnStatus s) {
+  return s == Ipopt::Solve_Succeeded || s == Ipopt::Solved_To_Acceptable_Level ||
+         s == Ipopt::Search_Direction_Becomes_Too_Small;
+}
+
+Observation MakeObservation(const Patient& patient, Side side, const BendingOptions& base) {
+  Observation o;
+  o.side = side;
+  o.options = base;
+  o.options.side = side;
+  o.options.target_amplitude_rad = patient.bending(side)->amplitude_rad;
+  o.measured_rad = patient.bending(side)->ferguson_rad;
+  return o;
+}
+
+std::optional<double> MomentBelow(const BendingSummary& b, std::optional<Level> v) {
+  if (!v || *v >= kNumJoints) return std::nullopt;
+  return b.moment_F_Nm[*v].x();
+}
+
+}  // namespace
+
+std::string ProtocolName(PersonalisationProtocol protocol) {
+  return protocol == PersonalisationProtocol::kSequential ? "sequential" : "joint";
+}
+
+std::string PersonalisationStatusName(PersonalisationStatus status) {
+  switch (status) {
+    case PersonalisationStatus::kConverged:
+      return "converged";
+    case PersonalisationStatus::kOptimizerFailed:
+      return "optimizer_failed";
+    case PersonalisationStatus::kNoData:
+      return "no_data";
+    case PersonalisationStatus::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+bool PersonalisationOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(min_factor > 0.0 && min_factor < max_factor && std::isfinite(max_factor))) {
+    return fail("need 0 < min_factor < max_factor < inf");
+  }
+  if (!(ferguson_noise_sd_rad > 0.0)) return fail("ferguson_noise_sd_rad must be positive");
+  if (!(max_log_sd > 0.0)) return fail("max_log_sd must be positive");
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(tolerance > 0.0)) return fail("tolerance must be positive");
+  return bending.IsValid(error);
+}
+
+Table3Moments CalcTable3Moments(const SpineModel& model, const BendingSummary& bending) {
+  auto level = [&](SegmentKind kind, int which) -> std::optional<Level> {
+    const auto& s = model.segments[static_cast<int>(kind)];
+    if (!s) return std::nullopt;
+    return which == 0 ? s->upper_end : which == 1 ? s->apex : s->lower_end;
+  };
+  Table3Moments m;
+  m.lt_apex = MomentBelow(bending, level(SegmentKind::kLeftThoracic, 1));
+  m.t_limit = MomentBelow(bending, level(SegmentKind::kRightThoracic, 0));
+  m.rt_apex = MomentBelow(bending, level(SegmentKind::kRightThoracic, 1));
+  m.tl_limit = MomentBelow(bending, level(SegmentKind::kRightThoracic, 2));
+  m.ll_apex = MomentBelow(bending, level(SegmentKind::kLeftLumbar, 1));
+  return m;
+}
+
+PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patient& patient,
+                                           const PersonalisationOptions& options) {
+  PersonalisationResult result;
+  result.protocol = options.protocol;
+  std::string error;
+  if (!options.IsValid(&error)) {
+    result.message = "PersonalisationOptions: " + error;
+    return result;
+  }
+  SegmentFactors factors{};  // start: Table 1 (all factors 1)
+  for (int k = 0; k < kNumSegmentKinds; ++k) result.segments[k].kind = static_cast<SegmentKind>(k);
+
+  // Which segments have data, per side.
+  auto measured_on = [&](Side side, int k) {
+    const auto& b = patient.bending(side);
+    return model.segments[k] && b && b->ferguson_rad[k].has_value();
+  };
+  struct Stage {
+    std::vector<Side> sides;
+    std::vector<int> segments;
+  };
+  std::vector<Stage> stages;
+  const int LT = static_cast<int>(SegmentKind::kLeftThoracic);
+  const int RT = static_cast<int>(SegmentKind::kRightThoracic);
+  const int LL = static_cast<int>(SegmentKind::kLeftLumbar);
+  if (options.protocol == PersonalisationProtocol::kSequential) {
+    Stage left{{Side::kLeft}, {}}, right{{Side::kRight}, {}};
+    for (int k : {LT, LL}) {
+      if (measured_on(Side::kLeft, k)) left.segments.push_back(k);
+    }
+    if (measured_on(Side::kRight, RT)) right.segments.push_back(RT);
+    if (!left.segments.empty()) stages.push_back(left);
+    if (!right.segments.empty()) stages.push_back(right);
+  } else {
+    Stage joint;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      if (patient.bending(side)) joint.sides.push_back(side);
+    }
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      if (measured_on(Side::kLeft, k) || measured_on(Side::kRight, k)) joint.segments.push_back(k);
+    }
+    if (!joint.segments.empty()) stages.push_back(joint);
+  }
+  if (stages.empty()) {
+    result.status = PersonalisationStatus::kNoData;
+    result.message = "no measured Ferguson angle on a present segment: nothing to personalise";
+    return result;
+  }
+
+  LateralBendingSimulator simulator(model);
+  const double lower = std::log(options.min_factor), upper = std::log(options.max_factor);
+  bool all_ok = true;
+  std::ostringstream message;
+  for (const Stage& stage : stages) {
+    std::vector<FactorParameter> parameters;
+    Eigen::VectorXd u0(stage.segments.size());
+    for (size_t p = 0; p < stage.segments.size(); ++p) {
+      parameters.push_back({static_cast<SegmentKind>(stage.segments[p]), 0});
+      u0[static_cast<int>(p)] = std::log(factors[stage.segments[p]].alpha);
+    }
+    std::vector<Observation> observations;
+    for (Side side : stage.sides) observations.push_back(MakeObservation(patient, side, options.bending));
+    FergusonResiduals residuals(model, simulator, parameters, factors, observations,
+                                &result.equilibrium_solves);
+    Eigen::VectorXd r0;
+    if (!residuals.Evaluate(u0, &r0, nullptr)) {
+      result.status = PersonalisationStatus::kOptimizerFailed;
+      result.message = "the bending equilibrium at the start values could not be solved";
+      return result;
+    }
+    const double cost0 = r0.squaredNorm();
+
+    Ipopt::SmartPtr<FergusonNlp> nlp = new FergusonNlp(residuals, u0, lower, upper);
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetIntegerValue("max_iter", options.max_iterations);
+    app->Options()->SetNumericValue("tol", options.tolerance);
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
+    app->Options()->SetStringValue("hessian_approximation", "exact");
+    Ipopt::ApplicationReturnStatus status = app->Initialize();
+    if (status == Ipopt::Solve_Succeeded) status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
+    result.ipopt_status.push_back(IpoptStatusName(status));
+    if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); IsValid(stats)) {
+      result.ipopt_iterations += stats->IterationCount();
+    }
+    Eigen::VectorXd u = nlp->u_final();
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    const bool evaluated = residuals.Evaluate(u, &r, &J);
+    bool stage_ok = IpoptSucceeded(status) && evaluated;
+    if (!evaluated || r.squaredNorm() > cost0) {
+      // Never end above the start: keep it and say so.
+      u = u0;
+      residuals.Evaluate(u, &r, &J);
+      message << "stage kept its start values (optimizer ended at a higher cost); ";
+      stage_ok = false;
+    }
+    all_ok = all_ok && stage_ok;
+
+    // Uncertainty from the curvature of the cost: Cov(u) = s^2 (J^T J)^-1.
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(JtJ);
+    // Eigenvalues below this fraction of the largest are treated as zero:
+    // the data do not constrain those directions at all.
+    constexpr double kRankTolerance = 1e-12;
+    const double floor = kRankTolerance * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
+    Eigen::VectorXd inv = eig.eigenvalues().unaryExpr(
+        [&](double l) { return l > floor ? 1.0 / l : std::numeric_limits<double>::infinity(); });
+    const Eigen::MatrixXd V = eig.eigenvectors();
+    for (size_t p = 0; p < stage.segments.size(); ++p) {
+      const int k = stage.segments[p];
+      double var = 0.0;
+      for (int e = 0; e < inv.size(); ++e) {
+        const double w = V(static_cast<int>(p), e);
+        if (w != 0.0) var += w * w * inv[e];
+      }
+      const double log_sd = options.ferguson_noise_sd_rad * std::sqrt(var);
+      SegmentFit& fit = result.segments[k];
+      fit.fitted = true;
+      fit.alpha = std::exp(u[static_cast<int>(p)]);
+      fit.log_sd = log_sd;
+      fit.alpha_sd = fit.alpha * log_sd;
+      fit.well_determined = log_sd <= options.max_log_sd;
+      fit.flexibility = ClassifyFlexibility(fit.alpha);
+      factors[k].alpha = fit.alpha;
+    }
+  }
+  result.factors = factors;
+
+  // Report both sides before (all factors 1) and after.
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    if (!patient.bending(side)) continue;
+    SideFit fit;
+    fit.side = side;
+    fit.amplitude_rad = patient.bending(side)->amplitude_rad;
+    fit.measured_ferguson_rad = patient.bending(side)->ferguson_rad;
+    BendingOptions bo = options.bending;
+    bo.side = side;
+    bo.target_amplitude_rad = fit.amplitude_rad;
+    for (int pass = 0; pass < 2; ++pass) {
+      simulator.SetJointStiffness(CalcJointStiffness(model, pass == 0 ? SegmentFactors{} : factors));
+      ++result.equilibrium_solves;
+      const BendingSummary b = simulator.Solve(bo);
+      double cost = 0.0;
+      for (int k = 0; k < kNumSegmentKinds; ++k) {
+        if (!model.segments[k]) continue;
+        const double f = CalcFergusonAngle(b.pose, *model.segments[k]);
+        (pass == 0 ? fit.ferguson_before_rad : fit.ferguson_after_rad)[k] = f;
+        if (fit.measured_ferguson_rad[k]) cost += std::pow(f - *fit.measured_ferguson_rad[k], 2);
+      }
+      (pass == 0 ? fit.cost_before_rad2 : fit.cost_after_rad2) = cost;
+      (pass == 0 ? fit.moments_before_Nm : fit.moments_after_Nm) = CalcTable3Moments(model, b);
+      if (pass == 1) fit.bending_after = b;
+    }
+    result.total_cost_before_rad2 += fit.cost_before_rad2;
+    result.total_cost_after_rad2 += fit.cost_after_rad2;
+    result.sides[side == Side::kLeft ? 0 : 1] = fit;
+  }
+  result.status = all_ok ? PersonalisationStatus::kConverged : PersonalisationStatus::kOptimizerFailed;
+  message << ProtocolName(options.protocol) << " personalisation: cost " << result.total_cost_before_rad2 * kDegPerRad * kDegPerRad
+          << " -> " << result.total_cost_after_rad2 * kDegPerRad * kDegPerRad << " deg^2 in "
+          << result.ipopt_iterations << " Ipopt iterations, " << result.equilibrium_solves
+          << " equilibrium solves";
+  result.message = message.str();
+  return result;
+}
+
+}  // namespace spine

@@ -1,0 +1,96 @@
+#pragma once
+// Synthetic scoliotic patients with a hidden truth (docs/phantom.md).
+//
+// The truth that generates a patient's "measurements" is richer than the
+// models that fit them: perturbed joint centres, per-level stiffness jitter
+// within each segment, exact (noise-free) landmarks, optional hidden effects
+// (below); the measurements carry clinical noise. Fitting tools read only the
+// Patient; the PhantomTruth is written to a separate truth/ folder.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "anatomy/morphometry.h"
+#include "anatomy/parametric_spine.h"
+#include "anatomy/patient.h"
+#include "model/spine_model.h"
+
+namespace spine {
+
+/// Effects the fitting models leave out, switchable in the truth.
+enum class HiddenEffect {
+  kPreloadStiffening,   ///< gravity / axial preload: stiffness grows caudally
+  kApexConcentration,   ///< stiffness reduction concentrated at apex +-1 (Perdriolle)
+  kSagittalStiffness,   ///< beta != 1 in the truth
+  kMobilePelvis,        ///< the pelvis tilts with the bending (the radiograph's reference moves)
+  kScapularMarkerSliding,  ///< T4 lateral markers ride on the scapula (marker trials)
+  kNonlinearSpring,     ///< M = (1 + c |r|^2) K r in the truth
+};
+inline constexpr int kNumHiddenEffects = 6;
+std::string HiddenEffectName(HiddenEffect effect);
+std::optional<HiddenEffect> ParseHiddenEffect(const std::string& name);
+
+struct PhantomOptions {
+  uint64_t seed = 1;
+  std::vector<HiddenEffect> effects;
+  /// Measurement noise (SDs); set all to zero for noise-free data.
+  double ferguson_noise_sd_rad = 1.8 * 3.14159265358979323846 / 180.0;  ///< Stokes 1993
+  double amplitude_noise_sd_rad = 0.5 * 3.14159265358979323846 / 180.0;
+  double landmark_noise_sd_m = 0.5e-3;   ///< 3D reconstruction landmarks
+  double radiograph_noise_sd_m = 1.0e-3; ///< endplate midpoints on bending radiographs
+  /// Truth-model departures from the nominal model (not noise: structure).
+  double joint_offset_sd_m = 3.0e-3;     ///< joint centres vs the nominal rule
+  double level_jitter_log_sd = 0.10;     ///< per-level stiffness within a segment
+  /// Sizes of the hidden effects, when switched on (clinically plausible).
+  double preload_stiffening = 0.8;       ///< K *= 1 + s * (share of trunk weight above)
+  double apex_flexibility = 0.45;        ///< K at apex +-1 scaled by this, rest renormalised
+  double sagittal_beta = 3.0;
+  double pelvic_tilt_per_amplitude = 0.2;
+  double nonlinear_stiffening_per_rad2 = 40.0;
+  /// If set, these truth alphas (LT, RT, LL) instead of fitting Table 2 targets.
+  std::optional<std::array<double, kNumSegmentKinds>> alpha;
+  /// If set, these bending amplitudes (left, right) instead of sampling Table 2.
+  std::optional<std::array<double, 2>> amplitude_rad;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// The hidden truth of a phantom patient (never read by fitting tools).
+struct PhantomTruth {
+  uint64_t seed = 0;
+  std::vector<HiddenEffect> effects;
+  ParametricSpineSpec spec;           ///< the generating spine
+  std::array<double, kNumSegmentKinds> alpha{};  ///< truth segment factors (1 if absent)
+  std::array<double, kNumJoints> level_factor{};  ///< per-level multiplier of all principal terms
+  std::array<Eigen::Vector3d, kNumJoints> joint_offset_G_m;
+  double spring_stiffening_per_rad2 = 0.0;
+  double beta = 1.0;
+  double pelvic_tilt_per_amplitude = 0.0;
+  /// Table 2 targets the alphas were fitted to (cohort mode), rad.
+  std::array<std::array<std::optional<double>, kNumSegmentKinds>, 2> target_ferguson_rad;
+  /// Noise-free truth per side [left, right].
+  std::array<double, 2> amplitude_rad{};  ///< reached, as the radiograph reads it
+  std::array<std::array<std::optional<double>, kNumSegmentKinds>, 2> ferguson_rad;
+  std::array<std::array<Eigen::Isometry3d, kNumVertebrae>, 2> bent_X_G_V;
+  Patient exact_patient;              ///< landmarks without noise
+};
+
+struct Phantom {
+  Patient patient;  ///< what the fitting tools see (noisy measurements)
+  PhantomTruth truth;
+};
+
+/// One phantom patient, deterministic for options.seed.
+/// @throws std::invalid_argument for invalid options; std::runtime_error if
+/// the truth bending cannot be solved (then try another seed).
+Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffness,
+                    const MorphometryTable& morphometry);
+
+/// The truth's spine model (richer than the fitting model).
+SpineModel BuildTruthModel(const PhantomTruth& truth, const StiffnessTable& stiffness,
+                           const MorphometryTable& morphometry);
+
+}  // namespace spine

@@ -1,0 +1,166 @@
+#include "personalisation/personalisation.h"
+
+#include <gtest/gtest.h>
+
+#include "io/patient_json.h"
+#include "io/units.h"
+#include "phantom/phantom_patient.h"
+#include "test_support.h"
+
+namespace spine {
+namespace {
+
+using units::DegToRad;
+
+PhantomOptions NoiseFree(uint64_t seed) {
+  PhantomOptions o;
+  o.seed = seed;
+  o.ferguson_noise_sd_rad = o.amplitude_noise_sd_rad = 0.0;
+  o.landmark_noise_sd_m = o.radiograph_noise_sd_m = 0.0;
+  o.level_jitter_log_sd = 0.0;  // per-segment alpha only
+  return o;
+}
+
+TEST(BendingSensitivity, FergusonGradientMatchesFiniteDifferences) {
+  const Patient patient = ReadPatient(testing::ExamplePatientDir());
+  const SpineModel model = BuildSpineModel(patient, testing::Table1(), testing::Morphometry());
+  LateralBendingSimulator simulator(model);
+  const std::vector<FactorParameter> params = {
+      {SegmentKind::kLeftThoracic, 0}, {SegmentKind::kRightThoracic, 0}, {SegmentKind::kLeftLumbar, 0},
+      {SegmentKind::kRightThoracic, 1}};
+  const Eigen::Vector4d u(std::log(0.6), std::log(1.7), std::log(2.5), std::log(1.3));
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    BendingOptions options;
+    options.side = side;
+    options.target_amplitude_rad = DegToRad(17);
+    simulator.SetJointStiffness(StiffnessForParameters(model, params, u, {}));
+    const FergusonSensitivity s = CalcFergusonSensitivity(model, simulator, options, params, nullptr);
+    ASSERT_TRUE(s.summary.IsSolutionUsable());
+    const double h = 1e-5;  // central differences in ln(alpha)
+    for (int p = 0; p < 4; ++p) {
+      Eigen::Vector4d up = u, um = u;
+      up[p] += h;
+      um[p] -= h;
+      simulator.SetJointStiffness(StiffnessForParameters(model, params, up, {}));
+      const FergusonSensitivity sp = CalcFergusonSensitivity(model, simulator, options, {}, nullptr);
+      simulator.SetJointStiffness(StiffnessForParameters(model, params, um, {}));
+      const FergusonSensitivity sm = CalcFergusonSensitivity(model, simulator, options, {}, nullptr);
+      for (int k = 0; k < kNumSegmentKinds; ++k) {
+        const double fd = (*sp.ferguson_rad[k] - *sm.ferguson_rad[k]) / (2 * h);
+        EXPECT_NEAR(s.dferguson_du(k, p), fd, 1e-7 + 1e-5 * std::abs(fd))
+            << SideName(side) << " segment " << k << " parameter " << p;
+      }
+    }
+  }
+}
+
+TEST(Personalisation, CostNeverIncreasesAndIpoptStatusIsReported) {
+  const Patient patient = ReadPatient(testing::ExamplePatientDir());
+  const SpineModel model = BuildSpineModel(patient, testing::Table1(), testing::Morphometry());
+  for (auto protocol : {PersonalisationProtocol::kSequential, PersonalisationProtocol::kJoint}) {
+    PersonalisationOptions options;
+    options.protocol = protocol;
+    const PersonalisationResult r = PersonaliseStiffness(model, patient, options);
+    EXPECT_FALSE(r.ipopt_status.empty());
+    EXPECT_LE(r.total_cost_after_rad2, r.total_cost_before_rad2 * (1 + 1e-12)) << r.message;
+    // The example (Table 2 means) is far from the nominal model: the fit
+    // must at least remove a quarter of the cost.
+    EXPECT_LT(r.total_cost_after_rad2, 0.75 * r.total_cost_before_rad2) << r.message;
+    for (const auto& side : r.sides) ASSERT_TRUE(side.has_value());
+  }
+}
+
+TEST(Personalisation, IpoptFailureIsAStatusNotACrash) {
+  const Patient patient = ReadPatient(testing::ExamplePatientDir());
+  const SpineModel model = BuildSpineModel(patient, testing::Table1(), testing::Morphometry());
+  PersonalisationOptions options;
+  options.max_iterations = 1;  // cannot converge in one iteration
+  const PersonalisationResult r = PersonaliseStiffness(model, patient, options);
+  EXPECT_EQ(r.status, PersonalisationStatus::kOptimizerFailed) << r.message;
+  EXPECT_NE(r.ipopt_status.front().find("Maximum_Iterations"), std::string::npos);
+  EXPECT_LE(r.total_cost_after_rad2, r.total_cost_before_rad2 * (1 + 1e-12));
+}
+
+TEST(Personalisation, NoDataIsReported) {
+  Patient patient = ReadPatient(testing::ExamplePatientDir());
+  patient.left_bending.reset();
+  patient.right_bending.reset();
+  const SpineModel model = BuildSpineModel(patient, testing::Table1(), testing::Morphometry());
+  EXPECT_EQ(PersonaliseStiffness(model, patient).status, PersonalisationStatus::kNoData);
+}
+
+// Truth with only per-segment alpha (no joint perturbation, no per-level
+// jitter, no hidden effect) and no noise: the fit must find the truth.
+TEST(Personalisation, NoiseFreePhantomRecoversAlphaWithinTwoPercent) {
+  for (uint64_t seed : {11u, 12u, 13u}) {
+    PhantomOptions o = NoiseFree(seed);
+    o.joint_offset_sd_m = 0.0;
+    o.alpha = std::array<double, 3>{0.5, 2.0, 1.5};
+    const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    const SpineModel model = BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+    for (auto protocol : {PersonalisationProtocol::kJoint, PersonalisationProtocol::kSequential}) {
+      PersonalisationOptions options;
+      options.protocol = protocol;
+      const PersonalisationResult r = PersonaliseStiffness(model, phantom.patient, options);
+      ASSERT_TRUE(r.IsSolutionUsable()) << r.message;
+      for (int k = 0; k < kNumSegmentKinds; ++k) {
+        // The joint protocol identifies every alpha from noise-free data;
+        // the sequential one fits LT and LL with RT still at 1 and so is
+        // biased: it is checked only for convergence and cost.
+        if (protocol == PersonalisationProtocol::kJoint) {
+          EXPECT_NEAR(r.segments[k].alpha, phantom.truth.alpha[k], 0.02 * phantom.truth.alpha[k])
+              << "seed " << seed << " " << SegmentName(static_cast<SegmentKind>(k));
+        }
+      }
+      EXPECT_LT(r.total_cost_after_rad2, r.total_cost_before_rad2);
+    }
+  }
+}
+
+// With clinical noise and the full truth (perturbed joints, per-level
+// jitter), the truth lies within two reported SDs (95% if calibrated) of
+// the fit in at least 90% of 50 patients.
+TEST(Personalisation, ReportedUncertaintyCoversTheTruth) {
+  int covered = 0, total = 0;
+  for (uint64_t seed = 100; seed < 150; ++seed) {
+    PhantomOptions o;
+    o.seed = seed;
+    const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    const SpineModel model = BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+    PersonalisationOptions options;
+    options.protocol = PersonalisationProtocol::kJoint;
+    const PersonalisationResult r = PersonaliseStiffness(model, phantom.patient, options);
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      const SegmentFit& f = r.segments[k];
+      if (!f.fitted) continue;
+      ++total;
+      // In ln(alpha), where the uncertainty is computed; a fit at a bound
+      // with the truth beyond it counts as covered.
+      const double err = std::abs(std::log(f.alpha) - std::log(phantom.truth.alpha[k]));
+      covered += err <= 2.0 * f.log_sd + 1e-9;
+    }
+  }
+  EXPECT_GE(covered, 0.9 * total) << covered << " of " << total;
+}
+
+TEST(Personalisation, TinyBendingAmplitudeIsFlaggedPoorlyDetermined) {
+  for (double amplitude_deg : {3.0, 35.0}) {
+    PhantomOptions o = NoiseFree(21);
+    o.alpha = std::array<double, 3>{0.7, 1.0, 1.5};
+    o.amplitude_rad = std::array<double, 2>{DegToRad(amplitude_deg), DegToRad(amplitude_deg)};
+    const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    const SpineModel model = BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+    PersonalisationOptions options;
+    options.protocol = PersonalisationProtocol::kJoint;
+    const PersonalisationResult r = PersonaliseStiffness(model, phantom.patient, options);
+    const SegmentFit& ll = r.segments[static_cast<int>(SegmentKind::kLeftLumbar)];
+    if (amplitude_deg < 10) {
+      EXPECT_FALSE(ll.well_determined) << "SD(ln alpha) = " << ll.log_sd;
+    } else {
+      EXPECT_TRUE(ll.well_determined) << "SD(ln alpha) = " << ll.log_sd;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace spine

@@ -1,0 +1,66 @@
+// spine-personalize PATIENT_DIR --out OUT_DIR [--protocol sequential|joint]
+//                   [--sensitivity N [--seed S]]
+// Personalises the segment stiffness factors to the bending radiographs.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "io/output_dir.h"
+#include "io/patient_json.h"
+#include "io/personalisation_report.h"
+#include "io/sensitivity_report.h"
+#include "io/tables.h"
+#include "personalisation/personalisation.h"
+#include "personalisation/sensitivity_study.h"
+#include "tool_common.h"
+#include "version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Personalise the frontal stiffness factors alpha of the scoliotic segments to the "
+               "left/right bending radiographs (Petit et al. 2004), with Ipopt."};
+  app.set_version_flag("--version", spine::Version());
+  std::string patient_dir, out_dir, protocol = "sequential";
+  std::string stiffness_path = spine::DefaultStiffnessTablePath();
+  int sensitivity_runs = 0;
+  uint64_t seed = 2004;
+  app.add_option("patient", patient_dir, "Patient folder (holding patient.json)")->required();
+  app.add_option("--out", out_dir, "Output folder (written whole or not at all)")->required();
+  app.add_option("--protocol", protocol, "sequential (the paper's: left then right) or joint")
+      ->check(CLI::IsMember({"sequential", "joint"}));
+  app.add_option("--sensitivity", sensitivity_runs,
+                 "Also run the sensitivity study: N runs with joint centres perturbed by 10 mm SD")
+      ->check(CLI::Range(2, 1000));
+  app.add_option("--seed", seed, "Seed of the sensitivity study's perturbations");
+  app.add_option("--stiffness", stiffness_path, "Stiffness table CSV (default: Table 1, 2004)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
+  }
+  return spine::tools::RunTool("spine-personalize", [&]() {
+    const spine::Patient patient = spine::ReadPatient(patient_dir);
+    const spine::StiffnessTable stiffness = spine::LoadStiffnessTable(stiffness_path);
+    const spine::MorphometryTable morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+    const spine::SpineModel model = spine::BuildSpineModel(patient, stiffness, morphometry);
+    spine::PersonalisationOptions options;
+    options.protocol = protocol == "joint" ? spine::PersonalisationProtocol::kJoint
+                                           : spine::PersonalisationProtocol::kSequential;
+    const spine::PersonalisationResult result = spine::PersonaliseStiffness(model, patient, options);
+
+    spine::OutputDirectory out(out_dir);
+    out.WriteFile("result.json", spine::PersonalisationResultToJson(model, result, spine::Version()));
+    out.WriteFile("segments.csv", spine::PersonalisationSegmentsCsv(result));
+    out.WriteFile("ferguson.csv", spine::PersonalisationFergusonCsv(result));
+    if (sensitivity_runs > 0) {
+      spine::SensitivityOptions so;
+      so.runs = sensitivity_runs;
+      so.seed = seed;
+      so.personalisation = options;
+      const spine::SensitivityResult sensitivity = spine::RunSensitivityStudy(patient, stiffness, morphometry, so);
+      out.WriteFile("sensitivity.json", spine::SensitivityResultToJson(sensitivity, so));
+    }
+    out.Commit();
+    std::cerr << "spine-personalize: " << patient.id << ": " << result.message << "\n";
+    return result.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;
+  });
+}
