@@ -36,6 +36,12 @@ target_link_libraries(tools_test PRIVATE libspine_test_support nlohmann_json::nl
 add_dependencies(tools_test spine-bend)
 gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
 
+# Validation against the papers' published numbers (ctest -L validation).
+add_executable(validation_tests validation_personalisation_test.cc)
+target_link_libraries(validation_tests PRIVATE libspine_test_support GTest::gtest_main libspine_warnings)
+target_compile_definitions(validation_tests PRIVATE LIBSPINE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+gtest_discover_tests(validation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
+
 # cmake --install, then find_package(libspine) from another project.
 add_test(NAME install_and_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -1,22 +1,45 @@
+// spine-phantom patient --seed S [--effect NAME ...] --out DIR
+// spine-phantom cohort --n N --seed S --out DIR
 // spine-phantom example --out DIR
-// Writes synthetic patients in the documented patient format.
+// Writes synthetic patients in the documented patient format, each with a
+// separate truth/ folder that no fitting tool reads.
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <iostream>
+#include <sstream>
 
+#include "core/error.h"
 #include "io/output_dir.h"
 #include "io/patient_json.h"
+#include "io/phantom_json.h"
 #include "io/tables.h"
 #include "phantom/example_patient.h"
+#include "phantom/phantom_patient.h"
 #include "tool_common.h"
 #include "version.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Synthetic scoliotic patients in the libspine patient format."};
+  CLI::App app{"Synthetic scoliotic patients with a hidden truth, in the libspine patient format."};
   app.set_version_flag("--version", spine::Version());
   app.require_subcommand(1);
   std::string out_dir;
-  CLI::App* example = app.add_subcommand("example", "The bundled example patient (Table 2 means, RT-LL)");
+  uint64_t seed = 1;
+  int count = 10;
+  std::vector<std::string> effects;
+  CLI::App* patient = app.add_subcommand("patient", "One phantom patient");
+  patient->add_option("--seed", seed, "Random seed (same seed, same bytes)");
+  patient->add_option("--effect", effects, "Hidden effect(s) in the truth")
+      ->check(CLI::IsMember({"preload_stiffening", "apex_concentration", "sagittal_stiffness",
+                             "mobile_pelvis", "scapular_marker_sliding", "nonlinear_spring"}));
+  std::string id;
+  patient->add_option("--id", id, "Patient id (default phantom-SEED)");
+  patient->add_option("--out", out_dir, "Patient folder to write")->required();
+  CLI::App* cohort = app.add_subcommand("cohort", "N patients following Table 2 of Petit 2004");
+  cohort->add_option("--n", count, "Number of patients")->check(CLI::Range(1, 100000));
+  cohort->add_option("--seed", seed, "Seed of the first patient (patient i uses seed + i)");
+  cohort->add_option("--out", out_dir, "Cohort folder to write")->required();
+  CLI::App* example = app.add_subcommand("example", "The deterministic Table 2 means patient (no truth)");
   example->add_option("--out", out_dir, "Patient folder to write")->required();
   try {
     app.parse(argc, argv);
@@ -24,11 +47,42 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
   }
   return spine::tools::RunTool("spine-phantom", [&]() {
-    const spine::Patient patient =
-        spine::MakeExamplePatient(spine::LoadMorphometryTable(spine::DefaultMorphometryPath()));
+    const spine::StiffnessTable stiffness = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
+    const spine::MorphometryTable morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+    if (example->parsed()) {
+      spine::OutputDirectory out(out_dir);
+      out.WriteFile("patient.json", spine::PatientToJson(spine::MakeExamplePatient(morphometry)));
+      out.Commit();
+      return spine::tools::kExitOk;
+    }
+    spine::PhantomOptions options;
+    for (const std::string& name : effects) options.effects.push_back(*spine::ParseHiddenEffect(name));
+    if (patient->parsed()) {
+      options.seed = seed;
+      spine::Phantom phantom = spine::MakePhantom(options, stiffness, morphometry);
+      if (!id.empty()) phantom.patient.id = phantom.truth.exact_patient.id = id;
+      spine::WritePhantom(phantom, out_dir, spine::Version());
+      return spine::tools::kExitOk;
+    }
+    // Cohort: every patient in its own folder, a manifest, failures reported.
     spine::OutputDirectory out(out_dir);
-    out.WriteFile("patient.json", spine::PatientToJson(patient));
+    std::ostringstream manifest;
+    manifest << "patient_id,patient_dir,seed\n";
+    int failed = 0;
+    for (int i = 0; i < count; ++i) {
+      options.seed = seed + static_cast<uint64_t>(i);
+      try {
+        const spine::Phantom phantom = spine::MakePhantom(options, stiffness, morphometry);
+        spine::WritePhantom(phantom, out.PathOf(phantom.patient.id), spine::Version());
+        manifest << phantom.patient.id << ',' << phantom.patient.id << ',' << options.seed << '\n';
+      } catch (const std::runtime_error& e) {
+        ++failed;
+        std::cerr << "spine-phantom: seed " << options.seed << " skipped: " << e.what() << "\n";
+      }
+    }
+    out.WriteFile("manifest.csv", manifest.str());
     out.Commit();
-    return spine::tools::kExitOk;
+    std::cerr << "spine-phantom: " << (count - failed) << " patients written, " << failed << " failed\n";
+    return failed == 0 ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }

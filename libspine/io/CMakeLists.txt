@@ -7,4 +7,5 @@ target_sources(libspine PRIVATE
   output_dir.cc
   personalisation_report.cc
   sensitivity_report.cc
+  phantom_json.cc
 )

@@ -1,0 +1,17 @@
+#pragma once
+// truth/truth.json of a phantom patient (docs/phantom.md). Fitting tools
+// never read it; scoring and tests do.
+#include <string>
+
+#include "phantom/phantom_patient.h"
+
+namespace spine {
+
+/// The hidden truth, mm and degrees like every file.
+std::string PhantomTruthToJson(const PhantomTruth& truth, const std::string& program_version);
+
+/// Writes PATIENT_DIR/patient.json and PATIENT_DIR/truth/{truth.json,
+/// exact_patient.json} whole or not at all.
+void WritePhantom(const Phantom& phantom, const std::string& patient_dir, const std::string& program_version);
+
+}  // namespace spine
