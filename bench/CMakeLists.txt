@@ -1,2 +1,4 @@
 add_executable(bench_bending bench_bending.cc)
 target_link_libraries(bench_bending PRIVATE libspine libspine_warnings)
+add_executable(bench_personalise bench_personalise.cc)
+target_link_libraries(bench_personalise PRIVATE libspine libspine_warnings)

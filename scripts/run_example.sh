@@ -5,12 +5,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-PATIENT=share/examples/example01
-OUT=out/example01
+PATIENT=share/examples/phantom01
+OUT=out/phantom01
 mkdir -p "$OUT"
 for side in left right; do
   ./build/tools/spine-bend "$PATIENT" --side "$side" --out "$OUT/bend-$side"
 done
+./build/tools/spine-personalize "$PATIENT" --out "$OUT/personalize"
 echo
 echo "Results in $OUT:"
 find "$OUT" -type f | sort

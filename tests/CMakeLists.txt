@@ -50,3 +50,4 @@ set_tests_properties(install_and_find_package PROPERTIES LABELS install TIMEOUT 
 # Domain test suites kept in their own fragments.
 include(${CMAKE_CURRENT_SOURCE_DIR}/mesh_tests.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/rendering_tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/ik_tests.cmake OPTIONAL)
