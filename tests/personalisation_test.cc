@@ -49,6 +49,9 @@ TEST(BendingSensitivity, FergusonGradientMatchesFiniteDifferences) {
         const double fd = (*sp.ferguson_rad[k] - *sm.ferguson_rad[k]) / (2 * h);
         EXPECT_NEAR(s.dferguson_du(k, p), fd, 1e-7 + 1e-5 * std::abs(fd))
             << SideName(side) << " segment " << k << " parameter " << p;
+        const double fd_sagittal = (*sp.sagittal_rad[k] - *sm.sagittal_rad[k]) / (2 * h);
+        EXPECT_NEAR(s.dsagittal_du(k, p), fd_sagittal, 1e-7 + 1e-5 * std::abs(fd_sagittal))
+            << "sagittal " << SideName(side) << " segment " << k << " parameter " << p;
       }
     }
   }
@@ -159,6 +162,42 @@ TEST(Personalisation, TinyBendingAmplitudeIsFlaggedPoorlyDetermined) {
     } else {
       EXPECT_TRUE(ll.well_determined) << "SD(ln alpha) = " << ll.log_sd;
     }
+  }
+}
+
+}  // namespace
+}  // namespace spine
+
+namespace spine {
+namespace {
+
+// The paper's discussion: with sagittal measurements, beta is fitted too.
+TEST(Personalisation, SagittalMeasurementsFitBeta) {
+  PhantomOptions o = NoiseFree(31);
+  o.joint_offset_sd_m = 0.0;
+  o.alpha = std::array<double, 3>{0.6, 1.8, 1.4};
+  o.effects = {HiddenEffect::kSagittalStiffness};  // truth beta = 3 everywhere
+  o.sagittal_measurements = true;
+  const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  const SpineModel model = BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+  PersonalisationOptions options;
+  options.protocol = PersonalisationProtocol::kJoint;
+  const PersonalisationResult with = PersonaliseStiffness(model, phantom.patient, options);
+  ASSERT_TRUE(with.IsSolutionUsable()) << with.message;
+  options.fit_sagittal = false;
+  const PersonalisationResult without = PersonaliseStiffness(model, phantom.patient, options);
+  double sagittal_with = 0, sagittal_without = 0;
+  for (int s = 0; s < 2; ++s) {
+    sagittal_with += with.sides[s]->sagittal_cost_after_rad2;
+    sagittal_without += without.sides[s]->sagittal_cost_after_rad2;
+  }
+  EXPECT_LT(sagittal_with, 0.1 * sagittal_without);
+  for (int k = 0; k < kNumSegmentKinds; ++k) {
+    const SegmentFit& f = with.segments[k];
+    EXPECT_TRUE(f.beta_fitted);
+    EXPECT_FALSE(without.segments[k].beta_fitted);
+    EXPECT_NEAR(f.beta, 3.0, 0.05 * 3.0) << SegmentName(f.kind);
+    EXPECT_NEAR(f.alpha, phantom.truth.alpha[k], 0.05 * phantom.truth.alpha[k]) << SegmentName(f.kind);
   }
 }
 

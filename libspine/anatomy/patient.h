@@ -35,6 +35,9 @@ struct BendingMeasurement {
   /// Signed Ferguson angle per segment, rad (positive = convex toward the
   /// segment's named side); nullopt when not measured.
   std::array<std::optional<double>, kNumSegmentKinds> ferguson_rad;
+  /// Sagittal Ferguson angle per segment, rad (CalcSagittalFergusonAngle:
+  /// + = kyphotic), when a lateral bending radiograph was reconstructed.
+  std::array<std::optional<double>, kNumSegmentKinds> sagittal_ferguson_rad;
   /// Endplate midpoints per vertebra, when read on the radiograph.
   std::array<std::optional<FrontalEndplateMidpoints>, kNumVertebrae> endplate_midpoints;
 };

@@ -154,7 +154,7 @@ CurveSegments ReadSegments(const Reader& rd, const json& node) {
 }
 
 BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::string& field) {
-  rd.OnlyKeys(node, {"amplitude", "ferguson", "endplate_midpoints"}, field, "field");
+  rd.OnlyKeys(node, {"amplitude", "ferguson", "sagittal_ferguson", "endplate_midpoints"}, field, "field");
   BendingMeasurement m;
   const double amplitude_deg = rd.Number(rd.Child(node, "amplitude", field), field + ".amplitude");
   if (std::abs(amplitude_deg) > 90.0) {
@@ -162,16 +162,18 @@ BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::st
                                       " degrees (expected -90..90)");
   }
   m.amplitude_rad = units::DegToRad(amplitude_deg);
-  if (node.contains("ferguson")) {
-    const json& f = node["ferguson"];
+  for (const char* key : {"ferguson", "sagittal_ferguson"}) {
+    if (!node.contains(key)) continue;
+    auto& target = std::string(key) == "ferguson" ? m.ferguson_rad : m.sagittal_ferguson_rad;
+    const json& f = node[key];
     std::set<std::string> names;
     for (int k = 0; k < kNumSegmentKinds; ++k) names.insert(SegmentName(static_cast<SegmentKind>(k)));
-    rd.OnlyKeys(f, names, field + ".ferguson", "segment");
+    rd.OnlyKeys(f, names, field + "." + key, "segment");
     for (const auto& item : f.items()) {
-      const std::string sub = field + ".ferguson." + item.key();
+      const std::string sub = field + "." + key + "." + item.key();
       const double deg = rd.Number(item.value(), sub);
       if (std::abs(deg) > 180.0) rd.Fail(sub, "implausible Ferguson angle " + Reader::Show(deg));
-      m.ferguson_rad[static_cast<int>(*ParseSegment(item.key()))] = units::DegToRad(deg);
+      target[static_cast<int>(*ParseSegment(item.key()))] = units::DegToRad(deg);
     }
   }
   if (node.contains("endplate_midpoints")) {
@@ -375,6 +377,13 @@ std::string PatientToJson(const Patient& patient) {
       }
     }
     node["ferguson"] = ferguson;
+    json sagittal = json::object();
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      if (m->sagittal_ferguson_rad[k]) {
+        sagittal[SegmentName(static_cast<SegmentKind>(k))] = RoundDeg(*m->sagittal_ferguson_rad[k]);
+      }
+    }
+    if (!sagittal.empty()) node["sagittal_ferguson"] = sagittal;
     json mids = json::object();
     for (Level v = 0; v < kNumVertebrae; ++v) {
       const auto& p = m->endplate_midpoints[v];

@@ -47,6 +47,11 @@ std::string PersonalisationResultToJson(const SpineModel& model, const Personali
                                      {"log_alpha_sd", s.log_sd},
                                      {"well_determined", s.well_determined},
                                      {"classification", FlexibilityName(s.flexibility)}};
+    if (s.beta_fitted) {
+      segments[SegmentName(s.kind)]["beta"] = s.beta;
+      segments[SegmentName(s.kind)]["log_beta_sd"] = s.beta_log_sd;
+      segments[SegmentName(s.kind)]["beta_well_determined"] = s.beta_well_determined;
+    }
   }
   doc["segments"] = segments;
   json sides = json::object();
@@ -59,10 +64,18 @@ std::string PersonalisationResultToJson(const SpineModel& model, const Personali
           {"measured_deg", Deg(side->measured_ferguson_rad[k])},
           {"before_deg", Deg(side->ferguson_before_rad[k])},
           {"after_deg", Deg(side->ferguson_after_rad[k])}};
+      if (side->measured_sagittal_rad[k]) {
+        ferguson[SegmentName(static_cast<SegmentKind>(k))]["sagittal"] = {
+            {"measured_deg", Deg(side->measured_sagittal_rad[k])},
+            {"before_deg", Deg(side->sagittal_before_rad[k])},
+            {"after_deg", Deg(side->sagittal_after_rad[k])}};
+      }
     }
     sides[SideName(side->side)] = {{"amplitude_deg", units::RadToDeg(side->amplitude_rad)},
                                    {"cost_before_deg2", Deg2(side->cost_before_rad2)},
                                    {"cost_after_deg2", Deg2(side->cost_after_rad2)},
+                                   {"sagittal_cost_before_deg2", Deg2(side->sagittal_cost_before_rad2)},
+                                   {"sagittal_cost_after_deg2", Deg2(side->sagittal_cost_after_rad2)},
                                    {"ferguson", ferguson},
                                    {"frontal_moments_before_Nm", Moments(side->moments_before_Nm)},
                                    {"frontal_moments_after_Nm", Moments(side->moments_after_Nm)},

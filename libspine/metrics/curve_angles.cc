@@ -21,13 +21,26 @@ double SignedFrontalAngle(const Eigen::Vector2d& from, const Eigen::Vector2d& to
 
 double CalcFergusonAngle2D(const Eigen::Vector2d& upper, const Eigen::Vector2d& apex,
                            const Eigen::Vector2d& lower, SegmentKind kind) {
+  return CalcChordAngle2D(upper, apex, lower, ConvexSide(kind));
+}
+
+double CalcChordAngle2D(const Eigen::Vector2d& upper, const Eigen::Vector2d& apex,
+                        const Eigen::Vector2d& lower, int convex_sign) {
   const Eigen::Vector2d upper_line = upper - apex;  // from apex up
   const Eigen::Vector2d lower_line = apex - lower;  // from lower end up to apex
   // Angle between the lines: 0 for collinear points. Positive rotation from
   // lower_line to upper_line toward +Y means the apex lies right of the chord.
   const double turn_toward_left = SignedFrontalAngle(lower_line, upper_line);
   // Apex on the left of the chord: the upper line turns back to the right.
-  return -turn_toward_left * ConvexSide(kind);
+  return -turn_toward_left * convex_sign;
+}
+
+double CalcSagittalFergusonAngle(const SpinePose& pose, const CurveSegment& segment) {
+  auto sagittal = [&](Level v) {
+    const Eigen::Vector3d p = pose.X_G_V[v].translation();
+    return Eigen::Vector2d(p.x(), p.z());
+  };
+  return CalcChordAngle2D(sagittal(segment.upper_end), sagittal(segment.apex), sagittal(segment.lower_end), -1);
 }
 
 double CalcFergusonAngle(const SpinePose& pose, const CurveSegment& segment) {

@@ -26,6 +26,17 @@ double CalcFergusonAngle(const SpinePose& pose, const CurveSegment& segment);
 double CalcFergusonAngle2D(const Eigen::Vector2d& upper, const Eigen::Vector2d& apex,
                            const Eigen::Vector2d& lower, SegmentKind kind);
 
+/// Ferguson angle of 2D points (first coordinate "lateral", second up),
+/// positive when the apex lies toward +first coordinate of the chord times
+/// convex_sign (+1 or -1).
+double CalcChordAngle2D(const Eigen::Vector2d& upper, const Eigen::Vector2d& apex,
+                        const Eigen::Vector2d& lower, int convex_sign);
+
+/// Sagittal Ferguson angle of a segment (rad): the same construction in the
+/// sagittal (X-Z) projection, positive when the apex lies posterior (-X) of
+/// the end-to-end chord (kyphotic), negative when anterior (lordotic).
+double CalcSagittalFergusonAngle(const SpinePose& pose, const CurveSegment& segment);
+
 /// Cobb angle of a segment (rad): the angle between the frontal projections of
 /// the transverse (Y) axes of the upper and lower end vertebrae, i.e. of their
 /// endplates, which the six-landmark model takes parallel to Y. Same sign

@@ -25,6 +25,13 @@ void CalcFergusonGradient2D(const Eigen::Vector2d& upper, const Eigen::Vector2d&
                             const Eigen::Vector2d& lower, SegmentKind kind,
                             Eigen::Vector2d* d_upper, Eigen::Vector2d* d_apex,
                             Eigen::Vector2d* d_lower) {
+  CalcChordAngleGradient2D(upper, apex, lower, ConvexSide(kind), d_upper, d_apex, d_lower);
+}
+
+void CalcChordAngleGradient2D(const Eigen::Vector2d& upper, const Eigen::Vector2d& apex,
+                              const Eigen::Vector2d& lower, int convex_sign,
+                              Eigen::Vector2d* d_upper, Eigen::Vector2d* d_apex,
+                              Eigen::Vector2d* d_lower) {
   // F = -side * atan2(s, c), s = -(a x b), c = a . b, a = apex - lower,
   // b = upper - apex (see CalcFergusonAngle2D).
   const Eigen::Vector2d a = apex - lower;
@@ -36,7 +43,7 @@ void CalcFergusonGradient2D(const Eigen::Vector2d& upper, const Eigen::Vector2d&
   const double d = s * s + c * c;
   const Eigen::Vector2d dt_da = (c * ds_da - s * b) / d;
   const Eigen::Vector2d dt_db = (c * ds_db - s * a) / d;
-  const double k = -ConvexSide(kind);
+  const double k = -convex_sign;
   *d_upper = k * dt_db;
   *d_apex = k * (dt_da - dt_db);
   *d_lower = -k * dt_da;
@@ -51,8 +58,11 @@ FergusonSensitivity CalcFergusonSensitivity(const SpineModel& model,
   out.summary = simulator.Solve(options, warm_start);
   const int n = static_cast<int>(parameters.size());
   out.dferguson_du = Eigen::MatrixXd::Zero(kNumSegmentKinds, n);
+  out.dsagittal_du = Eigen::MatrixXd::Zero(kNumSegmentKinds, n);
   for (int k = 0; k < kNumSegmentKinds; ++k) {
-    if (model.segments[k]) out.ferguson_rad[k] = CalcFergusonAngle(out.summary.pose, *model.segments[k]);
+    if (!model.segments[k]) continue;
+    out.ferguson_rad[k] = CalcFergusonAngle(out.summary.pose, *model.segments[k]);
+    out.sagittal_rad[k] = CalcSagittalFergusonAngle(out.summary.pose, *model.segments[k]);
   }
   if (!out.summary.IsSolutionUsable() || n == 0) return out;
 
@@ -94,18 +104,23 @@ FergusonSensitivity CalcFergusonSensitivity(const SpineModel& model,
   for (int s = 0; s < kNumSegmentKinds; ++s) {
     if (!model.segments[s]) continue;
     const CurveSegment& seg = *model.segments[s];
-    auto frontal = [&](Level v) { return Eigen::Vector2d(kin.p_G_V[v].y(), kin.p_G_V[v].z()); };
-    Eigen::Vector2d du, da, dl;
-    CalcFergusonGradient2D(frontal(seg.upper_end), frontal(seg.apex), frontal(seg.lower_end), seg.kind,
-                           &du, &da, &dl);
-    Eigen::RowVectorXd dF_dx = Eigen::RowVectorXd::Zero(kNumEquilibriumUnknowns);
-    const std::pair<Level, Eigen::Vector2d> terms[3] = {
-        {seg.upper_end, du}, {seg.apex, da}, {seg.lower_end, dl}};
-    for (const auto& [level, g] : terms) {
-      const Eigen::MatrixXd D = dposition_dx(level);
-      dF_dx += g.x() * D.row(1) + g.y() * D.row(2);
+    // Plane 0: frontal (y, z), convex toward the segment's side; plane 1:
+    // sagittal (x, z), positive for a posterior apex.
+    for (int plane = 0; plane < 2; ++plane) {
+      const int lateral = plane == 0 ? 1 : 0;
+      auto project = [&](Level v) { return Eigen::Vector2d(kin.p_G_V[v][lateral], kin.p_G_V[v].z()); };
+      Eigen::Vector2d du, da, dl;
+      CalcChordAngleGradient2D(project(seg.upper_end), project(seg.apex), project(seg.lower_end),
+                               plane == 0 ? ConvexSide(seg.kind) : -1, &du, &da, &dl);
+      Eigen::RowVectorXd dF_dx = Eigen::RowVectorXd::Zero(kNumEquilibriumUnknowns);
+      const std::pair<Level, Eigen::Vector2d> terms[3] = {
+          {seg.upper_end, du}, {seg.apex, da}, {seg.lower_end, dl}};
+      for (const auto& [level, g] : terms) {
+        const Eigen::MatrixXd D = dposition_dx(level);
+        dF_dx += g.x() * D.row(lateral) + g.y() * D.row(2);
+      }
+      (plane == 0 ? out.dferguson_du : out.dsagittal_du).row(s) = dF_dx * dx_du;
     }
-    out.dferguson_du.row(s) = dF_dx * dx_du;
   }
   return out;
 }

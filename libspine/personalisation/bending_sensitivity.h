@@ -35,6 +35,9 @@ struct FergusonSensitivity {
   /// d(ferguson_rad[k]) / d(u), one row per segment (rows of absent
   /// segments are zero); columns follow `parameters`.
   Eigen::MatrixXd dferguson_du;
+  /// The same for the sagittal Ferguson angles (CalcSagittalFergusonAngle).
+  std::array<std::optional<double>, kNumSegmentKinds> sagittal_rad;
+  Eigen::MatrixXd dsagittal_du;
 };
 
 /// Solves the bending with the simulator's current stiffness (which must be
@@ -55,5 +58,11 @@ void CalcFergusonGradient2D(const Eigen::Vector2d& upper, const Eigen::Vector2d&
                             const Eigen::Vector2d& lower, SegmentKind kind,
                             Eigen::Vector2d* d_upper, Eigen::Vector2d* d_apex,
                             Eigen::Vector2d* d_lower);
+
+/// Gradient of CalcChordAngle2D(upper, apex, lower, convex_sign).
+void CalcChordAngleGradient2D(const Eigen::Vector2d& upper, const Eigen::Vector2d& apex,
+                              const Eigen::Vector2d& lower, int convex_sign,
+                              Eigen::Vector2d* d_upper, Eigen::Vector2d* d_apex,
+                              Eigen::Vector2d* d_lower);
 
 }  // namespace spine

@@ -23,6 +23,7 @@ struct Observation {
   Side side = Side::kLeft;
   BendingOptions options;
   std::array<std::optional<double>, kNumSegmentKinds> measured_rad;
+  std::array<std::optional<double>, kNumSegmentKinds> measured_sagittal_rad;  ///< empty unless fitting beta
 };
 
 // Residuals r = Fs - Fb (rad) of every measured segment of every observation
@@ -43,8 +44,10 @@ class FergusonResiduals {
   int NumParameters() const { return static_cast<int>(parameters_.size()); }
   int NumResiduals() const {
     int m = 0;
-    for (const auto& o : observations_)
+    for (const auto& o : observations_) {
       for (const auto& f : o.measured_rad) m += f.has_value();
+      for (const auto& f : o.measured_sagittal_rad) m += f.has_value();
+    }
     return m;
   }
 
@@ -65,6 +68,12 @@ class FergusonResiduals {
         if (!o.measured_rad[k]) continue;
         (*residual)[row] = *s.ferguson_rad[k] - *o.measured_rad[k];
         if (jacobian) jacobian->row(row) = s.dferguson_du.row(k);
+        ++row;
+      }
+      for (int k = 0; k < kNumSegmentKinds; ++k) {
+        if (!o.measured_sagittal_rad[k]) continue;
+        (*residual)[row] = *s.sagittal_rad[k] - *o.measured_sagittal_rad[k];
+        if (jacobian) jacobian->row(row) = s.dsagittal_du.row(k);
         ++row;
       }
     }
@@ -221,13 +230,15 @@ bool IpoptSucceeded(Ipopt::ApplicationReturnStatus s) {
          s == Ipopt::Search_Direction_Becomes_Too_Small;
 }
 
-Observation MakeObservation(const Patient& patient, Side side, const BendingOptions& base) {
+Observation MakeObservation(const Patient& patient, Side side, const BendingOptions& base,
+                            bool with_sagittal) {
   Observation o;
   o.side = side;
   o.options = base;
   o.options.side = side;
   o.options.target_amplitude_rad = patient.bending(side)->amplitude_rad;
   o.measured_rad = patient.bending(side)->ferguson_rad;
+  if (with_sagittal) o.measured_sagittal_rad = patient.bending(side)->sagittal_ferguson_rad;
   return o;
 }
 
@@ -303,6 +314,14 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     const auto& b = patient.bending(side);
     return model.segments[k] && b && b->ferguson_rad[k].has_value();
   };
+  auto sagittal_on = [&](const std::vector<Side>& sides, int k) {
+    if (!options.fit_sagittal || !model.segments[k]) return false;
+    for (Side side : sides) {
+      const auto& b = patient.bending(side);
+      if (b && b->sagittal_ferguson_rad[k]) return true;
+    }
+    return false;
+  };
   struct Stage {
     std::vector<Side> sides;
     std::vector<int> segments;
@@ -340,14 +359,22 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
   bool all_ok = true;
   std::ostringstream message;
   for (const Stage& stage : stages) {
+    // alpha of every stage segment, then beta of those with sagittal data.
     std::vector<FactorParameter> parameters;
-    Eigen::VectorXd u0(stage.segments.size());
-    for (size_t p = 0; p < stage.segments.size(); ++p) {
-      parameters.push_back({static_cast<SegmentKind>(stage.segments[p]), 0});
-      u0[static_cast<int>(p)] = std::log(factors[stage.segments[p]].alpha);
+    for (int k : stage.segments) parameters.push_back({static_cast<SegmentKind>(k), 0});
+    for (int k : stage.segments) {
+      if (sagittal_on(stage.sides, k)) parameters.push_back({static_cast<SegmentKind>(k), 1});
+    }
+    Eigen::VectorXd u0(parameters.size());
+    for (size_t p = 0; p < parameters.size(); ++p) {
+      const ModulationFactors& f = factors[static_cast<int>(parameters[p].segment)];
+      u0[static_cast<int>(p)] = std::log(parameters[p].axis == 0 ? f.alpha : f.beta);
     }
     std::vector<Observation> observations;
-    for (Side side : stage.sides) observations.push_back(MakeObservation(patient, side, options.bending));
+    const bool with_sagittal = parameters.size() > stage.segments.size();
+    for (Side side : stage.sides) {
+      observations.push_back(MakeObservation(patient, side, options.bending, with_sagittal));
+    }
     FergusonResiduals residuals(model, simulator, parameters, factors, observations,
                                 &result.equilibrium_solves);
     Eigen::VectorXd r0;
@@ -396,22 +423,31 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     Eigen::VectorXd inv = eig.eigenvalues().unaryExpr(
         [&](double l) { return l > floor ? 1.0 / l : std::numeric_limits<double>::infinity(); });
     const Eigen::MatrixXd V = eig.eigenvectors();
-    for (size_t p = 0; p < stage.segments.size(); ++p) {
-      const int k = stage.segments[p];
+    for (size_t p = 0; p < parameters.size(); ++p) {
+      const int k = static_cast<int>(parameters[p].segment);
       double var = 0.0;
       for (int e = 0; e < inv.size(); ++e) {
         const double w = V(static_cast<int>(p), e);
         if (w != 0.0) var += w * w * inv[e];
       }
       const double log_sd = options.ferguson_noise_sd_rad * std::sqrt(var);
+      const double value = std::exp(u[static_cast<int>(p)]);
       SegmentFit& fit = result.segments[k];
-      fit.fitted = true;
-      fit.alpha = std::exp(u[static_cast<int>(p)]);
-      fit.log_sd = log_sd;
-      fit.alpha_sd = fit.alpha * log_sd;
-      fit.well_determined = log_sd <= options.max_log_sd;
-      fit.flexibility = ClassifyFlexibility(fit.alpha);
-      factors[k].alpha = fit.alpha;
+      if (parameters[p].axis == 0) {
+        fit.fitted = true;
+        fit.alpha = value;
+        fit.log_sd = log_sd;
+        fit.alpha_sd = value * log_sd;
+        fit.well_determined = log_sd <= options.max_log_sd;
+        fit.flexibility = ClassifyFlexibility(value);
+        factors[k].alpha = value;
+      } else {
+        fit.beta_fitted = true;
+        fit.beta = value;
+        fit.beta_log_sd = log_sd;
+        fit.beta_well_determined = log_sd <= options.max_log_sd;
+        factors[k].beta = value;
+      }
     }
   }
   result.factors = factors;
@@ -423,6 +459,7 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     fit.side = side;
     fit.amplitude_rad = patient.bending(side)->amplitude_rad;
     fit.measured_ferguson_rad = patient.bending(side)->ferguson_rad;
+    fit.measured_sagittal_rad = patient.bending(side)->sagittal_ferguson_rad;
     BendingOptions bo = options.bending;
     bo.side = side;
     bo.target_amplitude_rad = fit.amplitude_rad;
@@ -430,14 +467,18 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
       simulator.SetJointStiffness(CalcJointStiffness(model, pass == 0 ? SegmentFactors{} : factors));
       ++result.equilibrium_solves;
       const BendingSummary b = simulator.Solve(bo);
-      double cost = 0.0;
+      double cost = 0.0, sagittal_cost = 0.0;
       for (int k = 0; k < kNumSegmentKinds; ++k) {
         if (!model.segments[k]) continue;
         const double f = CalcFergusonAngle(b.pose, *model.segments[k]);
+        const double g = CalcSagittalFergusonAngle(b.pose, *model.segments[k]);
         (pass == 0 ? fit.ferguson_before_rad : fit.ferguson_after_rad)[k] = f;
+        (pass == 0 ? fit.sagittal_before_rad : fit.sagittal_after_rad)[k] = g;
         if (fit.measured_ferguson_rad[k]) cost += std::pow(f - *fit.measured_ferguson_rad[k], 2);
+        if (fit.measured_sagittal_rad[k]) sagittal_cost += std::pow(g - *fit.measured_sagittal_rad[k], 2);
       }
       (pass == 0 ? fit.cost_before_rad2 : fit.cost_after_rad2) = cost;
+      (pass == 0 ? fit.sagittal_cost_before_rad2 : fit.sagittal_cost_after_rad2) = sagittal_cost;
       (pass == 0 ? fit.moments_before_Nm : fit.moments_after_Nm) = CalcTable3Moments(model, b);
       if (pass == 1) fit.bending_after = b;
     }

@@ -41,6 +41,9 @@ struct PersonalisationOptions {
   /// the cost curvature exceeds this (0.4: alpha known only within a factor
   /// of 1.5, which can straddle the flexible / nominal / rigid classes).
   double max_log_sd = 0.4;
+  /// Also fit beta_i (sagittal) of segments whose sagittal Ferguson angles
+  /// were measured (the paper's discussion: a lateral radiograph in bending).
+  bool fit_sagittal = true;
   int max_iterations = 60;
   /// Ipopt's convergence tolerance on the scaled NLP error (cost in deg^2).
   double tolerance = 1e-9;
@@ -69,6 +72,11 @@ struct SideFit {
   std::array<std::optional<double>, kNumSegmentKinds> measured_ferguson_rad;
   std::array<std::optional<double>, kNumSegmentKinds> ferguson_before_rad;
   std::array<std::optional<double>, kNumSegmentKinds> ferguson_after_rad;
+  std::array<std::optional<double>, kNumSegmentKinds> measured_sagittal_rad;
+  std::array<std::optional<double>, kNumSegmentKinds> sagittal_before_rad;
+  std::array<std::optional<double>, kNumSegmentKinds> sagittal_after_rad;
+  double sagittal_cost_before_rad2 = 0.0;  ///< sum of squared sagittal differences
+  double sagittal_cost_after_rad2 = 0.0;
   Table3Moments moments_before_Nm;
   Table3Moments moments_after_Nm;
   BendingSummary bending_after;
@@ -84,6 +92,11 @@ struct SegmentFit {
   double log_sd = 0.0;      ///< SD(ln alpha)
   bool well_determined = false;
   Flexibility flexibility = Flexibility::kNominal;
+  /// Sagittal factor, fitted when sagittal Ferguson angles were measured.
+  bool beta_fitted = false;
+  double beta = 1.0;
+  double beta_log_sd = 0.0;
+  bool beta_well_determined = false;
 };
 
 enum class PersonalisationStatus { kConverged, kOptimizerFailed, kNoData, kInvalidInput };

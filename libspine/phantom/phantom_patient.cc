@@ -256,7 +256,12 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
     for (int k = 0; k < kNumSegmentKinds; ++k) {
       if (!model.segments[k]) continue;
       truth.ferguson_rad[s][k] = CalcFergusonAngle(b.pose, *model.segments[k]);
+      truth.sagittal_ferguson_rad[s][k] = CalcSagittalFergusonAngle(b.pose, *model.segments[k]);
       m.ferguson_rad[k] = *truth.ferguson_rad[s][k] + options.ferguson_noise_sd_rad * rng.Normal();
+      if (options.sagittal_measurements) {
+        m.sagittal_ferguson_rad[k] =
+            *truth.sagittal_ferguson_rad[s][k] + options.ferguson_noise_sd_rad * rng.Normal();
+      }
     }
     for (Level v = 0; v < kNumVertebrae; ++v) {
       VertebraDimensions d = morphometry[v];

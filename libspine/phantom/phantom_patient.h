@@ -41,6 +41,9 @@ struct PhantomOptions {
   double amplitude_noise_sd_rad = 0.5 * 3.14159265358979323846 / 180.0;
   double landmark_noise_sd_m = 0.5e-3;   ///< 3D reconstruction landmarks
   double radiograph_noise_sd_m = 1.0e-3; ///< endplate midpoints on bending radiographs
+  /// Also "measure" sagittal Ferguson angles on the bending (a lateral
+  /// bending radiograph, not routine in clinics).
+  bool sagittal_measurements = false;
   /// Truth-model departures from the nominal model (not noise: structure).
   double joint_offset_sd_m = 3.0e-3;     ///< joint centres vs the nominal rule
   double level_jitter_log_sd = 0.10;     ///< per-level stiffness within a segment
@@ -74,6 +77,7 @@ struct PhantomTruth {
   /// Noise-free truth per side [left, right].
   std::array<double, 2> amplitude_rad{};  ///< reached, as the radiograph reads it
   std::array<std::array<std::optional<double>, kNumSegmentKinds>, 2> ferguson_rad;
+  std::array<std::array<std::optional<double>, kNumSegmentKinds>, 2> sagittal_ferguson_rad;
   std::array<std::array<Eigen::Isometry3d, kNumVertebrae>, 2> bent_X_G_V;
   Patient exact_patient;              ///< landmarks without noise
 };

@@ -1,0 +1,296 @@
+#include "io/trc.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <stdexcept>
+
+#include "core/error.h"
+#include "io/units.h"
+
+namespace spine {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Header lines (1-based): PathFileType, keys, values, names, X1/Y1/Z1.
+constexpr int kKeysLine = 2;
+constexpr int kValuesLine = 3;
+constexpr int kNamesLine = 4;
+constexpr int kLabelsLine = 5;
+
+std::string Trim(const std::string& s) {
+  const auto begin = s.find_first_not_of(" \t\r\n");
+  if (begin == std::string::npos) return "";
+  const auto end = s.find_last_not_of(" \t\r\n");
+  return s.substr(begin, end - begin + 1);
+}
+
+// Tab-separated cells, each trimmed of spaces; "a\t\tb" has an empty cell.
+std::vector<std::string> SplitTabs(const std::string& line) {
+  std::vector<std::string> cells;
+  size_t start = 0;
+  while (true) {
+    const size_t tab = line.find('\t', start);
+    cells.push_back(Trim(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start)));
+    if (tab == std::string::npos) break;
+    start = tab + 1;
+  }
+  return cells;
+}
+
+void DropTrailingEmpty(std::vector<std::string>* cells) {
+  while (!cells->empty() && cells->back().empty()) cells->pop_back();
+}
+
+bool IsBlank(const std::vector<std::string>& cells) {
+  for (const auto& c : cells)
+    if (!c.empty()) return false;
+  return true;
+}
+
+std::string Where(int line, int column, const std::string& what) {
+  std::string s = "line " + std::to_string(line);
+  if (column > 0) s += ", column " + std::to_string(column);
+  if (!what.empty()) s += " (" + what + ")";
+  return s;
+}
+
+std::optional<double> ParseDouble(const std::string& cell) {
+  if (cell.empty()) return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(cell.c_str(), &end);
+  if (end != cell.c_str() + cell.size() || errno == ERANGE) return std::nullopt;
+  return value;
+}
+
+bool IsNaNCell(const std::string& cell) {
+  if (cell.size() != 3) return false;
+  return (cell[0] == 'n' || cell[0] == 'N') && (cell[1] == 'a' || cell[1] == 'A') &&
+         (cell[2] == 'n' || cell[2] == 'N');
+}
+
+std::optional<int> ParseInt(const std::string& cell) {
+  const auto value = ParseDouble(cell);
+  if (!value || !std::isfinite(*value) || *value != std::floor(*value) ||
+      std::abs(*value) > std::numeric_limits<int>::max()) {
+    return std::nullopt;
+  }
+  return static_cast<int>(*value);
+}
+
+double MetresPerUnit(const std::string& units) {
+  if (units == "mm") return units::kMetresPerMillimetre;
+  if (units == "cm") return 1e-2;
+  if (units == "m") return 1.0;
+  return kNaN;
+}
+
+}  // namespace
+
+std::optional<int> MarkerTrial::FindMarker(const std::string& name) const {
+  for (int i = 0; i < num_markers(); ++i) {
+    if (marker_names[i] == name) return i;
+  }
+  return std::nullopt;
+}
+
+MarkerTrial ReadTrc(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open file for reading");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(std::move(line));
+  }
+  if (lines.size() < static_cast<size_t>(kLabelsLine)) {
+    throw InputError(path, "", "truncated header: " + std::to_string(lines.size()) +
+                                   " lines, a TRC header has 5");
+  }
+  auto cells_of = [&](int line_number) { return SplitTabs(lines[line_number - 1]); };
+
+  MarkerTrial trial;
+  trial.source = path;
+  if (cells_of(1).front() != "PathFileType") {
+    throw InputError(path, Where(1, 1, ""), "expected 'PathFileType', got '" + cells_of(1).front() + "'");
+  }
+  std::vector<std::string> keys = cells_of(kKeysLine), values = cells_of(kValuesLine);
+  DropTrailingEmpty(&keys);
+  DropTrailingEmpty(&values);
+  if (keys.size() != values.size()) {
+    throw InputError(path, Where(kValuesLine, 0, ""),
+                     std::to_string(values.size()) + " header values for " +
+                         std::to_string(keys.size()) + " keys on line 2");
+  }
+  for (size_t i = 0; i < keys.size(); ++i) trial.header[keys[i]] = values[i];
+  auto column_of = [&](const std::string& key) -> int {
+    for (size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] == key) return static_cast<int>(i);
+    throw InputError(path, Where(kKeysLine, 0, ""), "missing header key '" + key + "'");
+  };
+  auto header_number = [&](const std::string& key) {
+    const int c = column_of(key);
+    const auto v = ParseDouble(values[c]);
+    if (!v || !std::isfinite(*v) || *v < 0.0) {
+      throw InputError(path, Where(kValuesLine, c + 1, key),
+                       "expected a finite non-negative number, got '" + values[c] + "'");
+    }
+    return *v;
+  };
+  auto header_count = [&](const std::string& key) {
+    const int c = column_of(key);
+    const auto v = ParseInt(values[c]);
+    if (!v || *v < 0) {
+      throw InputError(path, Where(kValuesLine, c + 1, key),
+                       "expected a non-negative integer, got '" + values[c] + "'");
+    }
+    return *v;
+  };
+  trial.data_rate_Hz = header_number("DataRate");
+  if (!(trial.data_rate_Hz > 0.0)) {
+    throw InputError(path, Where(kValuesLine, column_of("DataRate") + 1, "DataRate"), "must be positive");
+  }
+  trial.camera_rate_Hz = trial.header.count("CameraRate") ? header_number("CameraRate") : trial.data_rate_Hz;
+  const int num_frames = header_count("NumFrames");
+  const int num_markers = header_count("NumMarkers");
+  trial.file_units = values[column_of("Units")];
+  const double scale = MetresPerUnit(trial.file_units);
+  if (std::isnan(scale)) {
+    throw InputError(path, Where(kValuesLine, column_of("Units") + 1, "Units"),
+                     "unsupported units '" + trial.file_units + "' (expected mm, cm or m)");
+  }
+
+  // Names: every non-empty cell after Frame# and Time. Writers differ in
+  // where they pad (OpenSim's test files put the empty cell before the name).
+  const std::vector<std::string> names = cells_of(kNamesLine);
+  if (names.size() < 2 || names[0] != "Frame#" || names[1] != "Time") {
+    throw InputError(path, Where(kNamesLine, 1, ""), "expected 'Frame#' and 'Time' before the marker names");
+  }
+  std::set<std::string> seen;
+  for (size_t c = 2; c < names.size(); ++c) {
+    if (names[c].empty()) continue;
+    if (!seen.insert(names[c]).second) {
+      throw InputError(path, Where(kNamesLine, static_cast<int>(c) + 1, ""),
+                       "duplicate marker name '" + names[c] + "'");
+    }
+    trial.marker_names.push_back(names[c]);
+  }
+  if (trial.num_markers() != num_markers) {
+    throw InputError(path, Where(kNamesLine, 0, ""),
+                     "NumMarkers is " + std::to_string(num_markers) + " but " +
+                         std::to_string(trial.num_markers()) + " marker names are given");
+  }
+  int labels = 0;
+  for (const std::string& cell : cells_of(kLabelsLine)) labels += !cell.empty();
+  if (labels != 3 * num_markers) {
+    throw InputError(path, Where(kLabelsLine, 0, ""),
+                     std::to_string(labels) + " coordinate labels (X1 Y1 Z1 ...), expected " +
+                         std::to_string(3 * num_markers));
+  }
+
+  const int cells_per_row = 2 + 3 * num_markers;
+  static const char* const kAxes[3] = {"X", "Y", "Z"};
+  for (size_t l = kLabelsLine; l < lines.size(); ++l) {
+    const int line = static_cast<int>(l) + 1;
+    std::vector<std::string> cells = SplitTabs(lines[l]);
+    if (IsBlank(cells)) continue;
+    DropTrailingEmpty(&cells);
+    if (static_cast<int>(cells.size()) > cells_per_row) {
+      throw InputError(path, Where(line, cells_per_row + 1, ""),
+                       std::to_string(cells.size()) + " cells, expected at most " +
+                           std::to_string(cells_per_row) + " (Frame#, Time, 3 per marker)");
+    }
+    const auto frame = ParseInt(cells[0]);
+    if (!frame) throw InputError(path, Where(line, 1, "Frame#"), "expected an integer, got '" + cells[0] + "'");
+    const auto time = cells.size() > 1 ? ParseDouble(cells[1]) : std::nullopt;
+    if (!time || !std::isfinite(*time)) {
+      throw InputError(path, Where(line, 2, "Time"),
+                       "expected a finite number, got '" + (cells.size() > 1 ? cells[1] : "") + "'");
+    }
+    std::vector<Eigen::Vector3d> positions(num_markers);
+    for (int k = 0; k < num_markers; ++k) {
+      Eigen::Vector3d p;
+      bool missing = false;
+      for (int a = 0; a < 3; ++a) {
+        const size_t c = 2 + 3 * k + a;
+        const std::string cell = c < cells.size() ? cells[c] : "";
+        if (cell.empty() || IsNaNCell(cell)) {
+          missing = true;
+          continue;
+        }
+        const auto v = ParseDouble(cell);
+        if (!v || !std::isfinite(*v)) {
+          throw InputError(path,
+                           Where(line, static_cast<int>(c) + 1, trial.marker_names[k] + " " + kAxes[a]),
+                           "expected a number, an empty cell or NaN, got '" + cell + "'");
+        }
+        p[a] = scale * *v;
+      }
+      positions[k] = missing ? Eigen::Vector3d::Constant(kNaN) : p;
+    }
+    trial.frame_numbers.push_back(*frame);
+    trial.times_s.push_back(*time);
+    trial.p_m.push_back(std::move(positions));
+  }
+  if (trial.num_frames() != num_frames) {
+    throw InputError(path, Where(kValuesLine, column_of("NumFrames") + 1, "NumFrames"),
+                     "NumFrames is " + std::to_string(num_frames) + " but the file has " +
+                         std::to_string(trial.num_frames()) + " data rows");
+  }
+  return trial;
+}
+
+void WriteTrc(const std::string& path, const MarkerTrial& trial, TrcUnits units) {
+  const int n_frames = trial.num_frames();
+  const int n_markers = trial.num_markers();
+  if (static_cast<int>(trial.times_s.size()) != n_frames) {
+    throw std::invalid_argument("WriteTrc: times_s and p_m differ in size");
+  }
+  if (!trial.frame_numbers.empty() && static_cast<int>(trial.frame_numbers.size()) != n_frames) {
+    throw std::invalid_argument("WriteTrc: frame_numbers and p_m differ in size");
+  }
+  for (const auto& frame : trial.p_m) {
+    if (static_cast<int>(frame.size()) != n_markers) {
+      throw std::invalid_argument("WriteTrc: a frame has a different number of markers than marker_names");
+    }
+  }
+  std::ofstream out(path);
+  if (!out) throw InputError(path, "", "cannot open file for writing");
+  const bool mm = units == TrcUnits::kMillimetres;
+  const double per_metre = mm ? 1.0 / units::kMetresPerMillimetre : 1.0;
+  const double camera_rate = trial.camera_rate_Hz > 0.0 ? trial.camera_rate_Hz : trial.data_rate_Hz;
+  const int first_frame = trial.frame_numbers.empty() ? 1 : (n_frames ? trial.frame_numbers[0] : 1);
+  char buffer[64];
+  auto number = [&](double v) {
+    std::snprintf(buffer, sizeof buffer, "%.9g", v);
+    return std::string(buffer);
+  };
+  out << "PathFileType\t4\t(X/Y/Z)\t" << std::filesystem::path(path).filename().string() << "\n";
+  out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+  out << number(trial.data_rate_Hz) << "\t" << number(camera_rate) << "\t" << n_frames << "\t" << n_markers
+      << "\t" << (mm ? "mm" : "m") << "\t" << number(trial.data_rate_Hz) << "\t" << first_frame << "\t"
+      << n_frames << "\n";
+  out << "Frame#\tTime";
+  for (const std::string& name : trial.marker_names) out << "\t" << name << "\t\t";
+  out << "\n\t";
+  for (int k = 1; k <= n_markers; ++k) out << "\tX" << k << "\tY" << k << "\tZ" << k;
+  out << "\n\n";
+  for (int f = 0; f < n_frames; ++f) {
+    out << (trial.frame_numbers.empty() ? f + 1 : trial.frame_numbers[f]) << "\t" << number(trial.times_s[f]);
+    for (const Eigen::Vector3d& p : trial.p_m[f]) {
+      for (int a = 0; a < 3; ++a) {
+        out << "\t";
+        if (p.allFinite()) out << number(per_metre * p[a]);
+      }
+    }
+    out << "\n";
+  }
+  if (!out) throw InputError(path, "", "write failed");
+}
+
+}  // namespace spine
