@@ -9,8 +9,8 @@ add_library(libspine version.cc)
 # follows the dependency direction:
 #   core <- anatomy <- mesh <- model <- metrics <- simulation
 #   <- personalisation <- phantom
-#   <- rendering <- io
-foreach(domain core anatomy mesh model metrics simulation personalisation phantom rendering io)
+#   <- rendering <- io <- pipeline
+foreach(domain core anatomy mesh model metrics simulation personalisation ik phantom rendering io pipeline)
   add_subdirectory(${domain})
 endforeach()
 add_library(libspine::libspine ALIAS libspine)

@@ -5,7 +5,8 @@ add_library(libspine_test_support STATIC test_support.cc)
 target_link_libraries(libspine_test_support PUBLIC libspine GTest::gtest)
 target_compile_definitions(libspine_test_support PUBLIC
   LIBSPINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  LIBSPINE_SPINE_BEND="$<TARGET_FILE:spine-bend>")
+  LIBSPINE_SPINE_BEND="$<TARGET_FILE:spine-bend>"
+  LIBSPINE_SPINE_BATCH="$<TARGET_FILE:spine-batch>")
 
 # One executable for the library's unit tests (one test file per concept),
 # one for the Simbody translation-unit trap, one for the tools.
@@ -31,9 +32,9 @@ target_include_directories(ndebug_trap_test SYSTEM PRIVATE ${Simbody_INCLUDE_DIR
 target_include_directories(ndebug_trap_test PRIVATE ${PROJECT_SOURCE_DIR}/libspine)
 gtest_discover_tests(ndebug_trap_test DISCOVERY_TIMEOUT 60)
 
-add_executable(tools_test tools_test.cc)
+add_executable(tools_test tools_test.cc batch_test.cc)
 target_link_libraries(tools_test PRIVATE libspine_test_support nlohmann_json::nlohmann_json GTest::gtest_main libspine_warnings)
-add_dependencies(tools_test spine-bend)
+add_dependencies(tools_test spine-bend spine-batch)
 gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
 
 # Validation against the papers' published numbers (ctest -L validation).
@@ -46,6 +47,13 @@ gtest_discover_tests(validation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS val
 add_test(NAME install_and_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_and_find_package PROPERTIES LABELS install TIMEOUT 600)
+
+# spine-batch on a real single-node Slurm (installs slurm-wlm and munge,
+# rewrites /etc/slurm): runs under CI=true or LIBSPINE_SLURM_TEST=1, else
+# reports itself skipped.
+add_test(NAME slurm_array_job
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm/slurm_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(slurm_array_job PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900)
 
 # Domain test suites kept in their own fragments.
 include(${CMAKE_CURRENT_SOURCE_DIR}/mesh_tests.cmake OPTIONAL)

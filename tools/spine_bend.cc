@@ -5,13 +5,10 @@
 #include <iostream>
 #include <optional>
 
-#include "core/error.h"
-#include "io/bending_report_json.h"
-#include "io/output_dir.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
 #include "io/units.h"
-#include "simulation/bend_patient.h"
+#include "pipeline/steps.h"
 #include "tool_common.h"
 #include "version.h"
 
@@ -36,22 +33,15 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
   }
   return spine::tools::RunTool("spine-bend", [&]() {
-    const spine::Patient patient = spine::ReadPatient(patient_dir);
+    spine::StepInputs inputs;
+    inputs.patient = spine::ReadPatient(patient_dir);
+    inputs.stiffness = spine::LoadStiffnessTable(stiffness_path);
+    inputs.morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
     const spine::Side side = side_name == "left" ? spine::Side::kLeft : spine::Side::kRight;
-    const double target = amplitude_deg ? spine::units::DegToRad(*amplitude_deg)
-                                        : spine::MeasuredAmplitude(patient, side);
-    const spine::SpineModel model = spine::BuildSpineModel(
-        patient, spine::LoadStiffnessTable(stiffness_path),
-        spine::LoadMorphometryTable(spine::DefaultMorphometryPath()));
-    spine::LateralBendingSimulator simulator(model);
-    const spine::BendingReport report = spine::SimulateBending(model, simulator, patient, side, target);
-
-    spine::OutputDirectory out(out_dir);
-    out.WriteFile("result.json", spine::BendingReportToJson(model, report, spine::Version()));
-    out.WriteFile("poses.csv", spine::BendingPosesToCsv(model, report));
-    out.Commit();
-    std::cerr << "spine-bend: " << patient.id << " " << side_name << ": "
-              << report.summary.message << "\n";
+    std::optional<double> target;
+    if (amplitude_deg) target = spine::units::DegToRad(*amplitude_deg);
+    const spine::BendingReport report = spine::RunBendStep(inputs, side, target, out_dir);
+    std::cerr << "spine-bend: " << inputs.patient.id << " " << side_name << ": " << report.summary.message << "\n";
     return report.summary.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }

@@ -5,13 +5,9 @@
 
 #include <iostream>
 
-#include "io/output_dir.h"
 #include "io/patient_json.h"
-#include "io/personalisation_report.h"
-#include "io/sensitivity_report.h"
 #include "io/tables.h"
-#include "personalisation/personalisation.h"
-#include "personalisation/sensitivity_study.h"
+#include "pipeline/steps.h"
 #include "tool_common.h"
 #include "version.h"
 
@@ -38,29 +34,16 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
   }
   return spine::tools::RunTool("spine-personalize", [&]() {
-    const spine::Patient patient = spine::ReadPatient(patient_dir);
-    const spine::StiffnessTable stiffness = spine::LoadStiffnessTable(stiffness_path);
-    const spine::MorphometryTable morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
-    const spine::SpineModel model = spine::BuildSpineModel(patient, stiffness, morphometry);
+    spine::StepInputs inputs;
+    inputs.patient = spine::ReadPatient(patient_dir);
+    inputs.stiffness = spine::LoadStiffnessTable(stiffness_path);
+    inputs.morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
     spine::PersonalisationOptions options;
     options.protocol = protocol == "joint" ? spine::PersonalisationProtocol::kJoint
                                            : spine::PersonalisationProtocol::kSequential;
-    const spine::PersonalisationResult result = spine::PersonaliseStiffness(model, patient, options);
-
-    spine::OutputDirectory out(out_dir);
-    out.WriteFile("result.json", spine::PersonalisationResultToJson(model, result, spine::Version()));
-    out.WriteFile("segments.csv", spine::PersonalisationSegmentsCsv(result));
-    out.WriteFile("ferguson.csv", spine::PersonalisationFergusonCsv(result));
-    if (sensitivity_runs > 0) {
-      spine::SensitivityOptions so;
-      so.runs = sensitivity_runs;
-      so.seed = seed;
-      so.personalisation = options;
-      const spine::SensitivityResult sensitivity = spine::RunSensitivityStudy(patient, stiffness, morphometry, so);
-      out.WriteFile("sensitivity.json", spine::SensitivityResultToJson(sensitivity, so));
-    }
-    out.Commit();
-    std::cerr << "spine-personalize: " << patient.id << ": " << result.message << "\n";
+    const spine::PersonalisationResult result =
+        spine::RunPersonalizeStep(inputs, options, sensitivity_runs, seed, out_dir);
+    std::cerr << "spine-personalize: " << inputs.patient.id << ": " << result.message << "\n";
     return result.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }

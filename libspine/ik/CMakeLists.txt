@@ -1,0 +1,1 @@
+# libspine/ik: sources of the ik domain (none yet).

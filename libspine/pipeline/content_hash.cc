@@ -1,0 +1,37 @@
+#include "pipeline/content_hash.h"
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+
+namespace spine {
+
+void ContentHash::Mix(const char* data, size_t size) {
+  for (size_t i = 0; i < size; ++i) {
+    state_ ^= static_cast<unsigned char>(data[i]);
+    state_ *= 1099511628211ull;
+  }
+}
+
+void ContentHash::Add(const std::string& bytes) {
+  const std::string length = std::to_string(bytes.size()) + ":";
+  Mix(length.data(), length.size());
+  Mix(bytes.data(), bytes.size());
+}
+
+void ContentHash::AddFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    Add("<missing file>");
+    return;
+  }
+  Add(std::string(std::istreambuf_iterator<char>(in), {}));
+}
+
+std::string ContentHash::Hex() const {
+  char buffer[17];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(state_));
+  return buffer;
+}
+
+}  // namespace spine

@@ -1,0 +1,46 @@
+#include "pipeline/steps.h"
+
+#include "io/bending_report_json.h"
+#include "io/output_dir.h"
+#include "io/personalisation_report.h"
+#include "io/sensitivity_report.h"
+#include "personalisation/sensitivity_study.h"
+#include "version.h"
+
+namespace spine {
+
+BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double> amplitude_rad,
+                          const std::string& out_dir) {
+  const double target = amplitude_rad ? *amplitude_rad : MeasuredAmplitude(in.patient, side);
+  const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
+  LateralBendingSimulator simulator(model);
+  const BendingReport report = SimulateBending(model, simulator, in.patient, side, target);
+  OutputDirectory out(out_dir);
+  out.WriteFile("result.json", BendingReportToJson(model, report, Version()));
+  out.WriteFile("poses.csv", BendingPosesToCsv(model, report));
+  out.Commit();
+  return report;
+}
+
+PersonalisationResult RunPersonalizeStep(const StepInputs& in, const PersonalisationOptions& options,
+                                         int sensitivity_runs, uint64_t sensitivity_seed,
+                                         const std::string& out_dir) {
+  const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
+  const PersonalisationResult result = PersonaliseStiffness(model, in.patient, options);
+  OutputDirectory out(out_dir);
+  out.WriteFile("result.json", PersonalisationResultToJson(model, result, Version()));
+  out.WriteFile("segments.csv", PersonalisationSegmentsCsv(result));
+  out.WriteFile("ferguson.csv", PersonalisationFergusonCsv(result));
+  if (sensitivity_runs > 0) {
+    SensitivityOptions so;
+    so.runs = sensitivity_runs;
+    so.seed = sensitivity_seed;
+    so.personalisation = options;
+    const SensitivityResult sensitivity = RunSensitivityStudy(in.patient, in.stiffness, in.morphometry, so);
+    out.WriteFile("sensitivity.json", SensitivityResultToJson(sensitivity, so));
+  }
+  out.Commit();
+  return result;
+}
+
+}  // namespace spine

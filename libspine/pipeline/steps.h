@@ -1,0 +1,36 @@
+#pragma once
+// The pipeline steps as library functions: each reads a patient, runs one
+// capability and writes its output folder whole or not at all. Tools and
+// spine-batch both call these.
+
+#include <optional>
+#include <string>
+
+#include "anatomy/morphometry.h"
+#include "anatomy/patient.h"
+#include "model/stiffness_matrix.h"
+#include "personalisation/personalisation.h"
+#include "simulation/bend_patient.h"
+
+namespace spine {
+
+/// Shared inputs of the steps.
+struct StepInputs {
+  Patient patient;
+  StiffnessTable stiffness;
+  MorphometryTable morphometry;
+};
+
+/// Bends `side` to `amplitude_rad` (default: the measured amplitude) and
+/// writes OUT/result.json and OUT/poses.csv. Returns the report.
+/// @throws InputError if the side has no measurement and no amplitude given.
+BendingReport RunBendStep(const StepInputs& inputs, Side side, std::optional<double> amplitude_rad,
+                          const std::string& out_dir);
+
+/// Personalises and writes OUT/result.json, segments.csv, ferguson.csv (and
+/// sensitivity.json when sensitivity_runs > 0).
+PersonalisationResult RunPersonalizeStep(const StepInputs& inputs, const PersonalisationOptions& options,
+                                         int sensitivity_runs, uint64_t sensitivity_seed,
+                                         const std::string& out_dir);
+
+}  // namespace spine
