@@ -8,4 +8,5 @@ target_sources(libspine PRIVATE
   personalisation_report.cc
   sensitivity_report.cc
   phantom_json.cc
+  bend_result_poses.cc
 )

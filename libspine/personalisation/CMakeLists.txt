@@ -5,6 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 target_sources(libspine PRIVATE
   flexibility.cc
+  least_squares_nlp.cc
   bending_sensitivity.cc
   personalisation.cc
   sensitivity_study.cc

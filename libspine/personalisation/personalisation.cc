@@ -6,11 +6,8 @@
 
 #include <Eigen/Eigenvalues>
 
-#include <coin/IpIpoptApplication.hpp>
-#include <coin/IpSolveStatistics.hpp>
-#include <coin/IpTNLP.hpp>
-
 #include "metrics/curve_angles.h"
+#include "personalisation/least_squares_nlp.h"
 
 namespace spine {
 namespace {
@@ -89,146 +86,6 @@ class FergusonResiduals {
   std::vector<std::optional<EquilibriumPoint>> warm_;
   int* solves_;
 };
-
-// Equation (2) as an Ipopt NLP in u = ln(alpha), objective in degrees^2,
-// exact gradient, Gauss-Newton Hessian 2 J^T J.
-class FergusonNlp : public Ipopt::TNLP {
- public:
-  FergusonNlp(FergusonResiduals& residuals, Eigen::VectorXd u0, double lower, double upper)
-      : residuals_(residuals), u0_(std::move(u0)), lower_(lower), upper_(upper), u_final_(u0_) {}
-
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
-                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
-    n = residuals_.NumParameters();
-    m = 0;
-    nnz_jac_g = 0;
-    nnz_h_lag = n * (n + 1) / 2;
-    index_style = C_STYLE;
-    return true;
-  }
-
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
-                       Ipopt::Number*, Ipopt::Number*) override {
-    for (int i = 0; i < n; ++i) {
-      x_l[i] = lower_;
-      x_u[i] = upper_;
-    }
-    return true;
-  }
-
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool, Ipopt::Number*,
-                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
-    if (init_x) {
-      for (int i = 0; i < n; ++i) x[i] = u0_[i];
-    }
-    return true;
-  }
-
-  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
-    if (!Update(n, x)) return false;
-    obj_value = (kDegPerRad * residual_).squaredNorm();
-    return true;
-  }
-
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
-    if (!Update(n, x)) return false;
-    const Eigen::VectorXd g = 2.0 * kDegPerRad * kDegPerRad * jacobian_.transpose() * residual_;
-    for (int i = 0; i < n; ++i) grad_f[i] = g[i];
-    return true;
-  }
-
-  bool eval_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Number*) override {
-    return true;
-  }
-
-  bool eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index,
-                  Ipopt::Index*, Ipopt::Index*, Ipopt::Number*) override {
-    return true;
-  }
-
-  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor,
-              Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* iRow,
-              Ipopt::Index* jCol, Ipopt::Number* values) override {
-    if (values == nullptr) {
-      int k = 0;
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j <= i; ++j, ++k) {
-          iRow[k] = i;
-          jCol[k] = j;
-        }
-      return true;
-    }
-    if (!Update(n, x)) return false;
-    const Eigen::MatrixXd H = 2.0 * kDegPerRad * kDegPerRad * jacobian_.transpose() * jacobian_;
-    int k = 0;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * H(i, j);
-    return true;
-  }
-
-  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    u_final_ = Eigen::Map<const Eigen::VectorXd>(x, n);
-  }
-
-  const Eigen::VectorXd& u_final() const { return u_final_; }
-
- private:
-  bool Update(Ipopt::Index n, const Ipopt::Number* x) {
-    const Eigen::Map<const Eigen::VectorXd> u(x, n);
-    if (valid_ && u == u_) return true;
-    u_ = u;
-    valid_ = residuals_.Evaluate(u_, &residual_, &jacobian_);
-    return valid_;
-  }
-
-  FergusonResiduals& residuals_;
-  Eigen::VectorXd u0_;
-  double lower_, upper_;
-  Eigen::VectorXd u_final_;
-  Eigen::VectorXd u_;
-  Eigen::VectorXd residual_;
-  Eigen::MatrixXd jacobian_;
-  bool valid_ = false;
-};
-
-std::string IpoptStatusName(Ipopt::ApplicationReturnStatus status) {
-  switch (status) {
-    case Ipopt::Solve_Succeeded:
-      return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level:
-      return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected:
-      return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small:
-      return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates:
-      return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop:
-      return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found:
-      return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded:
-      return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed:
-      return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation:
-      return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded:
-      return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Invalid_Number_Detected:
-      return "Invalid_Number_Detected";
-    default:
-      return "Ipopt_status_" + std::to_string(static_cast<int>(status));
-  }
-}
-
-bool IpoptSucceeded(Ipopt::ApplicationReturnStatus s) {
-  return s == Ipopt::Solve_Succeeded || s == Ipopt::Solved_To_Acceptable_Level ||
-         s == Ipopt::Search_Direction_Becomes_Too_Small;
-}
 
 Observation MakeObservation(const Patient& patient, Side side, const BendingOptions& base,
                             bool with_sagittal) {
@@ -385,25 +242,20 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     }
     const double cost0 = r0.squaredNorm();
 
-    Ipopt::SmartPtr<FergusonNlp> nlp = new FergusonNlp(residuals, u0, lower, upper);
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-    app->Options()->SetIntegerValue("print_level", 0);
-    app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetIntegerValue("max_iter", options.max_iterations);
-    app->Options()->SetNumericValue("tol", options.tolerance);
-    app->Options()->SetStringValue("mu_strategy", "adaptive");
-    app->Options()->SetStringValue("hessian_approximation", "exact");
-    Ipopt::ApplicationReturnStatus status = app->Initialize();
-    if (status == Ipopt::Solve_Succeeded) status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
-    result.ipopt_status.push_back(IpoptStatusName(status));
-    if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); IsValid(stats)) {
-      result.ipopt_iterations += stats->IterationCount();
-    }
-    Eigen::VectorXd u = nlp->u_final();
+    LeastSquaresOptions ls;
+    ls.objective_scale = kDegPerRad * kDegPerRad;  // cost in deg^2
+    ls.max_iterations = options.max_iterations;
+    ls.tolerance = options.tolerance;
+    const LeastSquaresSummary fit = SolveBoundedLeastSquares(
+        [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) { return residuals.Evaluate(u, r, J); },
+        u0, Eigen::VectorXd::Constant(u0.size(), lower), Eigen::VectorXd::Constant(u0.size(), upper), ls);
+    result.ipopt_status.push_back(fit.ipopt_status);
+    result.ipopt_iterations += fit.iterations;
+    Eigen::VectorXd u = fit.u;
     Eigen::VectorXd r;
     Eigen::MatrixXd J;
     const bool evaluated = residuals.Evaluate(u, &r, &J);
-    bool stage_ok = IpoptSucceeded(status) && evaluated;
+    bool stage_ok = fit.succeeded && evaluated;
     if (!evaluated || r.squaredNorm() > cost0) {
       // Never end above the start: keep it and say so.
       u = u0;

@@ -1,0 +1,64 @@
+#pragma once
+// A candidate model extension for `spine-discover` (docs/discovery.md).
+//
+// An effect maps its parameters theta to changes of the bending model's
+// inputs: per-unit stiffness multipliers, a sagittal factor, a spring
+// stiffening coefficient and a scale of the target amplitude, with their
+// derivatives so that fits get exact gradients. Adding an effect is adding
+// one file that implements this interface and one line in
+// effect_library.cc.
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "anatomy/patient.h"
+#include "model/spine_model.h"
+
+namespace spine {
+
+/// Model inputs an effect can change, and their derivatives with respect to
+/// the effect's parameters (columns).
+struct VariantInputs {
+  std::array<double, kNumJoints> level_factor;  ///< multiplies every K_j
+  double beta = 1.0;                 ///< multiplies K_yy of every unit
+  double stiffening_per_rad2 = 0.0;  ///< M = (1 + c |r|^2) K r
+  double amplitude_scale = 1.0;      ///< simulated amplitude = scale x measured
+  std::array<Eigen::RowVectorXd, kNumJoints> dlevel_factor;
+  Eigen::RowVectorXd dbeta, dstiffening, damplitude_scale;
+
+  /// Identity inputs with zero derivatives for n parameters.
+  static VariantInputs Identity(int n);
+};
+
+class Effect {
+ public:
+  virtual ~Effect() = default;
+  /// Machine-readable name, e.g. "preload_stiffening".
+  virtual std::string Name() const = 0;
+  /// One sentence a clinician understands.
+  virtual std::string Sentence() const = 0;
+  /// The residual signature it explains.
+  virtual std::string Signature() const = 0;
+  virtual int NumParameters() const = 0;
+  /// Start values and bounds (the "absent" value must lie inside them).
+  virtual Eigen::VectorXd Initial() const = 0;
+  virtual Eigen::VectorXd Lower() const = 0;
+  virtual Eigen::VectorXd Upper() const = 0;
+  /// False when the patient's data cannot inform it (e.g. marker effects
+  /// without marker trials).
+  virtual bool Applicable(const Patient&) const { return true; }
+  /// Adds its change to `inputs` (which start as the identity or carry other
+  /// effects' changes; parameters of this effect are columns
+  /// [offset, offset + NumParameters())).
+  virtual void Apply(const SpineModel& model, const Eigen::VectorXd& theta, int offset,
+                     VariantInputs* inputs) const = 0;
+};
+
+/// The library of candidates, in a fixed order.
+std::vector<std::unique_ptr<Effect>> CandidateEffects();
+
+}  // namespace spine

@@ -1,0 +1,33 @@
+#include <stdexcept>
+
+#include "discovery/effect.h"
+
+namespace spine {
+
+VariantInputs VariantInputs::Identity(int n) {
+  VariantInputs v;
+  v.level_factor.fill(1.0);
+  for (auto& d : v.dlevel_factor) d = Eigen::RowVectorXd::Zero(n);
+  v.dbeta = v.dstiffening = v.damplitude_scale = Eigen::RowVectorXd::Zero(n);
+  return v;
+}
+
+std::unique_ptr<Effect> MakePreloadStiffeningEffect();
+std::unique_ptr<Effect> MakeApexConcentrationEffect();
+std::unique_ptr<Effect> MakeSagittalStiffnessEffect();
+std::unique_ptr<Effect> MakeMobilePelvisEffect();
+std::unique_ptr<Effect> MakeNonlinearSpringEffect();
+std::unique_ptr<Effect> MakeScapularMarkerSlidingEffect();
+
+std::vector<std::unique_ptr<Effect>> CandidateEffects() {
+  std::vector<std::unique_ptr<Effect>> effects;
+  effects.push_back(MakePreloadStiffeningEffect());
+  effects.push_back(MakeApexConcentrationEffect());
+  effects.push_back(MakeSagittalStiffnessEffect());
+  effects.push_back(MakeMobilePelvisEffect());
+  effects.push_back(MakeNonlinearSpringEffect());
+  effects.push_back(MakeScapularMarkerSlidingEffect());
+  return effects;
+}
+
+}  // namespace spine

@@ -1,0 +1,198 @@
+#include "discovery/variant_model.h"
+
+#include <cmath>
+
+#include <Eigen/LU>
+
+#include "core/rotation.h"
+#include "io/units.h"
+#include "metrics/curve_angles.h"
+#include "personalisation/bending_sensitivity.h"
+
+namespace spine {
+namespace {
+// Alpha bounds as in personalisation (the paper's range 0.15 .. 10).
+constexpr double kMinAlpha = 0.1;
+constexpr double kMaxAlpha = 10.0;
+}  // namespace
+
+VariantModel::VariantModel(const SpineModel& model, const Patient& patient, std::vector<const Effect*> effects,
+                           ObservationNoise noise)
+    : model_(model), patient_(patient), effects_(std::move(effects)), noise_(noise), simulator_(model) {
+  std::vector<double> init, lo, hi;
+  for (int k = 0; k < kNumSegmentKinds; ++k) {
+    if (!model.segments[k]) continue;
+    alpha_segments_.push_back(k);
+    init.push_back(0.0);
+    lo.push_back(std::log(kMinAlpha));
+    hi.push_back(std::log(kMaxAlpha));
+    names_.push_back("ln_alpha_" + SegmentName(static_cast<SegmentKind>(k)));
+  }
+  for (const Effect* e : effects_) {
+    const Eigen::VectorXd a = e->Initial(), l = e->Lower(), u = e->Upper();
+    for (int i = 0; i < e->NumParameters(); ++i) {
+      init.push_back(a[i]);
+      lo.push_back(l[i]);
+      hi.push_back(u[i]);
+      names_.push_back(e->Name() + "[" + std::to_string(i) + "]");
+    }
+  }
+  initial_ = Eigen::Map<Eigen::VectorXd>(init.data(), init.size());
+  lower_ = Eigen::Map<Eigen::VectorXd>(lo.data(), lo.size());
+  upper_ = Eigen::Map<Eigen::VectorXd>(hi.data(), hi.size());
+}
+
+std::vector<ObservableLabel> VariantModel::Labels(Side side) const {
+  std::vector<ObservableLabel> labels;
+  const auto& m = patient_.bending(side);
+  if (!m) return labels;
+  const double deg = units::RadToDeg(noise_.ferguson_sd_rad), mm = units::MToMm(noise_.midpoint_sd_m);
+  for (int k = 0; k < kNumSegmentKinds; ++k) {
+    if (model_.segments[k] && m->ferguson_rad[k]) {
+      labels.push_back({"ferguson", SegmentName(static_cast<SegmentKind>(k)), deg, "deg"});
+    }
+  }
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    if (!m->endplate_midpoints[v]) continue;
+    for (const char* plate : {"superior", "inferior"}) {
+      for (const char* axis : {"y", "z"}) {
+        labels.push_back({"midpoint", LevelName(v) + "." + plate + "." + axis, mm, "mm"});
+      }
+    }
+  }
+  return labels;
+}
+
+bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::VectorXd* residual,
+                            Eigen::MatrixXd* jacobian) {
+  const auto& measured = patient_.bending(side);
+  if (!measured) return false;
+  const int n = NumParameters();
+  const int n_alpha = static_cast<int>(alpha_segments_.size());
+
+  // Model inputs from the effects.
+  VariantInputs in = VariantInputs::Identity(n);
+  int offset = n_alpha;
+  for (const Effect* e : effects_) {
+    e->Apply(model_, theta, offset, &in);
+    offset += e->NumParameters();
+  }
+  SegmentFactors factors{};
+  for (int p = 0; p < n_alpha; ++p) factors[alpha_segments_[p]].alpha = std::exp(theta[p]);
+  for (auto& f : factors) f.beta = in.beta;
+  std::array<Eigen::Matrix3d, kNumJoints> K;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const JointModel& joint = model_.joints[j];
+    const ModulationFactors f = joint.segment ? factors[static_cast<int>(*joint.segment)]
+                                              : ModulationFactors{1.0, in.beta, 1.0};
+    K[j] = in.level_factor[j] * StiffnessMatrix(joint.coefficients, f);
+  }
+  simulator_.SetJointStiffness(K);
+  simulator_.SetSpringLaw(SpringLaw{std::max(0.0, in.stiffening_per_rad2)});
+  BendingOptions options;
+  options.side = side;
+  options.target_amplitude_rad = in.amplitude_scale * measured->amplitude_rad;
+  const int s = side == Side::kLeft ? 0 : 1;
+  const BendingSummary b = simulator_.Solve(options, warm_[s] ? &*warm_[s] : nullptr);
+  if (!b.IsSolutionUsable()) return false;
+  warm_[s] = b.solution;
+
+  // Residual rows in the order of Labels().
+  const std::vector<ObservableLabel> labels = Labels(side);
+  residual->resize(static_cast<int>(labels.size()));
+  struct PointRow {
+    Level v;
+    Eigen::Vector3d p_V;  // the point in its vertebra's frame
+  };
+  std::vector<std::pair<int, SegmentKind>> ferguson_rows;
+  std::vector<std::pair<int, PointRow>> point_rows;  // row of the y residual; z is row + 1
+  int row = 0;
+  for (int k = 0; k < kNumSegmentKinds; ++k) {
+    if (!model_.segments[k] || !measured->ferguson_rad[k]) continue;
+    const double f = CalcFergusonAngle(b.pose, *model_.segments[k]);
+    (*residual)[row] = (f - *measured->ferguson_rad[k]) / noise_.ferguson_sd_rad;
+    ferguson_rows.push_back({row++, static_cast<SegmentKind>(k)});
+  }
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    if (!measured->endplate_midpoints[v]) continue;
+    const VertebraLandmarks& lm = patient_.vertebrae[v];
+    const Eigen::Isometry3d V_G = model_.X_G_V[v].inverse();
+    for (int plate = 0; plate < 2; ++plate) {
+      const Eigen::Vector3d p_V = V_G * (plate == 0 ? lm.superior_endplate_centre : lm.inferior_endplate_centre);
+      const Eigen::Vector3d p_G = b.pose.X_G_V[v] * p_V;
+      const Eigen::Vector2d m = plate == 0 ? measured->endplate_midpoints[v]->superior
+                                           : measured->endplate_midpoints[v]->inferior;
+      (*residual)[row] = (p_G.y() - m.x()) / noise_.midpoint_sd_m;
+      (*residual)[row + 1] = (p_G.z() - m.y()) / noise_.midpoint_sd_m;
+      point_rows.push_back({row, {v, p_V}});
+      row += 2;
+    }
+  }
+  if (!jacobian) return true;
+
+  // dR/dtheta: spring rows g_j = -(1 + c|r|^2) K_j r_j, amplitude row
+  // a(x) - scale * A.
+  const EquilibriumPoint& x = b.solution;
+  const double c = std::max(0.0, in.stiffening_per_rad2);
+  Eigen::MatrixXd dR = Eigen::MatrixXd::Zero(kNumEquilibriumUnknowns, n);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const JointModel& joint = model_.joints[j];
+    const Eigen::Vector3d& r = x.r_F_rad[j];
+    const double law = 1.0 + c * r.squaredNorm();
+    const Eigen::Vector3d Kr = K[j] * r;
+    // Level factor and stiffening: every parameter through the chain rule.
+    for (int p = 0; p < n; ++p) {
+      Eigen::Vector3d d = -law * (in.dlevel_factor[j][p] / in.level_factor[j]) * Kr;
+      d -= in.dstiffening[p] * r.squaredNorm() * Kr;
+      // beta scales K_yy.
+      d.y() -= law * in.dbeta[p] / in.beta * K[j](1, 1) * r.y();
+      dR.block<3, 1>(3 * j, p) += d;
+    }
+    // alpha of the unit's segment (u = ln alpha scales K_xx).
+    for (int p = 0; p < n_alpha; ++p) {
+      if (joint.segment && static_cast<int>(*joint.segment) == alpha_segments_[p]) {
+        dR(3 * j, p) -= law * K[j](0, 0) * r.x();
+      }
+    }
+  }
+  for (int p = 0; p < n; ++p) {
+    dR(kAmplitudeRow, p) -= SideSign(side) * measured->amplitude_rad * in.damplitude_scale[p];
+  }
+  Eigen::VectorXd res;
+  Eigen::MatrixXd J;
+  simulator_.CalcResidual(x, SideSign(side) * options.target_amplitude_rad, &res, &J);
+  const Eigen::MatrixXd dx = J.partialPivLu().solve(-dR);
+
+  const BendingKinematics kin = simulator_.CalcKinematics(x);
+  std::array<Eigen::Matrix3d, kNumJoints> G;  // R_GF J_l(r) per joint
+  for (int k = 0; k < kNumJoints; ++k) G[k] = kin.R_G_F[k] * InverseLeftJacobianSO3(x.r_F_rad[k]).inverse();
+  auto dpoint_dtheta = [&](Level v, const Eigen::Vector3d& p_G) {
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(3, n);
+    for (int k = v; k < kNumJoints; ++k) D -= Skew(p_G - kin.p_G_J[k]) * G[k] * dx.middleRows<3>(3 * k);
+    return D;
+  };
+  jacobian->resize(residual->size(), n);
+  for (const auto& [r_row, kind] : ferguson_rows) {
+    const CurveSegment& seg = *model_.segments[static_cast<int>(kind)];
+    auto frontal = [&](Level v) { return Eigen::Vector2d(kin.p_G_V[v].y(), kin.p_G_V[v].z()); };
+    Eigen::Vector2d du, da, dl;
+    CalcFergusonGradient2D(frontal(seg.upper_end), frontal(seg.apex), frontal(seg.lower_end), seg.kind, &du, &da,
+                           &dl);
+    Eigen::RowVectorXd d = Eigen::RowVectorXd::Zero(n);
+    const std::pair<Level, Eigen::Vector2d> terms[3] = {{seg.upper_end, du}, {seg.apex, da}, {seg.lower_end, dl}};
+    for (const auto& [level, g] : terms) {
+      const Eigen::MatrixXd D = dpoint_dtheta(level, kin.p_G_V[level]);
+      d += g.x() * D.row(1) + g.y() * D.row(2);
+    }
+    jacobian->row(r_row) = d / noise_.ferguson_sd_rad;
+  }
+  for (const auto& [r_row, point] : point_rows) {
+    const Eigen::Vector3d p_G = b.pose.X_G_V[point.v] * point.p_V;
+    const Eigen::MatrixXd D = dpoint_dtheta(point.v, p_G);
+    jacobian->row(r_row) = D.row(1) / noise_.midpoint_sd_m;
+    jacobian->row(r_row + 1) = D.row(2) / noise_.midpoint_sd_m;
+  }
+  return true;
+}
+
+}  // namespace spine

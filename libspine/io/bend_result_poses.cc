@@ -1,0 +1,166 @@
+#include "io/bend_result_poses.h"
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/rotation.h"
+#include "io/csv.h"
+#include "io/units.h"
+
+namespace spine {
+namespace {
+
+using nlohmann::json;
+
+std::string Dump(const json& value) {
+  std::string text = value.dump();
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+Eigen::Vector3d Vector3(const json& node, const std::string& file, const std::string& field) {
+  bool ok = node.is_array() && node.size() == 3;
+  Eigen::Vector3d v;
+  for (size_t i = 0; ok && i < 3; ++i) {
+    ok = node[i].is_number() && std::isfinite(node[i].get<double>());
+    if (ok) v(static_cast<Eigen::Index>(i)) = node[i].get<double>();
+  }
+  if (!ok) throw InputError(file, field, "expected 3 finite numbers, got " + Dump(node));
+  return v;
+}
+
+void CheckRotation(const Eigen::Matrix3d& R, const std::string& file, const std::string& field) {
+  const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (off > kRotationFileTolerance || R.determinant() < 0.0) {
+    std::ostringstream what;
+    what << "not a rotation matrix (|R^T R - I| = " << off << ", det = " << R.determinant() << ")";
+    throw InputError(file, field, what.str());
+  }
+}
+
+// Each level exactly once.
+void CheckComplete(const std::array<bool, kNumVertebrae>& seen, const std::string& file,
+                   const std::string& field) {
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    if (!seen[v]) throw InputError(file, field, "vertebra " + LevelName(v) + " missing");
+  }
+}
+
+SpinePose ReadStanding(const json& doc, const std::string& file) {
+  if (!doc.contains("model") || !doc["model"].is_object() || !doc["model"].contains("vertebrae") ||
+      !doc["model"]["vertebrae"].is_array()) {
+    throw InputError(file, "model.vertebrae", "missing (expected an array of 17 vertebrae)");
+  }
+  const json& list = doc["model"]["vertebrae"];
+  SpinePose pose;
+  std::array<bool, kNumVertebrae> seen{};
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string at = "model.vertebrae[" + std::to_string(i) + "]";
+    const json& node = list[i];
+    if (!node.is_object() || !node.contains("vertebra") || !node["vertebra"].is_string()) {
+      throw InputError(file, at + ".vertebra", "missing (expected a name T1..L5)");
+    }
+    const std::string name = node["vertebra"].get<std::string>();
+    const std::optional<Level> level = ParseLevel(name);
+    if (!level) throw InputError(file, at + ".vertebra", "unknown vertebra '" + name + "'");
+    if (seen[*level]) throw InputError(file, at + ".vertebra", "duplicate vertebra '" + name + "'");
+    seen[*level] = true;
+    const std::string field = "model.vertebrae." + name;
+    if (!node.contains("centre_G_mm")) throw InputError(file, field + ".centre_G_mm", "missing");
+    if (!node.contains("R_G_V")) throw InputError(file, field + ".R_G_V", "missing");
+    const Eigen::Vector3d centre_mm = Vector3(node["centre_G_mm"], file, field + ".centre_G_mm");
+    const json& rows = node["R_G_V"];
+    if (!rows.is_array() || rows.size() != 3) {
+      throw InputError(file, field + ".R_G_V", "expected 3 rows of 3 numbers, got " + Dump(rows));
+    }
+    Eigen::Matrix3d R;
+    for (int r = 0; r < 3; ++r) R.row(r) = Vector3(rows[r], file, field + ".R_G_V").transpose();
+    CheckRotation(R, file, field + ".R_G_V");
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = R;
+    X.translation() = units::MmToM(1.0) * centre_mm;
+    pose.X_G_V[*level] = X;
+  }
+  CheckComplete(seen, file, "model.vertebrae");
+  return pose;
+}
+
+SpinePose ReadBent(const std::string& path) {
+  if (!std::filesystem::exists(path)) {
+    throw InputError(path, "", "missing: the bent pose is read from poses.csv beside result.json");
+  }
+  const CsvTable table = ReadCsv(path);
+  const int c_vertebra = table.Column("vertebra"), c_state = table.Column("state");
+  const std::array<int, 6> c = {table.Column("x_mm"),      table.Column("y_mm"),
+                                table.Column("z_mm"),      table.Column("rot_x_deg"),
+                                table.Column("rot_y_deg"), table.Column("rot_z_deg")};
+  SpinePose pose;
+  std::array<bool, kNumVertebrae> seen{};
+  for (int row = 0; row < static_cast<int>(table.rows.size()); ++row) {
+    const std::string at = "line " + std::to_string(table.line_numbers[row]);
+    const std::string& state = table.rows[row][c_state];
+    if (state != "bent" && state != "standing") {
+      throw InputError(path, at + ", column 'state'",
+                       "expected 'standing' or 'bent', got '" + state + "'");
+    }
+    if (state != "bent") continue;
+    const std::string& name = table.rows[row][c_vertebra];
+    const std::optional<Level> level = ParseLevel(name);
+    if (!level)
+      throw InputError(path, at + ", column 'vertebra'", "unknown vertebra '" + name + "'");
+    if (seen[*level])
+      throw InputError(path, at + ", column 'vertebra'", "duplicate bent row for " + name);
+    seen[*level] = true;
+    Eigen::Vector3d p_mm, angles_deg;
+    for (int k = 0; k < 3; ++k) {
+      p_mm(k) = table.Number(row, c[k]);
+      angles_deg(k) = table.Number(row, c[3 + k]);
+    }
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = FromCardanXYZ(units::DegToRad(1.0) * angles_deg);
+    X.translation() = units::MmToM(1.0) * p_mm;
+    pose.X_G_V[*level] = X;
+  }
+  CheckComplete(seen, path, "state 'bent'");
+  return pose;
+}
+
+}  // namespace
+
+BendResultPoses ReadBendResultPoses(const std::string& result_json_path) {
+  std::ifstream in(result_json_path);
+  if (!in) throw InputError(result_json_path, "", "cannot open file for reading");
+  json doc;
+  try {
+    doc = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(result_json_path, "", std::string("not valid JSON: ") + e.what());
+  }
+  const std::string& file = result_json_path;
+  if (!doc.is_object()) throw InputError(file, "", "expected a JSON object");
+  if (doc.contains("format") && doc["format"] != "libspine-bend-result") {
+    throw InputError(file, "format",
+                     "expected \"libspine-bend-result\", got " + Dump(doc["format"]));
+  }
+  if (doc.contains("units") && doc["units"].is_object() && doc["units"].contains("length") &&
+      doc["units"]["length"] != "mm") {
+    throw InputError(file, "units.length", "expected \"mm\", got " + Dump(doc["units"]["length"]));
+  }
+  BendResultPoses out;
+  if (doc.contains("patient_id") && doc["patient_id"].is_string())
+    out.patient_id = doc["patient_id"];
+  if (doc.contains("side") && doc["side"].is_string()) out.side = doc["side"];
+  out.standing = ReadStanding(doc, file);
+  out.poses_csv_path =
+      (std::filesystem::path(result_json_path).parent_path() / "poses.csv").string();
+  out.bent = ReadBent(out.poses_csv_path);
+  return out;
+}
+
+}  // namespace spine

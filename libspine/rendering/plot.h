@@ -1,0 +1,142 @@
+#pragma once
+// Charts as images, drawn on the CPU with the bitmap font (no OpenGL):
+// grouped bars, bars per item, positions per level on the coronal and
+// sagittal planes, and residuals per level. Every plot returns what it drew
+// (bar rectangles, point positions, panels) next to the image. Deterministic:
+// the same data and options give the same pixels.
+//
+// Bar values are drawn as given, in the unit the y label names (e.g.
+// degrees, mm); positions are taken in metres and drawn in millimetres.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rendering/canvas.h"
+#include "rendering/colour.h"
+#include "rendering/image.h"
+
+namespace spine {
+
+struct PlotOptions {
+  int width_px = 960;
+  int height_px = 600;
+  int text_scale = 2;  ///< font scale of tick and axis labels; titles are one step larger
+  Rgba background = colours::kBackground;
+  /// False (and *error set) if a size is outside [240, 8192] px or the text
+  /// scale outside [1, 4].
+  bool IsValid(std::string* error) const;
+};
+
+/// One series of a bar chart: one value per category; NaN draws no bar.
+struct BarSeries {
+  std::string name;
+  std::vector<double> values;
+  Rgba colour = colours::kSeries[0];
+};
+
+/// Bars grouped by category, one bar per series in each group (e.g. the
+/// Ferguson angle per segment, measured vs simulated). Values may be negative.
+struct GroupedBarChart {
+  std::string title;
+  std::string y_label;
+  std::vector<std::string> categories;
+  std::vector<BarSeries> series;
+  bool IsValid(std::string* error) const;
+};
+
+/// One bar per item (e.g. the error of each marker), >= 0 or signed.
+struct ItemBarChart {
+  std::string title;
+  std::string y_label;
+  std::vector<std::string> items;
+  std::vector<double> values;
+  Rgba colour = colours::kSeries[0];
+};
+
+/// One signed bar per level or functional unit (e.g. the equilibrium or fit
+/// residual), with the zero line emphasised.
+struct LevelResidualChart {
+  std::string title;
+  std::string y_label;
+  std::vector<std::string> levels;
+  std::vector<double> residuals;
+  Rgba colour = colours::kSeries[3];
+};
+
+/// Positions of one series (e.g. predicted or true body centres), one per
+/// level, global frame, m.
+struct LevelSeries {
+  std::string name;
+  std::vector<Eigen::Vector3d> positions_G_m;
+  Rgba colour = colours::kSeries[0];
+};
+
+/// Two panels, sharing the vertical axis Z (mm, cephalad up): the coronal
+/// plane (horizontal Y, mm, with the patient's left on the panel's LEFT, as
+/// in the PA view) and the sagittal plane (horizontal X, mm, anterior on the
+/// panel's LEFT, as in the sagittal view from the patient's left).
+struct LevelProfileChart {
+  std::string title;
+  std::vector<LevelSeries> series;
+  /// Optional names of the levels, drawn beside the first series' points.
+  std::vector<std::string> level_names;
+  bool IsValid(std::string* error) const;
+};
+
+enum class PlotStatus { kOk, kInvalidInput };
+
+/// One bar as drawn: its category (or item, level), series, value and pixel
+/// rectangle (zero height for a zero value).
+struct DrawnBar {
+  int category = 0;
+  int series = 0;
+  double value = 0.0;
+  PixelRect rect_px;
+};
+
+/// One data point as drawn: panel, series, index (level) in the series, its
+/// value in the panel's units (mm for positions) and its pixel centre.
+struct DrawnPoint {
+  int panel = 0;
+  int series = 0;
+  int index = 0;
+  Eigen::Vector2d value = Eigen::Vector2d::Zero();
+  Eigen::Vector2d pixel_px = Eigen::Vector2d::Zero();
+};
+
+/// A panel's data area and axes: the value range mapped onto area_px and the
+/// tick values. A reversed axis grows to the left.
+struct DrawnPanel {
+  std::string title;
+  PixelRect area_px;
+  double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0;
+  bool x_reversed = false;
+  std::vector<double> x_ticks, y_ticks;
+};
+
+struct PlotResult {
+  PlotStatus status = PlotStatus::kInvalidInput;
+  std::string message;
+  RgbaImage image;
+  std::vector<DrawnPanel> panels;
+  std::vector<DrawnBar> bars;
+  std::vector<DrawnPoint> points;
+
+  bool ok() const { return status == PlotStatus::kOk; }
+};
+
+PlotResult PlotGroupedBars(const GroupedBarChart& chart,
+                           const PlotOptions& options = PlotOptions());
+PlotResult PlotItemBars(const ItemBarChart& chart, const PlotOptions& options = PlotOptions());
+PlotResult PlotLevelResiduals(const LevelResidualChart& chart,
+                              const PlotOptions& options = PlotOptions());
+PlotResult PlotLevelProfiles(const LevelProfileChart& chart,
+                             const PlotOptions& options = PlotOptions());
+
+/// "Nice" tick values (1, 2 or 5 x 10^k apart) covering [lo, hi] with about
+/// `target` intervals; the first and last ticks enclose the range.
+std::vector<double> NiceTicks(double lo, double hi, int target);
+
+}  // namespace spine

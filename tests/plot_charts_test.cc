@@ -1,0 +1,178 @@
+// Charts: the bars and points drawn, where they are, and their colours.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "rendering/plot.h"
+
+namespace spine {
+namespace {
+
+// Bars are mapped by exact arithmetic from their values.
+constexpr double kMappingTolerance_px = 1e-9;
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+Rgba8 PixelAt(const RgbaImage& image, const Eigen::Vector2d& p) {
+  return image.At(static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())));
+}
+Eigen::Vector2d Centre(const PixelRect& r) { return {0.5 * (r.x0 + r.x1), 0.5 * (r.y0 + r.y1)}; }
+
+GroupedBarChart Ferguson() {
+  GroupedBarChart chart;
+  chart.title = "Ferguson angles, left bending";
+  chart.y_label = "Angle (deg)";
+  chart.categories = {"RT", "LL", "LT"};
+  chart.series = {{"measured", {20.0, -12.0, 7.5}, colours::kSeries[0]},
+                  {"simulated", {18.0, -10.5, kNaN}, colours::kSeries[1]}};
+  return chart;
+}
+
+TEST(PlotGroupedBars, OneBarPerFiniteValueInSeriesColourAndOrder) {
+  const PlotResult r = PlotGroupedBars(Ferguson());
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.bars.size(), 5u);  // the NaN draws no bar
+  ASSERT_EQ(r.panels.size(), 1u);
+  const DrawnPanel& panel = r.panels[0];
+  const double zero_y =
+      panel.area_px.y1 - (0.0 - panel.y_min) / (panel.y_max - panel.y_min) * panel.area_px.height();
+  for (const DrawnBar& bar : r.bars) {
+    // Drawn in its series' colour.
+    EXPECT_EQ(PixelAt(r.image, Centre(bar.rect_px)), ToRgba8(Ferguson().series[bar.series].colour));
+    // From the zero line, up for positive values and down for negative ones.
+    if (bar.value > 0) {
+      EXPECT_NEAR(bar.rect_px.y1, zero_y, kMappingTolerance_px);
+    } else {
+      EXPECT_NEAR(bar.rect_px.y0, zero_y, kMappingTolerance_px);
+    }
+    // Height proportional to the value.
+    EXPECT_NEAR(bar.rect_px.height(),
+                std::abs(bar.value) / (panel.y_max - panel.y_min) * panel.area_px.height(),
+                kMappingTolerance_px);
+  }
+  // Groups left to right, series left to right within a group.
+  for (size_t i = 1; i < r.bars.size(); ++i)
+    EXPECT_GT(r.bars[i].rect_px.x0, r.bars[i - 1].rect_px.x0);
+  // The axis covers the data and includes zero.
+  EXPECT_LE(panel.y_min, -12.0);
+  EXPECT_GE(panel.y_max, 20.0);
+}
+
+TEST(PlotItemBars, OneBarPerMarker) {
+  ItemBarChart chart;
+  chart.title = "Marker error";
+  chart.y_label = "Error (mm)";
+  for (int i = 0; i < 12; ++i) {
+    chart.items.push_back("M" + std::to_string(i + 1));
+    chart.values.push_back(0.5 + 0.3 * i);
+  }
+  const PlotResult r = PlotItemBars(chart);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.bars.size(), 12u);
+  for (size_t i = 0; i < r.bars.size(); ++i) {
+    EXPECT_EQ(r.bars[i].category, static_cast<int>(i));
+    EXPECT_EQ(PixelAt(r.image, Centre(r.bars[i].rect_px)), ToRgba8(chart.colour));
+    if (i > 0) {
+      EXPECT_GT(r.bars[i].rect_px.height(), r.bars[i - 1].rect_px.height());
+    }
+  }
+}
+
+TEST(PlotLevelResiduals, SignedBarPerLevelWithNarrowLabels) {
+  LevelResidualChart chart;
+  chart.title = "Residual per level";
+  chart.y_label = "Moment (N*m)";
+  for (int j = 0; j < 16; ++j) {
+    chart.levels.push_back("U" + std::to_string(j));
+    chart.residuals.push_back(j % 2 == 0 ? 0.1 * j : -0.05 * j);
+  }
+  const PlotResult r = PlotLevelResiduals(chart, PlotOptions{480, 360, 1, colours::kBackground});
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.bars.size(), 16u);
+  const DrawnPanel& panel = r.panels[0];
+  const double zero_y =
+      panel.area_px.y1 - (0.0 - panel.y_min) / (panel.y_max - panel.y_min) * panel.area_px.height();
+  int hanging = 0;
+  for (const DrawnBar& bar : r.bars) {
+    hanging += bar.value < 0 && std::abs(bar.rect_px.y0 - zero_y) < kMappingTolerance_px &&
+               bar.rect_px.y1 > zero_y;
+  }
+  EXPECT_EQ(hanging, 8);  // j = 1, 3, .., 15 hang below the zero line
+}
+
+TEST(PlotLevelProfiles, TwoPanelsWithOnePointPerLevelAndSeries) {
+  LevelProfileChart chart;
+  chart.title = "Body centres";
+  LevelSeries truth{"true", {}, colours::kSeries[0]},
+      predicted{"predicted", {}, colours::kSeries[1]};
+  for (int v = 0; v < 17; ++v) {
+    chart.level_names.push_back(v < 12 ? "T" + std::to_string(v + 1)
+                                       : "L" + std::to_string(v - 11));
+    const double z = 0.45 - 0.028 * v;
+    truth.positions_G_m.push_back({0.01 * std::sin(0.3 * v), 0.02 * std::sin(0.4 * v), z});
+    predicted.positions_G_m.push_back(
+        {0.01 * std::sin(0.3 * v) + 0.002, 0.02 * std::sin(0.4 * v) - 0.003, z});
+  }
+  chart.series = {truth, predicted};
+  const PlotResult r = PlotLevelProfiles(chart);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.panels.size(), 2u);
+  ASSERT_EQ(r.points.size(), 2u * 2u * 17u);
+  for (const DrawnPoint& p : r.points) {
+    EXPECT_TRUE(r.panels[p.panel].area_px.Contains(p.pixel_px));
+    const Eigen::Vector3d& q = chart.series[p.series].positions_G_m[p.index];
+    // Panel 0 is coronal (Y), panel 1 sagittal (X), both in mm against Z in mm.
+    EXPECT_NEAR(p.value.x(), 1e3 * (p.panel == 0 ? q.y() : q.x()), 1e-9);
+    EXPECT_NEAR(p.value.y(), 1e3 * q.z(), 1e-9);
+  }
+  // Orientation: cephalad up; the patient's left (+Y) and anterior (+X) on
+  // the panel's left.
+  auto point = [&](int panel, int series, int index) {
+    for (const DrawnPoint& p : r.points) {
+      if (p.panel == panel && p.series == series && p.index == index) return p;
+    }
+    return DrawnPoint{};
+  };
+  EXPECT_LT(point(0, 0, 0).pixel_px.y(), point(0, 0, 16).pixel_px.y());
+  for (int panel : {0, 1}) {
+    const DrawnPoint a = point(panel, 1, 3), b = point(panel, 1, 8);
+    EXPECT_EQ(a.value.x() > b.value.x(), a.pixel_px.x() < b.pixel_px.x()) << "panel " << panel;
+  }
+  // Markers in series colour at their points.
+  EXPECT_EQ(PixelAt(r.image, point(0, 0, 5).pixel_px), ToRgba8(truth.colour));
+}
+
+TEST(PlotCharts, SameDataSamePixels) {
+  EXPECT_EQ(PlotGroupedBars(Ferguson()).image.pixels, PlotGroupedBars(Ferguson()).image.pixels);
+}
+
+TEST(PlotCharts, InvalidDataIsReported) {
+  GroupedBarChart chart = Ferguson();
+  chart.series[1].values.pop_back();
+  PlotResult r = PlotGroupedBars(chart);
+  EXPECT_EQ(r.status, PlotStatus::kInvalidInput);
+  EXPECT_NE(r.message.find("simulated"), std::string::npos) << r.message;
+  chart = Ferguson();
+  chart.series[0].values[0] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(PlotGroupedBars(chart).ok());
+  EXPECT_FALSE(PlotGroupedBars(Ferguson(), PlotOptions{100, 600, 2, colours::kBackground}).ok());
+  EXPECT_FALSE(PlotItemBars(ItemBarChart{}).ok());
+  LevelProfileChart profile;
+  EXPECT_FALSE(PlotLevelProfiles(profile).ok());
+}
+
+TEST(PlotCharts, NiceTicksEncloseTheRangeInRoundSteps) {
+  const std::vector<double> t = NiceTicks(-12.0, 20.0, 8);  // 4 per interval: step 5
+  ASSERT_GE(t.size(), 2u);
+  EXPECT_DOUBLE_EQ(t.front(), -15.0);
+  EXPECT_DOUBLE_EQ(t.back(), 20.0);
+  EXPECT_DOUBLE_EQ(t[1] - t[0], 5.0);
+  EXPECT_DOUBLE_EQ(NiceTicks(-12.0, 20.0, 6)[1] - NiceTicks(-12.0, 20.0, 6)[0],
+                   10.0);  // 5.3 per interval
+  const std::vector<double> small = NiceTicks(0.0, 0.013, 5);
+  EXPECT_NEAR(small[1] - small[0], 0.005, 1e-15);
+  EXPECT_GE(small.back(), 0.013);
+}
+
+}  // namespace
+}  // namespace spine

@@ -1,0 +1,173 @@
+// spine-render as a user runs it: on the result of spine-bend, headless.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "rendering/png_reader.h"
+#include "test_support.h"
+
+namespace spine {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int exit_code;
+  std::string stderr_text;
+};
+
+ToolRun RunCommand(const std::string& tool, const std::string& args, const std::string& dir) {
+  const std::string err = dir + "/stderr.txt";
+  // No display: the renderer must not need one.
+  const std::string cmd =
+      "env -u DISPLAY -u WAYLAND_DISPLAY " + tool + " " + args + " 2> " + err + " > /dev/null";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err);
+  return {WEXITSTATUS(status), std::string(std::istreambuf_iterator<char>(in), {})};
+}
+
+ToolRun Render(const std::string& args, const std::string& dir) {
+  return RunCommand(LIBSPINE_SPINE_RENDER, args, dir);
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// One spine-bend result per side, shared by the tests.
+class SpineRender : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    work_ = testing::MakeTempDir("render-tool");
+    for (const std::string side : {"left", "right"}) {
+      const ToolRun run = RunCommand(
+          LIBSPINE_SPINE_BEND,
+          testing::ExamplePatientDir() + " --side " + side + " --out " + work_ + "/" + side, work_);
+      ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(work_); }
+  static std::string Result(const std::string& side) { return work_ + "/" + side + "/result.json"; }
+  static std::string work_;
+};
+std::string SpineRender::work_;
+
+// Centroid column of the non-background pixels in rows [y0, y1).
+double InkCentroidX(const RgbaImage& image, int y0, int y1) {
+  double sum = 0.0;
+  int n = 0;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      if (image.At(x, y) == Rgba8{255, 255, 255, 255}) continue;
+      sum += x + 0.5;
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : -1.0;
+}
+
+TEST_F(SpineRender, EveryViewWritesAPngOfTheRequestedSize) {
+  for (const std::string view : {"coronal", "sagittal", "axial", "perspective"}) {
+    const std::string out = work_ + "/" + view + ".png";
+    const ToolRun run = Render(
+        Result("left") + " --view " + view + " --out " + out + " --width 240 --height 320", work_);
+    ASSERT_EQ(run.exit_code, 0) << view << ": " << run.stderr_text;
+    const RgbaImage image = ReadPng(out);
+    EXPECT_EQ(image.width, 240) << view;
+    EXPECT_EQ(image.height, 320) << view;
+    EXPECT_GT(InkCentroidX(image, 0, 320), 0.0) << view << ": blank image";
+  }
+}
+
+TEST_F(SpineRender, BendingTowardTheLeftShowsT1OnTheImageLeft) {
+  // The top fifth of the image holds T1 (bent and, translucent, standing);
+  // the bottom fifth L5, which does not move. A left bending moves T1 toward
+  // the patient's left: the image left in the PA coronal view.
+  double shift[2];
+  int k = 0;
+  for (const std::string side : {"left", "right"}) {
+    const std::string out = work_ + "/" + side + "-coronal.png";
+    const ToolRun run =
+        Render(Result(side) + " --out " + out + " --no-labels --width 300 --height 400", work_);
+    ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+    const RgbaImage image = ReadPng(out);
+    shift[k++] = InkCentroidX(image, 0, 80) - InkCentroidX(image, 320, 400);
+  }
+  // At ~700 px/m an 18-degree bending moves T1 by ~100 mm, ~70 px; 10 px is
+  // far outside the rasterisation noise yet far below the expected shift.
+  EXPECT_LT(shift[0], -10.0) << "left bending";
+  EXPECT_GT(shift[1], shift[0] + 10.0) << "right bending";
+}
+
+TEST_F(SpineRender, SameInputSameBytes) {
+  const std::string a = work_ + "/a.png", b = work_ + "/b.png";
+  ASSERT_EQ(
+      Render(Result("left") + " --view perspective --out " + a + " --width 200 --height 200", work_)
+          .exit_code,
+      0);
+  ASSERT_EQ(
+      Render(Result("left") + " --view perspective --out " + b + " --width 200 --height 200", work_)
+          .exit_code,
+      0);
+  EXPECT_EQ(Read(a), Read(b));
+  EXPECT_EQ(Read(a).substr(1, 3), "PNG");
+}
+
+TEST_F(SpineRender, BadInputExitsTwoNamingTheProblemAndWritesNothing) {
+  const std::string dir = testing::MakeTempDir("render-bad");
+  fs::copy(work_ + "/left", dir + "/result", fs::copy_options::recursive);
+  const std::string out = dir + "/out.png";
+  std::ofstream(out) << "previous";
+
+  ToolRun run = Render(dir + "/missing.json --out " + out, dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("missing.json"), std::string::npos) << run.stderr_text;
+
+  run = Render(dir + "/result/result.json --view frontal --out " + out, dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("frontal"), std::string::npos) << run.stderr_text;
+
+  run = Render(dir + "/result/result.json --width 0 --out " + out, dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+
+  const std::string csv = dir + "/result/poses.csv";
+  const std::string text = Read(csv);
+  std::ofstream(csv) << std::regex_replace(text, std::regex("T4,bent,[-0-9.e]+"), "T4,bent,nan?",
+                                           std::regex_constants::format_first_only);
+  run = Render(dir + "/result/result.json --out " + out, dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("poses.csv"), std::string::npos) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("x_mm"), std::string::npos) << run.stderr_text;
+  EXPECT_EQ(Read(out), "previous");  // untouched
+
+  std::ofstream(csv) << text;
+  run = Render(dir + "/result/result.json --out " + dir + "/no/such/folder/out.png", dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("no/such/folder/out.png"), std::string::npos) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir + "/no"));
+
+  run = Render(dir + "/result/result.json --out " + out, dir);
+  EXPECT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_EQ(Read(out).substr(1, 3), "PNG");
+  // Only the finished file: no temporary left beside it.
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    entries += e.path().filename().string()[0] == '.';
+  EXPECT_EQ(entries, 0);
+  fs::remove_all(dir);
+}
+
+TEST_F(SpineRender, HelpAndVersion) {
+  EXPECT_EQ(Render("--help", work_).exit_code, 0);
+  EXPECT_EQ(Render("--version", work_).exit_code, 0);
+  EXPECT_EQ(Render("", work_).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace spine
