@@ -9,9 +9,9 @@ PATIENT=share/examples/phantom01
 OUT=out/phantom01
 mkdir -p "$OUT"
 for side in left right; do
-  ./build/tools/spine-bend "$PATIENT" --side "$side" --out "$OUT/bend-$side"
+  ./build/tools/spine-bend "$PATIENT" --side "$side" --out "$OUT/bend-$side" --snapshot
 done
-./build/tools/spine-personalize "$PATIENT" --out "$OUT/personalize"
+./build/tools/spine-personalize "$PATIENT" --out "$OUT/personalize" --snapshot
 echo
 echo "Results in $OUT:"
 find "$OUT" -type f | sort

@@ -52,6 +52,20 @@ TEST(SpineBend, ExampleProducesResultAndPoses) {
   fs::remove_all(dir);
 }
 
+TEST(SpineBend, SnapshotWritesPngs) {
+  const std::string dir = testing::MakeTempDir("bend");
+  const ToolRun run =
+      RunCommand(testing::ExamplePatientDir() + " --side right --out " + dir + "/out --snapshot", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  for (const char* name : {"coronal.png", "sagittal.png"}) {
+    std::ifstream in(dir + "/out/" + name, std::ios::binary);
+    std::string head(8, '\0');
+    in.read(&head[0], 8);
+    EXPECT_EQ(head, std::string("\x89PNG\r\n\x1a\n", 8)) << name;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(SpineBend, HelpAndVersion) {
   const std::string dir = testing::MakeTempDir("bend");
   EXPECT_EQ(RunCommand("--help", dir).exit_code, 0);

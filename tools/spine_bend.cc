@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   app.add_option("--amplitude", amplitude_deg,
                  "Bending amplitude to reach, degrees (default: the patient's measured one)");
   app.add_option("--stiffness", stiffness_path, "Stiffness table CSV (default: Table 1, 2004)");
+  bool snapshot = false;
+  app.add_flag("--snapshot", snapshot, "Also write PNG pictures into the output folder (headless)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -40,7 +42,7 @@ int main(int argc, char** argv) {
     const spine::Side side = side_name == "left" ? spine::Side::kLeft : spine::Side::kRight;
     std::optional<double> target;
     if (amplitude_deg) target = spine::units::DegToRad(*amplitude_deg);
-    const spine::BendingReport report = spine::RunBendStep(inputs, side, target, out_dir);
+    const spine::BendingReport report = spine::RunBendStep(inputs, side, target, out_dir, snapshot);
     std::cerr << "spine-bend: " << inputs.patient.id << " " << side_name << ": " << report.summary.message << "\n";
     return report.summary.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 1000));
   app.add_option("--seed", seed, "Seed of the sensitivity study's perturbations");
   app.add_option("--stiffness", stiffness_path, "Stiffness table CSV (default: Table 1, 2004)");
+  bool snapshot = false;
+  app.add_flag("--snapshot", snapshot, "Also write PNG pictures into the output folder (headless)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -42,7 +44,7 @@ int main(int argc, char** argv) {
     options.protocol = protocol == "joint" ? spine::PersonalisationProtocol::kJoint
                                            : spine::PersonalisationProtocol::kSequential;
     const spine::PersonalisationResult result =
-        spine::RunPersonalizeStep(inputs, options, sensitivity_runs, seed, out_dir);
+        spine::RunPersonalizeStep(inputs, options, sensitivity_runs, seed, out_dir, snapshot);
     std::cerr << "spine-personalize: " << inputs.patient.id << ": " << result.message << "\n";
     return result.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });

@@ -5,12 +5,13 @@
 #include "io/personalisation_report.h"
 #include "io/sensitivity_report.h"
 #include "personalisation/sensitivity_study.h"
+#include "rendering/snapshots.h"
 #include "version.h"
 
 namespace spine {
 
 BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double> amplitude_rad,
-                          const std::string& out_dir) {
+                          const std::string& out_dir, bool snapshot) {
   const double target = amplitude_rad ? *amplitude_rad : MeasuredAmplitude(in.patient, side);
   const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
   LateralBendingSimulator simulator(model);
@@ -18,13 +19,16 @@ BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double>
   OutputDirectory out(out_dir);
   out.WriteFile("result.json", BendingReportToJson(model, report, Version()));
   out.WriteFile("poses.csv", BendingPosesToCsv(model, report));
+  if (snapshot) {
+    for (const NamedPng& png : RenderBendSnapshots(model, report, in.morphometry)) out.WriteFile(png.file_name, png.png);
+  }
   out.Commit();
   return report;
 }
 
 PersonalisationResult RunPersonalizeStep(const StepInputs& in, const PersonalisationOptions& options,
                                          int sensitivity_runs, uint64_t sensitivity_seed,
-                                         const std::string& out_dir) {
+                                         const std::string& out_dir, bool snapshot) {
   const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
   const PersonalisationResult result = PersonaliseStiffness(model, in.patient, options);
   OutputDirectory out(out_dir);
@@ -38,6 +42,9 @@ PersonalisationResult RunPersonalizeStep(const StepInputs& in, const Personalisa
     so.personalisation = options;
     const SensitivityResult sensitivity = RunSensitivityStudy(in.patient, in.stiffness, in.morphometry, so);
     out.WriteFile("sensitivity.json", SensitivityResultToJson(sensitivity, so));
+  }
+  if (snapshot) {
+    for (const NamedPng& png : RenderPersonalisationPlots(result)) out.WriteFile(png.file_name, png.png);
   }
   out.Commit();
   return result;

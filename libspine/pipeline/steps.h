@@ -22,15 +22,17 @@ struct StepInputs {
 };
 
 /// Bends `side` to `amplitude_rad` (default: the measured amplitude) and
-/// writes OUT/result.json and OUT/poses.csv. Returns the report.
+/// writes OUT/result.json and OUT/poses.csv, and with `snapshot`
+/// OUT/coronal.png and OUT/sagittal.png. Returns the report.
 /// @throws InputError if the side has no measurement and no amplitude given.
 BendingReport RunBendStep(const StepInputs& inputs, Side side, std::optional<double> amplitude_rad,
-                          const std::string& out_dir);
+                          const std::string& out_dir, bool snapshot = false);
 
 /// Personalises and writes OUT/result.json, segments.csv, ferguson.csv (and
-/// sensitivity.json when sensitivity_runs > 0).
+/// sensitivity.json when sensitivity_runs > 0; ferguson.png and moments.png
+/// with `snapshot`).
 PersonalisationResult RunPersonalizeStep(const StepInputs& inputs, const PersonalisationOptions& options,
                                          int sensitivity_runs, uint64_t sensitivity_seed,
-                                         const std::string& out_dir);
+                                         const std::string& out_dir, bool snapshot = false);
 
 }  // namespace spine

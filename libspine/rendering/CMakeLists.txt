@@ -17,6 +17,7 @@ target_sources(libspine PRIVATE
   offscreen_renderer.cc
   spine_scene.cc
   plot.cc
+  snapshots.cc
 )
 # libspine is a static library: its private link dependencies travel with the
 # exported target. In the install interface, name the libraries by absolute

@@ -1,0 +1,92 @@
+#include "rendering/snapshots.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "io/units.h"
+#include "rendering/offscreen_renderer.h"
+#include "rendering/plot.h"
+#include "rendering/png_writer.h"
+#include "rendering/spine_scene.h"
+
+namespace spine {
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+double DegOrNaN(const std::optional<double>& rad) { return rad ? units::RadToDeg(*rad) : kNaN; }
+}  // namespace
+
+std::vector<NamedPng> RenderBendSnapshots(const SpineModel& model, const BendingReport& report,
+                                          const MorphometryTable& morphometry) {
+  SpineSceneInput input;
+  input.pose = report.summary.pose;
+  SpinePose standing;
+  standing.X_G_V = model.X_G_V;
+  input.overlay_pose = standing;
+  input.pelvis = model.pelvis;
+  std::vector<NamedPng> out;
+  OffscreenRenderer renderer;
+  for (ViewKind view : {ViewKind::kCoronal, ViewKind::kSagittal}) {
+    SpineSceneOptions scene_options;
+    const Scene scene = BuildSpineScene(input, morphometry, scene_options);
+    RenderOptions options;
+    options.view.kind = view;
+    const RenderResult r = renderer.Render(scene, options);
+    if (!r.ok()) throw std::runtime_error("snapshot " + ViewName(view) + ": " + r.message);
+    out.push_back({ViewName(view) + ".png", EncodePng(r.image)});
+  }
+  return out;
+}
+
+std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& result) {
+  std::vector<NamedPng> out;
+  GroupedBarChart ferguson;
+  ferguson.title = "FERGUSON ANGLES: MEASURED VS SIMULATED";
+  ferguson.y_label = "DEG";
+  BarSeries measured{"MEASURED", {}, colours::kSeries[0]};
+  BarSeries before{"INITIAL", {}, colours::kSeries[1]};
+  BarSeries after{"PERSONALISED", {}, colours::kSeries[2]};
+  for (const auto& side : result.sides) {
+    if (!side) continue;
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      if (!side->ferguson_before_rad[k]) continue;
+      ferguson.categories.push_back(std::string(side->side == Side::kLeft ? "L " : "R ") +
+                                    SegmentAbbreviation(static_cast<SegmentKind>(k)));
+      measured.values.push_back(DegOrNaN(side->measured_ferguson_rad[k]));
+      before.values.push_back(DegOrNaN(side->ferguson_before_rad[k]));
+      after.values.push_back(DegOrNaN(side->ferguson_after_rad[k]));
+    }
+  }
+  ferguson.series = {measured, before, after};
+  const PlotResult fp = PlotGroupedBars(ferguson);
+  if (!fp.ok()) throw std::runtime_error("ferguson plot: " + fp.message);
+  out.push_back({"ferguson.png", EncodePng(fp.image)});
+
+  GroupedBarChart moments;
+  moments.title = "FRONTAL MOMENTS AT TABLE 3 LEVELS";
+  moments.y_label = "N*M";
+  BarSeries m_before{"INITIAL", {}, colours::kSeries[1]};
+  BarSeries m_after{"PERSONALISED", {}, colours::kSeries[2]};
+  const char* names[5] = {"LT APEX", "T LIM", "RT APEX", "TL LIM", "LL APEX"};
+  for (const auto& side : result.sides) {
+    if (!side) continue;
+    const Table3Moments* m[2] = {&side->moments_before_Nm, &side->moments_after_Nm};
+    for (int level = 0; level < 5; ++level) {
+      moments.categories.push_back(std::string(side->side == Side::kLeft ? "L " : "R ") + names[level]);
+      for (int pass = 0; pass < 2; ++pass) {
+        const std::optional<double>* v[5] = {&m[pass]->lt_apex, &m[pass]->t_limit, &m[pass]->rt_apex,
+                                             &m[pass]->tl_limit, &m[pass]->ll_apex};
+        (pass == 0 ? m_before : m_after).values.push_back(*v[level] ? **v[level] : kNaN);
+      }
+    }
+  }
+  moments.series = {m_before, m_after};
+  PlotOptions wide;
+  wide.width_px = 1280;
+  const PlotResult mp = PlotGroupedBars(moments, wide);
+  if (!mp.ok()) throw std::runtime_error("moment plot: " + mp.message);
+  out.push_back({"moments.png", EncodePng(mp.image)});
+  return out;
+}
+
+}  // namespace spine

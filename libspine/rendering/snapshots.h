@@ -1,0 +1,31 @@
+#pragma once
+// The pictures the tools leave beside their numbers (`--snapshot`): PNG
+// bytes with their file names, for io/ to write.
+
+#include <string>
+#include <vector>
+
+#include "anatomy/morphometry.h"
+#include "model/spine_model.h"
+#include "personalisation/personalisation.h"
+#include "simulation/bend_patient.h"
+
+namespace spine {
+
+struct NamedPng {
+  std::string file_name;  ///< e.g. "coronal.png"
+  std::string png;        ///< encoded bytes
+};
+
+/// coronal.png and sagittal.png: the bent spine with the standing spine
+/// overlaid (translucent blue) and the pelvis, labelled, 768 x 1024.
+/// @throws std::runtime_error if rendering fails (no OSMesa context).
+std::vector<NamedPng> RenderBendSnapshots(const SpineModel& model, const BendingReport& report,
+                                          const MorphometryTable& morphometry);
+
+/// ferguson.png: Ferguson angles per side and segment, measured vs simulated
+/// before and after personalisation; moments.png: Table 3 frontal moments
+/// before and after, per side.
+std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& result);
+
+}  // namespace spine
