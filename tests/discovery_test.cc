@@ -19,10 +19,13 @@ TEST(Discovery, VariantModelJacobianMatchesFiniteDifferences) {
   for (const auto& e : library) {
     if (e->Applicable(ph.patient)) effects.push_back(e.get());
   }
-  VariantModel variant(model, ph.patient, effects);
+  ObservationNoise noise;
+  noise.amplitude_sd_rad = 0.01;  // amplitude offsets free, so their columns are checked too
+  VariantModel variant(model, ph.patient, effects, noise);
   Eigen::VectorXd theta = variant.Initial();
-  const double values[] = {0.3, -0.2, 0.5, 0.4, -0.3, 0.3, 0.1, 20.0};
-  ASSERT_EQ(theta.size(), 8);
+  // 3 ln(alpha), 2 amplitude offsets (rad), then the effects.
+  const double values[] = {0.3, -0.2, 0.5, 0.01, -0.015, 0.4, -0.3, 0.3, 0.1, 20.0};
+  ASSERT_EQ(theta.size(), 10);
   for (int i = 0; i < theta.size(); ++i) theta[i] = values[i];
   for (Side side : {Side::kLeft, Side::kRight}) {
     Eigen::VectorXd r;
@@ -36,9 +39,10 @@ TEST(Discovery, VariantModelJacobianMatchesFiniteDifferences) {
       ASSERT_TRUE(variant.Evaluate(side, a, &ra, nullptr));
       ASSERT_TRUE(variant.Evaluate(side, b, &rb, nullptr));
       const Eigen::VectorXd fd = (ra - rb) / (2 * h);
-      // Central differences through solves converged to 1e-8 N*m: noise about
-      // 1e-6 of the column; a wrong derivative is off by O(1).
-      EXPECT_LT((fd - J.col(p)).cwiseAbs().maxCoeff(), 2e-5 * std::max(1.0, J.col(p).cwiseAbs().maxCoeff()))
+      // Central differences through warm-started solves converged to 1e-8
+      // N*m: noise up to 1e-4 of the column (measured); a wrong derivative
+      // is off by O(1) of it.
+      EXPECT_LT((fd - J.col(p)).cwiseAbs().maxCoeff(), 1e-3 * std::max(1.0, J.col(p).cwiseAbs().maxCoeff()))
           << variant.ParameterNames()[p];
     }
   }

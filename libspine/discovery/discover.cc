@@ -21,6 +21,8 @@ std::vector<int> RowFolds(const std::vector<ObservableLabel>& labels) {
   for (const ObservableLabel& l : labels) {
     if (l.kind == "ferguson") {
       folds.push_back(static_cast<int>(*ParseSegment(l.name)));
+    } else if (l.kind == "amplitude") {
+      folds.push_back(-1);  // a prior: always fitted, never held out
     } else {
       folds.push_back(*ParseLevel(l.name.substr(0, l.name.find('.'))) % 3);
     }
@@ -31,7 +33,7 @@ std::vector<int> RowFolds(const std::vector<ObservableLabel>& labels) {
 void Accumulate(const std::vector<ObservableLabel>& labels, const Eigen::VectorXd& r, Side side,
                 const std::vector<bool>& keep, Evaluation* e, double* mm2, double* deg2, int* n_mm, int* n_deg) {
   for (int i = 0; i < r.size(); ++i) {
-    if (!keep[i]) continue;
+    if (!keep[i] || labels[i].kind == "amplitude") continue;
     const double physical = r[i] * labels[i].unit;
     e->gap.chi2 += r[i] * r[i];
     e->heldout.push_back({side, labels[i], physical, 0.0});

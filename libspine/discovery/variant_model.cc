@@ -1,5 +1,6 @@
 #include "discovery/variant_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/LU>
@@ -27,6 +28,13 @@ VariantModel::VariantModel(const SpineModel& model, const Patient& patient, std:
     lo.push_back(std::log(kMinAlpha));
     hi.push_back(std::log(kMaxAlpha));
     names_.push_back("ln_alpha_" + SegmentName(static_cast<SegmentKind>(k)));
+  }
+  for (const char* side : {"left", "right"}) {
+    // Fixed at 0 (lower = upper) when the nuisance is off.
+    init.push_back(0.0);
+    lo.push_back(-10.0 * std::max(0.0, noise_.amplitude_sd_rad));
+    hi.push_back(10.0 * std::max(0.0, noise_.amplitude_sd_rad));
+    names_.push_back(std::string("amplitude_offset_") + side + "_rad");
   }
   for (const Effect* e : effects_) {
     const Eigen::VectorXd a = e->Initial(), l = e->Lower(), u = e->Upper();
@@ -60,6 +68,9 @@ std::vector<ObservableLabel> VariantModel::Labels(Side side) const {
       }
     }
   }
+  if (noise_.amplitude_sd_rad > 0.0) {
+    labels.push_back({"amplitude", "offset", units::RadToDeg(noise_.amplitude_sd_rad), "deg"});
+  }
   return labels;
 }
 
@@ -69,10 +80,13 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
   if (!measured) return false;
   const int n = NumParameters();
   const int n_alpha = static_cast<int>(alpha_segments_.size());
+  const int s = side == Side::kLeft ? 0 : 1;
+  const int delta_index = n_alpha + s;  // this side's amplitude offset
+  const double amplitude = measured->amplitude_rad + theta[delta_index];
 
   // Model inputs from the effects.
   VariantInputs in = VariantInputs::Identity(n);
-  int offset = n_alpha;
+  int offset = n_alpha + 2;
   for (const Effect* e : effects_) {
     e->Apply(model_, theta, offset, &in);
     offset += e->NumParameters();
@@ -91,8 +105,7 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
   simulator_.SetSpringLaw(SpringLaw{std::max(0.0, in.stiffening_per_rad2)});
   BendingOptions options;
   options.side = side;
-  options.target_amplitude_rad = in.amplitude_scale * measured->amplitude_rad;
-  const int s = side == Side::kLeft ? 0 : 1;
+  options.target_amplitude_rad = in.amplitude_scale * amplitude;
   const BendingSummary b = simulator_.Solve(options, warm_[s] ? &*warm_[s] : nullptr);
   if (!b.IsSolutionUsable()) return false;
   warm_[s] = b.solution;
@@ -128,6 +141,9 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
       row += 2;
     }
   }
+  const bool nuisance = noise_.amplitude_sd_rad > 0.0;
+  const int amplitude_row = row;
+  if (nuisance) (*residual)[amplitude_row] = theta[delta_index] / noise_.amplitude_sd_rad;
   if (!jacobian) return true;
 
   // dR/dtheta: spring rows g_j = -(1 + c|r|^2) K_j r_j, amplitude row
@@ -156,8 +172,9 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
     }
   }
   for (int p = 0; p < n; ++p) {
-    dR(kAmplitudeRow, p) -= SideSign(side) * measured->amplitude_rad * in.damplitude_scale[p];
+    dR(kAmplitudeRow, p) -= SideSign(side) * amplitude * in.damplitude_scale[p];
   }
+  dR(kAmplitudeRow, delta_index) -= SideSign(side) * in.amplitude_scale;
   Eigen::VectorXd res;
   Eigen::MatrixXd J;
   simulator_.CalcResidual(x, SideSign(side) * options.target_amplitude_rad, &res, &J);
@@ -191,6 +208,10 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
     const Eigen::MatrixXd D = dpoint_dtheta(point.v, p_G);
     jacobian->row(r_row) = D.row(1) / noise_.midpoint_sd_m;
     jacobian->row(r_row + 1) = D.row(2) / noise_.midpoint_sd_m;
+  }
+  if (nuisance) {
+    jacobian->row(amplitude_row).setZero();
+    (*jacobian)(amplitude_row, delta_index) = 1.0 / noise_.amplitude_sd_rad;
   }
   return true;
 }

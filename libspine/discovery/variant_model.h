@@ -4,9 +4,11 @@
 // equilibrium, as in personalisation/bending_sensitivity.h).
 //
 // Parameters theta: ln(alpha) of every present segment (LT, RT, LL order),
-// then each effect's parameters. Residuals of a side, normalised by their
-// measurement SD: Ferguson angles (1.8 deg) and the frontal (Y, Z) endplate
-// midpoints of every vertebra read on that radiograph (1 mm).
+// the amplitude offsets delta_left, delta_right (rad), then each effect's
+// parameters. Residuals of a side, normalised by their measurement SD:
+// Ferguson angles (1.8 deg), the frontal (Y, Z) endplate midpoints of every
+// vertebra read on that radiograph (1 mm), and the amplitude offset's prior
+// delta / SD.
 
 #include <string>
 #include <vector>
@@ -23,11 +25,17 @@ namespace spine {
 struct ObservationNoise {
   double ferguson_sd_rad = 1.8 * 3.14159265358979323846 / 180.0;
   double midpoint_sd_m = 1.0e-3;
+  /// If > 0, each side's simulated amplitude is measured + delta, delta a
+  /// nuisance parameter with this SD as its prior. Off (0) by default: a
+  /// per-side amplitude error and a pelvis that tilts with the bending leave
+  /// nearly the same residual pattern, and the nuisance absorbs the latter
+  /// (measured on phantoms, docs/discovery.md).
+  double amplitude_sd_rad = 0.0;
 };
 
 /// What a residual row measures.
 struct ObservableLabel {
-  std::string kind;  ///< "ferguson" or "midpoint"
+  std::string kind;  ///< "ferguson", "midpoint" or "amplitude"
   std::string name;  ///< e.g. "right_thoracic" or "T7.superior.y"
   double unit = 1.0;  ///< residual x unit = physical difference in deg or mm
   std::string unit_name;  ///< "deg" or "mm"

@@ -36,7 +36,8 @@ std::vector<std::string> SplitTabs(const std::string& line) {
   size_t start = 0;
   while (true) {
     const size_t tab = line.find('\t', start);
-    cells.push_back(Trim(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start)));
+    cells.push_back(
+        Trim(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start)));
     if (tab == std::string::npos) break;
     start = tab + 1;
   }
@@ -109,15 +110,17 @@ MarkerTrial ReadTrc(const std::string& path) {
     lines.push_back(std::move(line));
   }
   if (lines.size() < static_cast<size_t>(kLabelsLine)) {
-    throw InputError(path, "", "truncated header: " + std::to_string(lines.size()) +
-                                   " lines, a TRC header has 5");
+    throw InputError(
+        path, "",
+        "truncated header: " + std::to_string(lines.size()) + " lines, a TRC header has 5");
   }
   auto cells_of = [&](int line_number) { return SplitTabs(lines[line_number - 1]); };
 
   MarkerTrial trial;
   trial.source = path;
   if (cells_of(1).front() != "PathFileType") {
-    throw InputError(path, Where(1, 1, ""), "expected 'PathFileType', got '" + cells_of(1).front() + "'");
+    throw InputError(path, Where(1, 1, ""),
+                     "expected 'PathFileType', got '" + cells_of(1).front() + "'");
   }
   std::vector<std::string> keys = cells_of(kKeysLine), values = cells_of(kValuesLine);
   DropTrailingEmpty(&keys);
@@ -153,9 +156,11 @@ MarkerTrial ReadTrc(const std::string& path) {
   };
   trial.data_rate_Hz = header_number("DataRate");
   if (!(trial.data_rate_Hz > 0.0)) {
-    throw InputError(path, Where(kValuesLine, column_of("DataRate") + 1, "DataRate"), "must be positive");
+    throw InputError(path, Where(kValuesLine, column_of("DataRate") + 1, "DataRate"),
+                     "must be positive");
   }
-  trial.camera_rate_Hz = trial.header.count("CameraRate") ? header_number("CameraRate") : trial.data_rate_Hz;
+  trial.camera_rate_Hz =
+      trial.header.count("CameraRate") ? header_number("CameraRate") : trial.data_rate_Hz;
   const int num_frames = header_count("NumFrames");
   const int num_markers = header_count("NumMarkers");
   trial.file_units = values[column_of("Units")];
@@ -169,7 +174,8 @@ MarkerTrial ReadTrc(const std::string& path) {
   // where they pad (OpenSim's test files put the empty cell before the name).
   const std::vector<std::string> names = cells_of(kNamesLine);
   if (names.size() < 2 || names[0] != "Frame#" || names[1] != "Time") {
-    throw InputError(path, Where(kNamesLine, 1, ""), "expected 'Frame#' and 'Time' before the marker names");
+    throw InputError(path, Where(kNamesLine, 1, ""),
+                     "expected 'Frame#' and 'Time' before the marker names");
   }
   std::set<std::string> seen;
   for (size_t c = 2; c < names.size(); ++c) {
@@ -206,11 +212,14 @@ MarkerTrial ReadTrc(const std::string& path) {
                            std::to_string(cells_per_row) + " (Frame#, Time, 3 per marker)");
     }
     const auto frame = ParseInt(cells[0]);
-    if (!frame) throw InputError(path, Where(line, 1, "Frame#"), "expected an integer, got '" + cells[0] + "'");
+    if (!frame)
+      throw InputError(path, Where(line, 1, "Frame#"),
+                       "expected an integer, got '" + cells[0] + "'");
     const auto time = cells.size() > 1 ? ParseDouble(cells[1]) : std::nullopt;
     if (!time || !std::isfinite(*time)) {
-      throw InputError(path, Where(line, 2, "Time"),
-                       "expected a finite number, got '" + (cells.size() > 1 ? cells[1] : "") + "'");
+      throw InputError(
+          path, Where(line, 2, "Time"),
+          "expected a finite number, got '" + (cells.size() > 1 ? cells[1] : "") + "'");
     }
     std::vector<Eigen::Vector3d> positions(num_markers);
     for (int k = 0; k < num_markers; ++k) {
@@ -225,9 +234,9 @@ MarkerTrial ReadTrc(const std::string& path) {
         }
         const auto v = ParseDouble(cell);
         if (!v || !std::isfinite(*v)) {
-          throw InputError(path,
-                           Where(line, static_cast<int>(c) + 1, trial.marker_names[k] + " " + kAxes[a]),
-                           "expected a number, an empty cell or NaN, got '" + cell + "'");
+          throw InputError(
+              path, Where(line, static_cast<int>(c) + 1, trial.marker_names[k] + " " + kAxes[a]),
+              "expected a number, an empty cell or NaN, got '" + cell + "'");
         }
         p[a] = scale * *v;
       }
@@ -256,7 +265,8 @@ void WriteTrc(const std::string& path, const MarkerTrial& trial, TrcUnits units)
   }
   for (const auto& frame : trial.p_m) {
     if (static_cast<int>(frame.size()) != n_markers) {
-      throw std::invalid_argument("WriteTrc: a frame has a different number of markers than marker_names");
+      throw std::invalid_argument(
+          "WriteTrc: a frame has a different number of markers than marker_names");
     }
   }
   std::ofstream out(path);
@@ -271,17 +281,19 @@ void WriteTrc(const std::string& path, const MarkerTrial& trial, TrcUnits units)
     return std::string(buffer);
   };
   out << "PathFileType\t4\t(X/Y/Z)\t" << std::filesystem::path(path).filename().string() << "\n";
-  out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
-  out << number(trial.data_rate_Hz) << "\t" << number(camera_rate) << "\t" << n_frames << "\t" << n_markers
-      << "\t" << (mm ? "mm" : "m") << "\t" << number(trial.data_rate_Hz) << "\t" << first_frame << "\t"
-      << n_frames << "\n";
+  out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOri"
+         "gNumFrames\n";
+  out << number(trial.data_rate_Hz) << "\t" << number(camera_rate) << "\t" << n_frames << "\t"
+      << n_markers << "\t" << (mm ? "mm" : "m") << "\t" << number(trial.data_rate_Hz) << "\t"
+      << first_frame << "\t" << n_frames << "\n";
   out << "Frame#\tTime";
   for (const std::string& name : trial.marker_names) out << "\t" << name << "\t\t";
   out << "\n\t";
   for (int k = 1; k <= n_markers; ++k) out << "\tX" << k << "\tY" << k << "\tZ" << k;
   out << "\n\n";
   for (int f = 0; f < n_frames; ++f) {
-    out << (trial.frame_numbers.empty() ? f + 1 : trial.frame_numbers[f]) << "\t" << number(trial.times_s[f]);
+    out << (trial.frame_numbers.empty() ? f + 1 : trial.frame_numbers[f]) << "\t"
+        << number(trial.times_s[f]);
     for (const Eigen::Vector3d& p : trial.p_m[f]) {
       for (int a = 0; a < 3; ++a) {
         out << "\t";

@@ -16,10 +16,10 @@ namespace spine {
 /// A marker trial: positions of every marker in every frame, laboratory
 /// frame of the file, m. A missing marker (empty or NaN cell) is NaN.
 struct MarkerTrial {
-  std::string source;                  ///< file it was read from, if any
+  std::string source;  ///< file it was read from, if any
   double data_rate_Hz = 0.0;
   double camera_rate_Hz = 0.0;
-  std::string file_units = "m";        ///< units of the file ("mm", "cm" or "m")
+  std::string file_units = "m";  ///< units of the file ("mm", "cm" or "m")
   /// Every header key and value as written (DataRate, OrigDataStartFrame, ...).
   std::map<std::string, std::string> header;
   std::vector<std::string> marker_names;

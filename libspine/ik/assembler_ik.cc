@@ -1,0 +1,294 @@
+#include "simulation/simbody_guard.h"
+// (the guard must come first)
+#include "ik/assembler_ik.h"
+
+#include <Simbody.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "core/rotation.h"
+
+namespace spine {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+SimTK::Vec3 ToSimTK(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d ToEigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
+Eigen::Matrix3d ToEigen(const SimTK::Rotation& R) {
+  Eigen::Matrix3d M;
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) M(i, k) = R[i][k];
+  return M;
+}
+SimTK::Rotation ToSimTKRotation(const Eigen::Matrix3d& M) {
+  const Eigen::Quaterniond q(M);
+  return SimTK::Rotation(SimTK::Quaternion(q.w(), q.x(), q.y(), q.z()));
+}
+SimTK::Transform ToSimTK(const Eigen::Isometry3d& X) {
+  return SimTK::Transform(ToSimTKRotation(X.linear()), ToSimTK(X.translation()));
+}
+Eigen::Isometry3d ToEigen(const SimTK::Transform& X) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = ToEigen(X.R());
+  out.translation() = ToEigen(X.p());
+  return out;
+}
+
+/// lambda E_model as an assembly goal, times a scale: the Markers goal is
+/// (1/2) sum w_i e_i^2 / sum w_i (Simbody's weighted mean), so with scale =
+/// 1 / (2 sum w_i) the Assembler minimises f / (2 sum w_i), f being the Ipopt
+/// IK's objective: the same minimiser.
+///
+/// Each joint is a Free mobilizer whose F and M are the avatar's joint frames,
+/// so X_FM is the joint's (exp(r), d). Its u are w_FM and v_FM in F; a small
+/// rotation e of M in F changes r by J_l^-1(r) e, so dE/du = (J_l^-T K_r r,
+/// K_t d) and the q-gradient is N^-T dE/du (SimbodyMatterSubsystem::
+/// multiplyByNInv, transposed), restricted to the free q's.
+class JointRegularisation : public SimTK::AssemblyCondition {
+ public:
+  JointRegularisation(const AvatarModel& model,
+                      std::array<SimTK::MobilizedBodyIndex, kNumAvatarJoints> child, double lambda)
+      : SimTK::AssemblyCondition("avatar joint regularisation"),
+        model_(model),
+        child_(child),
+        lambda_(lambda) {}
+
+  void set_scale(double scale) { scale_ = scale; }
+
+  int calcGoal(const SimTK::State& state, SimTK::Real& goal) const override {
+    double energy_J = 0.0;
+    for (int j = 0; j < kNumAvatarJoints; ++j) {
+      const SimTK::Transform X_FM =
+          getMatterSubsystem().getMobilizedBody(child_[j]).getMobilizerTransform(state);
+      const Eigen::Vector3d r = LogSO3(ToEigen(X_FM.R()));
+      const Eigen::Vector3d d = ToEigen(X_FM.p());
+      const AvatarJoint& joint = model_.joint(j);
+      energy_J += 0.5 * (d.cwiseProduct(joint.Kt_N_per_m).dot(d) +
+                         r.cwiseProduct(joint.Kr_Nm_per_rad).dot(r));
+    }
+    goal = scale_ * lambda_ * energy_J;
+    return 0;
+  }
+
+  int calcGoalGradient(const SimTK::State& state, SimTK::Vector& gradient) const override {
+    const SimTK::SimbodyMatterSubsystem& matter = getMatterSubsystem();
+    SimTK::Vector dE_du(state.getNU(), 0.0);
+    for (int j = 0; j < kNumAvatarJoints; ++j) {
+      const SimTK::MobilizedBody& mobod = matter.getMobilizedBody(child_[j]);
+      const SimTK::Transform X_FM = mobod.getMobilizerTransform(state);
+      const Eigen::Vector3d r = LogSO3(ToEigen(X_FM.R()));
+      const Eigen::Vector3d d = ToEigen(X_FM.p());
+      const AvatarJoint& joint = model_.joint(j);
+      const Eigen::Vector3d g_w =
+          InverseLeftJacobianSO3(r).transpose() * r.cwiseProduct(joint.Kr_Nm_per_rad);
+      const Eigen::Vector3d g_v = d.cwiseProduct(joint.Kt_N_per_m);
+      const int u0 = mobod.getFirstUIndex(state);
+      for (int k = 0; k < 3; ++k) {
+        dE_du[u0 + k] = scale_ * lambda_ * g_w[k];
+        dE_du[u0 + 3 + k] = scale_ * lambda_ * g_v[k];
+      }
+    }
+    SimTK::Vector dE_dq(state.getNQ());
+    matter.multiplyByNInv(state, true, dE_du, dE_dq);
+    gradient.resize(getNumFreeQs());
+    for (SimTK::Assembler::FreeQIndex fx(0); fx < getNumFreeQs(); ++fx) {
+      gradient[fx] = dE_dq[getQIndexOfFreeQ(fx)];
+    }
+    return 0;
+  }
+
+  // Exposed for the self-check.
+  int NumFreeQs() const { return getNumFreeQs(); }
+  SimTK::QIndex QOfFreeQ(int fx) const {
+    return getQIndexOfFreeQ(SimTK::Assembler::FreeQIndex(fx));
+  }
+
+ private:
+  const AvatarModel& model_;
+  std::array<SimTK::MobilizedBodyIndex, kNumAvatarJoints> child_;
+  double lambda_;
+  double scale_ = 1.0;
+};
+
+}  // namespace
+
+struct AssemblerIkSolver::Impl {
+  Impl(const AvatarModel& m, const MarkerIkOptions& o, double accuracy)
+      : model(m), options(o), weights(ResolveMarkerWeights(m, o)), matter(system) {
+    for (const AvatarMarker& marker : model.markers()) {
+      if (!marker.attachment.IsRigid()) {
+        throw std::invalid_argument(
+            "AssemblerIkSolver: marker '" + marker.name +
+            "' is a skin (blended) marker; SimTK::Markers holds body points only");
+      }
+    }
+    // Masses do not enter assembly; a regular inertia keeps the mass matrix
+    // well conditioned.
+    const SimTK::Body::Rigid body(
+        SimTK::MassProperties(0.5, SimTK::Vec3(0), SimTK::UnitInertia(1e-3)));
+    SimTK::MobilizedBody::Free pelvis(matter.Ground(),
+                                      ToSimTK(model.reference_frames()[kAvatarPelvis]), body,
+                                      SimTK::Transform());
+    bodies[kAvatarPelvis] = pelvis.getMobilizedBodyIndex();
+    std::array<SimTK::MobilizedBodyIndex, kNumAvatarJoints> child;
+    for (int j = kNumAvatarJoints - 1; j >= 0; --j) {
+      const AvatarJoint& joint = model.joint(j);
+      SimTK::MobilizedBody::Free free(matter.updMobilizedBody(bodies[joint.inferior]),
+                                      ToSimTK(joint.X_I_F), body, ToSimTK(joint.X_S_M));
+      bodies[joint.superior] = free.getMobilizedBodyIndex();
+      child[j] = free.getMobilizedBodyIndex();
+    }
+    default_state = system.realizeTopology();
+    assembler = std::make_unique<SimTK::Assembler>(system);
+    markers = new SimTK::Markers();
+    for (int i = 0; i < model.num_markers(); ++i) {
+      const MarkerInfluence& influence = model.markers()[i].attachment.influences.front();
+      markers->addMarker(model.markers()[i].name, bodies[influence.body], ToSimTK(influence.p_B_m),
+                         weights[i]);
+    }
+    assembler->adoptAssemblyGoal(markers);  // the Assembler owns both conditions
+    regularisation = new JointRegularisation(model, child, options.lambda_m2_per_J);
+    assembler->adoptAssemblyGoal(regularisation);
+    assembler->setAccuracy(accuracy);
+    SetWarmStart(model.ReferencePose());
+  }
+
+  void SetWarmStart(const AvatarPose& pose) {
+    SimTK::State state = default_state;
+    system.realizeModel(state);
+    const Eigen::Isometry3d& X_G_Pref = model.reference_frames()[kAvatarPelvis];
+    matter.getMobilizedBody(bodies[kAvatarPelvis])
+        .setQToFitTransform(state, ToSimTK(X_G_Pref.inverse() * pose.X_G_P));
+    for (int j = 0; j < kNumAvatarJoints; ++j) {
+      Eigen::Isometry3d X_FM = Eigen::Isometry3d::Identity();
+      X_FM.linear() = ExpSO3(pose.r_F_rad[j]);
+      X_FM.translation() = pose.d_F_m[j];
+      matter.getMobilizedBody(bodies[model.joint(j).superior])
+          .setQToFitTransform(state, ToSimTK(X_FM));
+    }
+    assembler->setInternalState(state);
+    assembler->initialize();
+  }
+
+  AvatarBodyFrames Frames(const SimTK::State& state) const {
+    AvatarBodyFrames X_G_B;
+    for (int b = 0; b < kNumAvatarBodies; ++b)
+      X_G_B[b] = ToEigen(matter.getMobilizedBody(bodies[b]).getBodyTransform(state));
+    return X_G_B;
+  }
+
+  // Observations of a frame (NaN = skipped by Markers) and the scale of the
+  // regularisation; returns the number of usable markers.
+  int SetFrame(const MarkerFrame& measured) {
+    SimTK::Array_<SimTK::Vec3> observations(model.num_markers());
+    double weight_sum = 0.0;
+    int used = 0;
+    for (int i = 0; i < model.num_markers(); ++i) {
+      const bool ok = weights[i] > 0.0 && measured[i].allFinite();
+      observations[i] = ok ? ToSimTK(measured[i]) : SimTK::Vec3(kNaN);
+      if (ok) {
+        weight_sum += weights[i];
+        ++used;
+      }
+    }
+    markers->moveAllObservations(observations);
+    regularisation->set_scale(weight_sum > 0.0 ? 0.5 / weight_sum : 1.0);
+    return used;
+  }
+
+  const AvatarModel& model;
+  MarkerIkOptions options;
+  std::vector<double> weights;
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter;
+  std::array<SimTK::MobilizedBodyIndex, kNumAvatarBodies> bodies;
+  SimTK::State default_state;
+  std::unique_ptr<SimTK::Assembler> assembler;
+  SimTK::Markers* markers = nullptr;              // owned by the assembler
+  JointRegularisation* regularisation = nullptr;  // owned by the assembler
+};
+
+AssemblerIkSolver::AssemblerIkSolver(const AvatarModel& model, const MarkerIkOptions& options,
+                                     double accuracy) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("MarkerIkOptions: " + error);
+  if (!(accuracy > 0.0 && accuracy < 1.0))
+    throw std::invalid_argument("AssemblerIkSolver: accuracy must be in (0, 1)");
+  impl_ = std::make_unique<Impl>(model, options, accuracy);
+}
+
+AssemblerIkSolver::~AssemblerIkSolver() = default;
+
+void AssemblerIkSolver::SetWarmStart(const AvatarPose& pose) { impl_->SetWarmStart(pose); }
+
+IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
+  Impl& s = *impl_;
+  IkFrameResult result;
+  if (static_cast<int>(measured.size()) != s.model.num_markers()) {
+    result.status = IkFrameStatus::kInvalidInput;
+    result.message = "frame has " + std::to_string(measured.size()) + " markers, the avatar " +
+                     std::to_string(s.model.num_markers());
+    return result;
+  }
+  const int used = s.SetFrame(measured);
+  if (used < s.options.min_markers) {
+    const AvatarPose pose = s.model.CalcPose(s.Frames(s.assembler->getInternalState()));
+    EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);
+    result.status = IkFrameStatus::kTooFewMarkers;
+    result.message = std::to_string(used) + " usable markers, at least " +
+                     std::to_string(s.options.min_markers) + " needed: frame not solved";
+    return result;
+  }
+  s.assembler->resetStats();
+  try {
+    s.assembler->assemble();
+    result.status = IkFrameStatus::kConverged;
+    result.message = "converged";
+  } catch (const std::exception& e) {
+    result.status = IkFrameStatus::kSolverFailed;
+    result.message = std::string("SimTK::Assembler failed: ") + e.what();
+  }
+  result.iterations = s.assembler->getNumGoalGradientEvals();
+  const AvatarPose pose = s.model.CalcPose(s.Frames(s.assembler->getInternalState()));
+  EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);
+  return result;
+}
+
+IkTrialResult AssemblerIkSolver::SolveTrial(const MarkerTrial& trial) {
+  return SolveMarkerTrial(impl_->model, trial,
+                          [this](const MarkerFrame& frame) { return SolveFrame(frame); });
+}
+
+double AssemblerIkSolver::CheckRegularisationGradient(const AvatarPose& pose) {
+  Impl& s = *impl_;
+  s.SetWarmStart(pose);
+  SimTK::State state = s.assembler->getInternalState();
+  s.system.realize(state, SimTK::Stage::Position);
+  SimTK::Vector analytic;
+  s.regularisation->calcGoalGradient(state, analytic);
+  // Central differences with a step balancing truncation (h^2) against
+  // rounding (eps/h) for O(1) coordinates.
+  constexpr double kStep = 1e-6;
+  double worst = 0.0;
+  for (int fx = 0; fx < s.regularisation->NumFreeQs(); ++fx) {
+    const SimTK::QIndex qx = s.regularisation->QOfFreeQ(fx);
+    const double q0 = state.getQ()[qx];
+    double goal_plus, goal_minus;
+    state.updQ()[qx] = q0 + kStep;
+    s.system.realize(state, SimTK::Stage::Position);
+    s.regularisation->calcGoal(state, goal_plus);
+    state.updQ()[qx] = q0 - kStep;
+    s.system.realize(state, SimTK::Stage::Position);
+    s.regularisation->calcGoal(state, goal_minus);
+    state.updQ()[qx] = q0;
+    worst = std::max(worst, std::abs(analytic[fx] - (goal_plus - goal_minus) / (2.0 * kStep)));
+  }
+  s.system.realize(state, SimTK::Stage::Position);
+  return worst;
+}
+
+}  // namespace spine

@@ -1,0 +1,55 @@
+#pragma once
+// The peer of the Ipopt marker IK: the same frame solved by Simbody's own
+// SimTK::Assembler with a SimTK::Markers goal on a Simbody system of the
+// same avatar (pelvis and joints as MobilizedBody::Free) and the
+// regularisation lambda E_model as a custom SimTK::AssemblyCondition.
+// Simbody stays behind this plain interface. See docs/ik.md.
+
+#include <memory>
+#include <string>
+
+#include "ik/avatar_model.h"
+#include "ik/marker_ik.h"
+
+namespace spine {
+
+/// SimTK::Assembler::setAccuracy used by default: the convergence tolerance
+/// of its optimizer (L-BFGS here). On the tests' 18-marker frame, from the
+/// reference pose, 1e-9 stops ~1 um from the optimum, 1e-11 ~0.05 um;
+/// Simbody's default 1e-3 stops millimetres away (docs/ik.md).
+inline constexpr double kDefaultAssemblerAccuracy = 1e-9;
+
+/// Workspace of the Assembler peer on one model: the Simbody system, the
+/// Assembler and its internal state (the warm start). Not thread-safe; the
+/// model must outlive it.
+class AssemblerIkSolver {
+ public:
+  /// Uses lambda, the weights, the excluded markers and min_markers of
+  /// `options` (Ipopt's tolerance and iteration limit do not apply).
+  /// @throws std::invalid_argument if the options are invalid, name a marker
+  /// the model lacks, or a marker is not rigid (Markers holds body points).
+  AssemblerIkSolver(const AvatarModel& model, const MarkerIkOptions& options,
+                    double accuracy = kDefaultAssemblerAccuracy);
+  ~AssemblerIkSolver();
+  AssemblerIkSolver(const AssemblerIkSolver&) = delete;
+  AssemblerIkSolver& operator=(const AssemblerIkSolver&) = delete;
+
+  /// Solves one frame from the Assembler's internal state (the previous
+  /// solution). `iterations` counts goal-gradient evaluations.
+  IkFrameResult SolveFrame(const MarkerFrame& measured);
+  IkTrialResult SolveTrial(const MarkerTrial& trial);
+
+  /// Sets the Assembler's internal state to `pose` (reinitializes it).
+  void SetWarmStart(const AvatarPose& pose);
+
+  /// Largest |analytic - central finite difference| of the regularisation
+  /// condition's goal gradient over the Assembler's free q's at `pose`, for
+  /// the current frame's scaling (a self-check of the peer).
+  double CheckRegularisationGradient(const AvatarPose& pose);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace spine

@@ -1,0 +1,381 @@
+#include "ik/marker_ik.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <coin/IpIpoptApplication.hpp>
+#include <coin/IpSolveStatistics.hpp>
+#include <coin/IpTNLP.hpp>
+
+#include "ik/marker_ik_objective.h"
+
+namespace spine {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Ipopt treats bounds beyond +-1e19 (nlp_upper_bound_inf) as absent.
+constexpr double kNoBound = 2e19;
+// Ipopt works on the scaled problem: objective in mm^2 (f in m^2 times 1e6),
+// translations in mm and rotations in mrad (x times 1e3), so that gradient
+// and Hessian entries are O(1) for O(1 mm) errors and tol is meaningful.
+constexpr double kObjectiveScale = 1e6;
+constexpr double kVariableScale = 1e3;
+
+// Equation (1) of the 2023 paper for one frame as an Ipopt NLP: no
+// constraints, no bounds, exact gradient, Gauss-Newton Hessian (exact for
+// the regularisation), dense lower triangle.
+class MarkerIkNlp : public Ipopt::TNLP {
+ public:
+  explicit MarkerIkNlp(MarkerIkObjective& objective) : objective_(objective) {}
+
+  /// A new frame: the objective changed, the start is x0.
+  void Reset(const Eigen::VectorXd& x0) {
+    x0_ = x0;
+    x_final_ = x0;
+    f_valid_ = d_valid_ = false;
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
+                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
+    n = kNumIkVariables;
+    m = 0;
+    nnz_jac_g = 0;
+    nnz_h_lag = kNumIkVariables * (kNumIkVariables + 1) / 2;
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
+                       Ipopt::Number*, Ipopt::Number*) override {
+    for (int i = 0; i < n; ++i) {
+      x_l[i] = -kNoBound;
+      x_u[i] = kNoBound;
+    }
+    return true;
+  }
+
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool, Ipopt::Number*,
+                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
+    if (init_x) Eigen::Map<Eigen::VectorXd>(x, n) = x0_;
+    return true;
+  }
+
+  bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n,
+                              Ipopt::Number* x_scaling, bool& use_g_scaling, Ipopt::Index,
+                              Ipopt::Number*) override {
+    obj_scaling = kObjectiveScale;
+    use_x_scaling = true;
+    for (int i = 0; i < n; ++i) x_scaling[i] = kVariableScale;
+    use_g_scaling = false;
+    return true;
+  }
+
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
+    const Eigen::Map<const Eigen::VectorXd> xv(x, n);
+    if (!(f_valid_ && xv == x_f_)) {
+      x_f_ = xv;
+      f_ = objective_.Evaluate(x_f_);
+      f_valid_ = true;
+    }
+    obj_value = f_;
+    return std::isfinite(f_);
+  }
+
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
+    if (!UpdateDerivatives(n, x)) return false;
+    Eigen::Map<Eigen::VectorXd>(grad_f, n) = gradient_;
+    return true;
+  }
+
+  bool eval_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Number*) override {
+    return true;
+  }
+
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index,
+                  Ipopt::Index*, Ipopt::Index*, Ipopt::Number*) override {
+    return true;
+  }
+
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index,
+              const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
+              Ipopt::Number* values) override {
+    if (values == nullptr) {
+      int k = 0;
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j <= i; ++j, ++k) {
+          iRow[k] = i;
+          jCol[k] = j;
+        }
+      }
+      return true;
+    }
+    if (!UpdateDerivatives(n, x)) return false;
+    int k = 0;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * hessian_(i, j);
+    }
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    x_final_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+  }
+
+  const Eigen::VectorXd& x_final() const { return x_final_; }
+
+ private:
+  // The gradient and the Hessian share the marker Jacobian: Ipopt asks for
+  // both at every accepted iterate, so they are computed together.
+  bool UpdateDerivatives(Ipopt::Index n, const Ipopt::Number* x) {
+    const Eigen::Map<const Eigen::VectorXd> xv(x, n);
+    if (d_valid_ && xv == x_d_) return true;
+    x_d_ = xv;
+    const double f = objective_.Evaluate(x_d_, &gradient_, &hessian_);
+    d_valid_ = true;
+    return std::isfinite(f) && gradient_.allFinite();
+  }
+
+  MarkerIkObjective& objective_;
+  Eigen::VectorXd x0_;
+  Eigen::VectorXd x_final_;
+  Eigen::VectorXd x_f_, x_d_;
+  double f_ = 0.0;
+  bool f_valid_ = false, d_valid_ = false;
+  Eigen::VectorXd gradient_;
+  Eigen::MatrixXd hessian_;
+};
+
+}  // namespace
+
+bool MarkerIkOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!std::isfinite(lambda_m2_per_J) || lambda_m2_per_J < 0.0) {
+    return fail("lambda_m2_per_J must be finite and >= 0, got " + std::to_string(lambda_m2_per_J));
+  }
+  for (const auto& [name, weight] : marker_weights) {
+    if (!std::isfinite(weight) || weight < 0.0) {
+      return fail("marker_weights['" + name + "'] must be finite and >= 0, got " +
+                  std::to_string(weight));
+    }
+  }
+  if (min_markers < 1) return fail("min_markers must be >= 1");
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+    return fail("tolerance must be positive and finite");
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (print_level < 0 || print_level > 12) return fail("print_level must be in 0..12");
+  return true;
+}
+
+std::string IkFrameStatusName(IkFrameStatus status) {
+  switch (status) {
+    case IkFrameStatus::kConverged:
+      return "converged";
+    case IkFrameStatus::kMaxIterations:
+      return "max_iterations";
+    case IkFrameStatus::kSolverFailed:
+      return "solver_failed";
+    case IkFrameStatus::kTooFewMarkers:
+      return "too_few_markers";
+    case IkFrameStatus::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+std::vector<double> ResolveMarkerWeights(const AvatarModel& model, const MarkerIkOptions& options) {
+  std::vector<double> weights(model.num_markers(), 1.0);
+  for (const auto& [name, weight] : options.marker_weights) {
+    const auto i = model.FindMarker(name);
+    if (!i)
+      throw std::invalid_argument("MarkerIkOptions.marker_weights: the avatar has no marker '" +
+                                  name + "'");
+    weights[*i] = weight;
+  }
+  for (const std::string& name : options.excluded_markers) {
+    const auto i = model.FindMarker(name);
+    if (!i)
+      throw std::invalid_argument("MarkerIkOptions.excluded_markers: the avatar has no marker '" +
+                                  name + "'");
+    weights[*i] = 0.0;
+  }
+  return weights;
+}
+
+std::vector<MarkerFrame> MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& trial,
+                                           IkTrialResult* result) {
+  std::vector<int> column(model.num_markers(), -1);
+  for (int i = 0; i < model.num_markers(); ++i) {
+    const auto c = trial.FindMarker(model.markers()[i].name);
+    if (c) {
+      column[i] = *c;
+    } else if (result) {
+      result->model_markers_absent.push_back(model.markers()[i].name);
+    }
+  }
+  if (result) {
+    for (const std::string& name : trial.marker_names) {
+      if (!model.FindMarker(name)) result->trial_markers_unused.push_back(name);
+    }
+  }
+  std::vector<MarkerFrame> frames(
+      trial.num_frames(), MarkerFrame(model.num_markers(), Eigen::Vector3d::Constant(kNaN)));
+  for (int f = 0; f < trial.num_frames(); ++f) {
+    for (int i = 0; i < model.num_markers(); ++i) {
+      if (column[i] >= 0) frames[f][i] = trial.p_m[f][column[i]];
+    }
+  }
+  return frames;
+}
+
+void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
+                     const std::vector<double>& weights, double lambda_m2_per_J,
+                     IkFrameResult* result) {
+  result->pose = pose;
+  result->X_G_B = model.CalcBodyFrames(pose);
+  result->marker_error_m.assign(model.num_markers(), kNaN);
+  result->model_energy_J = model.CalcEnergy(pose);
+  result->marker_cost_m2 = 0.0;
+  result->marker_max_m = 0.0;
+  result->markers_used = 0;
+  double sum_sq = 0.0;
+  for (int i = 0; i < model.num_markers(); ++i) {
+    if (!(weights[i] > 0.0) || !measured[i].allFinite()) continue;
+    const double e = (model.CalcMarkerPosition(i, result->X_G_B) - measured[i]).norm();
+    result->marker_error_m[i] = e;
+    result->marker_cost_m2 += weights[i] * e * e;
+    result->marker_max_m = std::max(result->marker_max_m, e);
+    sum_sq += e * e;
+    ++result->markers_used;
+  }
+  result->marker_rms_m = result->markers_used ? std::sqrt(sum_sq / result->markers_used) : 0.0;
+  result->objective_m2 = result->marker_cost_m2 + lambda_m2_per_J * result->model_energy_J;
+}
+
+struct AvatarIkSolver::Impl {
+  Impl(const AvatarModel& m, const MarkerIkOptions& o)
+      : model(m),
+        options(o),
+        weights(ResolveMarkerWeights(m, o)),
+        objective(m),
+        warm(m.ReferencePose()) {
+    app = IpoptApplicationFactory();
+    app->Options()->SetIntegerValue("print_level", options.print_level);
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetIntegerValue("max_iter", options.max_iterations);
+    app->Options()->SetNumericValue("tol", options.tolerance);
+    app->Options()->SetStringValue("hessian_approximation", "exact");
+    app->Options()->SetStringValue("nlp_scaling_method", "user-scaling");
+    // The Gauss-Newton matrix is positive semi-definite plus lambda K: MUMPS
+    // solves it accurately without a mandatory refinement step (Ipopt still
+    // refines when the residual is large). Saves ~15% per iteration.
+    app->Options()->SetIntegerValue("min_refinement_steps", 0);
+    // "": never read an ipopt.opt lying in the working directory.
+    initialized = app->Initialize("") == Ipopt::Solve_Succeeded;
+    nlp = new MarkerIkNlp(objective);
+  }
+
+  const AvatarModel& model;
+  MarkerIkOptions options;
+  std::vector<double> weights;
+  MarkerIkObjective objective;
+  AvatarPose warm;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  Ipopt::SmartPtr<MarkerIkNlp> nlp;
+  bool initialized = false;
+  bool optimized_once = false;
+};
+
+AvatarIkSolver::AvatarIkSolver(const AvatarModel& model, const MarkerIkOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("MarkerIkOptions: " + error);
+  impl_ = std::make_unique<Impl>(model, options);
+}
+
+AvatarIkSolver::~AvatarIkSolver() = default;
+
+const AvatarPose& AvatarIkSolver::warm_start() const { return impl_->warm; }
+void AvatarIkSolver::SetWarmStart(const AvatarPose& pose) { impl_->warm = pose; }
+const MarkerIkOptions& AvatarIkSolver::options() const { return impl_->options; }
+
+IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
+  Impl& s = *impl_;
+  IkFrameResult result;
+  if (static_cast<int>(measured.size()) != s.model.num_markers()) {
+    result.status = IkFrameStatus::kInvalidInput;
+    result.message = "frame has " + std::to_string(measured.size()) + " markers, the avatar " +
+                     std::to_string(s.model.num_markers());
+    return result;
+  }
+  AvatarPose start = s.warm;
+  if (!s.options.warm_start) {
+    start = s.model.ReferencePose();
+    start.X_G_P = s.warm.X_G_P;
+  }
+  s.objective.SetFrame(measured, s.weights, s.options.lambda_m2_per_J);
+  if (s.objective.num_active_markers() < s.options.min_markers) {
+    EvaluateIkFrame(s.model, start, measured, s.weights, s.options.lambda_m2_per_J, &result);
+    result.status = IkFrameStatus::kTooFewMarkers;
+    result.message = std::to_string(s.objective.num_active_markers()) +
+                     " usable markers, at least " + std::to_string(s.options.min_markers) +
+                     " needed: frame not solved";
+    return result;
+  }
+  if (!s.initialized) {
+    result.status = IkFrameStatus::kSolverFailed;
+    result.message = "Ipopt could not be initialized";
+    return result;
+  }
+  s.objective.SetPelvisBase(start.X_G_P);
+  s.nlp->Reset(s.objective.Pack(start));
+  // The structure never changes: after the first frame Ipopt reuses its
+  // algorithm objects and MUMPS's symbolic analysis (ReOptimizeTNLP).
+  const Ipopt::SmartPtr<Ipopt::TNLP> tnlp(GetRawPtr(s.nlp));
+  const Ipopt::ApplicationReturnStatus status =
+      s.optimized_once ? s.app->ReOptimizeTNLP(tnlp) : s.app->OptimizeTNLP(tnlp);
+  s.optimized_once = true;
+  if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = s.app->Statistics(); Ipopt::IsValid(stats)) {
+    result.iterations = stats->IterationCount();
+  }
+  const AvatarPose pose = s.objective.Unpack(s.nlp->x_final());
+  EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+      result.status = IkFrameStatus::kConverged;
+      result.message = "converged";
+      break;
+    case Ipopt::Solved_To_Acceptable_Level:
+      result.status = IkFrameStatus::kConverged;
+      result.message = "converged to Ipopt's acceptable level";
+      break;
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      // The Gauss-Newton step vanished: the gradient is at rounding level.
+      result.status = IkFrameStatus::kConverged;
+      result.message = "converged (search direction below rounding)";
+      break;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      result.status = IkFrameStatus::kMaxIterations;
+      result.message =
+          "Ipopt stopped at max_iterations = " + std::to_string(s.options.max_iterations);
+      break;
+    default:
+      result.status = IkFrameStatus::kSolverFailed;
+      result.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
+  }
+  if (result.status == IkFrameStatus::kConverged) s.warm = pose;
+  return result;
+}
+
+IkTrialResult AvatarIkSolver::SolveTrial(const MarkerTrial& trial) {
+  return SolveMarkerTrial(impl_->model, trial,
+                          [this](const MarkerFrame& frame) { return SolveFrame(frame); });
+}
+
+}  // namespace spine

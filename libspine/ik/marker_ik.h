@@ -1,0 +1,167 @@
+#pragma once
+// Regularised marker inverse kinematics of the avatar (2023 paper,
+// equation (1)), frame by frame with Ipopt (C++ TNLP API):
+//
+//   min_x  sum_i w_i |m_i(x) - m_i^meas|^2 + lambda E_model(x)
+//
+// over the pose of all 18 bodies (MarkerIkObjective documents the
+// variables). Warm-started from the previous frame; missing markers are
+// skipped; a frame that cannot be solved is reported and the trial goes on.
+// See docs/ik.md.
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ik/avatar_model.h"
+#include "io/trc.h"
+
+namespace spine {
+
+/// Measured position of every model marker in one frame (m, global frame,
+/// model marker order); a non-finite entry is a missing marker.
+using MarkerFrame = std::vector<Eigen::Vector3d>;
+
+struct MarkerIkOptions {
+  /// Weight of E_model against the squared marker distances, m^2/J. With
+  /// Table 1, 1e-5 m^2/J makes 1 mm of marker error cost as much as 0.9 mm
+  /// of shear or 1.7 degrees of lateral bending at one thoracic joint; it
+  /// gave the smallest vertebral error on bench_ik's trial (docs/ik.md).
+  double lambda_m2_per_J = 1e-5;
+  /// Weight w_i per marker name (dimensionless, >= 0); unlisted markers 1.
+  std::map<std::string, double> marker_weights;
+  /// Markers never used (e.g. those on the scapula).
+  std::vector<std::string> excluded_markers;
+  /// Fewer markers in a frame (present, weighted, not excluded): the frame is
+  /// reported kTooFewMarkers and not solved. 3 non-collinear points fix the
+  /// rigid motion; the rest is the regularisation's.
+  int min_markers = 3;
+  /// Ipopt's tol on the scaled problem (objective in mm^2, translations in
+  /// mm, rotations in mrad): the largest gradient component at convergence.
+  /// On bench_ik's frames 1e-6 leaves every body within 3e-5 mm of the
+  /// optimum (1e-8: 3e-7 mm; 1e-2: 0.01 mm, one Gauss-Newton step fewer).
+  double tolerance = 1e-6;
+  int max_iterations = 100;
+  /// Start each frame from the previous frame's solution (else from the
+  /// reference pose, with the pelvis of the previous frame).
+  bool warm_start = true;
+  /// Ipopt's print_level (0 silent .. 12), for diagnosis.
+  int print_level = 0;
+
+  /// False (and *error set) for a negative or non-finite lambda or weight,
+  /// min_markers < 1, non-positive tolerance, max_iterations < 1.
+  bool IsValid(std::string* error) const;
+};
+
+enum class IkFrameStatus {
+  kConverged,
+  kMaxIterations,  ///< the iteration limit was hit; the pose is the last iterate
+  kSolverFailed,   ///< the optimizer stopped without converging
+  kTooFewMarkers,  ///< not solved; the pose is the warm start
+  kInvalidInput,   ///< options or frame size wrong; not solved
+};
+std::string IkFrameStatusName(IkFrameStatus status);
+
+/// The result of one frame (Ceres' Summary style).
+struct IkFrameResult {
+  IkFrameStatus status = IkFrameStatus::kInvalidInput;
+  std::string message;
+  int iterations = 0;  ///< optimizer iterations (Ipopt) or gradient evaluations (peer)
+  int markers_used = 0;
+  double objective_m2 = 0.0;    ///< sum w_i e_i^2 + lambda E at the pose
+  double marker_cost_m2 = 0.0;  ///< sum w_i e_i^2
+  double model_energy_J = 0.0;  ///< E_model
+  double marker_rms_m = 0.0;    ///< RMS distance of the used markers (unweighted)
+  double marker_max_m = 0.0;    ///< largest distance of a used marker
+  /// Distance per model marker, m; NaN for markers not used in this frame.
+  std::vector<double> marker_error_m;
+  AvatarPose pose;
+  AvatarBodyFrames X_G_B;
+
+  bool IsSolutionUsable() const { return status == IkFrameStatus::kConverged; }
+};
+
+struct IkTrialResult {
+  std::vector<IkFrameResult> frames;
+  int num_converged = 0;
+  int num_not_solved = 0;  ///< too few markers or invalid input
+  int num_failed = 0;      ///< max iterations or solver failure
+  /// Model markers the trial does not have (missing in every frame).
+  std::vector<std::string> model_markers_absent;
+  /// Trial markers the model does not have (ignored).
+  std::vector<std::string> trial_markers_unused;
+  std::string message;
+};
+
+/// w_i per model marker from the options (0 for excluded markers).
+/// @throws std::invalid_argument naming an options marker the model lacks.
+std::vector<double> ResolveMarkerWeights(const AvatarModel& model, const MarkerIkOptions& options);
+
+/// The trial's frames in model marker order (absent markers NaN); fills the
+/// two name lists of `result` if not null.
+std::vector<MarkerFrame> MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& trial,
+                                           IkTrialResult* result = nullptr);
+
+/// Fills the numbers of `result` (objective, energy, errors, frames) for
+/// `pose` against `measured` with weights w and lambda; status untouched.
+void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
+                     const std::vector<double>& weights, double lambda_m2_per_J,
+                     IkFrameResult* result);
+
+/// Workspace of the Ipopt IK on one model: keeps the Ipopt application and
+/// the warm start between frames. Not thread-safe; the model must outlive it.
+class AvatarIkSolver {
+ public:
+  /// @throws std::invalid_argument if the options are invalid or name a
+  /// marker the model lacks.
+  AvatarIkSolver(const AvatarModel& model, const MarkerIkOptions& options);
+  ~AvatarIkSolver();
+  AvatarIkSolver(const AvatarIkSolver&) = delete;
+  AvatarIkSolver& operator=(const AvatarIkSolver&) = delete;
+
+  /// Solves one frame from the warm start; a converged solution becomes the
+  /// next warm start.
+  IkFrameResult SolveFrame(const MarkerFrame& measured);
+  /// Solves every frame of a trial in order (markers matched by name).
+  IkTrialResult SolveTrial(const MarkerTrial& trial);
+
+  /// The pose the next frame starts from.
+  const AvatarPose& warm_start() const;
+  void SetWarmStart(const AvatarPose& pose);
+  const MarkerIkOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Solves every frame with `solve_frame` and fills the trial counters.
+template <typename SolveFrame>
+IkTrialResult SolveMarkerTrial(const AvatarModel& model, const MarkerTrial& trial,
+                               SolveFrame solve_frame) {
+  IkTrialResult result;
+  for (const MarkerFrame& frame : MatchTrialMarkers(model, trial, &result)) {
+    result.frames.push_back(solve_frame(frame));
+    switch (result.frames.back().status) {
+      case IkFrameStatus::kConverged:
+        ++result.num_converged;
+        break;
+      case IkFrameStatus::kTooFewMarkers:
+      case IkFrameStatus::kInvalidInput:
+        ++result.num_not_solved;
+        break;
+      default:
+        ++result.num_failed;
+    }
+  }
+  result.message = std::to_string(result.num_converged) + " of " +
+                   std::to_string(trial.num_frames()) + " frames converged, " +
+                   std::to_string(result.num_not_solved) + " not solved, " +
+                   std::to_string(result.num_failed) + " failed";
+  return result;
+}
+
+}  // namespace spine

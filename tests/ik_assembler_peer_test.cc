@@ -1,0 +1,103 @@
+#include "ik/assembler_ik.h"
+
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "core/rotation.h"
+#include "ik/avatar_marker_sets.h"
+#include "ik/synthetic_motion.h"
+#include "io/patient_json.h"
+#include "test_support.h"
+
+namespace spine {
+namespace {
+
+const Patient& Example() {
+  static const Patient patient = ReadPatient(testing::ExamplePatientDir());
+  return patient;
+}
+
+const AvatarStiffnessTable& Table() {
+  static const AvatarStiffnessTable table = LoadAvatarStiffnessTable(DefaultAvatarStiffnessPath());
+  return table;
+}
+
+AvatarPose KnownPose(const AvatarModel& model) {
+  AvatarPose pose = LateralBendingPose(model, 0.26);
+  for (int j = 0; j < kNumAvatarJoints; ++j) {
+    pose.r_F_rad[j] += Eigen::Vector3d(0.02 * std::sin(1.3 * j), 0.03 * std::cos(0.7 * j),
+                                       -0.025 * std::sin(2.1 * j + 0.4));
+    pose.d_F_m[j] = Eigen::Vector3d(0.5e-3 * std::cos(j), -0.3e-3 * std::sin(3.0 * j),
+                                    0.2e-3 * std::cos(2.0 * j));
+  }
+  pose.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.05, -0.08, 0.2)) * pose.X_G_P.linear();
+  pose.X_G_P.translation() += Eigen::Vector3d(0.02, -0.015, 0.01);
+  return pose;
+}
+
+double MaxBodyPositionDifference(const AvatarBodyFrames& a, const AvatarBodyFrames& b) {
+  double worst = 0.0;
+  for (int v = 0; v < kNumAvatarBodies; ++v)
+    worst = std::max(worst, (a[v].translation() - b[v].translation()).norm());
+  return worst;
+}
+
+double MaxBodyRotationDifference(const AvatarBodyFrames& a, const AvatarBodyFrames& b) {
+  double worst = 0.0;
+  for (int v = 0; v < kNumAvatarBodies; ++v) {
+    worst = std::max(worst, LogSO3(a[v].linear().transpose() * b[v].linear()).norm());
+  }
+  return worst;
+}
+
+TEST(AssemblerIkPeer, RegularisationGradientMatchesFiniteDifferences) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  MarkerIkOptions options;
+  options.lambda_m2_per_J = 1e-5;
+  AssemblerIkSolver peer(model, options);
+  // Goal scale 1 (no frame set yet): gradient entries are lambda * O(10 J).
+  EXPECT_LT(peer.CheckRegularisationGradient(KnownPose(model)), 1e-9);
+}
+
+// 18 markers near T1, T4, T7, T10 and L3: 54 observations for 108 freedoms,
+// so the regularisation decides most of the pose; both solvers minimise the
+// same objective from the same start.
+TEST(AssemblerIkPeer, SameOptimumAsIpoptWithFarFewerObservationsThanFreedoms) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarPose truth = KnownPose(model);
+  const MarkerFrame measured = model.CalcMarkerPositions(model.CalcBodyFrames(truth));
+  MarkerIkOptions options;
+  options.lambda_m2_per_J = 1e-6;
+  options.marker_weights["T4_LL"] = 0.5;
+  options.marker_weights["T4_RR"] = 0.5;
+  options.tolerance = 1e-10;
+  AvatarIkSolver ipopt(model, options);
+  // Tighter than the default: L-BFGS converges linearly (docs/ik.md).
+  constexpr double kPeerAccuracy = 1e-11;
+  AssemblerIkSolver peer(model, options, kPeerAccuracy);
+  const IkFrameResult a = ipopt.SolveFrame(measured);
+  const IkFrameResult b = peer.SolveFrame(measured);
+  ASSERT_EQ(a.status, IkFrameStatus::kConverged) << a.message;
+  ASSERT_EQ(b.status, IkFrameStatus::kConverged) << b.message;
+  // A non-trivial optimum: the regularisation pulls away from the truth.
+  EXPECT_GT(a.marker_rms_m, 1e-5);
+  EXPECT_GT(a.model_energy_J, 0.0);
+  // Objective equal to 1e-8 relative, poses within 0.2 micrometre / 2e-6 rad.
+  EXPECT_NEAR(a.objective_m2, b.objective_m2, 1e-8 * a.objective_m2)
+      << "Ipopt " << a.objective_m2 << " m^2, Assembler " << b.objective_m2 << " m^2";
+  EXPECT_LE(a.objective_m2, b.objective_m2 * (1.0 + 1e-9));
+  EXPECT_LT(MaxBodyPositionDifference(a.X_G_B, b.X_G_B), 0.2e-6);
+  EXPECT_LT(MaxBodyRotationDifference(a.X_G_B, b.X_G_B), 2e-6);
+}
+
+TEST(AssemblerIkPeer, RejectsSkinMarkers) {
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  std::vector<AvatarMarker> markers = MakeRadioOpaqueMarkerSet();
+  markers.push_back(MakeSkinMarker("skin", X_ref[3].translation(), {{2, 0.5}, {3, 0.5}}, X_ref));
+  const AvatarModel model(Example(), Table(), markers);
+  EXPECT_THROW(AssemblerIkSolver(model, MarkerIkOptions()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace spine

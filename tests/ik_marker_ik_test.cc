@@ -1,0 +1,267 @@
+#include "ik/marker_ik.h"
+
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "core/rotation.h"
+#include "ik/avatar_marker_sets.h"
+#include "ik/marker_ik_objective.h"
+#include "ik/synthetic_motion.h"
+#include "io/patient_json.h"
+#include "test_support.h"
+
+namespace spine {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+const Patient& Example() {
+  static const Patient patient = ReadPatient(testing::ExamplePatientDir());
+  return patient;
+}
+
+const AvatarStiffnessTable& Table() {
+  static const AvatarStiffnessTable table = LoadAvatarStiffnessTable(DefaultAvatarStiffnessPath());
+  return table;
+}
+
+// A pose away from the reference: every joint rotated (up to ~3 degrees) and
+// translated (up to ~0.5 mm), a 15-degree left bend, the pelvis moved.
+AvatarPose KnownPose(const AvatarModel& model) {
+  AvatarPose pose = LateralBendingPose(model, 0.26);
+  for (int j = 0; j < kNumAvatarJoints; ++j) {
+    pose.r_F_rad[j] += Eigen::Vector3d(0.02 * std::sin(1.3 * j), 0.03 * std::cos(0.7 * j),
+                                       -0.025 * std::sin(2.1 * j + 0.4));
+    pose.d_F_m[j] = Eigen::Vector3d(0.5e-3 * std::cos(j), -0.3e-3 * std::sin(3.0 * j),
+                                    0.2e-3 * std::cos(2.0 * j));
+  }
+  pose.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.05, -0.08, 0.2)) * pose.X_G_P.linear();
+  pose.X_G_P.translation() += Eigen::Vector3d(0.02, -0.015, 0.01);
+  return pose;
+}
+
+MarkerFrame MarkersAt(const AvatarModel& model, const AvatarPose& pose, double noise_sd_m = 0.0,
+                      unsigned seed = 7) {
+  MarkerFrame frame = model.CalcMarkerPositions(model.CalcBodyFrames(pose));
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_sd_m > 0.0 ? noise_sd_m : 1.0);
+  if (noise_sd_m > 0.0) {
+    for (auto& p : frame) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  }
+  return frame;
+}
+
+double MaxVertebraPositionError(const AvatarBodyFrames& a, const AvatarBodyFrames& b) {
+  double worst = 0.0;
+  for (int v = 0; v < kNumVertebrae; ++v)
+    worst = std::max(worst, (a[v].translation() - b[v].translation()).norm());
+  return worst;
+}
+
+TEST(MarkerIkObjective, GradientAndJacobianMatchCentralDifferences) {
+  // Rigid markers, a skin marker blended over three bodies, and one missing
+  // marker; lambda large enough that E_model matters.
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  std::vector<AvatarMarker> markers = MakeRadioOpaqueMarkerSet();
+  markers.push_back(MakeSkinMarker("skin", X_ref[9] * Eigen::Vector3d(-0.08, 0.03, 0.0),
+                                   {{8, 0.2}, {9, 0.5}, {10, 0.3}}, X_ref));
+  markers.push_back(MakeRigidMarker("pelvis_x", kAvatarPelvis, Eigen::Vector3d(0.05, 0.1, 0.04)));
+  const AvatarModel model(Example(), Table(), markers);
+  MarkerIkObjective objective(model);
+  const AvatarPose truth = KnownPose(model);
+  MarkerFrame measured = MarkersAt(model, truth, 2e-3);
+  measured[4] = Eigen::Vector3d::Constant(kNaN);
+  std::vector<double> weights(model.num_markers(), 1.0);
+  weights[2] = 0.3;
+  weights[7] = 0.0;
+  objective.SetFrame(measured, weights, 1e-5);
+  EXPECT_EQ(objective.num_active_markers(), model.num_markers() - 2);
+
+  // Away from both the truth and the base, with a non-zero pelvis increment.
+  AvatarPose start = LateralBendingPose(model, 0.1);
+  start.X_G_P = truth.X_G_P;
+  start.X_G_P.translation() += Eigen::Vector3d(-0.004, 0.003, 0.002);
+  objective.SetPelvisBase(model.reference_frames()[kAvatarPelvis]);
+  Eigen::VectorXd x = objective.Pack(start);
+  for (int j = 0; j < kNumAvatarJoints; ++j)
+    x.segment<3>(6 * j + 3) += Eigen::Vector3d(1e-3, -2e-3, 0.5e-3);
+
+  Eigen::VectorXd gradient;
+  Eigen::MatrixXd hessian;
+  objective.Evaluate(x, &gradient, &hessian);
+  const Eigen::MatrixXd J = objective.CalcMarkerJacobian(x);
+  ASSERT_EQ(J.rows(), 3 * model.num_markers());
+  // Central differences: the step balances truncation (h^2 f''') against
+  // rounding (eps f / h) for f ~ 1e-3 m^2 and unit-scale coordinates.
+  constexpr double kStep = 1e-6;
+  Eigen::VectorXd fd_gradient(kNumIkVariables);
+  Eigen::MatrixXd fd_J(J.rows(), kNumIkVariables);
+  for (int i = 0; i < kNumIkVariables; ++i) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += kStep;
+    xm[i] -= kStep;
+    fd_gradient[i] = (objective.Evaluate(xp) - objective.Evaluate(xm)) / (2.0 * kStep);
+    const auto mp = model.CalcMarkerPositions(model.CalcBodyFrames(objective.Unpack(xp)));
+    const auto mm = model.CalcMarkerPositions(model.CalcBodyFrames(objective.Unpack(xm)));
+    for (int k = 0; k < model.num_markers(); ++k)
+      fd_J.block<3, 1>(3 * k, i) = (mp[k] - mm[k]) / (2.0 * kStep);
+  }
+  const double g_scale = gradient.cwiseAbs().maxCoeff();
+  EXPECT_GT(g_scale, 1e-4);
+  EXPECT_LT((gradient - fd_gradient).cwiseAbs().maxCoeff(), 1e-7 * g_scale)
+      << "analytic\n"
+      << gradient.transpose() << "\nfinite differences\n"
+      << fd_gradient.transpose();
+  EXPECT_LT((J - fd_J).cwiseAbs().maxCoeff(), 1e-8);
+
+  // The Hessian handed to Ipopt: 2 J^T W J over the used markers + lambda K.
+  Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(kNumIkVariables, kNumIkVariables);
+  for (int k : objective.active_markers()) {
+    expected += 2.0 * weights[k] * J.middleRows<3>(3 * k).transpose() * J.middleRows<3>(3 * k);
+  }
+  for (int j = 0; j < kNumAvatarJoints; ++j) {
+    for (int a = 0; a < 3; ++a) {
+      expected(6 * j + a, 6 * j + a) += 1e-5 * model.joint(j).Kr_Nm_per_rad[a];
+      expected(6 * j + 3 + a, 6 * j + 3 + a) += 1e-5 * model.joint(j).Kt_N_per_m[a];
+    }
+  }
+  EXPECT_LT((hessian - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
+}
+
+TEST(MarkerIk, RecoversAPosedAvatarFromThreeMarkersPerBody) {
+  const AvatarModel model(Example(), Table(), MakeBodyTriadMarkerSet());
+  const AvatarPose truth = KnownPose(model);
+  MarkerIkOptions options;
+  options.lambda_m2_per_J = 1e-12;
+  AvatarIkSolver solver(model, options);
+  const IkFrameResult r = solver.SolveFrame(MarkersAt(model, truth));
+  ASSERT_EQ(r.status, IkFrameStatus::kConverged) << r.message;
+  EXPECT_EQ(r.markers_used, 54);
+  EXPECT_LT(r.marker_max_m, 0.01e-3);
+  EXPECT_LT(MaxVertebraPositionError(r.X_G_B, model.CalcBodyFrames(truth)), 0.1e-3);
+  EXPECT_LT(r.iterations, 30);
+  // The next, nearby frame starts from this one and needs fewer iterations.
+  AvatarPose next = truth;
+  next.r_F_rad[5].x() += 0.01;
+  const IkFrameResult r2 = solver.SolveFrame(MarkersAt(model, next));
+  ASSERT_EQ(r2.status, IkFrameStatus::kConverged) << r2.message;
+  EXPECT_LT(r2.marker_max_m, 0.01e-3);
+  EXPECT_LE(r2.iterations, r.iterations);
+}
+
+TEST(MarkerIk, MissingAndExcludedMarkersChangeNothingElse) {
+  std::vector<AvatarMarker> all = MakeRadioOpaqueMarkerSet();
+  const int k = 6;  // T4_LL, over the scapula
+  ASSERT_EQ(all[k].name, "T4_LL");
+  std::vector<AvatarMarker> without = all;
+  without.erase(without.begin() + k);
+  const AvatarModel full(Example(), Table(), all);
+  const AvatarModel reduced(Example(), Table(), without);
+  const MarkerFrame measured = MarkersAt(full, KnownPose(full), 1e-3);
+  MarkerFrame measured_reduced = measured;
+  measured_reduced.erase(measured_reduced.begin() + k);
+
+  MarkerIkOptions options;
+  const IkFrameResult reference = AvatarIkSolver(reduced, options).SolveFrame(measured_reduced);
+  ASSERT_EQ(reference.status, IkFrameStatus::kConverged) << reference.message;
+
+  MarkerFrame missing = measured;
+  missing[k] = Eigen::Vector3d::Constant(kNaN);
+  const IkFrameResult with_missing = AvatarIkSolver(full, options).SolveFrame(missing);
+
+  MarkerIkOptions exclude = options;
+  exclude.excluded_markers = {"T4_LL"};
+  MarkerFrame wrong = measured;
+  wrong[k] += Eigen::Vector3d(0.05, -0.1, 0.2);  // far off, but excluded
+  const IkFrameResult with_excluded = AvatarIkSolver(full, exclude).SolveFrame(wrong);
+
+  for (const IkFrameResult* r : {&with_missing, &with_excluded}) {
+    ASSERT_EQ(r->status, IkFrameStatus::kConverged) << r->message;
+    EXPECT_EQ(r->markers_used, 17);
+    EXPECT_TRUE(std::isnan(r->marker_error_m[k]));
+    EXPECT_NEAR(r->objective_m2, reference.objective_m2, 1e-12);
+    EXPECT_LT(MaxVertebraPositionError(r->X_G_B, reference.X_G_B), 1e-9);
+    for (int i = 0; i < reduced.num_markers(); ++i) {
+      EXPECT_NEAR(r->marker_error_m[i < k ? i : i + 1], reference.marker_error_m[i], 1e-9);
+    }
+  }
+}
+
+TEST(MarkerIk, AFrameWithTooFewMarkersIsReportedAndTheTrialGoesOn) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  MarkerTrial trial;
+  trial.data_rate_Hz = 60.0;
+  for (const AvatarMarker& m : model.markers()) trial.marker_names.push_back(m.name);
+  trial.marker_names.push_back("Sternum");  // not on the avatar: ignored
+  for (int f = 0; f < 3; ++f) {
+    MarkerFrame frame = MarkersAt(model, LateralBendingPose(model, 0.05 * f), 0.5e-3, 11 + f);
+    frame.push_back(Eigen::Vector3d(1.0, 2.0, 3.0));
+    if (f == 1) {
+      for (size_t i = 2; i < frame.size(); ++i) frame[i] = Eigen::Vector3d::Constant(kNaN);
+    }
+    trial.frame_numbers.push_back(f + 1);
+    trial.times_s.push_back(f / 60.0);
+    trial.p_m.push_back(frame);
+  }
+  AvatarIkSolver solver(model, MarkerIkOptions());
+  const IkTrialResult result = solver.SolveTrial(trial);
+  ASSERT_EQ(result.frames.size(), 3u);
+  EXPECT_EQ(result.frames[0].status, IkFrameStatus::kConverged);
+  EXPECT_EQ(result.frames[1].status, IkFrameStatus::kTooFewMarkers);
+  EXPECT_NE(result.frames[1].message.find("2 usable markers"), std::string::npos)
+      << result.frames[1].message;
+  EXPECT_EQ(result.frames[2].status, IkFrameStatus::kConverged);
+  EXPECT_EQ(result.num_converged, 2);
+  EXPECT_EQ(result.num_not_solved, 1);
+  EXPECT_EQ(result.num_failed, 0);
+  EXPECT_EQ(result.trial_markers_unused, std::vector<std::string>{"Sternum"});
+  EXPECT_TRUE(result.model_markers_absent.empty());
+  EXPECT_LT(result.frames[2].marker_rms_m, 2e-3);
+}
+
+TEST(MarkerIk, AFrameThatDoesNotConvergeIsReportedAndTheNextIsSolved) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  MarkerIkOptions options;
+  options.max_iterations = 1;
+  AvatarIkSolver solver(model, options);
+  // From the reference pose one Gauss-Newton step cannot reach a 15-degree
+  // bend to tolerance.
+  const IkFrameResult r = solver.SolveFrame(MarkersAt(model, KnownPose(model)));
+  EXPECT_EQ(r.status, IkFrameStatus::kMaxIterations);
+  EXPECT_EQ(IkFrameStatusName(r.status), "max_iterations");
+  EXPECT_NE(r.message.find("max_iterations = 1"), std::string::npos) << r.message;
+  EXPECT_FALSE(r.IsSolutionUsable());
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_TRUE(std::isfinite(r.marker_rms_m));
+  // Not a warm start: the next frame (the reference pose) starts from the
+  // reference and converges at once.
+  const IkFrameResult next = solver.SolveFrame(MarkersAt(model, model.ReferencePose()));
+  EXPECT_EQ(next.status, IkFrameStatus::kConverged) << next.message;
+  EXPECT_LT(next.marker_max_m, 1e-9);
+}
+
+TEST(MarkerIk, OptionsValidation) {
+  MarkerIkOptions options;
+  std::string error;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+  options.lambda_m2_per_J = -1.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("lambda"), std::string::npos);
+  options = MarkerIkOptions();
+  options.marker_weights["T1_mid"] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(options.IsValid(&error));
+  options = MarkerIkOptions();
+  options.tolerance = 0.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  options = MarkerIkOptions();
+  options.excluded_markers = {"no_such_marker"};
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  EXPECT_THROW(AvatarIkSolver(model, options), std::invalid_argument);
+  AvatarIkSolver solver(model, MarkerIkOptions());
+  EXPECT_EQ(solver.SolveFrame(MarkerFrame(3)).status, IkFrameStatus::kInvalidInput);
+}
+
+}  // namespace
+}  // namespace spine
