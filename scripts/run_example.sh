@@ -12,6 +12,7 @@ for side in left right; do
   ./build/tools/spine-bend "$PATIENT" --side "$side" --out "$OUT/bend-$side" --snapshot
 done
 ./build/tools/spine-personalize "$PATIENT" --out "$OUT/personalize" --snapshot
+./build/tools/spine-discover "$PATIENT" --out "$OUT/discover" --snapshot
 echo
 echo "Results in $OUT:"
 find "$OUT" -type f | sort

@@ -1,5 +1,5 @@
 # Thin command-line tools: parse flags, call the library, write outputs.
-foreach(tool spine-bend spine-personalize spine-phantom spine-batch)
+foreach(tool spine-bend spine-personalize spine-phantom spine-batch spine-discover)
   string(REPLACE "-" "_" source ${tool})
   add_executable(${tool} ${source}.cc tool_common.cc)
   target_link_libraries(${tool} PRIVATE libspine CLI11::CLI11 libspine_warnings)

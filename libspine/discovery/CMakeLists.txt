@@ -1,7 +1,13 @@
-# libspine/discovery: candidate model extensions and the held-out search.
+# libspine/discovery: candidate model extensions (one file each in
+# effects/, registered in effect_library.cc) and the held-out search.
 target_sources(libspine PRIVATE
   effect_library.cc
-  effects.cc
+  effects/preload_stiffening.cc
+  effects/apex_concentration.cc
+  effects/sagittal_stiffness.cc
+  effects/mobile_pelvis.cc
+  effects/nonlinear_spring.cc
+  effects/scapular_marker_sliding.cc
   variant_model.cc
   discover.cc
 )

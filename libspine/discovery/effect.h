@@ -58,6 +58,9 @@ class Effect {
                      VariantInputs* inputs) const = 0;
 };
 
+/// A one-parameter vector (start values and bounds of one-parameter effects).
+inline Eigen::VectorXd OneParameter(double value) { return Eigen::VectorXd::Constant(1, value); }
+
 /// The library of candidates, in a fixed order.
 std::vector<std::unique_ptr<Effect>> CandidateEffects();
 

@@ -9,4 +9,5 @@ target_sources(libspine PRIVATE
   sensitivity_report.cc
   phantom_json.cc
   bend_result_poses.cc
+  discovery_report.cc
 )

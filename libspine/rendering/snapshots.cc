@@ -1,5 +1,6 @@
 #include "rendering/snapshots.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -87,6 +88,35 @@ std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& re
   if (!mp.ok()) throw std::runtime_error("moment plot: " + mp.message);
   out.push_back({"moments.png", EncodePng(mp.image)});
   return out;
+}
+
+std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result) {
+  std::array<double, kNumVertebrae> before2{}, after2{};
+  std::array<int, kNumVertebrae> count{};
+  for (const ObservableResidual& r : result.residuals) {
+    if (r.label.kind != "midpoint") continue;
+    const auto level = ParseLevel(r.label.name.substr(0, r.label.name.find('.')));
+    if (!level) continue;
+    before2[*level] += r.before * r.before;
+    after2[*level] += r.after * r.after;
+    ++count[*level];
+  }
+  GroupedBarChart chart;
+  chart.title = "HELD-OUT MIDPOINT RESIDUAL PER LEVEL";
+  chart.y_label = "RMS MM";
+  BarSeries before{"BASELINE", {}, colours::kSeries[1]};
+  BarSeries after{"WITH NAMED EFFECTS", {}, colours::kSeries[2]};
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    chart.categories.push_back(LevelName(v));
+    before.values.push_back(count[v] ? std::sqrt(before2[v] / count[v]) : kNaN);
+    after.values.push_back(count[v] ? std::sqrt(after2[v] / count[v]) : kNaN);
+  }
+  chart.series = {before, after};
+  PlotOptions wide;
+  wide.width_px = 1280;
+  const PlotResult p = PlotGroupedBars(chart, wide);
+  if (!p.ok()) throw std::runtime_error("residual plot: " + p.message);
+  return {{"residuals.png", EncodePng(p.image)}};
 }
 
 }  // namespace spine

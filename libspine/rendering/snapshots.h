@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "anatomy/morphometry.h"
+#include "discovery/discover.h"
 #include "model/spine_model.h"
 #include "personalisation/personalisation.h"
 #include "simulation/bend_patient.h"
@@ -27,5 +28,9 @@ std::vector<NamedPng> RenderBendSnapshots(const SpineModel& model, const Bending
 /// before and after personalisation; moments.png: Table 3 frontal moments
 /// before and after, per side.
 std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& result);
+
+/// residuals.png: held-out endplate-midpoint residual RMS per vertebra
+/// (both sides), before and after the named effects.
+std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result);
 
 }  // namespace spine

@@ -1,0 +1,32 @@
+// Candidate effect "nonlinear_spring" (see discovery/effect.h).
+#include "discovery/effect.h"
+
+namespace spine {
+namespace {
+
+// Stiffening springs: M = (1 + c |r|^2) K r.
+class NonlinearSpring : public Effect {
+ public:
+  std::string Name() const override { return "nonlinear_spring"; }
+  std::string Sentence() const override {
+    return "The discs stiffen as they bend: the more a level is already bent, the harder it resists, "
+           "so large bends spread over more levels.";
+  }
+  std::string Signature() const override {
+    return "residuals that grow with the bending amplitude, larger on the side that bends more";
+  }
+  int NumParameters() const override { return 1; }
+  Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
+  Eigen::VectorXd Lower() const override { return OneParameter(0.0); }
+  Eigen::VectorXd Upper() const override { return OneParameter(400.0); }
+  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset, VariantInputs* in) const override {
+    in->stiffening_per_rad2 += theta[offset];
+    in->dstiffening[offset] += 1.0;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Effect> MakeNonlinearSpringEffect() { return std::make_unique<NonlinearSpring>(); }
+
+}  // namespace spine

@@ -1,0 +1,37 @@
+// Candidate effect "sagittal_stiffness" (see discovery/effect.h).
+#include <cmath>
+
+#include "discovery/effect.h"
+
+namespace spine {
+namespace {
+
+// A sagittal factor beta on every unit: couples into the frontal plane
+// through the kyphosis and lordosis.
+class SagittalStiffness : public Effect {
+ public:
+  std::string Name() const override { return "sagittal_stiffness"; }
+  std::string Sentence() const override {
+    return "The spine's stiffness in flexion-extension differs from the standard values, which changes "
+           "how the sagittal curves let the spine bend sideways.";
+  }
+  std::string Signature() const override {
+    return "small frontal residuals in the kyphotic and lordotic regions, same sign on both sides";
+  }
+  int NumParameters() const override { return 1; }
+  Eigen::VectorXd Initial() const override { return OneParameter(0.0); }  // ln(beta)
+  Eigen::VectorXd Lower() const override { return OneParameter(std::log(0.2)); }
+  Eigen::VectorXd Upper() const override { return OneParameter(std::log(10.0)); }
+  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset, VariantInputs* in) const override {
+    const double b = std::exp(theta[offset]);
+    in->dbeta = in->dbeta * b;
+    in->dbeta[offset] += in->beta * b;
+    in->beta *= b;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Effect> MakeSagittalStiffnessEffect() { return std::make_unique<SagittalStiffness>(); }
+
+}  // namespace spine

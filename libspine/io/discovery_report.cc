@@ -1,0 +1,65 @@
+#include "io/discovery_report.h"
+
+#include <iomanip>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace spine {
+namespace {
+using nlohmann::json;
+json GapJson(const Gap& g) {
+  return {{"midpoint_rms_mm", g.midpoint_rms_mm}, {"ferguson_rms_deg", g.ferguson_rms_deg},
+          {"chi2", g.chi2}, {"observations", g.observations}};
+}
+}  // namespace
+
+std::string DiscoveryResultToJson(const std::string& patient_id, const DiscoveryResult& r,
+                                  const std::string& program_version) {
+  json doc;
+  doc["format"] = "libspine-discover-result";
+  doc["format_version"] = 1;
+  doc["program_version"] = program_version;
+  doc["patient_id"] = patient_id;
+  doc["status"] = DiscoveryStatusName(r.status);
+  doc["message"] = r.message;
+  json named = json::array();
+  for (const NamedEffect& e : r.named_effects) {
+    named.push_back({{"name", e.name},
+                     {"sentence", e.sentence},
+                     {"signature", e.signature},
+                     {"parameters", std::vector<double>(e.parameters.data(), e.parameters.data() + e.parameters.size())},
+                     {"score_chi2", e.score}});
+  }
+  doc["named_effects"] = named;
+  doc["gap_before"] = GapJson(r.gap_before);
+  doc["gap_after"] = GapJson(r.gap_after);
+  doc["unexplained_residual"] = r.unexplained_residual;
+  json rounds = json::array();
+  for (const auto& round : r.rounds) {
+    json candidates = json::array();
+    for (const CandidateScore& c : round) {
+      candidates.push_back({{"name", c.name}, {"applicable", c.applicable}, {"fitted", c.fitted},
+                            {"heldout_chi2", c.heldout_chi2}, {"gain_chi2", c.gain},
+                            {"penalty_chi2", c.penalty}, {"score_chi2", c.score}});
+    }
+    rounds.push_back(candidates);
+  }
+  doc["candidate_scores"] = rounds;
+  json params = json::object();
+  for (size_t i = 0; i < r.parameter_names.size(); ++i) params[r.parameter_names[i]] = r.parameters[static_cast<int>(i)];
+  doc["final_model_parameters"] = params;
+  return doc.dump(2) + "\n";
+}
+
+std::string DiscoveryResidualsCsv(const DiscoveryResult& r) {
+  std::ostringstream out;
+  out << std::setprecision(8) << "side,kind,observable,unit,heldout_before,heldout_after\n";
+  for (const ObservableResidual& o : r.residuals) {
+    out << SideName(o.side) << ',' << o.label.kind << ',' << o.label.name << ',' << o.label.unit_name << ','
+        << o.before << ',' << o.after << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace spine
