@@ -14,6 +14,7 @@ PACKAGES=(
   coinor-libipopt-dev     # nonlinear optimisation, C++ TNLP API (personalisation/, ik/)
   libassimp-dev           # mesh reading: PLY, OBJ, STL (mesh/)
   libcgal-dev             # point-to-surface distances, AABB trees (mesh/)
+  libpcl-dev              # RANSAC registration, kd-trees (registration/)
   libosmesa6-dev          # headless OpenGL rendering (rendering/)
   libpng-dev              # PNG output (rendering/)
 )

@@ -55,7 +55,9 @@ int main(int argc, char** argv) {
   app.add_option("manifest", manifest_path, "Manifest CSV (patient_id,patient_dir[,trials])")->required();
   app.add_option("--out", options.out_dir, "Output folder")->required();
   app.add_option("--jobs", options.jobs, "Patients processed at once")->check(CLI::Range(1, 256));
-  app.add_option("--steps", steps, "Comma-separated steps, in order (available: bend, personalize)");
+  app.add_option("--steps", steps,
+                 "Comma-separated steps, in order (available: bend, personalize, discover; render = "
+                 "every step also writes its pictures)");
   app.add_option("--shard", shard, "Process shard i of n (1-based, e.g. 2/8): patients k with k mod n = i-1");
   app.add_flag("--quiet", [&](int64_t) { options.progress = false; }, "No progress lines");
   try {

@@ -5,12 +5,9 @@
 
 #include <iostream>
 
-#include "discovery/discover.h"
-#include "io/discovery_report.h"
-#include "io/output_dir.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
-#include "rendering/snapshots.h"
+#include "pipeline/steps.h"
 #include "tool_common.h"
 #include "version.h"
 
@@ -31,22 +28,15 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
   }
   return spine::tools::RunTool("spine-discover", [&]() {
-    const spine::Patient patient = spine::ReadPatient(patient_dir);
-    const spine::SpineModel model =
-        spine::BuildSpineModel(patient, spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath()),
-                               spine::LoadMorphometryTable(spine::DefaultMorphometryPath()));
+    spine::StepInputs inputs;
+    inputs.patient = spine::ReadPatient(patient_dir);
+    inputs.stiffness = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
+    inputs.morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
     spine::DiscoveryOptions options;
     options.protocol = protocol == "side-swap" ? spine::HoldOutProtocol::kSideSwap
                                                : spine::HoldOutProtocol::kObservableFolds;
-    const spine::DiscoveryResult result = spine::DiscoverMissingEffects(model, patient, options);
-    spine::OutputDirectory out(out_dir);
-    out.WriteFile("result.json", spine::DiscoveryResultToJson(patient.id, result, spine::Version()));
-    out.WriteFile("residuals.csv", spine::DiscoveryResidualsCsv(result));
-    if (snapshot && result.status == spine::DiscoveryStatus::kCompleted) {
-      for (const auto& png : spine::RenderDiscoveryPlots(result)) out.WriteFile(png.file_name, png.png);
-    }
-    out.Commit();
-    std::cerr << "spine-discover: " << patient.id << ": " << result.message << "\n";
+    const spine::DiscoveryResult result = spine::RunDiscoverStep(inputs, options, out_dir, snapshot);
+    std::cerr << "spine-discover: " << inputs.patient.id << ": " << result.message << "\n";
     return result.status == spine::DiscoveryStatus::kCompleted ? spine::tools::kExitOk
                                                                : spine::tools::kExitFailure;
   });

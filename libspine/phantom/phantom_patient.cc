@@ -161,6 +161,7 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
     const double rotation = (k == 1 ? 0.35 : k == 2 ? 0.3 : 0.2) * f;
     spec.curves.push_back({segments[k], 1.6 * f, rotation, 3.0});
   }
+  truth.requested_standing_ferguson_rad = ferguson;
   truth.exact_patient = GenerateSpineWithFerguson(&spec, ferguson, morphometry);
   truth.exact_patient.id = spec.id;
 

@@ -66,6 +66,8 @@ struct PhantomTruth {
   uint64_t seed = 0;
   std::vector<HiddenEffect> effects;
   ParametricSpineSpec spec;           ///< the generating spine
+  /// Standing Ferguson angles requested of the generator, per spec curve, rad.
+  std::vector<double> requested_standing_ferguson_rad;
   std::array<double, kNumSegmentKinds> alpha{};  ///< truth segment factors (1 if absent)
   std::array<double, kNumJoints> level_factor{};  ///< per-level multiplier of all principal terms
   std::array<Eigen::Vector3d, kNumJoints> joint_offset_G_m;

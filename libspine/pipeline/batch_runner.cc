@@ -88,6 +88,8 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o, con
   try {
     OutputDirectory out(PatientOutputDir(o, e.patient_id));
     std::string step = "read";
+    // The "render" step asks every other step for its pictures.
+    const bool render = std::find(o.steps.begin(), o.steps.end(), "render") != o.steps.end();
     try {
       StepInputs inputs;
       inputs.patient = ReadPatient(e.patient_dir);
@@ -98,14 +100,21 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o, con
         if (s == "bend") {
           for (Side side : {Side::kLeft, Side::kRight}) {
             if (!inputs.patient.bending(side)) continue;
-            const BendingReport r = RunBendStep(inputs, side, std::nullopt, out.PathOf("bend-" + SideName(side)));
+            const BendingReport r =
+                RunBendStep(inputs, side, std::nullopt, out.PathOf("bend-" + SideName(side)), render);
             log << "bend " << SideName(side) << ": " << r.summary.message << "\n";
             if (!r.summary.IsSolutionUsable()) throw std::runtime_error("bending did not converge: " + r.summary.message);
           }
         } else if (s == "personalize") {
-          const PersonalisationResult r = RunPersonalizeStep(inputs, {}, 0, 0, out.PathOf("personalize"));
+          const PersonalisationResult r = RunPersonalizeStep(inputs, {}, 0, 0, out.PathOf("personalize"), render);
           log << "personalize: " << r.message << "\n";
           if (r.status == PersonalisationStatus::kNoData) throw std::runtime_error(r.message);
+        } else if (s == "discover") {
+          const DiscoveryResult r = RunDiscoverStep(inputs, {}, out.PathOf("discover"), render);
+          log << "discover: " << r.message << "\n";
+          if (r.status != DiscoveryStatus::kCompleted) throw std::runtime_error(r.message);
+        } else if (s == "render") {
+          // Pictures are written by the other steps; alone it changes nothing.
         } else {
           throw std::logic_error("step '" + s + "' is not available in this build");
         }
@@ -147,7 +156,7 @@ void RemoveStaleStaging(const std::string& dir) {
 
 }  // namespace
 
-std::vector<std::string> KnownBatchSteps() { return {"bend", "personalize"}; }
+std::vector<std::string> KnownBatchSteps() { return {"bend", "personalize", "discover", "render"}; }
 
 bool BatchOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& what) {

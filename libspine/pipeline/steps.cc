@@ -1,6 +1,7 @@
 #include "pipeline/steps.h"
 
 #include "io/bending_report_json.h"
+#include "io/discovery_report.h"
 #include "io/output_dir.h"
 #include "io/personalisation_report.h"
 #include "io/sensitivity_report.h"
@@ -45,6 +46,20 @@ PersonalisationResult RunPersonalizeStep(const StepInputs& in, const Personalisa
   }
   if (snapshot) {
     for (const NamedPng& png : RenderPersonalisationPlots(result)) out.WriteFile(png.file_name, png.png);
+  }
+  out.Commit();
+  return result;
+}
+
+DiscoveryResult RunDiscoverStep(const StepInputs& in, const DiscoveryOptions& options, const std::string& out_dir,
+                                bool snapshot) {
+  const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
+  const DiscoveryResult result = DiscoverMissingEffects(model, in.patient, options);
+  OutputDirectory out(out_dir);
+  out.WriteFile("result.json", DiscoveryResultToJson(in.patient.id, result, Version()));
+  out.WriteFile("residuals.csv", DiscoveryResidualsCsv(result));
+  if (snapshot && result.status == DiscoveryStatus::kCompleted) {
+    for (const NamedPng& png : RenderDiscoveryPlots(result)) out.WriteFile(png.file_name, png.png);
   }
   out.Commit();
   return result;

@@ -8,6 +8,7 @@
 
 #include "anatomy/morphometry.h"
 #include "anatomy/patient.h"
+#include "discovery/discover.h"
 #include "model/stiffness_matrix.h"
 #include "personalisation/personalisation.h"
 #include "simulation/bend_patient.h"
@@ -34,5 +35,10 @@ BendingReport RunBendStep(const StepInputs& inputs, Side side, std::optional<dou
 PersonalisationResult RunPersonalizeStep(const StepInputs& inputs, const PersonalisationOptions& options,
                                          int sensitivity_runs, uint64_t sensitivity_seed,
                                          const std::string& out_dir, bool snapshot = false);
+
+/// Runs the missing-effect search and writes OUT/result.json,
+/// residuals.csv (and residuals.png with `snapshot`).
+DiscoveryResult RunDiscoverStep(const StepInputs& inputs, const DiscoveryOptions& options,
+                                const std::string& out_dir, bool snapshot = false);
 
 }  // namespace spine

@@ -1,0 +1,163 @@
+#include "phantom/phantom_patient.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "anatomy/vertebral_frame.h"
+#include "io/patient_json.h"
+#include "io/phantom_json.h"
+#include "io/units.h"
+#include "metrics/curve_angles.h"
+#include "phantom/example_patient.h"
+#include "test_support.h"
+
+namespace spine {
+namespace {
+
+using units::DegToRad;
+using units::RadToDeg;
+
+SpinePose PoseOf(const Patient& p) {
+  SpinePose pose;
+  for (Level v = 0; v < kNumVertebrae; ++v) pose.X_G_V[v] = CalcVertebralFrame(p.vertebrae[v]);
+  return pose;
+}
+
+TEST(Phantom, LandmarksReproduceTheRequestedFergusonAngles) {
+  for (uint64_t seed : {1u, 2u, 3u, 4u}) {
+    PhantomOptions o;
+    o.seed = seed;
+    const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    // Measured back from the landmarks as written to the file (mm, rounded).
+    const std::string dir = testing::MakeTempDir("phantom");
+    std::ofstream(dir + "/patient.json") << PatientToJson(ph.truth.exact_patient);
+    const Patient reread = ReadPatient(dir);
+    std::filesystem::remove_all(dir);
+    const SpinePose pose = PoseOf(reread);
+    ASSERT_EQ(ph.truth.requested_standing_ferguson_rad.size(), ph.truth.spec.curves.size());
+    for (size_t k = 0; k < ph.truth.spec.curves.size(); ++k) {
+      const CurveSegment& s = ph.truth.spec.curves[k].segment;
+      EXPECT_NEAR(RadToDeg(CalcFergusonAngle(pose, s)), RadToDeg(ph.truth.requested_standing_ferguson_rad[k]), 1.0)
+          << "seed " << seed << " " << SegmentName(s.kind);
+    }
+  }
+}
+
+// A single curve on a straight spine, uniform curvature, no rotation or
+// sagittal profile: Cobb equals the requested magnitude within 1 degree.
+TEST(Phantom, ParametricCurveHasTheRequestedCobbAngle) {
+  for (double cobb_deg : {20.0, 45.0, 70.0}) {
+    ParametricSpineSpec spec;
+    spec.curves = {{{SegmentKind::kRightThoracic, 4, 7, 10}, DegToRad(cobb_deg), 0.0, 1.0}};
+    const Patient p = GenerateParametricSpine(spec, testing::Morphometry());
+    const double cobb = CalcCobbAngle(PoseOf(p), *p.segments[1]);
+    EXPECT_NEAR(RadToDeg(cobb), cobb_deg, 1.0) << cobb_deg;
+  }
+  // And the Ferguson-targeting generator hits its target within 1 degree.
+  ParametricSpineSpec spec;
+  spec.kyphosis_rad = DegToRad(30);
+  spec.lordosis_rad = DegToRad(45);
+  spec.curves = {{{SegmentKind::kRightThoracic, 4, 7, 10}, DegToRad(50), DegToRad(12), 3.0},
+                 {{SegmentKind::kLeftLumbar, 10, 13, 15}, DegToRad(40), DegToRad(8), 3.0}};
+  const Patient p = GenerateSpineWithFerguson(&spec, {DegToRad(38), DegToRad(27)}, testing::Morphometry());
+  EXPECT_NEAR(RadToDeg(CalcFergusonAngle(PoseOf(p), *p.segments[1])), 38.0, 1.0);
+  EXPECT_NEAR(RadToDeg(CalcFergusonAngle(PoseOf(p), *p.segments[2])), 27.0, 1.0);
+}
+
+TEST(Phantom, SameSeedSameBytesDifferentSeedsDiffer) {
+  PhantomOptions o;
+  o.seed = 77;
+  o.effects = {HiddenEffect::kApexConcentration};
+  const Phantom a = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  const Phantom b = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  EXPECT_EQ(PatientToJson(a.patient), PatientToJson(b.patient));
+  EXPECT_EQ(PhantomTruthToJson(a.truth, "t"), PhantomTruthToJson(b.truth, "t"));
+  o.seed = 78;
+  const Phantom c = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  EXPECT_NE(PatientToJson(a.patient), PatientToJson(c.patient));
+}
+
+TEST(Phantom, MeasurementsCarryNoiseAndTheTruthIsRicher) {
+  PhantomOptions o;
+  o.seed = 9;
+  const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  // Noisy landmarks differ from the exact ones by about 0.5 mm.
+  const double d = (ph.patient.vertebrae[5].superior_endplate_centre -
+                    ph.truth.exact_patient.vertebrae[5].superior_endplate_centre).norm();
+  EXPECT_GT(d, 1e-5);
+  EXPECT_LT(d, 5e-3);
+  // Ferguson measurements differ from the truth by the 1.8 degree noise.
+  double sum2 = 0;
+  int n = 0;
+  for (int s = 0; s < 2; ++s) {
+    const auto& m = s == 0 ? ph.patient.left_bending : ph.patient.right_bending;
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      sum2 += std::pow(RadToDeg(*m->ferguson_rad[k] - *ph.truth.ferguson_rad[s][k]), 2);
+      ++n;
+    }
+  }
+  EXPECT_GT(std::sqrt(sum2 / n), 0.1);
+  EXPECT_LT(std::sqrt(sum2 / n), 6.0);
+  // Perturbed joints and per-level factors are not nominal.
+  double offset = 0, jitter = 0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    offset += ph.truth.joint_offset_G_m[j].norm();
+    jitter += std::abs(std::log(ph.truth.level_factor[j]));
+  }
+  EXPECT_GT(offset / kNumJoints, 1e-3);
+  EXPECT_GT(jitter / kNumJoints, 0.02);
+}
+
+// 200 patients: standing Ferguson angles and bending amplitudes follow
+// Table 2 of Petit 2004 within sampling error (two-sample bound: the paper's
+// n = 10 and this cohort's n = 200), and so do the bending Ferguson angles
+// except the left-lumbar angle in left bending, which the truth model
+// family cannot reach (docs/phantom.md): it is bounded separately.
+TEST(Phantom, CohortOf200FollowsTable2) {
+  struct Stat {
+    double s = 0, s2 = 0;
+    int n = 0;
+    void Add(double v) { s += v, s2 += v * v, ++n; }
+    double Mean() const { return s / n; }
+    double Sd() const { return std::sqrt((s2 - s * s / n) / (n - 1)); }
+  };
+  Stat standing[3], bending[2][3], amplitude[2];
+  for (int i = 0; i < 200; ++i) {
+    PhantomOptions o;
+    o.seed = 3000 + i;
+    const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    const SpinePose pose = PoseOf(ph.patient);
+    for (int k = 0; k < 3; ++k) standing[k].Add(RadToDeg(CalcFergusonAngle(pose, *ph.patient.segments[k])));
+    for (int s = 0; s < 2; ++s) {
+      const auto& m = s == 0 ? ph.patient.left_bending : ph.patient.right_bending;
+      amplitude[s].Add(RadToDeg(m->amplitude_rad));
+      for (int k = 0; k < 3; ++k) bending[s][k].Add(RadToDeg(*m->ferguson_rad[k]));
+    }
+  }
+  auto expect_like_paper = [](const Stat& st, double mean, double sd, const char* what) {
+    const double se = std::sqrt(sd * sd / 10.0 + st.Sd() * st.Sd() / st.n);
+    EXPECT_NEAR(st.Mean(), mean, 2.0 * se) << what << ": " << st.Mean() << " (" << st.Sd() << ")";
+    // SDs: within a factor 1.6 (the paper's n = 10 gives a wide interval).
+    EXPECT_GT(st.Sd(), sd / 1.6) << what;
+    EXPECT_LT(st.Sd(), sd * 1.6) << what;
+  };
+  expect_like_paper(standing[0], 21, 12, "standing LT");
+  expect_like_paper(standing[1], 43, 9, "standing RT");
+  expect_like_paper(standing[2], 29, 8, "standing LL");
+  expect_like_paper(amplitude[0], 18, 7, "amplitude left");
+  expect_like_paper(amplitude[1], 16, 6, "amplitude right");
+  expect_like_paper(bending[0][0], 16, 9, "left bending LT");
+  expect_like_paper(bending[0][1], 48, 6 * 1.3, "left bending RT");
+  expect_like_paper(bending[1][0], 26, 11, "right bending LT");
+  expect_like_paper(bending[1][1], 34, 8, "right bending RT");
+  expect_like_paper(bending[1][2], 32, 10, "right bending LL");
+  // The known gap: left-lumbar left bending stays above the paper's 16.
+  EXPECT_GT(bending[0][2].Mean(), 16.0);
+  EXPECT_LT(bending[0][2].Mean(), 26.0);
+}
+
+}  // namespace
+}  // namespace spine
