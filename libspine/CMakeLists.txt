@@ -10,7 +10,7 @@ add_library(libspine version.cc)
 #   core <- anatomy <- mesh <- model <- metrics <- simulation
 #   <- personalisation <- phantom
 #   <- rendering <- io <- pipeline
-foreach(domain core anatomy mesh model metrics simulation personalisation discovery ik phantom rendering io pipeline)
+foreach(domain core anatomy mesh model metrics simulation personalisation discovery ik registration phantom rendering io pipeline)
   add_subdirectory(${domain})
 endforeach()
 add_library(libspine::libspine ALIAS libspine)

@@ -61,3 +61,4 @@ set_tests_properties(slurm_array_job PROPERTIES LABELS slurm SKIP_RETURN_CODE 77
 include(${CMAKE_CURRENT_SOURCE_DIR}/mesh_tests.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/rendering_tests.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/ik_tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/registration_tests.cmake OPTIONAL)
