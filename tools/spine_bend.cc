@@ -35,10 +35,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
   }
   return spine::tools::RunTool("spine-bend", [&]() {
-    spine::StepInputs inputs;
-    inputs.patient = spine::ReadPatient(patient_dir);
-    inputs.stiffness = spine::LoadStiffnessTable(stiffness_path);
-    inputs.morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+    const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir, stiffness_path);
     const spine::Side side = side_name == "left" ? spine::Side::kLeft : spine::Side::kRight;
     std::optional<double> target;
     if (amplitude_deg) target = spine::units::DegToRad(*amplitude_deg);

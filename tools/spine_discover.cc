@@ -28,10 +28,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
   }
   return spine::tools::RunTool("spine-discover", [&]() {
-    spine::StepInputs inputs;
-    inputs.patient = spine::ReadPatient(patient_dir);
-    inputs.stiffness = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
-    inputs.morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+    const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir);
     spine::DiscoveryOptions options;
     options.protocol = protocol == "side-swap" ? spine::HoldOutProtocol::kSideSwap
                                                : spine::HoldOutProtocol::kObservableFolds;

@@ -36,10 +36,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
   }
   return spine::tools::RunTool("spine-personalize", [&]() {
-    spine::StepInputs inputs;
-    inputs.patient = spine::ReadPatient(patient_dir);
-    inputs.stiffness = spine::LoadStiffnessTable(stiffness_path);
-    inputs.morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+    const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir, stiffness_path);
     spine::PersonalisationOptions options;
     options.protocol = protocol == "joint" ? spine::PersonalisationProtocol::kJoint
                                            : spine::PersonalisationProtocol::kSequential;

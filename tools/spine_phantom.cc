@@ -13,11 +13,29 @@
 #include "io/output_dir.h"
 #include "io/patient_json.h"
 #include "io/phantom_json.h"
+#include "io/phantom_scan_json.h"
+#include "phantom/marker_protocol.h"
+#include "phantom/marker_trial.h"
 #include "io/tables.h"
 #include "phantom/example_patient.h"
 #include "phantom/phantom_patient.h"
 #include "tool_common.h"
 #include "version.h"
+
+namespace {
+
+// Adds the surface scan, the radio-opaque markers and a lateral-bending
+// marker trial to a phantom's folder (docs/phantom.md).
+std::function<void(const std::string&)> WithScan(const spine::Phantom& phantom,
+                                                 const spine::MorphometryTable& morphometry) {
+  return [&phantom, &morphometry](const std::string& dir) {
+    const spine::PhantomScan scan = spine::MakePhantomScan(phantom, morphometry);
+    const spine::PhantomMarkerTrial trial = spine::MakeLateralBendingTrial(phantom, scan);
+    spine::WritePhantomScan(scan, trial, phantom.patient.id, dir, spine::Version());
+  };
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Synthetic scoliotic patients with a hidden truth, in the libspine patient format."};
@@ -61,7 +79,7 @@ int main(int argc, char** argv) {
       options.seed = seed;
       spine::Phantom phantom = spine::MakePhantom(options, stiffness, morphometry);
       if (!id.empty()) phantom.patient.id = phantom.truth.exact_patient.id = id;
-      spine::WritePhantom(phantom, out_dir, spine::Version());
+      spine::WritePhantom(phantom, out_dir, spine::Version(), WithScan(phantom, morphometry));
       return spine::tools::kExitOk;
     }
     // Cohort: every patient in its own folder, a manifest, failures reported.
@@ -73,7 +91,7 @@ int main(int argc, char** argv) {
       options.seed = seed + static_cast<uint64_t>(i);
       try {
         const spine::Phantom phantom = spine::MakePhantom(options, stiffness, morphometry);
-        spine::WritePhantom(phantom, out.PathOf(phantom.patient.id), spine::Version());
+        spine::WritePhantom(phantom, out.PathOf(phantom.patient.id), spine::Version(), WithScan(phantom, morphometry));
         manifest << phantom.patient.id << ',' << phantom.patient.id << ',' << options.seed << '\n';
       } catch (const std::runtime_error& e) {
         ++failed;

@@ -4,6 +4,8 @@
 
 #include <Simbody.h>
 
+#include "simulation/simbody_conversions.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -16,27 +18,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-SimTK::Vec3 ToSimTK(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-Eigen::Vector3d ToEigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
-Eigen::Matrix3d ToEigen(const SimTK::Rotation& R) {
-  Eigen::Matrix3d M;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 3; ++k) M(i, k) = R[i][k];
-  return M;
-}
-SimTK::Rotation ToSimTKRotation(const Eigen::Matrix3d& M) {
-  const Eigen::Quaterniond q(M);
-  return SimTK::Rotation(SimTK::Quaternion(q.w(), q.x(), q.y(), q.z()));
-}
-SimTK::Transform ToSimTK(const Eigen::Isometry3d& X) {
-  return SimTK::Transform(ToSimTKRotation(X.linear()), ToSimTK(X.translation()));
-}
-Eigen::Isometry3d ToEigen(const SimTK::Transform& X) {
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = ToEigen(X.R());
-  out.translation() = ToEigen(X.p());
-  return out;
-}
+using simbody::ToEigen;
+using simbody::ToSimTK;
+using simbody::ToSimTKRotation;
 
 /// lambda E_model as an assembly goal, times a scale: the Markers goal is
 /// (1/2) sum w_i e_i^2 / sum w_i (Simbody's weighted mean), so with scale =

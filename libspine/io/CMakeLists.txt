@@ -8,6 +8,7 @@ target_sources(libspine PRIVATE
   personalisation_report.cc
   sensitivity_report.cc
   phantom_json.cc
+  phantom_scan_json.cc
   bend_result_poses.cc
   discovery_report.cc
 )

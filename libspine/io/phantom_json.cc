@@ -76,12 +76,14 @@ std::string PhantomTruthToJson(const PhantomTruth& t, const std::string& program
   return doc.dump(2) + "\n";
 }
 
-void WritePhantom(const Phantom& phantom, const std::string& patient_dir, const std::string& program_version) {
+void WritePhantom(const Phantom& phantom, const std::string& patient_dir, const std::string& program_version,
+                  const std::function<void(const std::string& staging_dir)>& extra) {
   OutputDirectory out(patient_dir);
   out.WriteFile("patient.json", PatientToJson(phantom.patient));
   std::filesystem::create_directory(out.PathOf("truth"));
   out.WriteFile("truth/truth.json", PhantomTruthToJson(phantom.truth, program_version));
   out.WriteFile("truth/exact_patient.json", PatientToJson(phantom.truth.exact_patient));
+  if (extra) extra(out.PathOf(""));
   out.Commit();
 }
 

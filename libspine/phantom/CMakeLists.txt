@@ -2,4 +2,7 @@
 target_sources(libspine PRIVATE
   example_patient.cc
   phantom_patient.cc
+  skin_surface.cc
+  marker_protocol.cc
+  marker_trial.cc
 )

@@ -91,9 +91,7 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o, con
     // The "render" step asks every other step for its pictures.
     const bool render = std::find(o.steps.begin(), o.steps.end(), "render") != o.steps.end();
     try {
-      StepInputs inputs;
-      inputs.patient = ReadPatient(e.patient_dir);
-      inputs.stiffness = LoadStiffnessTable(stiffness_path);
+      StepInputs inputs = LoadStepInputs(e.patient_dir, stiffness_path);
       inputs.morphometry = LoadMorphometryTable(morphometry_path);
       for (const std::string& s : o.steps) {
         step = s;

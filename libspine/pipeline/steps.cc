@@ -1,6 +1,8 @@
 #include "pipeline/steps.h"
 
 #include "io/bending_report_json.h"
+#include "io/patient_json.h"
+#include "io/tables.h"
 #include "io/discovery_report.h"
 #include "io/output_dir.h"
 #include "io/personalisation_report.h"
@@ -10,6 +12,14 @@
 #include "version.h"
 
 namespace spine {
+
+StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path) {
+  StepInputs inputs;
+  inputs.patient = ReadPatient(patient_dir);
+  inputs.stiffness = LoadStiffnessTable(stiffness_path.empty() ? DefaultStiffnessTablePath() : stiffness_path);
+  inputs.morphometry = LoadMorphometryTable(DefaultMorphometryPath());
+  return inputs;
+}
 
 BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double> amplitude_rad,
                           const std::string& out_dir, bool snapshot) {

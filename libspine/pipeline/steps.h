@@ -22,6 +22,11 @@ struct StepInputs {
   MorphometryTable morphometry;
 };
 
+/// Reads PATIENT_DIR/patient.json, the stiffness table at `stiffness_path`
+/// (empty: the default Table 1) and the default morphometry.
+/// @throws InputError naming the file, field and value.
+StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path = "");
+
 /// Bends `side` to `amplitude_rad` (default: the measured amplitude) and
 /// writes OUT/result.json and OUT/poses.csv, and with `snapshot`
 /// OUT/coronal.png and OUT/sagittal.png. Returns the report.

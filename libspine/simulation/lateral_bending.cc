@@ -4,6 +4,8 @@
 
 #include <Simbody.h>
 
+#include "simulation/simbody_conversions.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -17,21 +19,9 @@
 namespace spine {
 namespace {
 
-SimTK::Vec3 ToSimTK(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-Eigen::Vector3d ToEigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
-Eigen::Matrix3d ToEigen(const SimTK::Rotation& R) {
-  Eigen::Matrix3d M;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 3; ++k) M(i, k) = R[i][k];
-  return M;
-}
-SimTK::Rotation ToSimTKRotation(const Eigen::Matrix3d& M) {
-  const Eigen::Quaterniond q(M);
-  return SimTK::Rotation(SimTK::Quaternion(q.w(), q.x(), q.y(), q.z()));
-}
-SimTK::Transform ToSimTK(const Eigen::Isometry3d& X) {
-  return SimTK::Transform(ToSimTKRotation(X.linear()), ToSimTK(X.translation()));
-}
+using simbody::ToEigen;
+using simbody::ToSimTK;
+using simbody::ToSimTKRotation;
 
 /// Equation (1) of Petit 2004 as a Simbody force element. For each joint:
 /// r = Log(R_FM) in F, M = K r; the torque -M acts on the superior body and
