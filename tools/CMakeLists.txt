@@ -6,3 +6,4 @@ foreach(tool spine-bend spine-personalize spine-phantom spine-batch spine-discov
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 include(${CMAKE_CURRENT_SOURCE_DIR}/rendering_tools.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/score_tools.cmake OPTIONAL)

@@ -1,4 +1,6 @@
 # libspine/metrics: sources of the metrics domain.
 target_sources(libspine PRIVATE
   curve_angles.cc
+  isb_angles.cc
+  vertebra_errors.cc
 )

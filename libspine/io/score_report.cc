@@ -1,0 +1,309 @@
+#include "io/score_report.h"
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/rotation.h"
+#include "io/bend_result_poses.h"
+#include "io/units.h"
+
+namespace spine {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string Dump(const json& value) {
+  std::string text = value.dump();
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+Eigen::Vector3d Vector3(const json& node, const std::string& file, const std::string& field) {
+  bool ok = node.is_array() && node.size() == 3;
+  Eigen::Vector3d v;
+  for (size_t i = 0; ok && i < 3; ++i) {
+    ok = node[i].is_number() && std::isfinite(node[i].get<double>());
+    if (ok) v(static_cast<Eigen::Index>(i)) = node[i].get<double>();
+  }
+  if (!ok) throw InputError(file, field, "expected 3 finite numbers, got " + Dump(node));
+  return v;
+}
+
+json ParseFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open file for reading");
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path, "", std::string("not valid JSON: ") + e.what());
+  }
+}
+
+double Mm(double m) { return units::MToMm(m); }
+double Deg(double rad) { return units::RadToDeg(rad); }
+
+json OptDeg(const std::optional<double>& rad) { return rad ? json(Deg(*rad)) : json(nullptr); }
+
+std::string Fixed(double value, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << value;
+  return s.str();
+}
+
+// Cell value of a table column in file units (mm or deg).
+double FileUnits(ScoreColumn column, double si) { return IsAngleColumn(column) ? Deg(si) : Mm(si); }
+
+}  // namespace
+
+SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std::string& side) {
+  const std::string& file = truth_json_path;
+  const json doc = ParseFile(file);
+  if (!doc.is_object()) throw InputError(file, "", "expected a JSON object");
+  if (side != "left" && side != "right") throw InputError(file, "bending", "side must be left or right, got '" + side + "'");
+  const std::string base = "bending." + side;
+  if (!doc.contains("bending") || !doc["bending"].is_object() || !doc["bending"].contains(side) ||
+      !doc["bending"][side].is_object()) {
+    throw InputError(file, base, "missing (is this a phantom truth.json?)");
+  }
+  const json& side_node = doc["bending"][side];
+  if (!side_node.contains("vertebra_poses") || !side_node["vertebra_poses"].is_array()) {
+    throw InputError(file, base + ".vertebra_poses", "missing (expected an array of 17 poses)");
+  }
+  if (doc.contains("units") && doc["units"].is_object() && doc["units"].contains("length") &&
+      doc["units"]["length"] != "mm") {
+    throw InputError(file, "units.length", "expected \"mm\", got " + Dump(doc["units"]["length"]));
+  }
+  const json& list = side_node["vertebra_poses"];
+  SpinePose pose;
+  std::array<bool, kNumVertebrae> seen{};
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string at = base + ".vertebra_poses[" + std::to_string(i) + "]";
+    const json& node = list[i];
+    if (!node.is_object() || !node.contains("vertebra") || !node["vertebra"].is_string()) {
+      throw InputError(file, at + ".vertebra", "missing (expected a name T1..L5)");
+    }
+    const std::string name = node["vertebra"].get<std::string>();
+    const std::optional<Level> level = ParseLevel(name);
+    if (!level) throw InputError(file, at + ".vertebra", "unknown vertebra '" + name + "'");
+    if (seen[*level]) throw InputError(file, at + ".vertebra", "duplicate vertebra '" + name + "'");
+    seen[*level] = true;
+    if (!node.contains("centre_G_mm")) throw InputError(file, at + ".centre_G_mm", "missing");
+    if (!node.contains("cardan_xyz_deg")) throw InputError(file, at + ".cardan_xyz_deg", "missing");
+    const Eigen::Vector3d p_mm = Vector3(node["centre_G_mm"], file, at + ".centre_G_mm");
+    const Eigen::Vector3d a_deg = Vector3(node["cardan_xyz_deg"], file, at + ".cardan_xyz_deg");
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
+    X.translation() = units::MmToM(1.0) * p_mm;
+    pose.X_G_V[*level] = X;
+  }
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    if (!seen[v]) throw InputError(file, base + ".vertebra_poses", "vertebra " + LevelName(v) + " missing");
+  }
+  return pose;
+}
+
+ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
+  ScorePoses out;
+  const fs::path p(path);
+  if (!fs::exists(p)) throw InputError(path, "", "no such file or folder");
+  fs::path file;
+  if (fs::is_directory(p)) {
+    for (const fs::path& candidate : {p / "result.json", p / "truth" / "truth.json", p / "truth.json"}) {
+      if (fs::is_regular_file(candidate)) {
+        file = candidate;
+        break;
+      }
+    }
+    if (file.empty()) {
+      throw InputError(path, "", "holds neither result.json (spine-bend) nor truth/truth.json (phantom)");
+    }
+  } else {
+    file = p;
+  }
+  out.path = file.string();
+  const json doc = ParseFile(out.path);
+  if (!doc.is_object()) throw InputError(out.path, "", "expected a JSON object");
+  const bool is_truth = doc.contains("bending") && doc["bending"].is_object() &&
+                        (doc.contains("hidden_effects") || doc.contains("joints") || doc.contains("alpha"));
+  if (is_truth) {
+    if (side.empty()) throw InputError(out.path, "bending", "a phantom truth needs --side left|right");
+    out.kind = "phantom-truth";
+    out.side = side;
+    out.pose = ReadPhantomTruthBentPose(out.path, side);
+    // The patient id lives in patient.json beside truth/.
+    const fs::path patient_json = file.parent_path().parent_path() / "patient.json";
+    if (fs::is_regular_file(patient_json)) {
+      try {
+        const json patient = ParseFile(patient_json.string());
+        if (patient.is_object() && patient.contains("patient_id") && patient["patient_id"].is_string())
+          out.patient_id = patient["patient_id"];
+      } catch (const InputError&) {
+        // The id is informative only.
+      }
+    }
+    return out;
+  }
+  const BendResultPoses bend = ReadBendResultPoses(out.path);
+  if (!side.empty() && bend.side != side) {
+    throw InputError(out.path, "side", "expected \"" + side + "\", got \"" + bend.side + "\"");
+  }
+  out.kind = "bend-result";
+  out.side = bend.side;
+  out.patient_id = bend.patient_id;
+  out.pose = bend.bent;
+  return out;
+}
+
+std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction, const ScorePoses& reference,
+                        const std::string& program_version) {
+  json doc;
+  doc["format"] = "libspine-score";
+  doc["format_version"] = 1;
+  doc["program_version"] = program_version;
+  doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
+  doc["status"] = score.status == ScoreStatus::kOk ? "ok" : "failed";
+  doc["message"] = score.message;
+  auto input = [](const ScorePoses& s) {
+    return json{{"path", s.path}, {"kind", s.kind}, {"side", s.side}, {"patient_id", s.patient_id}};
+  };
+  doc["prediction"] = input(prediction);
+  doc["reference"] = input(reference);
+  json vertebrae = json::array();
+  for (const VertebraError& e : score.vertebrae) {
+    json v;
+    v["vertebra"] = LevelName(e.level);
+    v["com_pred_G_mm"] = {Mm(e.com_pred_G_m.x()), Mm(e.com_pred_G_m.y()), Mm(e.com_pred_G_m.z())};
+    v["com_ref_G_mm"] = {Mm(e.com_ref_G_m.x()), Mm(e.com_ref_G_m.y()), Mm(e.com_ref_G_m.z())};
+    v["com_error_G_mm"] = {Mm(e.com_error_G_m.x()), Mm(e.com_error_G_m.y()), Mm(e.com_error_G_m.z())};
+    v["com_distance_mm"] = Mm(e.com_distance_m);
+    v["isb_relative_deg"] = {{"coronal", Deg(e.isb_relative.coronal_rad)},
+                             {"sagittal", Deg(e.isb_relative.sagittal_rad)},
+                             {"axial", Deg(e.isb_relative.axial_rad)}};
+    v["isb_difference_deg"] = {{"coronal", Deg(e.isb_difference.coronal_rad)},
+                               {"sagittal", Deg(e.isb_difference.sagittal_rad)},
+                               {"axial", Deg(e.isb_difference.axial_rad)}};
+    v["plane_angle_deg"] = {{"coronal", OptDeg(e.plane_angles.coronal_rad)},
+                            {"sagittal", OptDeg(e.plane_angles.sagittal_rad)},
+                            {"axial", OptDeg(e.plane_angles.axial_rad)}};
+    if (e.point_to_surface) {
+      const DistanceStats& d = *e.point_to_surface;
+      v["point_to_surface_mm"] = {{"count", d.count}, {"mean", Mm(d.mean_m)}, {"sd", Mm(d.sd_m)},
+                                  {"p95", Mm(d.p95_m)}, {"max", Mm(d.max_m)}};
+    }
+    vertebrae.push_back(v);
+  }
+  doc["vertebrae"] = vertebrae;
+  json table = json::array();
+  for (const ScoreTableRow& row : score.table) {
+    json cells = json::object();
+    for (int c = 0; c < kNumScoreColumns; ++c) {
+      const auto column = static_cast<ScoreColumn>(c);
+      const std::string unit = IsAngleColumn(column) ? "_deg" : "_mm";
+      if (row.cells[c].count == 0) {
+        cells[ScoreColumnTitle(column) + unit] = nullptr;
+        continue;
+      }
+      cells[ScoreColumnTitle(column) + unit] = {{"mae", FileUnits(column, row.cells[c].mae)},
+                                                {"sd", FileUnits(column, row.cells[c].sd)},
+                                                {"count", row.cells[c].count}};
+    }
+    table.push_back({{"id", row.name}, {"cells", cells}});
+  }
+  doc["table"] = table;
+  if (score.markers) {
+    doc["markers_mm"] = {{"count", score.markers->count}, {"mean", Mm(score.markers->mean_m)},
+                         {"sd", Mm(score.markers->sd_m)}, {"p95", Mm(score.markers->p95_m)}};
+  }
+  return doc.dump(2) + "\n";
+}
+
+std::string ScoreToCsv(const SpineScore& score) {
+  std::ostringstream s;
+  s << std::setprecision(10);
+  s << "vertebra,com_distance_mm,com_error_x_mm,com_error_y_mm,com_error_z_mm,"
+       "isb_coronal_deg,isb_sagittal_deg,isb_axial_deg,"
+       "isb_difference_coronal_deg,isb_difference_sagittal_deg,isb_difference_axial_deg,"
+       "plane_coronal_deg,plane_sagittal_deg,plane_axial_deg,"
+       "pts_mean_mm,pts_sd_mm,pts_p95_mm\n";
+  auto opt = [&](const std::optional<double>& rad) {
+    if (rad) s << Deg(*rad);
+  };
+  for (const VertebraError& e : score.vertebrae) {
+    s << LevelName(e.level) << "," << Mm(e.com_distance_m) << "," << Mm(e.com_error_G_m.x()) << ","
+      << Mm(e.com_error_G_m.y()) << "," << Mm(e.com_error_G_m.z()) << "," << Deg(e.isb_relative.coronal_rad)
+      << "," << Deg(e.isb_relative.sagittal_rad) << "," << Deg(e.isb_relative.axial_rad) << ","
+      << Deg(e.isb_difference.coronal_rad) << "," << Deg(e.isb_difference.sagittal_rad) << ","
+      << Deg(e.isb_difference.axial_rad) << ",";
+    opt(e.plane_angles.coronal_rad);
+    s << ",";
+    opt(e.plane_angles.sagittal_rad);
+    s << ",";
+    opt(e.plane_angles.axial_rad);
+    s << ",";
+    if (e.point_to_surface) {
+      s << Mm(e.point_to_surface->mean_m) << "," << Mm(e.point_to_surface->sd_m) << ","
+        << Mm(e.point_to_surface->p95_m);
+    } else {
+      s << ",,";
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+std::string ScoreToMarkdown(const SpineScore& score, const ScorePoses& prediction, const ScorePoses& reference) {
+  std::ostringstream s;
+  s << "# spine-score\n\n";
+  s << "Prediction: `" << prediction.path << "` (" << prediction.kind << ", " << prediction.side << ")  \n";
+  s << "Reference: `" << reference.path << "` (" << reference.kind << ", " << reference.side << ")  \n";
+  s << "Status: " << (score.status == ScoreStatus::kOk ? "ok" : "failed") << ": " << score.message << "\n\n";
+  s << "Mean absolute error (SD) per vertebra, as Tables 2 and 3 of the 2023 multimodal paper. "
+       "Orientations: ISB X-Y'-Z'' angles of the predicted frame in the reference frame. "
+       "Positions: centre of mass of the vertebra mesh.\n\n";
+  s << "| ID | Positions (mm): 3D Distance | Anteropos. | Mediolat. | Inferosup. "
+       "| Orientations (deg): Coronal | Sagittal | Axial | Shape (mm): PtS. Distance |\n";
+  s << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const ScoreTableRow& row : score.table) {
+    s << "| " << row.name;
+    for (int c = 0; c < kNumScoreColumns; ++c) {
+      const auto column = static_cast<ScoreColumn>(c);
+      if (row.cells[c].count == 0) {
+        s << " | –";
+        continue;
+      }
+      s << " | " << Fixed(FileUnits(column, row.cells[c].mae), 2) << " ("
+        << Fixed(FileUnits(column, row.cells[c].sd), 2) << ")";
+    }
+    s << " |\n";
+  }
+  using P = PaperReference;
+  s << "| Paper, Table 3 (bending) All | " << Fixed(P::kTable3Distance3dMm, 2) << " ("
+    << Fixed(P::kTable3Distance3dSdMm, 2) << ")";
+  for (int k = 0; k < 3; ++k) s << " | " << Fixed(P::kTable3PositionMm[k], 2) << " (" << Fixed(P::kTable3PositionSdMm[k], 2) << ")";
+  for (int k = 0; k < 3; ++k) {
+    s << " | " << Fixed(P::kTable3OrientationDeg[k], 2) << " (" << Fixed(P::kTable3OrientationSdDeg[k], 2) << ")";
+  }
+  s << " | – |\n";
+  s << "| Paper, Table 2 (standing) All";
+  for (int k = 0; k < 4; ++k) s << " | " << Fixed(P::kTable2PositionMm[k], 2);
+  for (int k = 0; k < 3; ++k) s << " | " << Fixed(P::kTable2OrientationDeg[k], 2);
+  s << " | " << Fixed(P::kTable2PointToSurfaceMm, 2) << " |\n\n";
+  s << "The paper's rows are its published means (SD) over its subjects: Table 3 scores marker-driven "
+       "predictions of bending radiographs (3D distance 1.07 cm, SD 0.42 cm, in its text), Table 2 the "
+       "standing model against the EOS reconstruction.\n";
+  if (score.markers) {
+    s << "\nMarkers: mean " << Fixed(Mm(score.markers->mean_m), 2) << " mm (SD " << Fixed(Mm(score.markers->sd_m), 2)
+      << " mm) over " << score.markers->count << " markers.\n";
+  }
+  return s.str();
+}
+
+}  // namespace spine
