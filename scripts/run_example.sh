@@ -13,6 +13,10 @@ for side in left right; do
 done
 ./build/tools/spine-personalize "$PATIENT" --out "$OUT/personalize" --snapshot
 ./build/tools/spine-discover "$PATIENT" --out "$OUT/discover" --snapshot
+for side in left right; do
+  # The simulated bending scored against the phantom's hidden truth.
+  ./build/tools/spine-score "$OUT/bend-$side" --reference "$PATIENT" --side "$side" --out "$OUT/score-$side"
+done
 echo
 echo "Results in $OUT:"
 find "$OUT" -type f | sort
