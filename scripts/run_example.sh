@@ -15,7 +15,7 @@ done
 ./build/tools/spine-discover "$PATIENT" --out "$OUT/discover" --snapshot
 for side in left right; do
   # The simulated bending scored against the phantom's hidden truth.
-  ./build/tools/spine-score "$OUT/bend-$side" --reference "$PATIENT" --side "$side" --out "$OUT/score-$side"
+  ./build/tools/spine-score "$OUT/bend-$side" --reference "$PATIENT" --side "$side" --out "$OUT/score-$side" --snapshot
 done
 echo
 echo "Results in $OUT:"

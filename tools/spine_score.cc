@@ -13,6 +13,7 @@
 #include "io/units.h"
 #include "mesh/vertebra_template.h"
 #include "metrics/vertebra_errors.h"
+#include "rendering/snapshots.h"
 #include "tool_common.h"
 #include "version.h"
 
@@ -37,6 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("--mesh-spacing", mesh_spacing_mm, "Template mesh sampling step, mm (default 1)")
       ->check(CLI::Range(0.25, 5.0));
   app.add_flag("--no-shape", no_shape, "Skip the template meshes' point-to-surface distances");
+  bool snapshot = false;
+  app.add_flag("--snapshot", snapshot, "Also write positions.png (predicted vs reference, coronal and sagittal)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -63,6 +66,11 @@ int main(int argc, char** argv) {
     out.WriteFile("score.json", spine::ScoreToJson(score, prediction, reference, spine::Version()));
     out.WriteFile("vertebrae.csv", spine::ScoreToCsv(score));
     out.WriteFile("table.md", spine::ScoreToMarkdown(score, prediction, reference));
+    if (snapshot) {
+      for (const auto& png : spine::RenderPositionPlots(prediction.pose, reference.pose, "PREDICTED", "REFERENCE")) {
+        out.WriteFile(png.file_name, png.png);
+      }
+    }
     out.Commit();
     const spine::ScoreTableRow& all = score.table.back();
     std::cerr << "spine-score: " << prediction.side << ": 3D " << spine::units::MToMm(all.cells[0].mae)

@@ -90,6 +90,23 @@ std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& re
   return out;
 }
 
+std::vector<NamedPng> RenderPositionPlots(const SpinePose& predicted, const SpinePose& reference,
+                                          const std::string& predicted_name, const std::string& reference_name) {
+  LevelProfileChart chart;
+  chart.title = "VERTEBRAL BODY CENTRES";
+  LevelSeries p{predicted_name, {}, colours::kSeries[0]};
+  LevelSeries r{reference_name, {}, colours::kSeries[1]};
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    p.positions_G_m.push_back(predicted.X_G_V[v].translation());
+    r.positions_G_m.push_back(reference.X_G_V[v].translation());
+    chart.level_names.push_back(LevelName(v));
+  }
+  chart.series = {p, r};
+  const PlotResult plot = PlotLevelProfiles(chart);
+  if (!plot.ok()) throw std::runtime_error("position plot: " + plot.message);
+  return {{"positions.png", EncodePng(plot.image)}};
+}
+
 std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result) {
   std::array<double, kNumVertebrae> before2{}, after2{};
   std::array<int, kNumVertebrae> count{};
