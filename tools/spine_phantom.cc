@@ -14,6 +14,9 @@
 #include "io/patient_json.h"
 #include "io/phantom_json.h"
 #include "io/phantom_scan_json.h"
+#include "io/units.h"
+#include "mesh/mesh_io.h"
+#include "mesh/vertebra_template.h"
 #include "phantom/marker_protocol.h"
 #include "phantom/marker_trial.h"
 #include "io/tables.h"
@@ -57,6 +60,12 @@ int main(int argc, char** argv) {
   cohort->add_option("--n", count, "Number of patients")->check(CLI::Range(1, 100000));
   cohort->add_option("--seed", seed, "Seed of the first patient (patient i uses seed + i)");
   cohort->add_option("--out", out_dir, "Cohort folder to write")->required();
+  CLI::App* templates = app.add_subcommand(
+      "templates", "Template meshes of T1..L5 (each in its vertebral frame) and of the example pelvis, mm");
+  double spacing_mm = 2.0;
+  templates->add_option("--out", out_dir, "Folder to write (T1.stl .. L5.stl, pelvis.stl)")->required();
+  templates->add_option("--spacing", spacing_mm, "Sampling step of the implicit surface, mm")
+      ->check(CLI::Range(0.5, 5.0));
   CLI::App* example = app.add_subcommand("example", "The deterministic Table 2 means patient (no truth)");
   example->add_option("--out", out_dir, "Patient folder to write")->required();
   try {
@@ -67,6 +76,22 @@ int main(int argc, char** argv) {
   return spine::tools::RunTool("spine-phantom", [&]() {
     const spine::StiffnessTable stiffness = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
     const spine::MorphometryTable morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+    if (templates->parsed()) {
+      spine::OutputDirectory out(out_dir);
+      spine::TemplateMeshOptions mesh_options;
+      mesh_options.grid_spacing_m = spine::units::MmToM(spacing_mm);
+      for (spine::Level v = 0; v < spine::kNumVertebrae; ++v) {
+        const spine::TriangleMesh mesh = spine::GenerateVertebraTemplate(v, morphometry[v], mesh_options);
+        spine::WriteMesh(mesh, out.PathOf(spine::LevelName(v) + ".stl"), spine::MeshFileFormat::kStlBinary, 1e-3);
+      }
+      spine::PelvisTemplateOptions pelvis_options;
+      pelvis_options.grid_spacing_m = 2.0 * mesh_options.grid_spacing_m;
+      const spine::TriangleMesh pelvis =
+          spine::GeneratePelvisTemplate(spine::MakeExamplePatient(morphometry).pelvis, pelvis_options);
+      spine::WriteMesh(pelvis, out.PathOf("pelvis.stl"), spine::MeshFileFormat::kStlBinary, 1e-3);
+      out.Commit();
+      return spine::tools::kExitOk;
+    }
     if (example->parsed()) {
       spine::OutputDirectory out(out_dir);
       out.WriteFile("patient.json", spine::PatientToJson(spine::MakeExamplePatient(morphometry)));
