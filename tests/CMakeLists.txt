@@ -6,7 +6,8 @@ target_link_libraries(libspine_test_support PUBLIC libspine GTest::gtest)
 target_compile_definitions(libspine_test_support PUBLIC
   LIBSPINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LIBSPINE_SPINE_BEND="$<TARGET_FILE:spine-bend>"
-  LIBSPINE_SPINE_BATCH="$<TARGET_FILE:spine-batch>")
+  LIBSPINE_SPINE_BATCH="$<TARGET_FILE:spine-batch>"
+  LIBSPINE_SPINE_PHANTOM="$<TARGET_FILE:spine-phantom>")
 
 # One executable for the library's unit tests (one test file per concept),
 # one for the Simbody translation-unit trap, one for the tools.
@@ -36,7 +37,7 @@ gtest_discover_tests(ndebug_trap_test DISCOVERY_TIMEOUT 60)
 
 add_executable(tools_test tools_test.cc batch_test.cc)
 target_link_libraries(tools_test PRIVATE libspine_test_support nlohmann_json::nlohmann_json GTest::gtest_main libspine_warnings)
-add_dependencies(tools_test spine-bend spine-batch)
+add_dependencies(tools_test spine-bend spine-batch spine-phantom)
 gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
 
 # Validation against the papers' published numbers (ctest -L validation).

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mesh/mesh_io.h"
+#include "mesh/triangle_mesh.h"
 #include "test_support.h"
 
 namespace spine {
@@ -62,6 +64,21 @@ TEST(SpineBend, SnapshotWritesPngs) {
     std::string head(8, '\0');
     in.read(&head[0], 8);
     EXPECT_EQ(head, std::string("\x89PNG\r\n\x1a\n", 8)) << name;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(SpinePhantom, TemplatesAreClosedMeshesInMillimetres) {
+  const std::string dir = testing::MakeTempDir("templates");
+  const std::string cmd = std::string(LIBSPINE_SPINE_PHANTOM) + " templates --spacing 4 --out " + dir + "/t";
+  ASSERT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0);
+  for (const char* name : {"T1.stl", "T8.stl", "L5.stl", "pelvis.stl"}) {
+    const TriangleMesh mesh = ReadMesh(dir + "/t/" + name, 1e-3);
+    EXPECT_TRUE(CalcMeshTopology(mesh).IsClosedOrientedManifold()) << name;
+    EXPECT_GT(CalcEnclosedVolume(mesh), 0.0) << name;
+    const double diagonal = CalcBoundingBox(mesh).diagonal().norm();
+    EXPECT_GT(diagonal, 0.03) << name;  // metres after reading mm: 3 to 40 cm
+    EXPECT_LT(diagonal, 0.40) << name;
   }
   fs::remove_all(dir);
 }
