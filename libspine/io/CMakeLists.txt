@@ -10,5 +10,6 @@ target_sources(libspine PRIVATE
   phantom_json.cc
   phantom_scan_json.cc
   bend_result_poses.cc
+  json_fields.cc
   discovery_report.cc
 )

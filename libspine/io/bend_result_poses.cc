@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/json_fields.h"
+
 #include "core/error.h"
 #include "core/rotation.h"
 #include "io/csv.h"
@@ -18,21 +20,10 @@ namespace {
 
 using nlohmann::json;
 
-std::string Dump(const json& value) {
-  std::string text = value.dump();
-  if (text.size() > 80) text = text.substr(0, 77) + "...";
-  return text;
-}
+std::string Dump(const json& value) { return ShortJsonText(value); }
 
 Eigen::Vector3d Vector3(const json& node, const std::string& file, const std::string& field) {
-  bool ok = node.is_array() && node.size() == 3;
-  Eigen::Vector3d v;
-  for (size_t i = 0; ok && i < 3; ++i) {
-    ok = node[i].is_number() && std::isfinite(node[i].get<double>());
-    if (ok) v(static_cast<Eigen::Index>(i)) = node[i].get<double>();
-  }
-  if (!ok) throw InputError(file, field, "expected 3 finite numbers, got " + Dump(node));
-  return v;
+  return ReadJsonVector3(node, file, field);
 }
 
 void CheckRotation(const Eigen::Matrix3d& R, const std::string& file, const std::string& field) {

@@ -1,0 +1,18 @@
+#pragma once
+// Small helpers for reading libspine's JSON files with errors that name the
+// file, the field and the value (io/ only).
+
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace spine {
+
+/// The value as JSON text, cut to 80 characters for error messages.
+std::string ShortJsonText(const nlohmann::json& value);
+
+/// Three finite numbers; throws InputError(file, field, ...) otherwise.
+Eigen::Vector3d ReadJsonVector3(const nlohmann::json& node, const std::string& file, const std::string& field);
+
+}  // namespace spine
