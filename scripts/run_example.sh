@@ -13,6 +13,11 @@ for side in left right; do
 done
 ./build/tools/spine-personalize "$PATIENT" --out "$OUT/personalize" --snapshot
 ./build/tools/spine-discover "$PATIENT" --out "$OUT/discover" --snapshot
+# Avatar from the surface scan and X-ray markers, then the lateral-bending
+# marker trial through regularised marker IK.
+./build/tools/spine-avatar "$PATIENT" --out "$OUT/avatar" --snapshot
+./build/tools/spine-ik "$OUT/avatar/avatar.json" --markers "$PATIENT/trials/lateral_bending.trc" \
+  --out "$OUT/ik" --snapshot
 for side in left right; do
   # The simulated bending scored against the phantom's hidden truth.
   ./build/tools/spine-score "$OUT/bend-$side" --reference "$PATIENT" --side "$side" --out "$OUT/score-$side" --snapshot

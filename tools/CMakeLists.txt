@@ -7,3 +7,4 @@ foreach(tool spine-bend spine-personalize spine-phantom spine-batch spine-discov
 endforeach()
 include(${CMAKE_CURRENT_SOURCE_DIR}/rendering_tools.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/score_tools.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/avatar_tools.cmake OPTIONAL)

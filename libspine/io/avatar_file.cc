@@ -1,0 +1,223 @@
+#include "io/avatar_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/patient_json.h"
+#include "io/units.h"
+
+namespace spine {
+namespace {
+
+using nlohmann::json;
+
+json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open file for reading");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return json::parse(ss.str());
+  } catch (const json::parse_error& e) {
+    throw InputError(path, "", std::string("not valid JSON: ") + e.what());
+  }
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
+    throw InputError(file_, field, problem);
+  }
+  const json& Child(const json& parent, const std::string& key, const std::string& field) const {
+    if (!parent.is_object()) Fail(field, "expected an object");
+    const auto it = parent.find(key);
+    if (it == parent.end()) Fail(field.empty() ? key : field + "." + key, "missing");
+    return *it;
+  }
+  double Number(const json& v, const std::string& field) const {
+    if (!v.is_number()) Fail(field, "expected a number, got " + v.dump());
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) Fail(field, "expected a finite number, got " + v.dump());
+    return x;
+  }
+  int Integer(const json& v, const std::string& field) const {
+    if (!v.is_number_integer()) Fail(field, "expected an integer, got " + v.dump());
+    return v.get<int>();
+  }
+  std::string String(const json& v, const std::string& field) const {
+    if (!v.is_string()) Fail(field, "expected a string, got " + v.dump());
+    return v.get<std::string>();
+  }
+  bool Bool(const json& v, const std::string& field) const {
+    if (!v.is_boolean()) Fail(field, "expected true or false, got " + v.dump());
+    return v.get<bool>();
+  }
+  Eigen::Vector3d Vector_mm(const json& v, const std::string& field) const {
+    if (!v.is_array() || v.size() != 3) Fail(field, "expected 3 numbers, got " + v.dump());
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p[k] = units::MmToM(Number(v[k], field));
+    return p;
+  }
+  const json& Array(const json& v, const std::string& field) const {
+    if (!v.is_array()) Fail(field, "expected an array, got " + v.dump());
+    return v;
+  }
+  void Format(const json& doc, const std::string& name, int version) const {
+    if (String(Child(doc, "format", ""), "format") != name) {
+      Fail("format", "expected \"" + name + "\", got " + doc.at("format").dump());
+    }
+    const int v = Integer(Child(doc, "format_version", ""), "format_version");
+    if (v != version) Fail("format_version", "unsupported version " + std::to_string(v));
+  }
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+};
+
+json Mm(const Eigen::Vector3d& p_m) {
+  return json::array({units::MToMm(p_m.x()), units::MToMm(p_m.y()), units::MToMm(p_m.z())});
+}
+
+}  // namespace
+
+std::string AvatarFileToJson(const AvatarFile& avatar, const std::string& program_version) {
+  json doc;
+  doc["format"] = kAvatarFormatName;
+  doc["format_version"] = kAvatarFormatVersion;
+  doc["program_version"] = program_version;
+  doc["patient_id"] = avatar.patient_id;
+  doc["units"] = {{"length", "mm"}};
+  doc["frame"] = "body frames of the avatar (docs/ik.md); reference pose = the X-ray reconstruction";
+  doc["patient"] = avatar.patient_path;
+  doc["stiffness_table"] = avatar.stiffness_path;
+  doc["avatar_options"] = {{"t12_l1_region", SpinalRegionName(avatar.avatar_options.t12_l1_region)}};
+  json markers = json::array();
+  for (const AvatarMarker& m : avatar.markers) {
+    json influences = json::array();
+    for (const MarkerInfluence& inf : m.attachment.influences) {
+      influences.push_back({{"body", AvatarBodyName(inf.body)}, {"weight", inf.weight},
+                            {"p_B_mm", Mm(inf.p_B_m)}});
+    }
+    markers.push_back({{"name", m.name}, {"influences", influences}});
+  }
+  doc["markers"] = markers;
+  const MarkerIkOptions& o = avatar.ik_options;
+  json weights = json::object();
+  for (const auto& [name, w] : o.marker_weights) weights[name] = w;
+  doc["ik_options"] = {{"lambda_m2_per_J", o.lambda_m2_per_J},
+                       {"marker_weights", weights},
+                       {"excluded_markers", o.excluded_markers},
+                       {"min_markers", o.min_markers},
+                       {"tolerance", o.tolerance},
+                       {"max_iterations", o.max_iterations},
+                       {"warm_start", o.warm_start}};
+  return doc.dump(2) + "\n";
+}
+
+AvatarFile ReadAvatarFile(const std::string& path) {
+  const Reader r(path);
+  const json doc = ReadJson(path);
+  r.Format(doc, kAvatarFormatName, kAvatarFormatVersion);
+  AvatarFile a;
+  a.patient_id = r.String(r.Child(doc, "patient_id", ""), "patient_id");
+  a.patient_path = r.String(r.Child(doc, "patient", ""), "patient");
+  a.stiffness_path = r.String(r.Child(doc, "stiffness_table", ""), "stiffness_table");
+  if (doc.contains("avatar_options")) {
+    const json& ao = doc["avatar_options"];
+    if (ao.contains("t12_l1_region")) {
+      const std::string region = r.String(ao["t12_l1_region"], "avatar_options.t12_l1_region");
+      if (region == SpinalRegionName(SpinalRegion::kThoracic)) {
+        a.avatar_options.t12_l1_region = SpinalRegion::kThoracic;
+      } else if (region == SpinalRegionName(SpinalRegion::kLumbar)) {
+        a.avatar_options.t12_l1_region = SpinalRegion::kLumbar;
+      } else {
+        r.Fail("avatar_options.t12_l1_region", "unknown region \"" + region + "\"");
+      }
+    }
+  }
+  const json& markers = r.Array(r.Child(doc, "markers", ""), "markers");
+  for (std::size_t i = 0; i < markers.size(); ++i) {
+    const std::string field = "markers[" + std::to_string(i) + "]";
+    AvatarMarker m;
+    m.name = r.String(r.Child(markers[i], "name", field), field + ".name");
+    const json& infl = r.Array(r.Child(markers[i], "influences", field), field + ".influences");
+    if (infl.empty()) r.Fail(field + ".influences", "empty");
+    for (std::size_t k = 0; k < infl.size(); ++k) {
+      const std::string f = field + ".influences[" + std::to_string(k) + "]";
+      MarkerInfluence inf;
+      const std::string body = r.String(r.Child(infl[k], "body", f), f + ".body");
+      const auto b = ParseAvatarBody(body);
+      if (!b) r.Fail(f + ".body", "unknown body \"" + body + "\"");
+      inf.body = *b;
+      inf.weight = r.Number(r.Child(infl[k], "weight", f), f + ".weight");
+      inf.p_B_m = r.Vector_mm(r.Child(infl[k], "p_B_mm", f), f + ".p_B_mm");
+      m.attachment.influences.push_back(inf);
+    }
+    a.markers.push_back(std::move(m));
+  }
+  if (doc.contains("ik_options")) {
+    const json& o = doc["ik_options"];
+    MarkerIkOptions& k = a.ik_options;
+    const std::string f = "ik_options";
+    if (o.contains("lambda_m2_per_J")) k.lambda_m2_per_J = r.Number(o["lambda_m2_per_J"], f + ".lambda_m2_per_J");
+    if (o.contains("tolerance")) k.tolerance = r.Number(o["tolerance"], f + ".tolerance");
+    if (o.contains("min_markers")) k.min_markers = r.Integer(o["min_markers"], f + ".min_markers");
+    if (o.contains("max_iterations")) k.max_iterations = r.Integer(o["max_iterations"], f + ".max_iterations");
+    if (o.contains("warm_start")) k.warm_start = r.Bool(o["warm_start"], f + ".warm_start");
+    if (o.contains("excluded_markers")) {
+      for (const json& n : r.Array(o["excluded_markers"], f + ".excluded_markers")) {
+        k.excluded_markers.push_back(r.String(n, f + ".excluded_markers"));
+      }
+    }
+    if (o.contains("marker_weights")) {
+      if (!o["marker_weights"].is_object()) r.Fail(f + ".marker_weights", "expected an object");
+      for (const auto& item : o["marker_weights"].items()) {
+        k.marker_weights[item.key()] = r.Number(item.value(), f + ".marker_weights." + item.key());
+      }
+    }
+    std::string error;
+    if (!k.IsValid(&error)) r.Fail(f, error);
+  }
+  return a;
+}
+
+AvatarModel MakeAvatarModel(const AvatarFile& avatar) {
+  const Patient patient = ReadPatient(avatar.patient_path);
+  const AvatarStiffnessTable stiffness = LoadAvatarStiffnessTable(avatar.stiffness_path);
+  try {
+    return AvatarModel(patient, stiffness, avatar.markers, avatar.avatar_options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("avatar", "markers", e.what());
+  }
+}
+
+ScanMarkerSet ReadScanMarkers(const std::string& path) {
+  const Reader r(path);
+  const json doc = ReadJson(path);
+  r.Format(doc, "libspine-markers", 1);
+  if (doc.contains("units")) {
+    const json& u = doc["units"];
+    if (u.contains("length") && r.String(u["length"], "units.length") != "mm") {
+      r.Fail("units.length", "expected \"mm\", got " + u["length"].dump());
+    }
+  }
+  ScanMarkerSet set;
+  const json& markers = r.Array(r.Child(doc, "markers", ""), "markers");
+  for (std::size_t i = 0; i < markers.size(); ++i) {
+    const std::string field = "markers[" + std::to_string(i) + "]";
+    const std::string name = r.String(r.Child(markers[i], "name", field), field + ".name");
+    if (set.p_G_m.count(name)) r.Fail(field + ".name", "duplicate marker \"" + name + "\"");
+    set.p_G_m[name] = r.Vector_mm(r.Child(markers[i], "xray_G_mm", field), field + ".xray_G_mm");
+    set.p_S_m[name] = r.Vector_mm(r.Child(markers[i], "scan_S_mm", field), field + ".scan_S_mm");
+  }
+  if (set.p_G_m.size() < 3) r.Fail("markers", "fewer than 3 markers");
+  return set;
+}
+
+}  // namespace spine
