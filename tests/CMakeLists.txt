@@ -41,7 +41,7 @@ add_dependencies(tools_test spine-bend spine-batch spine-phantom)
 gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
 
 # Validation against the papers' published numbers (ctest -L validation).
-add_executable(validation_tests validation_personalisation_test.cc)
+add_executable(validation_tests validation_personalisation_test.cc validation_ik_test.cc)
 target_link_libraries(validation_tests PRIVATE libspine_test_support GTest::gtest_main libspine_warnings)
 target_compile_definitions(validation_tests PRIVATE LIBSPINE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 gtest_discover_tests(validation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
