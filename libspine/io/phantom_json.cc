@@ -1,6 +1,8 @@
 #include "io/phantom_json.h"
 
 #include <filesystem>
+#include <iomanip>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -83,6 +85,19 @@ void WritePhantom(const Phantom& phantom, const std::string& patient_dir, const 
   std::filesystem::create_directory(out.PathOf("truth"));
   out.WriteFile("truth/truth.json", PhantomTruthToJson(phantom.truth, program_version));
   out.WriteFile("truth/exact_patient.json", PatientToJson(phantom.truth.exact_patient));
+  std::filesystem::create_directory(out.PathOf("bending"));
+  for (int s = 0; s < 2; ++s) {
+    std::ostringstream csv;
+    csv << std::setprecision(10) << "vertebra,x_mm,y_mm,z_mm,rot_x_deg,rot_y_deg,rot_z_deg\n";
+    for (Level v = 0; v < kNumVertebrae; ++v) {
+      const Eigen::Isometry3d& X = phantom.reconstructed_bent_X_G_V[s][v];
+      const Eigen::Vector3d p = units::MToMm(1.0) * X.translation();
+      const Eigen::Vector3d a = units::RadToDeg(1.0) * CardanXYZ(X.linear());
+      csv << LevelName(v) << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << a.x() << ',' << a.y() << ','
+          << a.z() << '\n';
+    }
+    out.WriteFile(std::string("bending/") + (s == 0 ? "left" : "right") + "_reconstruction.csv", csv.str());
+  }
   if (extra) extra(out.PathOf(""));
   out.Commit();
 }

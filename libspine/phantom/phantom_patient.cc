@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "anatomy/vertebral_frame.h"
+#include "core/rotation.h"
 #include "io/units.h"
 #include "metrics/curve_angles.h"
 #include "personalisation/personalisation.h"
@@ -276,6 +277,18 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
                                                          noisy(lm.inferior_endplate_centre)};
     }
     (s == 0 ? patient.left_bending : patient.right_bending) = m;
+  }
+  // The bending reconstructions, drawn after every other measurement so the
+  // earlier draws (and files) of a seed do not change.
+  for (int s = 0; s < 2; ++s) {
+    for (Level v = 0; v < kNumVertebrae; ++v) {
+      Eigen::Isometry3d X = truth.bent_X_G_V[s][v];
+      const Eigen::Vector3d dr(rng.Normal(), rng.Normal(), rng.Normal());
+      const Eigen::Vector3d dp(rng.Normal(), rng.Normal(), rng.Normal());
+      X.linear() = ExpSO3(options.reconstruction_angle_sd_rad * dr) * X.linear();
+      X.translation() += options.reconstruction_position_sd_m * dp;
+      phantom.reconstructed_bent_X_G_V[s][v] = X;
+    }
   }
   phantom.truth = std::move(truth);
   return phantom;

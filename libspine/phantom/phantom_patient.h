@@ -41,6 +41,11 @@ struct PhantomOptions {
   double amplitude_noise_sd_rad = 0.5 * 3.14159265358979323846 / 180.0;
   double landmark_noise_sd_m = 0.5e-3;   ///< 3D reconstruction landmarks
   double radiograph_noise_sd_m = 1.0e-3; ///< endplate midpoints on bending radiographs
+  /// 3D reconstruction of the bending radiographs: per-vertebra position and
+  /// orientation noise (bending reconstructions are harder than standing
+  /// ones: overlapping bones on the lateral view, the 2023 paper section 2.5).
+  double reconstruction_position_sd_m = 1.0e-3;
+  double reconstruction_angle_sd_rad = 1.0 * 3.14159265358979323846 / 180.0;
   /// Also "measure" sagittal Ferguson angles on the bending (a lateral
   /// bending radiograph, not routine in clinics).
   bool sagittal_measurements = false;
@@ -86,6 +91,11 @@ struct PhantomTruth {
 
 struct Phantom {
   Patient patient;  ///< what the fitting tools see (noisy measurements)
+  /// The bending X-ray reconstructions [left, right]: the truth's bent
+  /// vertebra poses with reconstruction noise (PhantomOptions::
+  /// reconstruction_position_sd_m, reconstruction_angle_sd_rad). Measured
+  /// data, written beside patient.json (docs/formats.md).
+  std::array<std::array<Eigen::Isometry3d, kNumVertebrae>, 2> reconstructed_bent_X_G_V;
   PhantomTruth truth;
 };
 
