@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -150,6 +152,30 @@ void WritePhantomScan(const PhantomScan& scan, const PhantomMarkerTrial& trial,
               {"first_frame", trial.gap_first_frame + 1},
               {"frames", trial.gap_frames}};
   WriteText(dir / "truth" / "lateral_bending_truth.json", t.dump(2) + "\n");
+
+  // The markers as located on the bending radiographs: the trial's samples
+  // at the peak of each bending (skin artefact and 1 mm noise included;
+  // empty cells where the sample is missing).
+  std::filesystem::create_directories(dir / "bending");
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? 1.0 : -1.0;
+    int peak = 0;
+    for (int f = 0; f < static_cast<int>(trial.bending_fraction.size()); ++f) {
+      if (sign * trial.bending_fraction[f] > sign * trial.bending_fraction[peak]) peak = f;
+    }
+    std::ostringstream csv;
+    csv << std::setprecision(10) << "marker,x_mm,y_mm,z_mm\n";
+    for (int m = 0; m < trial.trial.num_markers(); ++m) {
+      const Eigen::Vector3d& p = trial.trial.p_m[peak][m];
+      csv << trial.trial.marker_names[m];
+      if (p.allFinite()) {
+        csv << ',' << units::MToMm(p.x()) << ',' << units::MToMm(p.y()) << ',' << units::MToMm(p.z()) << '\n';
+      } else {
+        csv << ",,,\n";
+      }
+    }
+    WriteText(dir / "bending" / (std::string(side == 0 ? "left" : "right") + "_xray_markers.csv"), csv.str());
+  }
 }
 
 }  // namespace spine
