@@ -6,6 +6,8 @@
 // pose. Writes avatar.json for spine-ik. See docs/avatar.md.
 #include <CLI/CLI.hpp>
 
+#include <sstream>
+
 #include <filesystem>
 #include <iostream>
 
@@ -19,6 +21,11 @@
 #include "mesh/mesh_io.h"
 #include "rendering/plot.h"
 #include "rendering/png_writer.h"
+#include "anatomy/vertebral_frame.h"
+#include "ik/shape_fit.h"
+#include "io/tables.h"
+#include "io/units.h"
+#include "mesh/mesh_io.h"
 #include "tool_common.h"
 #include "version.h"
 
@@ -50,6 +57,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-correction", no_correction,
                "Bind the rigidly registered skin, not the pose-corrected one (ablation)");
   app.add_flag("--snapshot", snapshot, "Also write marker_errors.png (per-marker error before/after correction)");
+  double mesh_spacing_mm = 3.0;
+  app.add_option("--mesh-spacing", mesh_spacing_mm, "Sampling step of the patient-specific vertebra meshes, mm")
+      ->check(CLI::Range(0.5, 5.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -89,6 +99,24 @@ int main(int argc, char** argv) {
     out.WriteFile("avatar.json", spine::AvatarFileToJson(avatar, spine::Version()));
     out.WriteFile("result.json", spine::AvatarBuildToJson(result, patient.id, spine::Version()));
     out.WriteFile("markers.csv", spine::AvatarMarkerErrorsToCsv(result));
+    // Shape step: the template vertebrae placed and scaled onto the
+    // patient's reconstruction, written in the X-ray frame G (mm).
+    spine::TemplateMeshOptions mesh_options;
+    mesh_options.grid_spacing_m = spine::units::MmToM(mesh_spacing_mm);
+    const spine::ShapeFitResult shapes =
+        spine::FitVertebraTemplates(patient, spine::LoadMorphometryTable(spine::DefaultMorphometryPath()), mesh_options);
+    std::filesystem::create_directory(out.PathOf("meshes"));
+    std::ostringstream shape_csv;
+    shape_csv << "vertebra,scale,landmark_rms_mm\n";
+    for (spine::Level v = 0; v < spine::kNumVertebrae; ++v) {
+      const spine::TriangleMesh mesh_G =
+          spine::Transformed(shapes.meshes_V[v], spine::CalcVertebralFrame(patient.vertebrae[v]));
+      spine::WriteMesh(mesh_G, out.PathOf("meshes/" + spine::LevelName(v) + ".stl"), spine::MeshFileFormat::kStlBinary,
+                       1e-3);
+      shape_csv << spine::LevelName(v) << ',' << shapes.scale[v] << ','
+                << spine::units::MToMm(shapes.landmark_rms_m[v]) << '\n';
+    }
+    out.WriteFile("meshes/shape_fit.csv", shape_csv.str());
     spine::WriteMesh(result.skin_corrected_G, out.PathOf("skin_G.ply"), spine::MeshFileFormat::kPlyAscii,
                      kScanLengthUnit_m);
     if (snapshot) {

@@ -11,6 +11,7 @@ target_sources(libspine PRIVATE
   marker_ik_objective.cc
   marker_ik.cc
   assembler_ik.cc
+  shape_fit.cc
   ${PROJECT_SOURCE_DIR}/libspine/io/trc.cc
 )
 target_link_libraries(libspine PRIVATE PkgConfig::IPOPT)
