@@ -71,8 +71,9 @@ int main(int argc, char** argv) {
     if (fs::is_regular_file(dir)) dir = dir.parent_path();
     const spine::Patient patient = spine::ReadPatient(dir.string());
     const spine::AvatarStiffnessTable stiffness = spine::LoadAvatarStiffnessTable(stiffness_path);
-    const spine::TriangleMesh skin_S =
-        spine::ReadMesh((dir / "scan" / "back_surface_S.ply").string(), kScanLengthUnit_m);
+    const std::string scan_path = (dir / "scan" / "back_surface_S.ply").string();
+    const spine::TriangleMesh skin_S = spine::ReadMesh(scan_path, kScanLengthUnit_m);
+    spine::CheckSkinScan(skin_S, scan_path);
     const spine::ScanMarkerSet markers = spine::ReadScanMarkers((dir / "scan" / "markers.json").string());
 
     spine::AvatarBuildOptions options;

@@ -1,5 +1,8 @@
 #include "ik/avatar_builder.h"
 
+#include "core/error.h"
+#include "mesh/mesh_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -46,6 +49,21 @@ std::string AvatarBuildStatusName(AvatarBuildStatus status) {
       return "correction_failed";
   }
   return "unknown";
+}
+
+void CheckSkinScan(const TriangleMesh& skin, const std::string& file) {
+  if (skin.faces.cols() == 0) throw InputError(file, "faces", "the skin mesh has no faces");
+  const MeshTopology topology = CalcMeshTopology(skin);
+  if (!topology.IsManifold()) {
+    throw InputError(file, "faces",
+                     "the skin mesh is not manifold (" + std::to_string(topology.non_manifold_edges) +
+                         " edges shared by more than two faces, " + std::to_string(topology.non_manifold_vertices) +
+                         " non-manifold vertices)");
+  }
+  // A back from C7 to the sacrum: 0.15 .. 2 m of bounding-box diagonal.
+  constexpr double kMinBackDiagonal_m = 0.15, kMaxBackDiagonal_m = 2.0;
+  const MeshSizeCheck size = CheckMeshSize(skin, kMinBackDiagonal_m, kMaxBackDiagonal_m);
+  if (size.verdict != MeshSizeVerdict::kPlausible) throw InputError(file, "vertices", size.message);
 }
 
 AvatarBuildResult BuildAvatar(const Patient& patient, const AvatarStiffnessTable& stiffness,

@@ -86,6 +86,13 @@ struct AvatarBuildResult {
   bool ok() const { return status == AvatarBuildStatus::kOk; }
 };
 
+/// Checks a skin scan before it is rigged: at least one face, no
+/// non-manifold edge or vertex (an open surface is fine: scans of the back
+/// are open), and a size plausible for a back (bounding-box diagonal 0.15 to
+/// 2 m: a file in the wrong unit is off by ~1000).
+/// @throws InputError naming `file` and the problem.
+void CheckSkinScan(const TriangleMesh& skin, const std::string& file);
+
 /// Runs steps 1-6. Never throws on a numerical failure (status instead);
 /// @throws std::invalid_argument on invalid options or a mesh the rig refuses,
 /// InputError on degenerate patient landmarks.
