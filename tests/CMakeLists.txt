@@ -25,6 +25,7 @@ add_executable(libspine_tests
   phantom_patient_test.cc
   shape_fit_test.cc
   avatar_skin_check_test.cc
+  avatar_correction_test.cc
 )
 target_link_libraries(libspine_tests PRIVATE libspine_test_support nlohmann_json::nlohmann_json GTest::gtest_main libspine_warnings)
 gtest_discover_tests(libspine_tests DISCOVERY_TIMEOUT 60)
