@@ -117,13 +117,7 @@ TEST(Phantom, MeasurementsCarryNoiseAndTheTruthIsRicher) {
 // except the left-lumbar angle in left bending, which the truth model
 // family cannot reach (docs/phantom.md): it is bounded separately.
 TEST(Phantom, CohortOf200FollowsTable2) {
-  struct Stat {
-    double s = 0, s2 = 0;
-    int n = 0;
-    void Add(double v) { s += v, s2 += v * v, ++n; }
-    double Mean() const { return s / n; }
-    double Sd() const { return std::sqrt((s2 - s * s / n) / (n - 1)); }
-  };
+  using Stat = testing::RunningStat;
   Stat standing[3], bending[2][3], amplitude[2];
   for (int i = 0; i < 200; ++i) {
     PhantomOptions o;
@@ -138,7 +132,7 @@ TEST(Phantom, CohortOf200FollowsTable2) {
     }
   }
   auto expect_like_paper = [](const Stat& st, double mean, double sd, const char* what) {
-    const double se = std::sqrt(sd * sd / 10.0 + st.Sd() * st.Sd() / st.n);
+    const double se = std::sqrt(sd * sd / 10.0 + st.Sd() * st.Sd() / st.count());
     EXPECT_NEAR(st.Mean(), mean, 2.0 * se) << what << ": " << st.Mean() << " (" << st.Sd() << ")";
     // SDs: within a factor 1.6 (the paper's n = 10 gives a wide interval).
     EXPECT_GT(st.Sd(), sd / 1.6) << what;

@@ -1,5 +1,7 @@
 #pragma once
 // Shared fixtures of the tests: tables, example and synthetic patients.
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "anatomy/morphometry.h"
@@ -16,6 +18,25 @@ std::string SourceDir();
 std::string ExamplePatientDir();
 /// A straight, symmetric spine (no curves, no sagittal profile).
 Patient StraightSpine();
+/// Count, mean and sample SD of a stream of values (cohort statistics).
+class RunningStat {
+ public:
+  void Add(double v) {
+    sum_ += v;
+    sum2_ += v * v;
+    ++n_;
+  }
+  int count() const { return n_; }
+  double Mean() const { return n_ ? sum_ / n_ : 0.0; }
+  double Sd() const {
+    return n_ > 1 ? std::sqrt(std::max(0.0, (sum2_ - sum_ * sum_ / n_) / (n_ - 1))) : 0.0;
+  }
+
+ private:
+  double sum_ = 0.0, sum2_ = 0.0;
+  int n_ = 0;
+};
+
 /// A fresh temporary folder, removed by the caller.
 std::string MakeTempDir(const std::string& stem);
 

@@ -24,17 +24,7 @@
 namespace spine {
 namespace {
 
-struct Stat {
-  double s = 0, s2 = 0;
-  int n = 0;
-  void Add(double v) {
-    s += v;
-    s2 += v * v;
-    ++n;
-  }
-  double Mean() const { return n ? s / n : 0.0; }
-  double Sd() const { return n > 1 ? std::sqrt(std::max(0.0, (s2 - s * s / n) / (n - 1))) : 0.0; }
-};
+using Stat = testing::RunningStat;
 
 constexpr int kPatients = 3;
 constexpr uint64_t kFirstSeed = 5100;

@@ -20,16 +20,7 @@
 namespace spine {
 namespace {
 
-struct Stat {
-  double sum = 0, sum2 = 0;
-  int n = 0;
-  void Add(double v) {
-    sum += v;
-    sum2 += v * v;
-    ++n;
-  }
-  double Mean() const { return sum / n; }
-  double Sd() const { return n > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / n) / (n - 1))) : 0.0; }
+struct Stat : testing::RunningStat {
   std::string Show() const {
     char b[64];
     std::snprintf(b, sizeof b, "%.0f (%.0f)", Mean(), Sd());

@@ -60,11 +60,7 @@ int main(int argc, char** argv) {
   double mesh_spacing_mm = 3.0;
   app.add_option("--mesh-spacing", mesh_spacing_mm, "Sampling step of the patient-specific vertebra meshes, mm")
       ->check(CLI::Range(0.5, 5.0));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-avatar", [&]() {
     namespace fs = std::filesystem;
     fs::path dir(patient_dir);

@@ -23,11 +23,7 @@ int Merge(int argc, char** argv) {
   std::vector<std::string> inputs;
   app.add_option("--out", out_dir, "Folder for summary.csv and summary.json")->required();
   app.add_option("summaries", inputs, "Shard summary JSON files")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-batch merge", [&]() {
     std::vector<spine::BatchSummary> shards;
     for (const auto& path : inputs) shards.push_back(spine::ReadBatchSummaryJson(path));
@@ -60,11 +56,7 @@ int main(int argc, char** argv) {
                  "every step also writes its pictures)");
   app.add_option("--shard", shard, "Process shard i of n (1-based, e.g. 2/8): patients k with k mod n = i-1");
   app.add_flag("--quiet", [&](int64_t) { options.progress = false; }, "No progress lines");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-batch", [&]() {
     options.steps.clear();
     std::stringstream list(steps);

@@ -22,11 +22,7 @@ int main(int argc, char** argv) {
   app.add_option("--protocol", protocol, "Held-out protocol: folds (across observables) or side-swap")
       ->check(CLI::IsMember({"folds", "side-swap"}));
   app.add_flag("--snapshot", snapshot, "Also write residuals.png");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-discover", [&]() {
     const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir);
     spine::DiscoveryOptions options;

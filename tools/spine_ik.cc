@@ -42,11 +42,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "Output folder (written whole or not at all)")->required();
   app.add_option("--exclude", excluded, "Avatar marker never used (repeatable), e.g. T4_LL T4_RR");
   app.add_flag("--snapshot", snapshot, "Also write marker_rms.png (marker RMS per frame)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-ik", [&]() {
     const spine::AvatarFile avatar = spine::ReadAvatarFile(avatar_path);
     const spine::AvatarModel model = spine::MakeAvatarModel(avatar);

@@ -30,11 +30,7 @@ int main(int argc, char** argv) {
   app.add_option("--stiffness", stiffness_path, "Stiffness table CSV (default: Table 1, 2004)");
   bool snapshot = false;
   app.add_flag("--snapshot", snapshot, "Also write PNG pictures into the output folder (headless)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-personalize", [&]() {
     const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir, stiffness_path);
     spine::PersonalisationOptions options;

@@ -68,11 +68,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.5, 5.0));
   CLI::App* example = app.add_subcommand("example", "The deterministic Table 2 means patient (no truth)");
   example->add_option("--out", out_dir, "Patient folder to write")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-phantom", [&]() {
     const spine::StiffnessTable stiffness = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
     const spine::MorphometryTable morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());

@@ -33,11 +33,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(16, 4096))
       ->capture_default_str();
   app.add_flag("--no-labels", no_labels, "Do not write the vertebra names");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-render", [&]() {
     const spine::BendResultPoses poses = spine::ReadBendResultPoses(result_path);
     const spine::ViewKind view = *spine::ParseView(view_name);

@@ -40,11 +40,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-shape", no_shape, "Skip the template meshes' point-to-surface distances");
   bool snapshot = false;
   app.add_flag("--snapshot", snapshot, "Also write positions.png (predicted vs reference, coronal and sagittal)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? spine::tools::kExitOk : spine::tools::kExitBadInput;
-  }
+  if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-score", [&]() {
     const spine::ScorePoses prediction = spine::ReadScorePoses(prediction_path, side);
     const spine::ScorePoses reference = spine::ReadScorePoses(reference_path, prediction.side);

@@ -6,6 +6,15 @@
 
 namespace spine::tools {
 
+std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  }
+  return std::nullopt;
+}
+
 int RunTool(const std::string& tool, const std::function<int()>& body) {
   try {
     return body();

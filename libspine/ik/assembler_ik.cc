@@ -212,12 +212,7 @@ void AssemblerIkSolver::SetWarmStart(const AvatarPose& pose) { impl_->SetWarmSta
 IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
   Impl& s = *impl_;
   IkFrameResult result;
-  if (static_cast<int>(measured.size()) != s.model.num_markers()) {
-    result.status = IkFrameStatus::kInvalidInput;
-    result.message = "frame has " + std::to_string(measured.size()) + " markers, the avatar " +
-                     std::to_string(s.model.num_markers());
-    return result;
-  }
+  if (!CheckFrameSize(s.model, measured, &result)) return result;
   const int used = s.SetFrame(measured);
   if (used < s.options.min_markers) {
     const AvatarPose pose = s.model.CalcPose(s.Frames(s.assembler->getInternalState()));

@@ -235,6 +235,14 @@ std::vector<MarkerFrame> MatchTrialMarkers(const AvatarModel& model, const Marke
   return frames;
 }
 
+bool CheckFrameSize(const AvatarModel& model, const MarkerFrame& measured, IkFrameResult* result) {
+  if (static_cast<int>(measured.size()) == model.num_markers()) return true;
+  result->status = IkFrameStatus::kInvalidInput;
+  result->message = "frame has " + std::to_string(measured.size()) + " markers, the avatar " +
+                    std::to_string(model.num_markers());
+  return false;
+}
+
 void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
                      const std::vector<double>& weights, double lambda_m2_per_J,
                      IkFrameResult* result) {
@@ -308,12 +316,7 @@ const MarkerIkOptions& AvatarIkSolver::options() const { return impl_->options; 
 IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
   Impl& s = *impl_;
   IkFrameResult result;
-  if (static_cast<int>(measured.size()) != s.model.num_markers()) {
-    result.status = IkFrameStatus::kInvalidInput;
-    result.message = "frame has " + std::to_string(measured.size()) + " markers, the avatar " +
-                     std::to_string(s.model.num_markers());
-    return result;
-  }
+  if (!CheckFrameSize(s.model, measured, &result)) return result;
   AvatarPose start = s.warm;
   if (!s.options.warm_start) {
     start = s.model.ReferencePose();

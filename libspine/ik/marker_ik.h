@@ -105,6 +105,10 @@ std::vector<double> ResolveMarkerWeights(const AvatarModel& model, const MarkerI
 std::vector<MarkerFrame> MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& trial,
                                            IkTrialResult* result = nullptr);
 
+/// False (with `result` set to kInvalidInput and a message) unless the frame
+/// holds one entry per model marker; shared by both IK solvers.
+bool CheckFrameSize(const AvatarModel& model, const MarkerFrame& measured, IkFrameResult* result);
+
 /// Fills the numbers of `result` (objective, energy, errors, frames) for
 /// `pose` against `measured` with weights w and lambda; status untouched.
 void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,

@@ -20,11 +20,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string Dump(const json& value) { return ShortJsonText(value); }
-
-Eigen::Vector3d Vector3(const json& node, const std::string& file, const std::string& field) {
-  return ReadJsonVector3(node, file, field);
-}
 
 void CheckRotation(const Eigen::Matrix3d& R, const std::string& file, const std::string& field) {
   const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
@@ -54,29 +49,23 @@ SpinePose ReadStanding(const json& doc, const std::string& file) {
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string at = "model.vertebrae[" + std::to_string(i) + "]";
     const json& node = list[i];
-    if (!node.is_object() || !node.contains("vertebra") || !node["vertebra"].is_string()) {
-      throw InputError(file, at + ".vertebra", "missing (expected a name T1..L5)");
-    }
-    const std::string name = node["vertebra"].get<std::string>();
-    const std::optional<Level> level = ParseLevel(name);
-    if (!level) throw InputError(file, at + ".vertebra", "unknown vertebra '" + name + "'");
-    if (seen[*level]) throw InputError(file, at + ".vertebra", "duplicate vertebra '" + name + "'");
-    seen[*level] = true;
+    const Level level = ReadJsonVertebraName(node, file, at, &seen);
+    const std::string name = LevelName(level);
     const std::string field = "model.vertebrae." + name;
     if (!node.contains("centre_G_mm")) throw InputError(file, field + ".centre_G_mm", "missing");
     if (!node.contains("R_G_V")) throw InputError(file, field + ".R_G_V", "missing");
-    const Eigen::Vector3d centre_mm = Vector3(node["centre_G_mm"], file, field + ".centre_G_mm");
+    const Eigen::Vector3d centre_mm = ReadJsonVector3(node["centre_G_mm"], file, field + ".centre_G_mm");
     const json& rows = node["R_G_V"];
     if (!rows.is_array() || rows.size() != 3) {
-      throw InputError(file, field + ".R_G_V", "expected 3 rows of 3 numbers, got " + Dump(rows));
+      throw InputError(file, field + ".R_G_V", "expected 3 rows of 3 numbers, got " + ShortJsonText(rows));
     }
     Eigen::Matrix3d R;
-    for (int r = 0; r < 3; ++r) R.row(r) = Vector3(rows[r], file, field + ".R_G_V").transpose();
+    for (int r = 0; r < 3; ++r) R.row(r) = ReadJsonVector3(rows[r], file, field + ".R_G_V").transpose();
     CheckRotation(R, file, field + ".R_G_V");
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = R;
     X.translation() = units::MmToM(1.0) * centre_mm;
-    pose.X_G_V[*level] = X;
+    pose.X_G_V[level] = X;
   }
   CheckComplete(seen, file, "model.vertebrae");
   return pose;
@@ -137,11 +126,11 @@ BendResultPoses ReadBendResultPoses(const std::string& result_json_path) {
   if (!doc.is_object()) throw InputError(file, "", "expected a JSON object");
   if (doc.contains("format") && doc["format"] != "libspine-bend-result") {
     throw InputError(file, "format",
-                     "expected \"libspine-bend-result\", got " + Dump(doc["format"]));
+                     "expected \"libspine-bend-result\", got " + ShortJsonText(doc["format"]));
   }
   if (doc.contains("units") && doc["units"].is_object() && doc["units"].contains("length") &&
       doc["units"]["length"] != "mm") {
-    throw InputError(file, "units.length", "expected \"mm\", got " + Dump(doc["units"]["length"]));
+    throw InputError(file, "units.length", "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
   }
   BendResultPoses out;
   if (doc.contains("patient_id") && doc["patient_id"].is_string())

@@ -23,4 +23,17 @@ Eigen::Vector3d ReadJsonVector3(const nlohmann::json& node, const std::string& f
   return v;
 }
 
+Level ReadJsonVertebraName(const nlohmann::json& node, const std::string& file, const std::string& at,
+                           std::array<bool, kNumVertebrae>* seen) {
+  if (!node.is_object() || !node.contains("vertebra") || !node["vertebra"].is_string()) {
+    throw InputError(file, at + ".vertebra", "missing (expected a name T1..L5)");
+  }
+  const std::string name = node["vertebra"].get<std::string>();
+  const std::optional<Level> level = ParseLevel(name);
+  if (!level) throw InputError(file, at + ".vertebra", "unknown vertebra '" + name + "'");
+  if ((*seen)[*level]) throw InputError(file, at + ".vertebra", "duplicate vertebra '" + name + "'");
+  (*seen)[*level] = true;
+  return *level;
+}
+
 }  // namespace spine

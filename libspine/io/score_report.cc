@@ -22,11 +22,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string Dump(const json& value) { return ShortJsonText(value); }
-
-Eigen::Vector3d Vector3(const json& node, const std::string& file, const std::string& field) {
-  return ReadJsonVector3(node, file, field);
-}
 
 json ParseFile(const std::string& path) {
   std::ifstream in(path);
@@ -70,7 +65,7 @@ SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std
   }
   if (doc.contains("units") && doc["units"].is_object() && doc["units"].contains("length") &&
       doc["units"]["length"] != "mm") {
-    throw InputError(file, "units.length", "expected \"mm\", got " + Dump(doc["units"]["length"]));
+    throw InputError(file, "units.length", "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
   }
   const json& list = side_node["vertebra_poses"];
   SpinePose pose;
@@ -78,22 +73,15 @@ SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string at = base + ".vertebra_poses[" + std::to_string(i) + "]";
     const json& node = list[i];
-    if (!node.is_object() || !node.contains("vertebra") || !node["vertebra"].is_string()) {
-      throw InputError(file, at + ".vertebra", "missing (expected a name T1..L5)");
-    }
-    const std::string name = node["vertebra"].get<std::string>();
-    const std::optional<Level> level = ParseLevel(name);
-    if (!level) throw InputError(file, at + ".vertebra", "unknown vertebra '" + name + "'");
-    if (seen[*level]) throw InputError(file, at + ".vertebra", "duplicate vertebra '" + name + "'");
-    seen[*level] = true;
+    const Level level = ReadJsonVertebraName(node, file, at, &seen);
     if (!node.contains("centre_G_mm")) throw InputError(file, at + ".centre_G_mm", "missing");
     if (!node.contains("cardan_xyz_deg")) throw InputError(file, at + ".cardan_xyz_deg", "missing");
-    const Eigen::Vector3d p_mm = Vector3(node["centre_G_mm"], file, at + ".centre_G_mm");
-    const Eigen::Vector3d a_deg = Vector3(node["cardan_xyz_deg"], file, at + ".cardan_xyz_deg");
+    const Eigen::Vector3d p_mm = ReadJsonVector3(node["centre_G_mm"], file, at + ".centre_G_mm");
+    const Eigen::Vector3d a_deg = ReadJsonVector3(node["cardan_xyz_deg"], file, at + ".cardan_xyz_deg");
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
     X.translation() = units::MmToM(1.0) * p_mm;
-    pose.X_G_V[*level] = X;
+    pose.X_G_V[level] = X;
   }
   for (Level v = 0; v < kNumVertebrae; ++v) {
     if (!seen[v]) throw InputError(file, base + ".vertebra_poses", "vertebra " + LevelName(v) + " missing");
