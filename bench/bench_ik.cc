@@ -1,188 +1,264 @@
-// Benchmark: marker IK of a synthetic trial (a smooth lateral bending of the
-// example patient's avatar, the 18 radio-opaque markers of the 2023 paper with
-// 1 mm noise) by the Ipopt IK and by its SimTK::Assembler peer, in one run:
-// frames per second, marker RMS, vertebral position error, and their ratio.
+// Benchmark of issue 6: spine-ik's marker IK (Ipopt) and its SimTK::Assembler
+// peer on the same phantom lateral-bending trial, in one run: frames per
+// second (wall and CPU), converged frames, mean marker RMS and mean 3D
+// vertebral error against the phantom's truth, and the frame-rate ratio.
 //
-//   bench_ik [--frames N] [--lambda L] [--ipopt-tol T]... [--peer-accuracy A]...
-//            [PATIENT_DIR]
+//   bench_ik [--frames N] [--seed S] [--lambda L] [--ipopt-tol T]...
+//            [--reference-tol T] [--peer-accuracy A]... [--no-predict]
+//            [--ipopt-option "NAME VALUE"]...
+//
+// The trial: the phantom of seed S (3 = share/examples/phantom01), its
+// back-surface scan and radio-opaque markers, and MakeLateralBendingTrial at
+// 100 Hz with duration (N - 1) / 100 s, i.e. N frames of one bending cycle,
+// with its soft-tissue artefact, noise, missing samples and gap. The avatar
+// is BuildAvatar with spine-avatar's defaults (18 rigged skin markers); both
+// solvers get the same avatar, markers, weights, exclusions, regularisation
+// and warm-start rule. Default N = 6000 (the issue's trial, several
+// minutes); ctest runs only `--frames 30` as a smoke test (not timed).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
-#include <random>
 #include <string>
 #include <vector>
 
-#include "core/rotation.h"
 #include "ik/assembler_ik.h"
-#include "ik/avatar_marker_sets.h"
+#include "ik/avatar_builder.h"
+#include "ik/avatar_stiffness.h"
 #include "ik/marker_ik.h"
-#include "ik/synthetic_motion.h"
-#include "io/patient_json.h"
 #include "io/tables.h"
-#include "io/units.h"
+#include "phantom/marker_protocol.h"
+#include "phantom/marker_trial.h"
+#include "phantom/phantom_patient.h"
 
 namespace {
 
-constexpr double kRate_Hz = 60.0;
-constexpr double kPeriod_s = 5.0;            // one left-right bending cycle
-constexpr double kBendAmplitude_deg = 20.0;  // T1 tilt toward each side
-constexpr double kPelvisSway_m = 0.01;       // lateral pelvis shift
-constexpr double kPelvisTurn_deg = 2.0;      // pelvis axial rotation
-constexpr double kNoise_m = 1e-3;            // per coordinate, Gaussian
-
-struct Trial {
-  std::vector<spine::MarkerFrame> measured;
-  std::vector<spine::AvatarBodyFrames> truth;
-};
-
-Trial MakeTrial(const spine::AvatarModel& model, int frames) {
-  Trial trial;
-  std::mt19937 rng(20240611);
-  std::normal_distribution<double> noise(0.0, kNoise_m);
-  for (int f = 0; f < frames; ++f) {
-    const double phase = 2.0 * spine::units::kPi * (f / kRate_Hz) / kPeriod_s;
-    spine::AvatarPose pose = spine::LateralBendingPose(
-        model, spine::units::DegToRad(kBendAmplitude_deg) * std::sin(phase));
-    pose.X_G_P.translation().y() += kPelvisSway_m * std::sin(phase);
-    pose.X_G_P.linear() =
-        spine::ExpSO3(
-            Eigen::Vector3d(0.0, 0.0, spine::units::DegToRad(kPelvisTurn_deg) * std::cos(phase))) *
-        pose.X_G_P.linear();
-    trial.truth.push_back(model.CalcBodyFrames(pose));
-    spine::MarkerFrame markers = model.CalcMarkerPositions(trial.truth.back());
-    for (auto& p : markers) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-    trial.measured.push_back(std::move(markers));
-  }
-  return trial;
-}
+constexpr double kRate_Hz = 100.0;
+// Two mean vertebral errors closer than this (relative) count as equal: the
+// spread of the error over Ipopt tolerances that all reach the optimum.
+constexpr double kEqualErrorTolerance = 0.01;
 
 struct Run {
   std::string name;
   double wall_s = 0.0, cpu_s = 0.0;
-  int converged = 0;
+  int frames = 0, converged = 0, predicted = 0;
   double iterations = 0.0;
-  double marker_rms_m = 0.0;      // mean over frames
-  double vertebra_error_m = 0.0;  // mean over frames and T1..L5
+  double marker_rms_m = 0.0;      // mean over converged frames
+  double vertebra_error_m = 0.0;  // mean over converged frames and T1..L5
   double vertebra_max_m = 0.0;
-  std::vector<spine::AvatarBodyFrames> poses;
+  double objective_m2 = 0.0;  // mean over converged frames
+  std::vector<spine::IkFrameResult> results;
+
+  double fps() const { return frames / wall_s; }
+  double cpu_fps() const { return frames / cpu_s; }
 };
 
 template <typename Solver>
-Run Solve(const std::string& name, Solver& solver, const Trial& trial) {
+Run Solve(const std::string& name, Solver& solver, const std::vector<spine::MarkerFrame>& measured,
+          const spine::PhantomMarkerTrial& trial) {
   Run run;
   run.name = name;
-  std::vector<spine::IkFrameResult> results;
-  results.reserve(trial.measured.size());
+  run.frames = static_cast<int>(measured.size());
+  run.results.reserve(measured.size());
   const auto wall0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
-  for (const auto& frame : trial.measured) results.push_back(solver.SolveFrame(frame));
+  for (const auto& frame : measured) run.results.push_back(solver.SolveFrame(frame));
   run.cpu_s = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  for (size_t f = 0; f < results.size(); ++f) {
-    const spine::IkFrameResult& r = results[f];
-    run.converged += r.status == spine::IkFrameStatus::kConverged;
+  run.predicted = solver.num_predicted_starts();
+  for (size_t f = 0; f < run.results.size(); ++f) {
+    const spine::IkFrameResult& r = run.results[f];
     run.iterations += r.iterations;
+    if (r.status != spine::IkFrameStatus::kConverged) continue;
+    ++run.converged;
     run.marker_rms_m += r.marker_rms_m;
+    run.objective_m2 += r.objective_m2;
     for (int v = 0; v < spine::kNumVertebrae; ++v) {
-      const double e = (r.X_G_B[v].translation() - trial.truth[f][v].translation()).norm();
+      const double e = (r.X_G_B[v].translation() - trial.X_G_V[f][v].translation()).norm();
       run.vertebra_error_m += e;
       run.vertebra_max_m = std::max(run.vertebra_max_m, e);
     }
-    run.poses.push_back(r.X_G_B);
   }
-  const double n = static_cast<double>(results.size());
-  run.iterations /= n;
+  run.iterations /= run.frames;
+  const double n = std::max(run.converged, 1);
   run.marker_rms_m /= n;
+  run.objective_m2 /= n;
   run.vertebra_error_m /= n * spine::kNumVertebrae;
   return run;
 }
 
-double MeanVertebraDifference(const Run& a, const Run& b) {
-  double sum = 0.0;
-  for (size_t f = 0; f < a.poses.size(); ++f) {
-    for (int v = 0; v < spine::kNumVertebrae; ++v)
-      sum += (a.poses[f][v].translation() - b.poses[f][v].translation()).norm();
+// Mean and largest |difference| of the vertebra centres and mean relative
+// objective excess of `a` over `reference`, over frames both converged.
+void CompareToReference(const Run& a, const Run& reference, double* vertebra_m,
+                        double* vertebra_max_m, double* objective_rel) {
+  double sum = 0.0, rel = 0.0;
+  *vertebra_max_m = 0.0;
+  int frames = 0;
+  for (size_t f = 0; f < a.results.size(); ++f) {
+    if (a.results[f].status != spine::IkFrameStatus::kConverged ||
+        reference.results[f].status != spine::IkFrameStatus::kConverged)
+      continue;
+    ++frames;
+    for (int v = 0; v < spine::kNumVertebrae; ++v) {
+      const double d =
+          (a.results[f].X_G_B[v].translation() - reference.results[f].X_G_B[v].translation())
+              .norm();
+      sum += d;
+      *vertebra_max_m = std::max(*vertebra_max_m, d);
+    }
+    rel += (a.results[f].objective_m2 - reference.results[f].objective_m2) /
+           reference.results[f].objective_m2;
   }
-  return sum / (a.poses.size() * spine::kNumVertebrae);
+  *vertebra_m = frames ? sum / (frames * spine::kNumVertebrae) : NAN;
+  *objective_rel = frames ? rel / frames : NAN;
 }
 
-void Print(const Run& r, int frames) {
+void Print(const Run& r, const Run* reference) {
   std::printf(
-      "%-34s %8.1f fps (%6.2f ms/frame wall, %6.2f cpu)  %4d/%d converged  %7.1f it/frame  "
-      "marker RMS %.3f mm  vertebra error mean %.3f mm max %.3f mm\n",
-      r.name.c_str(), frames / r.wall_s, 1e3 * r.wall_s / frames, 1e3 * r.cpu_s / frames,
-      r.converged, frames, r.iterations, 1e3 * r.marker_rms_m, 1e3 * r.vertebra_error_m,
-      1e3 * r.vertebra_max_m);
+      "| %-30s | %7.0f | %7.0f | %5.2f | %4d/%d | %6.1f | %5d | %.3f | %.3f | %.2f |", r.name.c_str(),
+      r.fps(), r.cpu_fps(), 1e3 * r.wall_s / r.frames, r.converged, r.frames, r.iterations,
+      r.predicted, 1e3 * r.marker_rms_m, 1e3 * r.vertebra_error_m, 1e3 * r.vertebra_max_m);
+  if (reference && reference != &r) {
+    double dv, dv_max, dobj;
+    CompareToReference(r, *reference, &dv, &dv_max, &dobj);
+    std::printf(" %.1e / %.1e | %+.1e |\n", 1e3 * dv, 1e3 * dv_max, dobj);
+  } else {
+    std::printf(" reference | reference |\n");
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  int frames = 600;
-  double lambda = 1e-5;
+  int frames = 6000;
+  uint64_t seed = 3;
+  bool predict = true;
+  spine::MarkerIkOptions options;  // spine-avatar's ik_options
+  double reference_tolerance = 1e-10;
   std::vector<double> accuracies, tolerances;
-  std::string patient_dir = spine::ShareDirectory() + "/examples/example01";
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--frames" && i + 1 < argc) {
+    const bool has_value = i + 1 < argc;
+    if (arg == "--frames" && has_value) {
       frames = std::atoi(argv[++i]);
-    } else if (arg == "--lambda" && i + 1 < argc) {
-      lambda = std::atof(argv[++i]);
-    } else if (arg == "--ipopt-tol" && i + 1 < argc) {
+    } else if (arg == "--seed" && has_value) {
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (arg == "--lambda" && has_value) {
+      options.lambda_m2_per_J = std::atof(argv[++i]);
+    } else if (arg == "--ipopt-tol" && has_value) {
       tolerances.push_back(std::atof(argv[++i]));
-    } else if (arg == "--peer-accuracy" && i + 1 < argc) {
+    } else if (arg == "--reference-tol" && has_value) {
+      reference_tolerance = std::atof(argv[++i]);
+    } else if (arg == "--peer-accuracy" && has_value) {
       accuracies.push_back(std::atof(argv[++i]));
+    } else if (arg == "--ipopt-option" && has_value) {
+      options.ipopt_extra_options += std::string(argv[++i]) + "\n";
+    } else if (arg == "--no-predict") {
+      predict = false;
     } else {
-      patient_dir = arg;
+      std::fprintf(stderr, "bench_ik: unknown argument '%s'\n", arg.c_str());
+      return 2;
     }
   }
-  // Simbody's default accuracy, two tighter ones, the peer's default; Ipopt's
-  // default tolerance and a tracking one (one Gauss-Newton step fewer).
-  if (accuracies.empty()) accuracies = {1e-3, 1e-4, 1e-6, spine::kDefaultAssemblerAccuracy};
-  if (tolerances.empty()) tolerances = {spine::MarkerIkOptions().tolerance, 1e-2};
+  if (frames < 2) {
+    std::fprintf(stderr, "bench_ik: --frames must be at least 2\n");
+    return 2;
+  }
+  options.predict_warm_start = predict;
+  // Simbody's default accuracy, OpenSim's IK tool default (1e-5) and the
+  // settings around them.
+  if (accuracies.empty()) accuracies = {1e-3, 1e-4, 1e-5, 1e-6};
+  // spine-ik's default tolerance and two tighter ones (the old default 1e-6).
+  const double default_tolerance = options.tolerance;
+  if (tolerances.empty()) tolerances = {1e-6, 1e-3, default_tolerance};
 
-  const spine::AvatarModel model(
-      spine::ReadPatient(patient_dir),
-      spine::LoadAvatarStiffnessTable(spine::DefaultAvatarStiffnessPath()),
-      spine::MakeRadioOpaqueMarkerSet());
-  const Trial trial = MakeTrial(model, frames);
-  spine::MarkerIkOptions options;
-  options.lambda_m2_per_J = lambda;
+  // The phantom, its scan and trial, and spine-avatar's avatar.
+  const spine::MorphometryTable morphometry =
+      spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+  spine::PhantomOptions phantom_options;
+  phantom_options.seed = seed;
+  const spine::Phantom phantom = spine::MakePhantom(
+      phantom_options, spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath()), morphometry);
+  const spine::PhantomScan scan = spine::MakePhantomScan(phantom, morphometry);
+  spine::MarkerTrialOptions trial_options;
+  trial_options.rate_Hz = kRate_Hz;
+  trial_options.duration_s = (frames - 1) / kRate_Hz;
+  trial_options.gap_duration_s = std::min(trial_options.gap_duration_s, 0.5 * trial_options.duration_s);
+  const spine::PhantomMarkerTrial trial = spine::MakeLateralBendingTrial(phantom, scan, trial_options);
+  spine::ScanMarkerSet scan_markers;
+  for (size_t m = 0; m < scan.layout.size(); ++m) {
+    scan_markers.p_G_m[scan.layout[m].name] = scan.p_G_xray_m[m];
+    scan_markers.p_S_m[scan.layout[m].name] = scan.p_S_scan_m[m];
+  }
+  const spine::AvatarStiffnessTable stiffness =
+      spine::LoadAvatarStiffnessTable(spine::DefaultAvatarStiffnessPath());
+  const spine::AvatarBuildResult avatar =
+      spine::BuildAvatar(phantom.patient, stiffness, scan.scan_mesh_S, scan_markers);
+  if (avatar.status != spine::AvatarBuildStatus::kOk &&
+      avatar.status != spine::AvatarBuildStatus::kCorrectionFailed) {
+    std::fprintf(stderr, "bench_ik: avatar not built: %s\n", avatar.message.c_str());
+    return 1;
+  }
+  const spine::AvatarModel model(phantom.patient, stiffness, avatar.avatar_markers);
+  const std::vector<spine::MarkerFrame> measured = spine::MatchTrialMarkers(model, trial.trial);
+  int skin = 0;
+  for (const auto& m : model.markers()) skin += !m.attachment.IsRigid();
   std::printf(
-      "avatar of %s, %d markers; %d frames at %.0f Hz of lateral bending +-%.0f deg, noise %.1f "
-      "mm; "
-      "lambda %.1e m^2/J\n",
-      model.patient_id().c_str(), model.num_markers(), frames, kRate_Hz, kBendAmplitude_deg,
-      1e3 * kNoise_m, lambda);
+      "phantom seed %llu (%s), avatar of spine-avatar (%d markers, %d skin); %d frames at %.0f Hz, "
+      "one lateral-bending cycle, soft-tissue artefact up to %.1f mm, noise %.1f mm, %d missing "
+      "samples; lambda %.1e m^2/J; warm start: %s; 1 thread\n\n",
+      static_cast<unsigned long long>(seed), phantom.patient.id.c_str(), model.num_markers(), skin,
+      frames, kRate_Hz, 1e3 * trial.max_artefact_m, 1e3 * trial_options.noise_sd_m,
+      trial.missing_samples, options.lambda_m2_per_J,
+      predict ? "constant-velocity predictor with fallback" : "previous frame");
+  std::printf(
+      "| solver | fps wall | fps CPU | ms/frame | converged | it/frame | predicted | marker RMS "
+      "mm | vertebra mean mm | vertebra max mm | vs Ipopt tol %.0e: vertebra diff mean / max mm | objective "
+      "rel. diff |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+      reference_tolerance);
+
+  char name[96];
+  spine::MarkerIkOptions reference_options = options;
+  reference_options.tolerance = reference_tolerance;
+  spine::AvatarIkSolver reference_solver(model, reference_options);
+  std::snprintf(name, sizeof name, "Ipopt IK, tol %.0e (reference)", reference_tolerance);
+  const Run reference = Solve(name, reference_solver, measured, trial);
+  Print(reference, &reference);
 
   std::vector<Run> ipopt_runs;
   for (double tolerance : tolerances) {
     options.tolerance = tolerance;
     spine::AvatarIkSolver ipopt(model, options);
-    char name[64];
-    std::snprintf(name, sizeof name, "Ipopt IK (tol %.0e)", tolerance);
-    ipopt_runs.push_back(Solve(name, ipopt, trial));
-    Print(ipopt_runs.back(), frames);
+    std::snprintf(name, sizeof name, "Ipopt IK, tol %.0e%s", tolerance,
+                  tolerance == default_tolerance ? " (spine-ik)" : "");
+    ipopt_runs.push_back(Solve(name, ipopt, measured, trial));
+    Print(ipopt_runs.back(), &reference);
   }
+  std::vector<Run> peer_runs;
   for (double accuracy : accuracies) {
     spine::AssemblerIkSolver peer(model, options, accuracy);
-    char name[64];
-    std::snprintf(name, sizeof name, "SimTK::Assembler (accuracy %.0e)", accuracy);
-    const Run peer_run = Solve(name, peer, trial);
-    Print(peer_run, frames);
-    for (const Run& ipopt_run : ipopt_runs) {
-      const double rate_ratio = peer_run.wall_s / ipopt_run.wall_s;
-      const double error_ratio = ipopt_run.vertebra_error_m / peer_run.vertebra_error_m;
-      // The target: at least twice the frame rate at equal or better error
-      // (equal: within 1%, the spread of the error across tolerances).
-      const bool met = rate_ratio >= 2.0 && error_ratio <= 1.01;
-      std::printf(
-          "  %-26s vs this: frame rate x%.2f, vertebra error x%.3f, mean vertebra "
-          "difference %.4f mm; target %s\n",
-          ipopt_run.name.c_str(), rate_ratio, error_ratio,
-          1e3 * MeanVertebraDifference(ipopt_run, peer_run), met ? "met" : "NOT met");
+    std::snprintf(name, sizeof name, "Assembler, accuracy %.0e", accuracy);
+    peer_runs.push_back(Solve(name, peer, measured, trial));
+    Print(peer_runs.back(), &reference);
+  }
+
+  // The target: at least twice the Assembler's frame rate at equal or better
+  // vertebral error, against every Assembler setting whose error is equal to
+  // or worse than spine-ik's.
+  std::printf("\nTarget: Ipopt fps >= 2 x Assembler fps at equal or better vertebral error\n");
+  for (const Run& ipopt : ipopt_runs) {
+    for (const Run& peer : peer_runs) {
+      const double rate_ratio = ipopt.fps() / peer.fps();
+      const double error_ratio = ipopt.vertebra_error_m / peer.vertebra_error_m;
+      const bool comparable = error_ratio <= 1.0 + kEqualErrorTolerance;
+      std::printf("  %s vs %s: fps x%.2f (CPU x%.2f), vertebral error x%.3f: %s\n",
+                  ipopt.name.c_str(), peer.name.c_str(), rate_ratio,
+                  ipopt.cpu_fps() / peer.cpu_fps(), error_ratio,
+                  !comparable          ? "Assembler error is lower: target not applicable, NOT met"
+                  : rate_ratio >= 2.0 ? "target met"
+                                      : "target NOT met");
     }
   }
   return 0;

@@ -91,12 +91,67 @@ TEST(AssemblerIkPeer, SameOptimumAsIpoptWithFarFewerObservationsThanFreedoms) {
   EXPECT_LT(MaxBodyRotationDifference(a.X_G_B, b.X_G_B), 2e-6);
 }
 
-TEST(AssemblerIkPeer, RejectsSkinMarkers) {
+// Skin markers (weighted body points, as spine-avatar's rig makes them) go
+// through the peer's own blended-markers goal: same optimum as the Ipopt IK,
+// which also checks that goal's gradient (L-BFGS would stall on a wrong one).
+TEST(AssemblerIkPeer, SkinMarkersReachTheSameOptimumAsIpopt) {
   const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
-  std::vector<AvatarMarker> markers = MakeRadioOpaqueMarkerSet();
-  markers.push_back(MakeSkinMarker("skin", X_ref[3].translation(), {{2, 0.5}, {3, 0.5}}, X_ref));
+  std::vector<AvatarMarker> markers;
+  for (int b = 0; b + 2 < kNumAvatarBodies; b += 2) {
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d p_G =
+          X_ref[b + 1] * Eigen::Vector3d(-0.07, k == 0 ? 0.04 : -0.04, 0.01 * k);
+      markers.push_back(MakeSkinMarker("skin" + std::to_string(b) + "_" + std::to_string(k), p_G,
+                                       {{b, 0.25}, {b + 1, 0.5}, {b + 2, 0.25}}, X_ref));
+    }
+  }
+  markers.push_back(MakeRigidMarker("T1_rigid", 0, Eigen::Vector3d(-0.06, 0.0, 0.0)));
   const AvatarModel model(Example(), Table(), markers);
-  EXPECT_THROW(AssemblerIkSolver(model, MarkerIkOptions()), std::invalid_argument);
+  const AvatarPose truth = KnownPose(model);
+  MarkerFrame measured = model.CalcMarkerPositions(model.CalcBodyFrames(truth));
+  measured[3] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  MarkerIkOptions options;
+  options.lambda_m2_per_J = 1e-6;
+  options.marker_weights["skin4_1"] = 0.5;
+  options.tolerance = 1e-10;
+  AvatarIkSolver ipopt(model, options);
+  AssemblerIkSolver peer(model, options, 1e-11);
+  const IkFrameResult a = ipopt.SolveFrame(measured);
+  const IkFrameResult b = peer.SolveFrame(measured);
+  ASSERT_EQ(a.status, IkFrameStatus::kConverged) << a.message;
+  ASSERT_EQ(b.status, IkFrameStatus::kConverged) << b.message;
+  EXPECT_GT(a.model_energy_J, 0.0);
+  EXPECT_EQ(a.markers_used, b.markers_used);
+  EXPECT_NEAR(a.objective_m2, b.objective_m2, 1e-8 * a.objective_m2)
+      << "Ipopt " << a.objective_m2 << " m^2, Assembler " << b.objective_m2 << " m^2";
+  EXPECT_LT(MaxBodyPositionDifference(a.X_G_B, b.X_G_B), 0.5e-6);
+  EXPECT_LT(MaxBodyRotationDifference(a.X_G_B, b.X_G_B), 5e-6);
+}
+
+// The peer starts each frame by the same rule as the Ipopt IK (IkWarmStart):
+// on noise-free constant-velocity frames the third starts from the
+// extrapolation.
+TEST(AssemblerIkPeer, UsesTheSameWarmStartPredictor) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  MarkerIkOptions options;
+  options.lambda_m2_per_J = 1e-6;
+  AssemblerIkSolver peer(model, options, 1e-6);
+  AvatarIkSolver ipopt(model, options);
+  for (double s : {1.0, 2.0, 3.0}) {
+    const MarkerFrame frame =
+        model.CalcMarkerPositions(model.CalcBodyFrames(LateralBendingPose(model, 0.05 * s)));
+    EXPECT_TRUE(peer.SolveFrame(frame).IsSolutionUsable());
+    EXPECT_TRUE(ipopt.SolveFrame(frame).IsSolutionUsable());
+  }
+  EXPECT_EQ(peer.num_predicted_starts(), 1);
+  EXPECT_EQ(ipopt.num_predicted_starts(), 1);
+  options.predict_warm_start = false;
+  AssemblerIkSolver plain(model, options, 1e-6);
+  for (double s : {1.0, 2.0, 3.0}) {
+    plain.SolveFrame(
+        model.CalcMarkerPositions(model.CalcBodyFrames(LateralBendingPose(model, 0.05 * s))));
+  }
+  EXPECT_EQ(plain.num_predicted_starts(), 0);
 }
 
 }  // namespace

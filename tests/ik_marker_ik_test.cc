@@ -242,6 +242,61 @@ TEST(MarkerIk, AFrameThatDoesNotConvergeIsReportedAndTheNextIsSolved) {
   EXPECT_LT(next.marker_max_m, 1e-9);
 }
 
+// Constant-velocity motion: the extrapolation of two solved frames is the
+// third pose exactly, so it is picked; a frame that jumps back makes the
+// extrapolation worse than the last solution, which is kept.
+TEST(MarkerIk, WarmStartExtrapolatesAtConstantVelocityAndFallsBack) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  auto pose_at = [&](double s) {
+    AvatarPose pose = LateralBendingPose(model, 0.1 * s);
+    pose.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.0, 0.0, 0.05 * s)) * pose.X_G_P.linear();
+    pose.X_G_P.translation() += Eigen::Vector3d(0.0, 0.01 * s, 0.0);
+    return pose;
+  };
+  const AvatarPose extrapolated = ExtrapolatePose(pose_at(1.0), pose_at(2.0));
+  // Joint coordinates of LateralBendingPose are linear in the bend; the
+  // pelvis turns about a fixed axis.
+  EXPECT_LT(MaxVertebraPositionError(model.CalcBodyFrames(extrapolated),
+                                     model.CalcBodyFrames(pose_at(3.0))),
+            1e-12);
+  EXPECT_LT((extrapolated.X_G_P.linear() - pose_at(3.0).X_G_P.linear()).cwiseAbs().maxCoeff(),
+            1e-12);
+
+  const std::vector<double> weights(model.num_markers(), 1.0);
+  IkWarmStart warm(pose_at(0.0));
+  bool predicted = true;
+  warm.Start(model, MarkersAt(model, pose_at(1.0)), weights, 1e-5, true, &predicted);
+  EXPECT_FALSE(predicted);  // no velocity after a reset
+  warm.Solved(pose_at(1.0));
+  warm.Start(model, MarkersAt(model, pose_at(2.0)), weights, 1e-5, true, &predicted);
+  EXPECT_FALSE(predicted);  // one solved frame: still no velocity
+  warm.Solved(pose_at(2.0));
+  AvatarPose start = warm.Start(model, MarkersAt(model, pose_at(3.0)), weights, 1e-5, true, &predicted);
+  EXPECT_TRUE(predicted);
+  EXPECT_LT(MaxVertebraPositionError(model.CalcBodyFrames(start), model.CalcBodyFrames(pose_at(3.0))),
+            1e-12);
+  start = warm.Start(model, MarkersAt(model, pose_at(3.0)), weights, 1e-5, false, &predicted);
+  EXPECT_FALSE(predicted);  // prediction off: the last solution
+  start = warm.Start(model, MarkersAt(model, pose_at(1.0)), weights, 1e-5, true, &predicted);
+  EXPECT_FALSE(predicted);  // the motion reversed: the extrapolation is worse
+  EXPECT_LT(MaxVertebraPositionError(model.CalcBodyFrames(start), model.CalcBodyFrames(pose_at(2.0))),
+            1e-15);
+  warm.NotSolved();
+  warm.Start(model, MarkersAt(model, pose_at(3.0)), weights, 1e-5, true, &predicted);
+  EXPECT_FALSE(predicted);  // a frame not solved breaks the velocity
+
+  // The solvers use it: on noise-free constant-velocity frames the third
+  // frame starts from the extrapolation, which is already the solution.
+  MarkerIkOptions options;
+  options.lambda_m2_per_J = 1e-12;
+  AvatarIkSolver solver(model, options);
+  for (double s : {1.0, 2.0}) ASSERT_TRUE(solver.SolveFrame(MarkersAt(model, pose_at(s))).IsSolutionUsable());
+  const IkFrameResult third = solver.SolveFrame(MarkersAt(model, pose_at(3.0)));
+  EXPECT_EQ(solver.num_predicted_starts(), 1);
+  EXPECT_TRUE(third.IsSolutionUsable()) << third.message;
+  EXPECT_LT(third.marker_max_m, 1e-5);
+}
+
 TEST(MarkerIk, OptionsValidation) {
   MarkerIkOptions options;
   std::string error;

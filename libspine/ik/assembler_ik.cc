@@ -98,17 +98,95 @@ class JointRegularisation : public SimTK::AssemblyCondition {
   double scale_ = 1.0;
 };
 
+/// The Markers goal for markers that are weighted body points (skin markers,
+/// MarkerAttachment), with SimTK::Markers' normalisation: goal = (1/2)
+/// sum_i w_i |m_i - o_i|^2 / sum_i w_i over the markers with a finite
+/// observation, m_i = sum_b beta_b X_GB p_B. Its gradient as in Simbody's
+/// Markers: each influence's share beta_b w_i e_i / sum w_i is a force at
+/// p_B on body b (the negative spatial gradient of the goal), mapped to u by
+/// the system Jacobian's transpose and to q by N^-T.
+class BlendedMarkers : public SimTK::AssemblyCondition {
+ public:
+  struct Influence {
+    SimTK::MobilizedBodyIndex body;
+    SimTK::Vec3 p_B;
+    double beta = 1.0;
+  };
+
+  BlendedMarkers(std::vector<std::vector<Influence>> markers, std::vector<double> weights)
+      : SimTK::AssemblyCondition("avatar blended markers"),
+        markers_(std::move(markers)),
+        weights_(std::move(weights)),
+        observations_(markers_.size(), SimTK::Vec3(kNaN)) {}
+
+  /// NaN = missing (skipped).
+  void SetObservations(const MarkerFrame& measured) {
+    for (size_t i = 0; i < markers_.size(); ++i) observations_[i] = ToSimTK(measured[i]);
+  }
+
+  int calcGoal(const SimTK::State& state, SimTK::Real& goal) const override {
+    double sum = 0.0, weight_sum = 0.0;
+    for (size_t i = 0; i < markers_.size(); ++i) {
+      if (!Active(i)) continue;
+      sum += weights_[i] * (Position(state, i) - observations_[i]).normSqr();
+      weight_sum += weights_[i];
+    }
+    goal = weight_sum > 0.0 ? 0.5 * sum / weight_sum : 0.0;
+    return 0;
+  }
+
+  int calcGoalGradient(const SimTK::State& state, SimTK::Vector& gradient) const override {
+    const SimTK::SimbodyMatterSubsystem& matter = getMatterSubsystem();
+    dE_dR_.resize(matter.getNumBodies());
+    dE_dR_ = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0));
+    double weight_sum = 0.0;
+    for (size_t i = 0; i < markers_.size(); ++i) {
+      if (!Active(i)) continue;
+      const SimTK::Vec3 force = weights_[i] * (Position(state, i) - observations_[i]);
+      for (const Influence& influence : markers_[i]) {
+        matter.getMobilizedBody(influence.body)
+            .applyForceToBodyPoint(state, influence.p_B, influence.beta * force, dE_dR_);
+      }
+      weight_sum += weights_[i];
+    }
+    matter.multiplyBySystemJacobianTranspose(state, dE_dR_, dE_du_);
+    if (weight_sum > 0.0) dE_du_ /= weight_sum;
+    dE_dq_.resize(state.getNQ());
+    matter.multiplyByNInv(state, true, dE_du_, dE_dq_);
+    gradient.resize(getNumFreeQs());
+    for (SimTK::Assembler::FreeQIndex fx(0); fx < getNumFreeQs(); ++fx) {
+      gradient[fx] = dE_dq_[getQIndexOfFreeQ(fx)];
+    }
+    return 0;
+  }
+
+ private:
+  bool Active(size_t i) const { return weights_[i] > 0.0 && observations_[i].isFinite(); }
+  SimTK::Vec3 Position(const SimTK::State& state, size_t i) const {
+    SimTK::Vec3 p(0);
+    for (const Influence& influence : markers_[i]) {
+      p += influence.beta *
+           (getMatterSubsystem().getMobilizedBody(influence.body).getBodyTransform(state) *
+            influence.p_B);
+    }
+    return p;
+  }
+
+  std::vector<std::vector<Influence>> markers_;
+  std::vector<double> weights_;
+  std::vector<SimTK::Vec3> observations_;
+  // Workspace of the gradient (no allocation after the first call).
+  mutable SimTK::Vector_<SimTK::SpatialVec> dE_dR_;
+  mutable SimTK::Vector dE_du_, dE_dq_;
+};
+
 }  // namespace
 
 struct AssemblerIkSolver::Impl {
   Impl(const AvatarModel& m, const MarkerIkOptions& o, double accuracy)
       : model(m), options(o), weights(ResolveMarkerWeights(m, o)), matter(system) {
     for (const AvatarMarker& marker : model.markers()) {
-      if (!marker.attachment.IsRigid()) {
-        throw std::invalid_argument(
-            "AssemblerIkSolver: marker '" + marker.name +
-            "' is a skin (blended) marker; SimTK::Markers holds body points only");
-      }
+      if (!marker.attachment.IsRigid()) all_rigid = false;
     }
     // Masses do not enter assembly; a regular inertia keeps the mass matrix
     // well conditioned.
@@ -128,13 +206,25 @@ struct AssemblerIkSolver::Impl {
     }
     default_state = system.realizeTopology();
     assembler = std::make_unique<SimTK::Assembler>(system);
-    markers = new SimTK::Markers();
-    for (int i = 0; i < model.num_markers(); ++i) {
-      const MarkerInfluence& influence = model.markers()[i].attachment.influences.front();
-      markers->addMarker(model.markers()[i].name, bodies[influence.body], ToSimTK(influence.p_B_m),
-                         weights[i]);
+    if (all_rigid) {
+      // Simbody's own Markers goal.
+      markers = new SimTK::Markers();
+      for (int i = 0; i < model.num_markers(); ++i) {
+        const MarkerInfluence& influence = model.markers()[i].attachment.influences.front();
+        markers->addMarker(model.markers()[i].name, bodies[influence.body],
+                           ToSimTK(influence.p_B_m), weights[i]);
+      }
+      assembler->adoptAssemblyGoal(markers);  // the Assembler owns the conditions
+    } else {
+      std::vector<std::vector<BlendedMarkers::Influence>> points(model.num_markers());
+      for (int i = 0; i < model.num_markers(); ++i) {
+        for (const MarkerInfluence& influence : model.markers()[i].attachment.influences) {
+          points[i].push_back({bodies[influence.body], ToSimTK(influence.p_B_m), influence.weight});
+        }
+      }
+      blended = new BlendedMarkers(std::move(points), weights);
+      assembler->adoptAssemblyGoal(blended);
     }
-    assembler->adoptAssemblyGoal(markers);  // the Assembler owns both conditions
     regularisation = new JointRegularisation(model, child, options.lambda_m2_per_J);
     assembler->adoptAssemblyGoal(regularisation);
     assembler->setAccuracy(accuracy);
@@ -156,6 +246,32 @@ struct AssemblerIkSolver::Impl {
     }
     assembler->setInternalState(state);
     assembler->initialize();
+    warm.Reset(pose);
+  }
+
+  // The Assembler's internal q's set to `pose` without reinitializing it
+  // (SetWarmStart before the first solve). The public setInternalState()
+  // uninitializes the Assembler (a full re-analysis every frame); this does
+  // what its private setInternalStateFromFreeQs() does: new q's in the
+  // internal state (a non-const member, so the cast is well defined),
+  // realized to Position. Every q is free (nothing is locked).
+  void SetStartPose(const AvatarPose& pose) {
+    if (!assembled_once) {
+      SetWarmStart(pose);
+      return;
+    }
+    SimTK::State& internal = const_cast<SimTK::State&>(assembler->getInternalState());
+    const Eigen::Isometry3d& X_G_Pref = model.reference_frames()[kAvatarPelvis];
+    matter.getMobilizedBody(bodies[kAvatarPelvis])
+        .setQToFitTransform(internal, ToSimTK(X_G_Pref.inverse() * pose.X_G_P));
+    for (int j = 0; j < kNumAvatarJoints; ++j) {
+      Eigen::Isometry3d X_FM = Eigen::Isometry3d::Identity();
+      X_FM.linear() = ExpSO3(pose.r_F_rad[j]);
+      X_FM.translation() = pose.d_F_m[j];
+      matter.getMobilizedBody(bodies[model.joint(j).superior])
+          .setQToFitTransform(internal, ToSimTK(X_FM));
+    }
+    system.realize(internal, SimTK::Stage::Position);
   }
 
   AvatarBodyFrames Frames(const SimTK::State& state) const {
@@ -179,7 +295,11 @@ struct AssemblerIkSolver::Impl {
         ++used;
       }
     }
-    markers->moveAllObservations(observations);
+    if (markers) {
+      markers->moveAllObservations(observations);
+    } else {
+      blended->SetObservations(measured);
+    }
     regularisation->set_scale(weight_sum > 0.0 ? 0.5 / weight_sum : 1.0);
     return used;
   }
@@ -192,8 +312,13 @@ struct AssemblerIkSolver::Impl {
   std::array<SimTK::MobilizedBodyIndex, kNumAvatarBodies> bodies;
   SimTK::State default_state;
   std::unique_ptr<SimTK::Assembler> assembler;
-  SimTK::Markers* markers = nullptr;              // owned by the assembler
+  bool all_rigid = true;
+  SimTK::Markers* markers = nullptr;              // owned by the assembler (rigid markers)
+  BlendedMarkers* blended = nullptr;              // owned by the assembler (otherwise)
   JointRegularisation* regularisation = nullptr;  // owned by the assembler
+  IkWarmStart warm{AvatarPose()};
+  int predicted_starts = 0;
+  bool assembled_once = false;
 };
 
 AssemblerIkSolver::AssemblerIkSolver(const AvatarModel& model, const MarkerIkOptions& options,
@@ -215,12 +340,28 @@ IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
   if (!CheckFrameSize(s.model, measured, &result)) return result;
   const int used = s.SetFrame(measured);
   if (used < s.options.min_markers) {
-    const AvatarPose pose = s.model.CalcPose(s.Frames(s.assembler->getInternalState()));
-    EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);
+    EvaluateIkFrame(s.model, s.warm.last(), measured, s.weights, s.options.lambda_m2_per_J,
+                    &result);
     result.status = IkFrameStatus::kTooFewMarkers;
     result.message = std::to_string(used) + " usable markers, at least " +
                      std::to_string(s.options.min_markers) + " needed: frame not solved";
+    s.warm.NotSolved();
     return result;
+  }
+  // The same start rule as the Ipopt IK (IkWarmStart). Starting from the
+  // previous solution, the internal state already holds it.
+  if (s.options.warm_start) {
+    bool predicted = false;
+    const AvatarPose start = s.warm.Start(s.model, measured, s.weights, s.options.lambda_m2_per_J,
+                                          s.options.predict_warm_start, &predicted);
+    if (predicted) {
+      s.SetStartPose(start);
+      ++s.predicted_starts;
+    }
+  } else {
+    AvatarPose start = s.model.ReferencePose();
+    start.X_G_P = s.warm.last().X_G_P;
+    s.SetStartPose(start);
   }
   s.assembler->resetStats();
   try {
@@ -231,11 +372,19 @@ IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
     result.status = IkFrameStatus::kSolverFailed;
     result.message = std::string("SimTK::Assembler failed: ") + e.what();
   }
+  s.assembled_once = true;
   result.iterations = s.assembler->getNumGoalGradientEvals();
   const AvatarPose pose = s.model.CalcPose(s.Frames(s.assembler->getInternalState()));
   EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);
+  if (result.status == IkFrameStatus::kConverged) {
+    s.warm.Solved(pose);
+  } else {
+    s.warm.NotSolved();
+  }
   return result;
 }
+
+int AssemblerIkSolver::num_predicted_starts() const { return impl_->predicted_starts; }
 
 IkTrialResult AssemblerIkSolver::SolveTrial(const MarkerTrial& trial) {
   return SolveMarkerTrial(impl_->model, trial,

@@ -24,23 +24,29 @@ inline constexpr double kDefaultAssemblerAccuracy = 1e-9;
 /// model must outlive it.
 class AssemblerIkSolver {
  public:
-  /// Uses lambda, the weights, the excluded markers and min_markers of
-  /// `options` (Ipopt's tolerance and iteration limit do not apply).
-  /// @throws std::invalid_argument if the options are invalid, name a marker
-  /// the model lacks, or a marker is not rigid (Markers holds body points).
+  /// Uses lambda, the weights, the excluded markers, min_markers and the
+  /// warm-start options of `options` (Ipopt's tolerance and iteration limit
+  /// do not apply). Rigid markers only: SimTK::Markers; any skin marker: a
+  /// custom goal of weighted body points with Markers' normalisation.
+  /// @throws std::invalid_argument if the options are invalid or name a
+  /// marker the model lacks.
   AssemblerIkSolver(const AvatarModel& model, const MarkerIkOptions& options,
                     double accuracy = kDefaultAssemblerAccuracy);
   ~AssemblerIkSolver();
   AssemblerIkSolver(const AssemblerIkSolver&) = delete;
   AssemblerIkSolver& operator=(const AssemblerIkSolver&) = delete;
 
-  /// Solves one frame from the Assembler's internal state (the previous
-  /// solution). `iterations` counts goal-gradient evaluations.
+  /// Solves one frame from the start IkWarmStart picks (the same rule as
+  /// AvatarIkSolver): the internal state (the previous solution) or the
+  /// constant-velocity extrapolation. `iterations` counts goal-gradient
+  /// evaluations.
   IkFrameResult SolveFrame(const MarkerFrame& measured);
   IkTrialResult SolveTrial(const MarkerTrial& trial);
 
   /// Sets the Assembler's internal state to `pose` (reinitializes it).
   void SetWarmStart(const AvatarPose& pose);
+  /// Frames (since construction) that started from the extrapolation.
+  int num_predicted_starts() const;
 
   /// Largest |analytic - central finite difference| of the regularisation
   /// condition's goal gradient over the Assembler's free q's at `pose`, for

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 
+#include "core/rotation.h"
 #include "ik/marker_ik_objective.h"
 
 namespace spine {
@@ -267,6 +269,45 @@ void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const Mar
   result->objective_m2 = result->marker_cost_m2 + lambda_m2_per_J * result->model_energy_J;
 }
 
+double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
+                       const std::vector<double>& weights, double lambda_m2_per_J) {
+  const AvatarBodyFrames X_G_B = model.CalcBodyFrames(pose);
+  double f = lambda_m2_per_J * model.CalcEnergy(pose);
+  for (int i = 0; i < model.num_markers(); ++i) {
+    if (!(weights[i] > 0.0) || !measured[i].allFinite()) continue;
+    f += weights[i] * (model.CalcMarkerPosition(i, X_G_B) - measured[i]).squaredNorm();
+  }
+  return f;
+}
+
+AvatarPose ExtrapolatePose(const AvatarPose& a, const AvatarPose& b) {
+  AvatarPose pose;
+  for (int j = 0; j < kNumAvatarJoints; ++j) {
+    pose.r_F_rad[j] = 2.0 * b.r_F_rad[j] - a.r_F_rad[j];
+    pose.d_F_m[j] = 2.0 * b.d_F_m[j] - a.d_F_m[j];
+  }
+  const Eigen::Matrix3d R_b = b.X_G_P.linear();
+  // Re-orthonormalised: the product of three rotations drifts by rounding.
+  pose.X_G_P.linear() = ExpSO3(LogSO3(R_b * a.X_G_P.linear().transpose() * R_b));
+  pose.X_G_P.translation() = 2.0 * b.X_G_P.translation() - a.X_G_P.translation();
+  return pose;
+}
+
+AvatarPose IkWarmStart::Start(const AvatarModel& model, const MarkerFrame& measured,
+                              const std::vector<double>& weights, double lambda_m2_per_J,
+                              bool predict, bool* predicted) const {
+  if (predicted) *predicted = false;
+  if (!predict || !has_velocity_) return last_;
+  AvatarPose extrapolated = ExtrapolatePose(before_last_, last_);
+  const double f_extrapolated =
+      CalcIkObjective(model, extrapolated, measured, weights, lambda_m2_per_J);
+  if (!(f_extrapolated < CalcIkObjective(model, last_, measured, weights, lambda_m2_per_J))) {
+    return last_;
+  }
+  if (predicted) *predicted = true;
+  return extrapolated;
+}
+
 struct AvatarIkSolver::Impl {
   Impl(const AvatarModel& m, const MarkerIkOptions& o)
       : model(m),
@@ -275,18 +316,30 @@ struct AvatarIkSolver::Impl {
         objective(m),
         warm(m.ReferencePose()) {
     app = IpoptApplicationFactory();
-    app->Options()->SetIntegerValue("print_level", options.print_level);
-    app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetIntegerValue("max_iter", options.max_iterations);
-    app->Options()->SetNumericValue("tol", options.tolerance);
-    app->Options()->SetStringValue("hessian_approximation", "exact");
-    app->Options()->SetStringValue("nlp_scaling_method", "user-scaling");
+    Ipopt::OptionsList& ipopt = *app->Options();
+    ipopt.SetIntegerValue("print_level", options.print_level);
+    ipopt.SetStringValue("sb", "yes");
+    ipopt.SetIntegerValue("max_iter", options.max_iterations);
+    ipopt.SetNumericValue("tol", options.tolerance);
+    ipopt.SetStringValue("hessian_approximation", "exact");
+    ipopt.SetStringValue("nlp_scaling_method", "user-scaling");
     // The Gauss-Newton matrix is positive semi-definite plus lambda K: MUMPS
     // solves it accurately without a mandatory refinement step (Ipopt still
     // refines when the residual is large). Saves ~15% per iteration.
-    app->Options()->SetIntegerValue("min_refinement_steps", 0);
+    ipopt.SetIntegerValue("min_refinement_steps", 0);
+    // The same matrix needs no MUMPS scaling (user scaling already makes its
+    // entries 2e-3 .. 40, mm^2 per mm or mrad squared) and no residual check
+    // of the step (fast_step_computation): together ~15% per iteration
+    // (docs/ik.md, "Ipopt").
+    ipopt.SetIntegerValue("mumps_scaling", 0);
+    ipopt.SetStringValue("fast_step_computation", "yes");
+    initialized = true;
+    if (!options.ipopt_extra_options.empty()) {
+      std::istringstream extra(options.ipopt_extra_options);
+      initialized = ipopt.ReadFromStream(*app->Jnlst(), extra);
+    }
     // "": never read an ipopt.opt lying in the working directory.
-    initialized = app->Initialize("") == Ipopt::Solve_Succeeded;
+    initialized = initialized && app->Initialize("") == Ipopt::Solve_Succeeded;
     nlp = new MarkerIkNlp(objective);
   }
 
@@ -294,7 +347,8 @@ struct AvatarIkSolver::Impl {
   MarkerIkOptions options;
   std::vector<double> weights;
   MarkerIkObjective objective;
-  AvatarPose warm;
+  IkWarmStart warm;
+  int predicted_starts = 0;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   Ipopt::SmartPtr<MarkerIkNlp> nlp;
   bool initialized = false;
@@ -309,18 +363,24 @@ AvatarIkSolver::AvatarIkSolver(const AvatarModel& model, const MarkerIkOptions& 
 
 AvatarIkSolver::~AvatarIkSolver() = default;
 
-const AvatarPose& AvatarIkSolver::warm_start() const { return impl_->warm; }
-void AvatarIkSolver::SetWarmStart(const AvatarPose& pose) { impl_->warm = pose; }
+const AvatarPose& AvatarIkSolver::warm_start() const { return impl_->warm.last(); }
+void AvatarIkSolver::SetWarmStart(const AvatarPose& pose) { impl_->warm.Reset(pose); }
 const MarkerIkOptions& AvatarIkSolver::options() const { return impl_->options; }
+int AvatarIkSolver::num_predicted_starts() const { return impl_->predicted_starts; }
 
 IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
   Impl& s = *impl_;
   IkFrameResult result;
   if (!CheckFrameSize(s.model, measured, &result)) return result;
-  AvatarPose start = s.warm;
-  if (!s.options.warm_start) {
+  AvatarPose start;
+  if (s.options.warm_start) {
+    bool predicted = false;
+    start = s.warm.Start(s.model, measured, s.weights, s.options.lambda_m2_per_J,
+                         s.options.predict_warm_start, &predicted);
+    s.predicted_starts += predicted;
+  } else {
     start = s.model.ReferencePose();
-    start.X_G_P = s.warm.X_G_P;
+    start.X_G_P = s.warm.last().X_G_P;
   }
   s.objective.SetFrame(measured, s.weights, s.options.lambda_m2_per_J);
   if (s.objective.num_active_markers() < s.options.min_markers) {
@@ -329,11 +389,12 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
     result.message = std::to_string(s.objective.num_active_markers()) +
                      " usable markers, at least " + std::to_string(s.options.min_markers) +
                      " needed: frame not solved";
+    s.warm.NotSolved();
     return result;
   }
   if (!s.initialized) {
     result.status = IkFrameStatus::kSolverFailed;
-    result.message = "Ipopt could not be initialized";
+    result.message = "Ipopt could not be initialized (check ipopt_extra_options)";
     return result;
   }
   s.objective.SetPelvisBase(start.X_G_P);
@@ -372,7 +433,11 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
       result.status = IkFrameStatus::kSolverFailed;
       result.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
   }
-  if (result.status == IkFrameStatus::kConverged) s.warm = pose;
+  if (result.status == IkFrameStatus::kConverged) {
+    s.warm.Solved(pose);
+  } else {
+    s.warm.NotSolved();
+  }
   return result;
 }
 

@@ -29,7 +29,7 @@ struct MarkerIkOptions {
   /// Weight of E_model against the squared marker distances, m^2/J. With
   /// Table 1, 1e-5 m^2/J makes 1 mm of marker error cost as much as 0.9 mm
   /// of shear or 1.7 degrees of lateral bending at one thoracic joint; it
-  /// gave the smallest vertebral error on bench_ik's trial (docs/ik.md).
+  /// gave the smallest vertebral error on a synthetic trial (docs/ik.md).
   double lambda_m2_per_J = 1e-5;
   /// Weight w_i per marker name (dimensionless, >= 0); unlisted markers 1.
   std::map<std::string, double> marker_weights;
@@ -40,16 +40,28 @@ struct MarkerIkOptions {
   /// rigid motion; the rest is the regularisation's.
   int min_markers = 3;
   /// Ipopt's tol on the scaled problem (objective in mm^2, translations in
-  /// mm, rotations in mrad): the largest gradient component at convergence.
-  /// On bench_ik's frames 1e-6 leaves every body within 3e-5 mm of the
-  /// optimum (1e-8: 3e-7 mm; 1e-2: 0.01 mm, one Gauss-Newton step fewer).
-  double tolerance = 1e-6;
+  /// mm, rotations in mrad): the largest gradient component at convergence,
+  /// i.e. no single coordinate moved by 1 mm or 1 mrad could lower the
+  /// objective by more than `tolerance` mm^2 to first order. On bench_ik's
+  /// phantom trial 1e-2 leaves the vertebrae 1.2e-3 mm (mean; 0.02 mm max)
+  /// from the tol = 1e-10 optimum, the objective 2e-7 above it (relative),
+  /// the mean vertebral error unchanged; 1e-6 needs 5.5 Gauss-Newton
+  /// iterations a frame instead of 2.5 (docs/ik.md, "Benchmark").
+  double tolerance = 1e-2;
   int max_iterations = 100;
   /// Start each frame from the previous frame's solution (else from the
   /// reference pose, with the pelvis of the previous frame).
   bool warm_start = true;
+  /// With warm_start: extrapolate the last two consecutive solved frames at
+  /// constant velocity and start there if the objective of the new frame is
+  /// lower there than at the previous solution (IkWarmStart).
+  bool predict_warm_start = true;
   /// Ipopt's print_level (0 silent .. 12), for diagnosis.
   int print_level = 0;
+  /// More Ipopt options, for diagnosis and benchmarking: "name value" lines
+  /// in the syntax of an ipopt.opt file, applied after the built-in ones
+  /// (an unknown name or bad value makes every frame kSolverFailed).
+  std::string ipopt_extra_options;
 
   /// False (and *error set) for a negative or non-finite lambda or weight,
   /// min_markers < 1, non-positive tolerance, max_iterations < 1.
@@ -115,6 +127,53 @@ void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const Mar
                      const std::vector<double>& weights, double lambda_m2_per_J,
                      IkFrameResult* result);
 
+/// f(pose) = sum_i w_i |m_i(pose) - m_i^meas|^2 + lambda E_model(pose), m^2,
+/// over the markers with a positive weight and a finite measurement.
+double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
+                       const std::vector<double>& weights, double lambda_m2_per_J);
+
+/// The constant-velocity extrapolation of two consecutive poses a (earlier)
+/// and b (later): joint coordinates 2 b - a, pelvis R_b R_a^T R_b and
+/// 2 p_b - p_a.
+AvatarPose ExtrapolatePose(const AvatarPose& a, const AvatarPose& b);
+
+/// The start of each frame, shared by both IK solvers so that they get the
+/// same rule (docs/ik.md, "Warm start"): the last solved frame, or, when
+/// predicting and the last two frames were both solved, their
+/// constant-velocity extrapolation if the new frame's objective is lower
+/// there (measurement noise makes the extrapolation worse on slow motion:
+/// it doubles the previous step's noise).
+class IkWarmStart {
+ public:
+  explicit IkWarmStart(const AvatarPose& pose) { Reset(pose); }
+  /// Restart from `pose`, forgetting the velocity.
+  void Reset(const AvatarPose& pose) {
+    last_ = pose;
+    has_velocity_ = has_last_solved_ = false;
+  }
+  /// A frame solved to `pose`: the next start.
+  void Solved(const AvatarPose& pose) {
+    before_last_ = last_;
+    last_ = pose;
+    has_velocity_ = has_last_solved_;
+    has_last_solved_ = true;
+  }
+  /// A frame not solved: the start stays, the velocity is forgotten.
+  void NotSolved() { has_velocity_ = has_last_solved_ = false; }
+
+  const AvatarPose& last() const { return last_; }
+  /// The start for `measured`; *predicted (if not null) tells whether it is
+  /// the extrapolation.
+  AvatarPose Start(const AvatarModel& model, const MarkerFrame& measured,
+                   const std::vector<double>& weights, double lambda_m2_per_J, bool predict,
+                   bool* predicted = nullptr) const;
+
+ private:
+  AvatarPose last_, before_last_;
+  bool has_last_solved_ = false;  ///< last_ is a solution (not a reset)
+  bool has_velocity_ = false;     ///< before_last_ and last_ are consecutive solutions
+};
+
 /// Workspace of the Ipopt IK on one model: keeps the Ipopt application and
 /// the warm start between frames. Not thread-safe; the model must outlive it.
 class AvatarIkSolver {
@@ -126,8 +185,8 @@ class AvatarIkSolver {
   AvatarIkSolver(const AvatarIkSolver&) = delete;
   AvatarIkSolver& operator=(const AvatarIkSolver&) = delete;
 
-  /// Solves one frame from the warm start; a converged solution becomes the
-  /// next warm start.
+  /// Solves one frame from the warm start (IkWarmStart); a converged
+  /// solution becomes the next warm start.
   IkFrameResult SolveFrame(const MarkerFrame& measured);
   /// Solves every frame of a trial in order (markers matched by name).
   IkTrialResult SolveTrial(const MarkerTrial& trial);
@@ -136,6 +195,8 @@ class AvatarIkSolver {
   const AvatarPose& warm_start() const;
   void SetWarmStart(const AvatarPose& pose);
   const MarkerIkOptions& options() const;
+  /// Frames (since construction) that started from the extrapolation.
+  int num_predicted_starts() const;
 
  private:
   struct Impl;

@@ -114,29 +114,28 @@ double MarkerIkObjective::Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gr
   const bool jacobian = gradient != nullptr || hessian != nullptr;
   Kinematics(x, active_, jacobian);
   const int n_active = num_active_markers();
-  Eigen::VectorXd weighted_error(3 * n_active);
+  weighted_error_.resize(3 * n_active);
   double f = 0.0;
   for (int k = 0; k < n_active; ++k) {
     const int i = active_[k];
     const Eigen::Vector3d e = positions_[k] - measured_[i];
     f += weights_[i] * e.squaredNorm();
-    weighted_error.segment<3>(3 * k) = weights_[i] * e;
+    weighted_error_.segment<3>(3 * k) = weights_[i] * e;
   }
-  const Eigen::VectorXd Kx = stiffness_diag_.cwiseProduct(x);
-  f += lambda_ * 0.5 * Kx.dot(x);
+  f += lambda_ * 0.5 * stiffness_diag_.cwiseProduct(x).dot(x);
   if (gradient) {
-    gradient->noalias() = 2.0 * J_.transpose() * weighted_error;
-    *gradient += lambda_ * Kx;
+    gradient->resize(kNumIkVariables);
+    gradient->noalias() = 2.0 * J_.transpose() * weighted_error_;
+    *gradient += lambda_ * stiffness_diag_.cwiseProduct(x);
   }
   if (hessian) {
-    Eigen::MatrixXd Jw = J_;
-    for (int k = 0; k < n_active; ++k) Jw.middleRows<3>(3 * k) *= std::sqrt(weights_[active_[k]]);
+    // 2 J^T W J as 2 (W^1/2 J)^T (W^1/2 J), lower triangle, then mirrored.
+    Jw_ = J_;
+    for (int k = 0; k < n_active; ++k) Jw_.middleRows<3>(3 * k) *= std::sqrt(weights_[active_[k]]);
     hessian->setZero(kNumIkVariables, kNumIkVariables);
-    hessian->selfadjointView<Eigen::Lower>().rankUpdate(Jw.transpose(), 2.0);
+    hessian->selfadjointView<Eigen::Lower>().rankUpdate(Jw_.transpose(), 2.0);
     hessian->diagonal() += lambda_ * stiffness_diag_;
-    for (int c = 1; c < kNumIkVariables; ++c) {
-      for (int r = 0; r < c; ++r) (*hessian)(r, c) = (*hessian)(c, r);
-    }
+    hessian->triangularView<Eigen::StrictlyUpper>() = hessian->transpose();
   }
   return f;
 }

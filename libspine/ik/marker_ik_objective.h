@@ -80,6 +80,9 @@ class MarkerIkObjective {
   Eigen::Matrix3d J_delta_;
   std::vector<Eigen::Vector3d> positions_;
   Eigen::MatrixXd J_;
+  // Workspace of Evaluate() (no allocation once sized).
+  Eigen::VectorXd weighted_error_;
+  Eigen::MatrixXd Jw_;
 };
 
 /// The left Jacobian of SO(3): exp([r + e]x) = exp([J_l(r) e]x) exp([r]x) + O(|e|^2),

@@ -116,7 +116,8 @@ std::string AvatarFileToJson(const AvatarFile& avatar, const std::string& progra
                        {"min_markers", o.min_markers},
                        {"tolerance", o.tolerance},
                        {"max_iterations", o.max_iterations},
-                       {"warm_start", o.warm_start}};
+                       {"warm_start", o.warm_start},
+                       {"predict_warm_start", o.predict_warm_start}};
   return doc.dump(2) + "\n";
 }
 
@@ -170,6 +171,8 @@ AvatarFile ReadAvatarFile(const std::string& path) {
     if (o.contains("min_markers")) k.min_markers = r.Integer(o["min_markers"], f + ".min_markers");
     if (o.contains("max_iterations")) k.max_iterations = r.Integer(o["max_iterations"], f + ".max_iterations");
     if (o.contains("warm_start")) k.warm_start = r.Bool(o["warm_start"], f + ".warm_start");
+    if (o.contains("predict_warm_start"))
+      k.predict_warm_start = r.Bool(o["predict_warm_start"], f + ".predict_warm_start");
     if (o.contains("excluded_markers")) {
       for (const json& n : r.Array(o["excluded_markers"], f + ".excluded_markers")) {
         k.excluded_markers.push_back(r.String(n, f + ".excluded_markers"));
