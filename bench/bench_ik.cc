@@ -3,9 +3,9 @@
 // second (wall and CPU), converged frames, mean marker RMS and mean 3D
 // vertebral error against the phantom's truth, and the frame-rate ratio.
 //
-//   bench_ik [--frames N] [--seed S] [--lambda L] [--ipopt-tol T]...
-//            [--reference-tol T] [--peer-accuracy A]... [--no-predict]
-//            [--ipopt-option "NAME VALUE"]...
+//   bench_ik [--frames N] [--seed S] [--lambda L] [--temporal-sd S]
+//            [--ipopt-tol T]... [--reference-tol T] [--peer-accuracy A]...
+//            [--no-peer] [--no-predict] [--ipopt-option "NAME VALUE"]...
 //
 // The trial: the phantom of seed S (3 = share/examples/phantom01), its
 // back-surface scan and radio-opaque markers, and MakeLateralBendingTrial at
@@ -13,7 +13,8 @@
 // with its soft-tissue artefact, noise, missing samples and gap. The avatar
 // is BuildAvatar with spine-avatar's defaults (18 rigged skin markers); both
 // solvers get the same avatar, markers, weights, exclusions, regularisation
-// and warm-start rule. Default N = 6000 (the trial, several
+// and warm-start rule, and the same temporal prior (--temporal-sd, mm or
+// mrad per sqrt(s); default spine-ik's MarkerIkOptions). Default N = 6000 (the trial, several
 // minutes); ctest runs only `--frames 30` as a smoke test (not timed).
 #include <algorithm>
 #include <chrono>
@@ -58,6 +59,7 @@ struct Run {
 template <typename Solver>
 Run Solve(const std::string& name, Solver& solver, const std::vector<spine::MarkerFrame>& measured,
           const spine::PhantomMarkerTrial& trial) {
+  solver.SetFrameRate(kRate_Hz);
   Run run;
   run.name = name;
   run.frames = static_cast<int>(measured.size());
@@ -135,6 +137,7 @@ int main(int argc, char** argv) {
   int frames = 6000;
   uint64_t seed = 3;
   bool predict = true;
+  bool run_peer = true;
   spine::MarkerIkOptions options;  // spine-avatar's ik_options
   double reference_tolerance = 1e-10;
   std::vector<double> accuracies, tolerances;
@@ -155,6 +158,10 @@ int main(int argc, char** argv) {
       accuracies.push_back(std::atof(argv[++i]));
     } else if (arg == "--ipopt-option" && has_value) {
       options.ipopt_extra_options += std::string(argv[++i]) + "\n";
+    } else if (arg == "--temporal-sd" && has_value) {
+      options.temporal_sd_per_sqrt_s = std::atof(argv[++i]);
+    } else if (arg == "--no-peer") {
+      run_peer = false;
     } else if (arg == "--no-predict") {
       predict = false;
     } else {
@@ -167,6 +174,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   options.predict_warm_start = predict;
+  if (std::string error; !options.IsValid(&error)) {
+    std::fprintf(stderr, "bench_ik: %s\n", error.c_str());
+    return 2;
+  }
   // Simbody's default accuracy, OpenSim's IK tool default (1e-5) and the
   // settings around them.
   if (accuracies.empty()) accuracies = {1e-3, 1e-4, 1e-5, 1e-6};
@@ -203,15 +214,22 @@ int main(int argc, char** argv) {
   }
   const spine::AvatarModel model(phantom.patient, stiffness, avatar.avatar_markers);
   const std::vector<spine::MarkerFrame> measured = spine::MatchTrialMarkers(model, trial.trial);
+  char temporal_text[96] = "off";
+  if (options.temporal_sd_per_sqrt_s > 0.0) {
+    std::snprintf(temporal_text, sizeof temporal_text,
+                  "%.3g mm (mrad) per sqrt(s), %.3g per frame", options.temporal_sd_per_sqrt_s,
+                  options.temporal_sd_per_sqrt_s / std::sqrt(kRate_Hz));
+  }
+  const std::string temporal = temporal_text;
   int skin = 0;
   for (const auto& m : model.markers()) skin += !m.attachment.IsRigid();
   std::printf(
       "phantom seed %llu (%s), avatar of spine-avatar (%d markers, %d skin); %d frames at %.0f Hz, "
       "one lateral-bending cycle, soft-tissue artefact up to %.1f mm, noise %.1f mm, %d missing "
-      "samples; lambda %.1e m^2/J; warm start: %s; 1 thread\n\n",
+      "samples; lambda %.1e m^2/J; temporal prior %s; warm start: %s; 1 thread\n\n",
       static_cast<unsigned long long>(seed), phantom.patient.id.c_str(), model.num_markers(), skin,
       frames, kRate_Hz, 1e3 * trial.max_artefact_m, 1e3 * trial_options.noise_sd_m,
-      trial.missing_samples, options.lambda_m2_per_J,
+      trial.missing_samples, options.lambda_m2_per_J, temporal.c_str(),
       predict ? "constant-velocity predictor with fallback" : "previous frame");
   std::printf(
       "| solver | fps wall | fps CPU | ms/frame | converged | it/frame | predicted | marker RMS "
@@ -237,6 +255,7 @@ int main(int argc, char** argv) {
     Print(ipopt_runs.back(), &reference);
   }
   std::vector<Run> peer_runs;
+  if (!run_peer) accuracies.clear();
   for (double accuracy : accuracies) {
     spine::AssemblerIkSolver peer(model, options, accuracy);
     std::snprintf(name, sizeof name, "Assembler, accuracy %.0e", accuracy);

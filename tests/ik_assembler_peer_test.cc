@@ -60,6 +60,22 @@ TEST(AssemblerIkPeer, RegularisationGradientMatchesFiniteDifferences) {
   EXPECT_LT(peer.CheckRegularisationGradient(KnownPose(model)), 1e-9);
 }
 
+TEST(AssemblerIkPeer, TemporalPriorGradientMatchesFiniteDifferences) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  MarkerIkOptions options;
+  options.temporal_sd_per_sqrt_s = 1.0;
+  AssemblerIkSolver peer(model, options);
+  const AvatarPose pose = KnownPose(model);
+  AvatarPose prior = LateralBendingPose(model, 0.2);
+  prior.X_G_P.linear() = ExpSO3(Eigen::Vector3d(-0.03, 0.02, 0.05)) * pose.X_G_P.linear();
+  prior.X_G_P.translation() = pose.X_G_P.translation() + Eigen::Vector3d(0.004, 0.002, -0.003);
+  // c = 1: gradient entries are O(0.1) (0.05 rad, 4 mm differences).
+  EXPECT_LT(peer.CheckTemporalPriorGradient(pose, prior, 1.0), 1e-9);
+  options.temporal_sd_per_sqrt_s = 0.0;
+  AssemblerIkSolver off(model, options);
+  EXPECT_THROW(off.CheckTemporalPriorGradient(pose, prior, 1.0), std::logic_error);
+}
+
 // 18 markers near T1, T4, T7, T10 and L3: 54 observations for 108 freedoms,
 // so the regularisation decides most of the pose; both solvers minimise the
 // same objective from the same start.
@@ -128,6 +144,48 @@ TEST(AssemblerIkPeer, SkinMarkersReachTheSameOptimumAsIpopt) {
   EXPECT_LT(MaxBodyRotationDifference(a.X_G_B, b.X_G_B), 5e-6);
 }
 
+// The temporal prior as the peer's extra AssemblyCondition: the same
+// objective, so from the same previous solution a noisy frame reaches the
+// same optimum, which the prior pulls measurably away from the prior-free one.
+TEST(AssemblerIkPeer, TemporalPriorReachesTheSameOptimumAsIpopt) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarPose previous = KnownPose(model);
+  AvatarPose truth = previous;
+  truth.r_F_rad[4].x() += 0.004;
+  truth.r_F_rad[10].y() -= 0.003;
+  truth.X_G_P.translation() += Eigen::Vector3d(0.0005, -0.0003, 0.0002);
+  MarkerFrame measured = model.CalcMarkerPositions(model.CalcBodyFrames(truth));
+  for (size_t i = 0; i < measured.size(); ++i)
+    measured[i] += 1e-3 * Eigen::Vector3d(std::sin(3.1 * i), std::cos(1.7 * i), std::sin(0.9 * i + 1.0));
+  measured[5] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  MarkerIkOptions options;
+  options.tolerance = 1e-10;
+  options.temporal_sd_per_sqrt_s = 1.0;
+  AvatarIkSolver ipopt(model, options);
+  AssemblerIkSolver peer(model, options, 1e-11);
+  ipopt.SetFrameRate(100.0);
+  peer.SetFrameRate(100.0);
+  ipopt.SetPreviousSolution(previous);
+  peer.SetPreviousSolution(previous);
+  const IkFrameResult a = ipopt.SolveFrame(measured);
+  const IkFrameResult b = peer.SolveFrame(measured);
+  ASSERT_EQ(a.status, IkFrameStatus::kConverged) << a.message;
+  ASSERT_EQ(b.status, IkFrameStatus::kConverged) << b.message;
+  EXPECT_GT(a.temporal_cost_m2, 0.01 * a.objective_m2);
+  EXPECT_NEAR(a.temporal_cost_m2, b.temporal_cost_m2, 1e-6 * a.temporal_cost_m2);
+  EXPECT_NEAR(a.objective_m2, b.objective_m2, 1e-8 * a.objective_m2)
+      << "Ipopt " << a.objective_m2 << " m^2, Assembler " << b.objective_m2 << " m^2";
+  EXPECT_LT(MaxBodyPositionDifference(a.X_G_B, b.X_G_B), 0.5e-6);
+  EXPECT_LT(MaxBodyRotationDifference(a.X_G_B, b.X_G_B), 5e-6);
+  // Without the prior the optimum is elsewhere (the term is not idle).
+  options.temporal_sd_per_sqrt_s = 0.0;
+  AvatarIkSolver free_ipopt(model, options);
+  free_ipopt.SetWarmStart(previous);
+  const IkFrameResult c = free_ipopt.SolveFrame(measured);
+  ASSERT_EQ(c.status, IkFrameStatus::kConverged) << c.message;
+  EXPECT_GT(MaxBodyPositionDifference(a.X_G_B, c.X_G_B), 0.2e-3);
+}
+
 // The peer starts each frame by the same rule as the Ipopt IK (IkWarmStart):
 // on noise-free constant-velocity frames the third starts from the
 // extrapolation.
@@ -135,6 +193,7 @@ TEST(AssemblerIkPeer, UsesTheSameWarmStartPredictor) {
   const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-6;
+  options.temporal_sd_per_sqrt_s = 0.0;  // the predictor alone
   AssemblerIkSolver peer(model, options, 1e-6);
   AvatarIkSolver ipopt(model, options);
   for (double s : {1.0, 2.0, 3.0}) {

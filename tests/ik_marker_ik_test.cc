@@ -1,5 +1,7 @@
 #include "ik/marker_ik.h"
 
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <random>
 
@@ -9,6 +11,7 @@
 #include "ik/avatar_marker_sets.h"
 #include "ik/marker_ik_objective.h"
 #include "ik/synthetic_motion.h"
+#include "io/avatar_file.h"
 #include "io/patient_json.h"
 #include "test_support.h"
 
@@ -128,6 +131,129 @@ TEST(MarkerIkObjective, GradientAndJacobianMatchCentralDifferences) {
     }
   }
   EXPECT_LT((hessian - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
+
+  // The temporal prior c |x - x_prior|^2 toward a pose away from x (joints
+  // and pelvis): gradient against central differences, Hessian + 2 c I.
+  AvatarPose prior = KnownPose(model);
+  prior.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.01, 0.02, -0.015)) * start.X_G_P.linear();
+  prior.X_G_P.translation() = start.X_G_P.translation() + Eigen::Vector3d(0.003, -0.002, 0.001);
+  const double c = TemporalPriorWeight(1.0, 100.0, 1);  // sigma = 0.1 mm (mrad) per frame
+  EXPECT_DOUBLE_EQ(c, 100.0);
+  const double f_without = objective.Evaluate(x);
+  objective.SetTemporalPrior(objective.Pack(prior), c);
+  Eigen::VectorXd gradient_t;
+  Eigen::MatrixXd hessian_t;
+  const double f_with = objective.Evaluate(x, &gradient_t, &hessian_t);
+  for (int i = 0; i < kNumIkVariables; ++i) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += kStep;
+    xm[i] -= kStep;
+    fd_gradient[i] = (objective.Evaluate(xp) - objective.Evaluate(xm)) / (2.0 * kStep);
+  }
+  const double gt_scale = gradient_t.cwiseAbs().maxCoeff();
+  EXPECT_GT((gradient_t - gradient).cwiseAbs().maxCoeff(), 0.1 * gt_scale);  // the term matters
+  EXPECT_LT((gradient_t - fd_gradient).cwiseAbs().maxCoeff(), 1e-7 * gt_scale);
+  expected.diagonal().array() += 2.0 * c;
+  EXPECT_LT((hessian_t - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
+  // The term is c |x - x_prior|^2; with the pelvis base at the prior's
+  // pelvis it is CalcTemporalPriorCost (geodesic pelvis rotation) exactly.
+  EXPECT_NEAR(f_with - f_without, c * (x - objective.Pack(prior)).squaredNorm(), 1e-12 * f_with);
+  const AvatarPose at_x = objective.Unpack(x);
+  objective.SetPelvisBase(prior.X_G_P);
+  const Eigen::VectorXd x_rebased = objective.Pack(at_x);
+  const Eigen::VectorXd x_prior = objective.Pack(prior);
+  EXPECT_LT(x_prior.tail<6>().norm(), 1e-15);
+  objective.SetTemporalPrior(x_prior, c);
+  const double with_rebased = objective.Evaluate(x_rebased);
+  objective.SetTemporalPrior(x_prior, 0.0);
+  const double cost = CalcTemporalPriorCost(at_x, prior, c);
+  EXPECT_GT(cost, 0.1 * f_without);
+  EXPECT_NEAR(with_rebased - objective.Evaluate(x_rebased), cost, 1e-10 * cost);
+}
+
+// sigma = sd sqrt(n / rate): the weight 1 / sigma^2 (mm, mrad) in m^2 per
+// m^2 or rad^2; a random walk's variance grows with the elapsed time.
+TEST(MarkerIk, TemporalPriorWeightFollowsTheRandomWalk) {
+  EXPECT_DOUBLE_EQ(TemporalPriorWeight(2.0, 100.0, 1), 1.0 / (0.2 * 0.2));
+  EXPECT_DOUBLE_EQ(TemporalPriorWeight(2.0, 100.0, 4), 1.0 / (0.4 * 0.4));
+  EXPECT_DOUBLE_EQ(TemporalPriorWeight(2.0, 400.0, 4), 1.0 / (0.2 * 0.2));
+  EXPECT_EQ(TemporalPriorWeight(0.0, 100.0, 1), 0.0);
+  EXPECT_EQ(TemporalPriorWeight(2.0, 0.0, 1), 0.0);
+  // 1 mm of joint translation from the prior at sigma = 0.5 mm: (1 / 0.5)^2 mm^2.
+  AvatarPose a, b;
+  b.d_F_m[3].x() = 1e-3;
+  EXPECT_NEAR(CalcTemporalPriorCost(b, a, 1.0 / (0.5 * 0.5)), 4e-6, 1e-18);
+  // A pelvis turn of 2 mrad about any axis: the geodesic angle.
+  b = a;
+  b.X_G_P.linear() = ExpSO3(Eigen::Vector3d(1.2e-3, -1.6e-3, 0.0));
+  EXPECT_NEAR(CalcTemporalPriorCost(b, a, 1.0), 4e-6, 1e-15);
+
+  IkWarmStart warm(a);
+  EXPECT_EQ(warm.TemporalWeight(1.0, 100.0), 0.0);  // no solution yet
+  warm.Solved(a);
+  EXPECT_DOUBLE_EQ(warm.TemporalWeight(1.0, 100.0), 100.0);
+  warm.NotSolved();
+  warm.NotSolved();
+  EXPECT_EQ(warm.frames_since_solution(), 3);
+  EXPECT_DOUBLE_EQ(warm.TemporalWeight(1.0, 100.0), 100.0 / 3.0);
+  warm.Reset(a);
+  EXPECT_EQ(warm.TemporalWeight(1.0, 100.0), 0.0);
+  warm.ResetToSolution(a);
+  EXPECT_DOUBLE_EQ(warm.TemporalWeight(1.0, 100.0), 100.0);
+}
+
+// A static pose seen through 1 mm noise: every frame's optimum of equation
+// (1) moves with the noise about the noise-free frame's optimum (itself off
+// the truth by the regularisation's bias); the temporal prior averages over
+// frames, so the vertebrae scatter far less about that optimum.
+TEST(MarkerIk, TemporalPriorAveragesNoiseOnAStaticPose) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarPose truth = KnownPose(model);
+  MarkerIkOptions off;
+  off.temporal_sd_per_sqrt_s = 0.0;
+  MarkerIkOptions tight;
+  tight.tolerance = 1e-10;
+  AvatarIkSolver noise_free(model, tight);
+  noise_free.SetWarmStart(truth);
+  const IkFrameResult optimum = noise_free.SolveFrame(MarkersAt(model, truth));
+  ASSERT_TRUE(optimum.IsSolutionUsable()) << optimum.message;
+  const AvatarBodyFrames& X_truth = optimum.X_G_B;
+  MarkerIkOptions on;
+  ASSERT_EQ(on.temporal_sd_per_sqrt_s, 15.0);  // the default
+  AvatarIkSolver plain(model, off), smooth(model, on);
+  // A first frame needs no rate; the next, with a previous solution, does.
+  EXPECT_TRUE(smooth.SolveFrame(MarkersAt(model, truth, 1e-3, 1)).IsSolutionUsable());
+  EXPECT_EQ(smooth.SolveFrame(MarkersAt(model, truth, 1e-3, 2)).status, IkFrameStatus::kInvalidInput);
+  plain.SetFrameRate(100.0);
+  smooth.SetFrameRate(100.0);
+  plain.SetWarmStart(truth);
+  smooth.SetWarmStart(truth);
+  // The prior's pose starts at the first frame's solution and forgets it
+  // over ~1/gain frames: the scatter is counted after kBurnIn frames.
+  constexpr int kFrames = 80, kBurnIn = 20;
+  double error_plain = 0.0, error_smooth = 0.0;
+  for (int f = 0; f < kFrames; ++f) {
+    const MarkerFrame frame = MarkersAt(model, truth, 1e-3, 100 + f);
+    const IkFrameResult a = plain.SolveFrame(frame);
+    const IkFrameResult b = smooth.SolveFrame(frame);
+    ASSERT_TRUE(a.IsSolutionUsable() && b.IsSolutionUsable()) << a.message << b.message;
+    EXPECT_EQ(a.temporal_cost_m2, 0.0);
+    if (f == 0) {
+      EXPECT_EQ(b.temporal_cost_m2, 0.0);  // no previous solution after SetWarmStart
+      continue;
+    }
+    EXPECT_GT(b.temporal_cost_m2, 0.0);
+    EXPECT_NEAR(b.objective_m2, b.marker_cost_m2 + on.lambda_m2_per_J * b.model_energy_J + b.temporal_cost_m2,
+                1e-12);
+    if (f < kBurnIn) continue;
+    for (int v = 0; v < kNumVertebrae; ++v) {
+      error_plain += (a.X_G_B[v].translation() - X_truth[v].translation()).norm();
+      error_smooth += (b.X_G_B[v].translation() - X_truth[v].translation()).norm();
+    }
+  }
+  // sigma = 1 mm (mrad) a frame against 1 mm marker noise on 18 markers:
+  // 22% less scatter (mean 0.74 vs 0.95 mm over 60 frames x 17 vertebrae).
+  EXPECT_LT(error_smooth, 0.85 * error_plain) << "plain " << error_plain << ", smooth " << error_smooth;
 }
 
 TEST(MarkerIk, RecoversAPosedAvatarFromThreeMarkersPerBody) {
@@ -135,6 +261,7 @@ TEST(MarkerIk, RecoversAPosedAvatarFromThreeMarkersPerBody) {
   const AvatarPose truth = KnownPose(model);
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-12;
+  options.temporal_sd_per_sqrt_s = 0.0;  // recovery of each frame on its own
   AvatarIkSolver solver(model, options);
   const IkFrameResult r = solver.SolveFrame(MarkersAt(model, truth));
   ASSERT_EQ(r.status, IkFrameStatus::kConverged) << r.message;
@@ -289,12 +416,40 @@ TEST(MarkerIk, WarmStartExtrapolatesAtConstantVelocityAndFallsBack) {
   // frame starts from the extrapolation, which is already the solution.
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-12;
+  options.temporal_sd_per_sqrt_s = 0.0;  // the predictor alone
   AvatarIkSolver solver(model, options);
   for (double s : {1.0, 2.0}) ASSERT_TRUE(solver.SolveFrame(MarkersAt(model, pose_at(s))).IsSolutionUsable());
   const IkFrameResult third = solver.SolveFrame(MarkersAt(model, pose_at(3.0)));
   EXPECT_EQ(solver.num_predicted_starts(), 1);
   EXPECT_TRUE(third.IsSolutionUsable()) << third.message;
   EXPECT_LT(third.marker_max_m, 1e-5);
+}
+
+// avatar.json carries the temporal prior; a file without the key (written
+// before it existed) is read with the prior off, as it was solved then.
+TEST(MarkerIk, AvatarFileKeepsTheTemporalPriorAndOldFilesKeepItOff) {
+  const std::string dir = testing::MakeTempDir("ik_temporal_avatar");
+  AvatarFile a;
+  a.patient_id = "example01";
+  a.patient_path = testing::ExamplePatientDir();
+  a.stiffness_path = DefaultAvatarStiffnessPath();
+  a.markers = MakeRadioOpaqueMarkerSet();
+  a.ik_options.temporal_sd_per_sqrt_s = 2.5;
+  std::string text = AvatarFileToJson(a, "test");
+  std::ofstream(dir + "/on.json") << text;
+  EXPECT_DOUBLE_EQ(ReadAvatarFile(dir + "/on.json").ik_options.temporal_sd_per_sqrt_s, 2.5);
+  const std::string key = "\"temporal_sd_per_sqrt_s\": 2.5";
+  const size_t at = text.find(key);
+  ASSERT_NE(at, std::string::npos) << text.substr(text.find("ik_options"));
+  std::string old = text;
+  old.replace(at, key.size(), "\"temporal_unused\": 0");
+  std::ofstream(dir + "/old.json") << old;
+  EXPECT_EQ(ReadAvatarFile(dir + "/old.json").ik_options.temporal_sd_per_sqrt_s, 0.0);
+  std::string bad = text;
+  bad.replace(at, key.size(), "\"temporal_sd_per_sqrt_s\": -1");
+  std::ofstream(dir + "/bad.json") << bad;
+  EXPECT_THROW(ReadAvatarFile(dir + "/bad.json"), std::exception);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(MarkerIk, OptionsValidation) {
@@ -309,6 +464,12 @@ TEST(MarkerIk, OptionsValidation) {
   EXPECT_FALSE(options.IsValid(&error));
   options = MarkerIkOptions();
   options.tolerance = 0.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  options = MarkerIkOptions();
+  options.temporal_sd_per_sqrt_s = -1.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("temporal_sd_per_sqrt_s"), std::string::npos);
+  options.temporal_sd_per_sqrt_s = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(options.IsValid(&error));
   options = MarkerIkOptions();
   options.excluded_markers = {"no_such_marker"};

@@ -98,6 +98,99 @@ class JointRegularisation : public SimTK::AssemblyCondition {
   double scale_ = 1.0;
 };
 
+/// The temporal prior T = c (sum_j |r_j - r'_j|^2 + |d_j - d'_j|^2 +
+/// |Log(R_GP R'_GP^T)|^2 + |p_GP - p'_GP|^2) toward the previous solution
+/// (CalcTemporalPriorCost, the Ipopt IK's term), times the same scale as the
+/// regularisation. Gradient: per joint as JointRegularisation's (dT/du =
+/// (J_l^-T(r) dT/dr, dT/dd)); the pelvis mobilizer's F is the reference
+/// pelvis frame, so a rotation e of M in F turns the pelvis by R_GPref e in
+/// G and changes delta = Log(R_GP R'^T) by J_l^-1(delta) R_GPref e, and v_FM
+/// moves p_GP by R_GPref v_FM: dT/du = R_GPref^T (J_l^-T(delta) dT/ddelta,
+/// dT/dp). Then N^-T over the free q's.
+class TemporalPrior : public SimTK::AssemblyCondition {
+ public:
+  TemporalPrior(std::array<SimTK::MobilizedBodyIndex, kNumAvatarJoints> child,
+                SimTK::MobilizedBodyIndex pelvis, const Eigen::Matrix3d& R_G_Pref)
+      : SimTK::AssemblyCondition("avatar temporal prior"),
+        child_(child),
+        pelvis_(pelvis),
+        R_G_Pref_(R_G_Pref) {}
+
+  void Set(const AvatarPose& prior, double weight) {
+    prior_ = prior;
+    weight_ = weight;
+  }
+  void set_scale(double scale) { scale_ = scale; }
+
+  int calcGoal(const SimTK::State& state, SimTK::Real& goal) const override {
+    goal = weight_ > 0.0 ? scale_ * CalcTemporalPriorCost(Pose(state), prior_, weight_) : 0.0;
+    return 0;
+  }
+
+  int calcGoalGradient(const SimTK::State& state, SimTK::Vector& gradient) const override {
+    const SimTK::SimbodyMatterSubsystem& matter = getMatterSubsystem();
+    SimTK::Vector dT_du(state.getNU(), 0.0);
+    const double c = 2.0 * scale_ * weight_;
+    auto put = [&](const SimTK::MobilizedBody& mobod, const Eigen::Vector3d& g_w,
+                   const Eigen::Vector3d& g_v) {
+      const int u0 = mobod.getFirstUIndex(state);
+      for (int k = 0; k < 3; ++k) {
+        dT_du[u0 + k] = g_w[k];
+        dT_du[u0 + 3 + k] = g_v[k];
+      }
+    };
+    if (weight_ > 0.0) {
+      for (int j = 0; j < kNumAvatarJoints; ++j) {
+        const SimTK::MobilizedBody& mobod = matter.getMobilizedBody(child_[j]);
+        const SimTK::Transform X_FM = mobod.getMobilizerTransform(state);
+        const Eigen::Vector3d r = LogSO3(ToEigen(X_FM.R()));
+        const Eigen::Vector3d d = ToEigen(X_FM.p());
+        put(mobod, InverseLeftJacobianSO3(r).transpose() * (c * (r - prior_.r_F_rad[j])),
+            c * (d - prior_.d_F_m[j]));
+      }
+      const SimTK::MobilizedBody& pelvis = matter.getMobilizedBody(pelvis_);
+      const Eigen::Isometry3d X_G_P = ToEigen(pelvis.getBodyTransform(state));
+      const Eigen::Vector3d delta =
+          LogSO3(X_G_P.linear() * prior_.X_G_P.linear().transpose());
+      put(pelvis, R_G_Pref_.transpose() * InverseLeftJacobianSO3(delta).transpose() * (c * delta),
+          R_G_Pref_.transpose() * (c * (X_G_P.translation() - prior_.X_G_P.translation())));
+    }
+    SimTK::Vector dT_dq(state.getNQ());
+    matter.multiplyByNInv(state, true, dT_du, dT_dq);
+    gradient.resize(getNumFreeQs());
+    for (SimTK::Assembler::FreeQIndex fx(0); fx < getNumFreeQs(); ++fx) {
+      gradient[fx] = dT_dq[getQIndexOfFreeQ(fx)];
+    }
+    return 0;
+  }
+
+  int NumFreeQs() const { return getNumFreeQs(); }
+  SimTK::QIndex QOfFreeQ(int fx) const {
+    return getQIndexOfFreeQ(SimTK::Assembler::FreeQIndex(fx));
+  }
+
+ private:
+  // The joint coordinates and pelvis frame of the state.
+  AvatarPose Pose(const SimTK::State& state) const {
+    const SimTK::SimbodyMatterSubsystem& matter = getMatterSubsystem();
+    AvatarPose pose;
+    for (int j = 0; j < kNumAvatarJoints; ++j) {
+      const SimTK::Transform X_FM = matter.getMobilizedBody(child_[j]).getMobilizerTransform(state);
+      pose.r_F_rad[j] = LogSO3(ToEigen(X_FM.R()));
+      pose.d_F_m[j] = ToEigen(X_FM.p());
+    }
+    pose.X_G_P = ToEigen(matter.getMobilizedBody(pelvis_).getBodyTransform(state));
+    return pose;
+  }
+
+  std::array<SimTK::MobilizedBodyIndex, kNumAvatarJoints> child_;
+  SimTK::MobilizedBodyIndex pelvis_;
+  Eigen::Matrix3d R_G_Pref_;
+  AvatarPose prior_;
+  double weight_ = 0.0;
+  double scale_ = 1.0;
+};
+
 /// The Markers goal for markers that are weighted body points (skin markers,
 /// MarkerAttachment), with SimTK::Markers' normalisation: goal = (1/2)
 /// sum_i w_i |m_i - o_i|^2 / sum_i w_i over the markers with a finite
@@ -227,6 +320,11 @@ struct AssemblerIkSolver::Impl {
     }
     regularisation = new JointRegularisation(model, child, options.lambda_m2_per_J);
     assembler->adoptAssemblyGoal(regularisation);
+    if (options.temporal_sd_per_sqrt_s > 0.0) {
+      temporal = new TemporalPrior(child, bodies[kAvatarPelvis],
+                                   model.reference_frames()[kAvatarPelvis].linear());
+      assembler->adoptAssemblyGoal(temporal);
+    }
     assembler->setAccuracy(accuracy);
     SetWarmStart(model.ReferencePose());
   }
@@ -301,6 +399,7 @@ struct AssemblerIkSolver::Impl {
       blended->SetObservations(measured);
     }
     regularisation->set_scale(weight_sum > 0.0 ? 0.5 / weight_sum : 1.0);
+    if (temporal) temporal->set_scale(weight_sum > 0.0 ? 0.5 / weight_sum : 1.0);
     return used;
   }
 
@@ -316,6 +415,8 @@ struct AssemblerIkSolver::Impl {
   SimTK::Markers* markers = nullptr;              // owned by the assembler (rigid markers)
   BlendedMarkers* blended = nullptr;              // owned by the assembler (otherwise)
   JointRegularisation* regularisation = nullptr;  // owned by the assembler
+  TemporalPrior* temporal = nullptr;              // owned by the assembler (if on)
+  double rate_Hz = 0.0;
   IkWarmStart warm{AvatarPose()};
   int predicted_starts = 0;
   bool assembled_once = false;
@@ -333,15 +434,30 @@ AssemblerIkSolver::AssemblerIkSolver(const AvatarModel& model, const MarkerIkOpt
 AssemblerIkSolver::~AssemblerIkSolver() = default;
 
 void AssemblerIkSolver::SetWarmStart(const AvatarPose& pose) { impl_->SetWarmStart(pose); }
+void AssemblerIkSolver::SetPreviousSolution(const AvatarPose& pose) {
+  impl_->SetWarmStart(pose);
+  impl_->warm.ResetToSolution(pose);
+}
+void AssemblerIkSolver::SetFrameRate(double rate_Hz) { impl_->rate_Hz = rate_Hz; }
 
 IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
   Impl& s = *impl_;
   IkFrameResult result;
   if (!CheckFrameSize(s.model, measured, &result)) return result;
+  if (s.temporal && s.warm.has_solution() && !(s.rate_Hz > 0.0)) {
+    result.status = IkFrameStatus::kInvalidInput;
+    result.message = "the temporal prior needs the frame rate (SetFrameRate)";
+    return result;
+  }
   const int used = s.SetFrame(measured);
+  // The same temporal prior as the Ipopt IK: toward the last solution.
+  const double temporal_weight = s.warm.TemporalWeight(s.options.temporal_sd_per_sqrt_s, s.rate_Hz);
+  const AvatarPose prior = s.warm.last();
+  if (s.temporal) s.temporal->Set(prior, temporal_weight);
   if (used < s.options.min_markers) {
     EvaluateIkFrame(s.model, s.warm.last(), measured, s.weights, s.options.lambda_m2_per_J,
                     &result);
+    result.temporal_cost_m2 = 0.0;  // the pose is the prior's
     result.status = IkFrameStatus::kTooFewMarkers;
     result.message = std::to_string(used) + " usable markers, at least " +
                      std::to_string(s.options.min_markers) + " needed: frame not solved";
@@ -353,7 +469,8 @@ IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
   if (s.options.warm_start) {
     bool predicted = false;
     const AvatarPose start = s.warm.Start(s.model, measured, s.weights, s.options.lambda_m2_per_J,
-                                          s.options.predict_warm_start, &predicted);
+                                          s.options.predict_warm_start, &predicted,
+                                          temporal_weight);
     if (predicted) {
       s.SetStartPose(start);
       ++s.predicted_starts;
@@ -376,6 +493,8 @@ IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
   result.iterations = s.assembler->getNumGoalGradientEvals();
   const AvatarPose pose = s.model.CalcPose(s.Frames(s.assembler->getInternalState()));
   EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);
+  result.temporal_cost_m2 = CalcTemporalPriorCost(pose, prior, temporal_weight);
+  result.objective_m2 += result.temporal_cost_m2;
   if (result.status == IkFrameStatus::kConverged) {
     s.warm.Solved(pose);
   } else {
@@ -387,6 +506,9 @@ IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
 int AssemblerIkSolver::num_predicted_starts() const { return impl_->predicted_starts; }
 
 IkTrialResult AssemblerIkSolver::SolveTrial(const MarkerTrial& trial) {
+  impl_->rate_Hz = TrialFrameRate(trial);
+  if (impl_->temporal && !(impl_->rate_Hz > 0.0))
+    throw std::invalid_argument("the temporal prior needs the trial's frame rate (DataRate)");
   return SolveMarkerTrial(impl_->model, trial,
                           [this](const MarkerFrame& frame) { return SolveFrame(frame); });
 }
@@ -412,6 +534,36 @@ double AssemblerIkSolver::CheckRegularisationGradient(const AvatarPose& pose) {
     state.updQ()[qx] = q0 - kStep;
     s.system.realize(state, SimTK::Stage::Position);
     s.regularisation->calcGoal(state, goal_minus);
+    state.updQ()[qx] = q0;
+    worst = std::max(worst, std::abs(analytic[fx] - (goal_plus - goal_minus) / (2.0 * kStep)));
+  }
+  s.system.realize(state, SimTK::Stage::Position);
+  return worst;
+}
+
+double AssemblerIkSolver::CheckTemporalPriorGradient(const AvatarPose& pose, const AvatarPose& prior,
+                                                     double weight) {
+  Impl& s = *impl_;
+  if (!s.temporal) throw std::logic_error("CheckTemporalPriorGradient: the temporal prior is off");
+  s.SetWarmStart(pose);
+  s.temporal->Set(prior, weight);
+  s.temporal->set_scale(1.0);
+  SimTK::State state = s.assembler->getInternalState();
+  s.system.realize(state, SimTK::Stage::Position);
+  SimTK::Vector analytic;
+  s.temporal->calcGoalGradient(state, analytic);
+  constexpr double kStep = 1e-6;
+  double worst = 0.0;
+  for (int fx = 0; fx < s.temporal->NumFreeQs(); ++fx) {
+    const SimTK::QIndex qx = s.temporal->QOfFreeQ(fx);
+    const double q0 = state.getQ()[qx];
+    double goal_plus, goal_minus;
+    state.updQ()[qx] = q0 + kStep;
+    s.system.realize(state, SimTK::Stage::Position);
+    s.temporal->calcGoal(state, goal_plus);
+    state.updQ()[qx] = q0 - kStep;
+    s.system.realize(state, SimTK::Stage::Position);
+    s.temporal->calcGoal(state, goal_minus);
     state.updQ()[qx] = q0;
     worst = std::max(worst, std::abs(analytic[fx] - (goal_plus - goal_minus) / (2.0 * kStep)));
   }

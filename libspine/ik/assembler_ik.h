@@ -24,8 +24,9 @@ inline constexpr double kDefaultAssemblerAccuracy = 1e-9;
 /// model must outlive it.
 class AssemblerIkSolver {
  public:
-  /// Uses lambda, the weights, the excluded markers, min_markers and the
-  /// warm-start options of `options` (Ipopt's tolerance and iteration limit
+  /// Uses lambda, the weights, the excluded markers, min_markers, the
+  /// temporal prior (an extra AssemblyCondition, the same term as the Ipopt
+  /// IK's) and the warm-start options of `options` (Ipopt's tolerance and iteration limit
   /// do not apply). Rigid markers only: SimTK::Markers; any skin marker: a
   /// custom goal of weighted body points with Markers' normalisation.
   /// @throws std::invalid_argument if the options are invalid or name a
@@ -45,6 +46,11 @@ class AssemblerIkSolver {
 
   /// Sets the Assembler's internal state to `pose` (reinitializes it).
   void SetWarmStart(const AvatarPose& pose);
+  /// SetWarmStart, as if the previous frame had been solved to `pose` (the
+  /// temporal prior, if on, pulls the next frame toward it).
+  void SetPreviousSolution(const AvatarPose& pose);
+  /// Frame rate of SolveFrame's frames (the temporal prior's time step).
+  void SetFrameRate(double rate_Hz);
   /// Frames (since construction) that started from the extrapolation.
   int num_predicted_starts() const;
 
@@ -52,6 +58,9 @@ class AssemblerIkSolver {
   /// condition's goal gradient over the Assembler's free q's at `pose`, for
   /// the current frame's scaling (a self-check of the peer).
   double CheckRegularisationGradient(const AvatarPose& pose);
+  /// The same for the temporal prior's condition toward `prior` with weight
+  /// c (scale 1). Needs the temporal prior on in the options.
+  double CheckTemporalPriorGradient(const AvatarPose& pose, const AvatarPose& prior, double weight);
 
  private:
   struct Impl;

@@ -168,6 +168,10 @@ bool MarkerIkOptions::IsValid(std::string* error) const {
                   std::to_string(weight));
     }
   }
+  if (!std::isfinite(temporal_sd_per_sqrt_s) || temporal_sd_per_sqrt_s < 0.0) {
+    return fail("temporal_sd_per_sqrt_s must be finite and >= 0 (0 = off), got " +
+                std::to_string(temporal_sd_per_sqrt_s));
+  }
   if (min_markers < 1) return fail("min_markers must be >= 1");
   if (!(tolerance > 0.0) || !std::isfinite(tolerance))
     return fail("tolerance must be positive and finite");
@@ -280,6 +284,32 @@ double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose, const M
   return f;
 }
 
+double TemporalPriorWeight(double sd_per_sqrt_s, double rate_Hz, int frames_elapsed) {
+  if (!(sd_per_sqrt_s > 0.0) || !(rate_Hz > 0.0) || frames_elapsed < 1) return 0.0;
+  // sigma in mm or mrad; T = (1 mm)^2 sum (1e3 dx / sigma)^2 = sum dx^2 / sigma^2 (m^2).
+  const double sigma = sd_per_sqrt_s * std::sqrt(frames_elapsed / rate_Hz);
+  return 1.0 / (sigma * sigma);
+}
+
+double CalcTemporalPriorCost(const AvatarPose& pose, const AvatarPose& prior, double weight) {
+  if (!(weight > 0.0)) return 0.0;
+  double sum = 0.0;
+  for (int j = 0; j < kNumAvatarJoints; ++j) {
+    sum += (pose.r_F_rad[j] - prior.r_F_rad[j]).squaredNorm() +
+           (pose.d_F_m[j] - prior.d_F_m[j]).squaredNorm();
+  }
+  sum += LogSO3(pose.X_G_P.linear() * prior.X_G_P.linear().transpose()).squaredNorm() +
+         (pose.X_G_P.translation() - prior.X_G_P.translation()).squaredNorm();
+  return weight * sum;
+}
+
+double TrialFrameRate(const MarkerTrial& trial) {
+  if (trial.data_rate_Hz > 0.0) return trial.data_rate_Hz;
+  if (trial.times_s.size() >= 2 && trial.times_s[1] > trial.times_s[0])
+    return 1.0 / (trial.times_s[1] - trial.times_s[0]);
+  return 0.0;
+}
+
 AvatarPose ExtrapolatePose(const AvatarPose& a, const AvatarPose& b) {
   AvatarPose pose;
   for (int j = 0; j < kNumAvatarJoints; ++j) {
@@ -295,12 +325,14 @@ AvatarPose ExtrapolatePose(const AvatarPose& a, const AvatarPose& b) {
 
 AvatarPose IkWarmStart::Start(const AvatarModel& model, const MarkerFrame& measured,
                               const std::vector<double>& weights, double lambda_m2_per_J,
-                              bool predict, bool* predicted) const {
+                              bool predict, bool* predicted, double temporal_weight) const {
   if (predicted) *predicted = false;
   if (!predict || !has_velocity_) return last_;
   AvatarPose extrapolated = ExtrapolatePose(before_last_, last_);
+  // The prior's term is 0 at last_ itself.
   const double f_extrapolated =
-      CalcIkObjective(model, extrapolated, measured, weights, lambda_m2_per_J);
+      CalcIkObjective(model, extrapolated, measured, weights, lambda_m2_per_J) +
+      CalcTemporalPriorCost(extrapolated, last_, temporal_weight);
   if (!(f_extrapolated < CalcIkObjective(model, last_, measured, weights, lambda_m2_per_J))) {
     return last_;
   }
@@ -349,6 +381,7 @@ struct AvatarIkSolver::Impl {
   MarkerIkObjective objective;
   IkWarmStart warm;
   int predicted_starts = 0;
+  double rate_Hz = 0.0;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   Ipopt::SmartPtr<MarkerIkNlp> nlp;
   bool initialized = false;
@@ -365,6 +398,10 @@ AvatarIkSolver::~AvatarIkSolver() = default;
 
 const AvatarPose& AvatarIkSolver::warm_start() const { return impl_->warm.last(); }
 void AvatarIkSolver::SetWarmStart(const AvatarPose& pose) { impl_->warm.Reset(pose); }
+void AvatarIkSolver::SetPreviousSolution(const AvatarPose& pose) {
+  impl_->warm.ResetToSolution(pose);
+}
+void AvatarIkSolver::SetFrameRate(double rate_Hz) { impl_->rate_Hz = rate_Hz; }
 const MarkerIkOptions& AvatarIkSolver::options() const { return impl_->options; }
 int AvatarIkSolver::num_predicted_starts() const { return impl_->predicted_starts; }
 
@@ -372,11 +409,20 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
   Impl& s = *impl_;
   IkFrameResult result;
   if (!CheckFrameSize(s.model, measured, &result)) return result;
+  if (s.options.temporal_sd_per_sqrt_s > 0.0 && s.warm.has_solution() && !(s.rate_Hz > 0.0)) {
+    result.status = IkFrameStatus::kInvalidInput;
+    result.message = "the temporal prior needs the frame rate (SetFrameRate)";
+    return result;
+  }
+  // The temporal prior toward the last solution, whose pelvis becomes the
+  // pelvis base: then c |x - x_prior|^2 is CalcTemporalPriorCost exactly.
+  const double temporal_weight = s.warm.TemporalWeight(s.options.temporal_sd_per_sqrt_s, s.rate_Hz);
+  const AvatarPose prior = s.warm.last();
   AvatarPose start;
   if (s.options.warm_start) {
     bool predicted = false;
     start = s.warm.Start(s.model, measured, s.weights, s.options.lambda_m2_per_J,
-                         s.options.predict_warm_start, &predicted);
+                         s.options.predict_warm_start, &predicted, temporal_weight);
     s.predicted_starts += predicted;
   } else {
     start = s.model.ReferencePose();
@@ -385,6 +431,8 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
   s.objective.SetFrame(measured, s.weights, s.options.lambda_m2_per_J);
   if (s.objective.num_active_markers() < s.options.min_markers) {
     EvaluateIkFrame(s.model, start, measured, s.weights, s.options.lambda_m2_per_J, &result);
+    result.temporal_cost_m2 = CalcTemporalPriorCost(start, prior, temporal_weight);
+    result.objective_m2 += result.temporal_cost_m2;
     result.status = IkFrameStatus::kTooFewMarkers;
     result.message = std::to_string(s.objective.num_active_markers()) +
                      " usable markers, at least " + std::to_string(s.options.min_markers) +
@@ -397,7 +445,13 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
     result.message = "Ipopt could not be initialized (check ipopt_extra_options)";
     return result;
   }
-  s.objective.SetPelvisBase(start.X_G_P);
+  if (temporal_weight > 0.0) {
+    s.objective.SetPelvisBase(prior.X_G_P);
+    s.objective.SetTemporalPrior(s.objective.Pack(prior), temporal_weight);
+  } else {
+    s.objective.SetPelvisBase(start.X_G_P);
+    s.objective.SetTemporalPrior(Eigen::VectorXd(), 0.0);
+  }
   s.nlp->Reset(s.objective.Pack(start));
   // The structure never changes: after the first frame Ipopt reuses its
   // algorithm objects and MUMPS's symbolic analysis (ReOptimizeTNLP).
@@ -410,6 +464,8 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
   }
   const AvatarPose pose = s.objective.Unpack(s.nlp->x_final());
   EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);
+  result.temporal_cost_m2 = CalcTemporalPriorCost(pose, prior, temporal_weight);
+  result.objective_m2 += result.temporal_cost_m2;
   switch (status) {
     case Ipopt::Solve_Succeeded:
       result.status = IkFrameStatus::kConverged;
@@ -442,6 +498,9 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
 }
 
 IkTrialResult AvatarIkSolver::SolveTrial(const MarkerTrial& trial) {
+  impl_->rate_Hz = TrialFrameRate(trial);
+  if (impl_->options.temporal_sd_per_sqrt_s > 0.0 && !(impl_->rate_Hz > 0.0))
+    throw std::invalid_argument("the temporal prior needs the trial's frame rate (DataRate)");
   return SolveMarkerTrial(impl_->model, trial,
                           [this](const MarkerFrame& frame) { return SolveFrame(frame); });
 }

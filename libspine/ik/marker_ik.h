@@ -5,8 +5,9 @@
 //   min_x  sum_i w_i |m_i(x) - m_i^meas|^2 + lambda E_model(x)
 //
 // over the pose of all 18 bodies (MarkerIkObjective documents the
-// variables). Warm-started from the previous frame; missing markers are
-// skipped; a frame that cannot be solved is reported and the trial goes on.
+// variables), optionally plus a temporal prior toward the previous frame's
+// solution (MarkerIkOptions::temporal_sd_per_sqrt_s). Warm-started from the
+// previous frame; missing markers are skipped; a frame that cannot be solved is reported and the trial goes on.
 // See docs/ik.md.
 
 #include <map>
@@ -56,6 +57,22 @@ struct MarkerIkOptions {
   /// constant velocity and start there if the objective of the new frame is
   /// lower there than at the previous solution (IkWarmStart).
   bool predict_warm_start = true;
+  /// Temporal prior (docs/ik.md, "Temporal prior"), off when 0: a random
+  /// walk of every coordinate (joint r_j, d_j; pelvis rotation and
+  /// translation) from the previous solved frame, with this SD after 1 s, in
+  /// mm for translations and mrad for rotations per sqrt(s). Over n frames
+  /// at rate R the SD is sigma = temporal_sd_per_sqrt_s * sqrt(n / R) and the
+  /// objective gains
+  ///   T(x) = (1 mm)^2 * sum_k (dx_k / sigma)^2      (dx_k in mm or mrad)
+  /// so a coordinate drifting by sigma costs as much as 1 mm at one marker
+  /// of weight 1 (the MAP term of a Gaussian random walk against marker
+  /// noise of 1 mm per axis). The rate is the trial's (SolveTrial) or
+  /// SetFrameRate's. Not applied to the first frame or after SetWarmStart.
+  /// 15 (1.5 mm or mrad a frame at 100 Hz) was chosen on phantom seed 4
+  /// (not the benchmark's seed 3): the best worst case over a slow (60 s)
+  /// and a fast (4 s) bending cycle, 12% lower vertebral error on both;
+  /// a file without the key (older avatar.json) reads as 0 (docs/ik.md).
+  double temporal_sd_per_sqrt_s = 15.0;
   /// Ipopt's print_level (0 silent .. 12), for diagnosis.
   int print_level = 0;
   /// More Ipopt options, for diagnosis and benchmarking: "name value" lines
@@ -63,8 +80,8 @@ struct MarkerIkOptions {
   /// (an unknown name or bad value makes every frame kSolverFailed).
   std::string ipopt_extra_options;
 
-  /// False (and *error set) for a negative or non-finite lambda or weight,
-  /// min_markers < 1, non-positive tolerance, max_iterations < 1.
+  /// False (and *error set) for a negative or non-finite lambda, weight or
+  /// temporal_sd_per_sqrt_s, min_markers < 1, non-positive tolerance, max_iterations < 1.
   bool IsValid(std::string* error) const;
 };
 
@@ -83,9 +100,11 @@ struct IkFrameResult {
   std::string message;
   int iterations = 0;  ///< optimizer iterations (Ipopt) or gradient evaluations (peer)
   int markers_used = 0;
-  double objective_m2 = 0.0;    ///< sum w_i e_i^2 + lambda E at the pose
+  double objective_m2 = 0.0;    ///< sum w_i e_i^2 + lambda E (+ T) at the pose
   double marker_cost_m2 = 0.0;  ///< sum w_i e_i^2
   double model_energy_J = 0.0;  ///< E_model
+  /// The temporal prior T at the pose (0 when off), included in objective_m2.
+  double temporal_cost_m2 = 0.0;
   double marker_rms_m = 0.0;    ///< RMS distance of the used markers (unweighted)
   double marker_max_m = 0.0;    ///< largest distance of a used marker
   /// Distance per model marker, m; NaN for markers not used in this frame.
@@ -132,6 +151,16 @@ void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const Mar
 double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
                        const std::vector<double>& weights, double lambda_m2_per_J);
 
+/// Weight c of the temporal prior for a frame n = frames_elapsed frames after
+/// the prior's pose at rate_Hz: c = 1 / sigma^2 with sigma =
+/// sd_per_sqrt_s sqrt(n / rate_Hz) in mm or mrad, so that T = c |dx|^2 in m^2
+/// for dx in m and rad. 0 when sd_per_sqrt_s is 0.
+double TemporalPriorWeight(double sd_per_sqrt_s, double rate_Hz, int frames_elapsed);
+
+/// T = weight (sum_j |r_j - r'_j|^2 + |d_j - d'_j|^2 + |Log(R_GP R'_GP^T)|^2
+/// + |p_GP - p'_GP|^2), m^2: the temporal prior of `pose` toward `prior`.
+double CalcTemporalPriorCost(const AvatarPose& pose, const AvatarPose& prior, double weight);
+
 /// The constant-velocity extrapolation of two consecutive poses a (earlier)
 /// and b (later): joint coordinates 2 b - a, pelvis R_b R_a^T R_b and
 /// 2 p_b - p_a.
@@ -146,32 +175,57 @@ AvatarPose ExtrapolatePose(const AvatarPose& a, const AvatarPose& b);
 class IkWarmStart {
  public:
   explicit IkWarmStart(const AvatarPose& pose) { Reset(pose); }
-  /// Restart from `pose`, forgetting the velocity.
+  /// Restart from `pose`, forgetting the velocity (and the temporal prior).
   void Reset(const AvatarPose& pose) {
     last_ = pose;
-    has_velocity_ = has_last_solved_ = false;
+    has_velocity_ = has_last_solved_ = has_solution_ = false;
+    frames_since_solution_ = 0;
+  }
+  /// Restart from `pose` as if the previous frame had been solved to it (no
+  /// velocity yet; the temporal prior pulls the next frame toward it).
+  void ResetToSolution(const AvatarPose& pose) {
+    Reset(pose);
+    has_last_solved_ = has_solution_ = true;
+    frames_since_solution_ = 1;
   }
   /// A frame solved to `pose`: the next start.
   void Solved(const AvatarPose& pose) {
     before_last_ = last_;
     last_ = pose;
     has_velocity_ = has_last_solved_;
-    has_last_solved_ = true;
+    has_last_solved_ = has_solution_ = true;
+    frames_since_solution_ = 1;
   }
   /// A frame not solved: the start stays, the velocity is forgotten.
-  void NotSolved() { has_velocity_ = has_last_solved_ = false; }
+  void NotSolved() {
+    has_velocity_ = has_last_solved_ = false;
+    if (has_solution_) ++frames_since_solution_;
+  }
 
   const AvatarPose& last() const { return last_; }
+  /// last() is a solution (Solved or ResetToSolution since the last Reset).
+  bool has_solution() const { return has_solution_; }
+  /// Frames from that solution to the next frame (1 = the previous frame).
+  int frames_since_solution() const { return frames_since_solution_; }
+  /// The temporal prior's weight for the next frame (TemporalPriorWeight;
+  /// 0 when off or without a solution).
+  double TemporalWeight(double sd_per_sqrt_s, double rate_Hz) const {
+    return has_solution_ ? TemporalPriorWeight(sd_per_sqrt_s, rate_Hz, frames_since_solution_)
+                         : 0.0;
+  }
   /// The start for `measured`; *predicted (if not null) tells whether it is
-  /// the extrapolation.
+  /// the extrapolation. With temporal_weight > 0 the comparison includes the
+  /// temporal prior toward last() (the same objective the solvers minimise).
   AvatarPose Start(const AvatarModel& model, const MarkerFrame& measured,
                    const std::vector<double>& weights, double lambda_m2_per_J, bool predict,
-                   bool* predicted = nullptr) const;
+                   bool* predicted = nullptr, double temporal_weight = 0.0) const;
 
  private:
   AvatarPose last_, before_last_;
-  bool has_last_solved_ = false;  ///< last_ is a solution (not a reset)
+  bool has_last_solved_ = false;  ///< last_ is the previous frame's solution
   bool has_velocity_ = false;     ///< before_last_ and last_ are consecutive solutions
+  bool has_solution_ = false;     ///< last_ is a solution (kept over unsolved frames)
+  int frames_since_solution_ = 0;
 };
 
 /// Workspace of the Ipopt IK on one model: keeps the Ipopt application and
@@ -186,14 +240,25 @@ class AvatarIkSolver {
   AvatarIkSolver& operator=(const AvatarIkSolver&) = delete;
 
   /// Solves one frame from the warm start (IkWarmStart); a converged
-  /// solution becomes the next warm start.
+  /// solution becomes the next warm start. With the temporal prior on, a
+  /// previous solution and no positive frame rate (SetFrameRate):
+  /// kInvalidInput (a first frame needs no rate).
   IkFrameResult SolveFrame(const MarkerFrame& measured);
-  /// Solves every frame of a trial in order (markers matched by name).
+  /// Solves every frame of a trial in order (markers matched by name), at
+  /// the trial's rate (TrialFrameRate).
+  /// @throws std::invalid_argument with the temporal prior on and no rate.
   IkTrialResult SolveTrial(const MarkerTrial& trial);
 
   /// The pose the next frame starts from.
   const AvatarPose& warm_start() const;
+  /// The next frame starts from `pose` (no temporal prior for it).
   void SetWarmStart(const AvatarPose& pose);
+  /// The next frame starts from `pose` as if the previous frame had been
+  /// solved to it: the temporal prior (if on) pulls it toward `pose`.
+  void SetPreviousSolution(const AvatarPose& pose);
+  /// Frame rate of SolveFrame's frames, Hz (the temporal prior's time step);
+  /// SolveTrial sets the trial's.
+  void SetFrameRate(double rate_Hz);
   const MarkerIkOptions& options() const;
   /// Frames (since construction) that started from the extrapolation.
   int num_predicted_starts() const;
@@ -202,6 +267,10 @@ class AvatarIkSolver {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The trial's frame rate, Hz: data_rate_Hz, else from its first two times,
+/// else 0.
+double TrialFrameRate(const MarkerTrial& trial);
 
 /// Solves every frame with `solve_frame` and fills the trial counters.
 template <typename SolveFrame>

@@ -123,10 +123,13 @@ double MarkerIkObjective::Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gr
     weighted_error_.segment<3>(3 * k) = weights_[i] * e;
   }
   f += lambda_ * 0.5 * stiffness_diag_.cwiseProduct(x).dot(x);
+  const bool temporal = temporal_weight_ > 0.0;
+  if (temporal) f += temporal_weight_ * (x - x_prior_).squaredNorm();
   if (gradient) {
     gradient->resize(kNumIkVariables);
     gradient->noalias() = 2.0 * J_.transpose() * weighted_error_;
     *gradient += lambda_ * stiffness_diag_.cwiseProduct(x);
+    if (temporal) *gradient += 2.0 * temporal_weight_ * (x - x_prior_);
   }
   if (hessian) {
     // 2 J^T W J as 2 (W^1/2 J)^T (W^1/2 J), lower triangle, then mirrored.
@@ -135,6 +138,7 @@ double MarkerIkObjective::Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gr
     hessian->setZero(kNumIkVariables, kNumIkVariables);
     hessian->selfadjointView<Eigen::Lower>().rankUpdate(Jw_.transpose(), 2.0);
     hessian->diagonal() += lambda_ * stiffness_diag_;
+    if (temporal) hessian->diagonal().array() += 2.0 * temporal_weight_;
     hessian->triangularView<Eigen::StrictlyUpper>() = hessian->transpose();
   }
   return f;

@@ -4,6 +4,7 @@
 // exact gradient, the marker Jacobian and a Gauss-Newton Hessian.
 //
 //   f(x) = sum_i w_i |m_i(x) - m_i^meas|^2 + lambda E_model(x)      (m^2)
+//          [+ c |x - x_prior|^2, the optional temporal prior]
 //
 // Variables x (kNumIkVariables = 108), SI:
 //   x[6j .. 6j+2]   r_j, rotation vector of joint j's R_FM in F (rad)
@@ -38,6 +39,15 @@ class MarkerIkObjective {
   /// Precondition: both vectors have model.num_markers() entries.
   void SetFrame(const std::vector<Eigen::Vector3d>& p_G_measured_m,
                 const std::vector<double>& weights, double lambda_m2_per_J);
+  /// The temporal prior c |x - x_prior|^2 (m^2; c = TemporalPriorWeight,
+  /// exact gradient 2 c (x - x_prior) and Hessian 2 c I); c = 0 turns it off.
+  /// With the pelvis base at the prior's pelvis (x_prior's pelvis part 0) it
+  /// is CalcTemporalPriorCost exactly.
+  void SetTemporalPrior(const Eigen::VectorXd& x_prior, double weight) {
+    x_prior_ = x_prior;
+    temporal_weight_ = weight;
+  }
+  double temporal_weight() const { return temporal_weight_; }
   /// The pelvis frame X_GP0 the pelvis increment is measured from.
   void SetPelvisBase(const Eigen::Isometry3d& X_G_P0) { X_G_P0_ = X_G_P0; }
   const Eigen::Isometry3d& pelvis_base() const { return X_G_P0_; }
@@ -50,8 +60,8 @@ class MarkerIkObjective {
   AvatarPose Unpack(const Eigen::VectorXd& x) const;
 
   /// f(x) in m^2; if gradient is not null, df/dx (exact); if hessian is not
-  /// null, the Gauss-Newton Hessian 2 J^T W J + lambda d^2E/dx^2 (the second
-  /// term exact and constant), dense, of the active markers.
+  /// null, the Gauss-Newton Hessian 2 J^T W J + lambda d^2E/dx^2 (+ 2 c I)
+  /// (the last terms exact and constant), dense, of the active markers.
   double Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr,
                   Eigen::MatrixXd* hessian = nullptr);
 
@@ -68,6 +78,8 @@ class MarkerIkObjective {
   std::vector<Eigen::Vector3d> measured_;
   std::vector<double> weights_;
   double lambda_ = 0.0;
+  Eigen::VectorXd x_prior_;
+  double temporal_weight_ = 0.0;
   std::vector<int> active_;
   std::vector<int> all_;
   Eigen::Matrix<double, kNumIkVariables, 1> stiffness_diag_;  // d^2E/dx^2 (joint part)

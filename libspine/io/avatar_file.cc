@@ -117,7 +117,8 @@ std::string AvatarFileToJson(const AvatarFile& avatar, const std::string& progra
                        {"tolerance", o.tolerance},
                        {"max_iterations", o.max_iterations},
                        {"warm_start", o.warm_start},
-                       {"predict_warm_start", o.predict_warm_start}};
+                       {"predict_warm_start", o.predict_warm_start},
+                       {"temporal_sd_per_sqrt_s", o.temporal_sd_per_sqrt_s}};
   return doc.dump(2) + "\n";
 }
 
@@ -162,10 +163,15 @@ AvatarFile ReadAvatarFile(const std::string& path) {
     }
     a.markers.push_back(std::move(m));
   }
+  // A file without the key predates the temporal prior: off, as it was
+  // solved then (whatever MarkerIkOptions' default).
+  a.ik_options.temporal_sd_per_sqrt_s = 0.0;
   if (doc.contains("ik_options")) {
     const json& o = doc["ik_options"];
     MarkerIkOptions& k = a.ik_options;
     const std::string f = "ik_options";
+    if (o.contains("temporal_sd_per_sqrt_s"))
+      k.temporal_sd_per_sqrt_s = r.Number(o["temporal_sd_per_sqrt_s"], f + ".temporal_sd_per_sqrt_s");
     if (o.contains("lambda_m2_per_J")) k.lambda_m2_per_J = r.Number(o["lambda_m2_per_J"], f + ".lambda_m2_per_J");
     if (o.contains("tolerance")) k.tolerance = r.Number(o["tolerance"], f + ".tolerance");
     if (o.contains("min_markers")) k.min_markers = r.Integer(o["min_markers"], f + ".min_markers");
