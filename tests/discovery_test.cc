@@ -2,17 +2,25 @@
 
 #include <gtest/gtest.h>
 
+#include "phantom/marker_trial.h"
 #include "phantom/phantom_patient.h"
 #include "test_support.h"
 
 namespace spine {
 namespace {
 
+ModelBuilder Builder() {
+  return [](const Patient& p, const ModelOptions& mo) {
+    return BuildSpineModel(p, testing::Table1(), testing::Morphometry(), mo);
+  };
+}
+
 // Every derivative the discovery fits give Ipopt, with all candidates on.
 TEST(Discovery, VariantModelJacobianMatchesFiniteDifferences) {
   PhantomOptions o;
   o.seed = 5;
-  const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  AddRadiographMarkers(testing::Morphometry(), &ph);  // marker rows and the scapular slide too
   const SpineModel model = BuildSpineModel(ph.patient, testing::Table1(), testing::Morphometry());
   const auto library = CandidateEffects();
   std::vector<const Effect*> effects;
@@ -24,8 +32,8 @@ TEST(Discovery, VariantModelJacobianMatchesFiniteDifferences) {
   VariantModel variant(model, ph.patient, effects, noise);
   Eigen::VectorXd theta = variant.Initial();
   // 3 ln(alpha), 2 amplitude offsets (rad), then the effects.
-  const double values[] = {0.3, -0.2, 0.5, 0.01, -0.015, 0.4, -0.3, 0.3, 0.1, 20.0};
-  ASSERT_EQ(theta.size(), 10);
+  const double values[] = {0.3, -0.2, 0.5, 0.01, -0.015, 0.4, -0.3, 0.3, 0.1, 20.0, 0.04, -0.03};
+  ASSERT_EQ(theta.size(), 12);
   for (int i = 0; i < theta.size(); ++i) theta[i] = values[i];
   for (Side side : {Side::kLeft, Side::kRight}) {
     Eigen::VectorXd r;
@@ -56,14 +64,88 @@ TEST(Discovery, MobilePelvisIsNamedAndTheGapShrinks) {
     o.seed = seed;
     o.effects = {HiddenEffect::kMobilePelvis};
     const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
-    const SpineModel model = BuildSpineModel(ph.patient, testing::Table1(), testing::Morphometry());
-    const DiscoveryResult r = DiscoverMissingEffects(model, ph.patient);
+    const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder());
     ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
     ASSERT_FALSE(r.named_effects.empty()) << r.message;
     EXPECT_EQ(r.named_effects.front().name, "mobile_pelvis") << r.message;
+    EXPECT_LT(r.gap_after.chi2, 0.5 * r.gap_before.chi2) << r.message;
     EXPECT_LT(r.gap_after.midpoint_rms_mm, 0.5 * r.gap_before.midpoint_rms_mm) << r.message;
     // The fitted tilt share is near the truth's 0.2.
     EXPECT_NEAR(r.named_effects.front().parameters[0], 0.2, 0.05) << r.message;
+  }
+}
+
+// Without a hidden effect nothing is named: seeds 201 and 206 are the
+// patients on which the search, before the model-geometry and amplitude
+// uncertainty joined its chi^2, named sagittal_stiffness and mobile_pelvis
+// (docs/discovery.md); the held-out chi^2 is then near its count.
+TEST(Discovery, NothingIsNamedWithoutAHiddenEffect) {
+  for (uint64_t seed : {201u, 206u}) {
+    PhantomOptions o;
+    o.seed = seed;
+    Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    AddRadiographMarkers(testing::Morphometry(), &ph);
+    const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder());
+    ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
+    EXPECT_TRUE(r.named_effects.empty()) << seed << ": " << r.message;
+    EXPECT_FALSE(r.unexplained_residual) << r.message;
+    EXPECT_LT(r.gap_before.chi2, 1.5 * r.gap_before.observations) << r.message;
+    // Without the geometry and amplitude uncertainty the same patient looks
+    // far from its noise (the reason they are there).
+    DiscoveryOptions bare;
+    bare.landmark_sd_m = 0.0;
+    bare.amplitude_sd_rad = 0.0;
+    bare.joint_offset_sd_m = 0.0;
+    bare.max_effects = 0;
+    const DiscoveryResult b = DiscoverMissingEffects(ph.patient, Builder(), bare);
+    EXPECT_GT(b.gap_before.chi2, 1.5 * b.gap_before.observations) << b.message;
+  }
+}
+
+// T4's lateral markers sliding on the scapulae, hidden in the truth's
+// marker trial, are named from the bending radiographs' markers, and the
+// residual of those two markers falls by more than half.
+TEST(Discovery, ScapularSlidingIsNamedFromTheBendingMarkers) {
+  PhantomOptions o;
+  o.seed = 200;
+  o.effects = {HiddenEffect::kScapularMarkerSliding};
+  Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  AddRadiographMarkers(testing::Morphometry(), &ph);
+  const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder());
+  ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
+  ASSERT_FALSE(r.named_effects.empty()) << r.message;
+  EXPECT_EQ(r.named_effects.front().name, "scapular_marker_sliding") << r.message;
+  double before = 0, after = 0;
+  for (const ObservableResidual& res : r.residuals) {
+    if (res.label.kind == "marker" && ScapulaBorneMarkerSide(res.label.name.substr(0, 5)) != 0) {
+      before += res.before * res.before;
+      after += res.after * res.after;
+    }
+  }
+  EXPECT_GT(before, 0.0);
+  EXPECT_LT(after, 0.25 * before) << "T4 lateral marker RMS " << std::sqrt(before) << " -> " << std::sqrt(after);
+  // The phantom slides 15 mm at full bending along (0, -0.5, -0.866) in T4's
+  // frame for the left marker: per radian of that patient's amplitude.
+  const Eigen::VectorXd& p = r.named_effects.front().parameters;
+  const double amplitude = ph.patient.left_bending->amplitude_rad;
+  EXPECT_NEAR(p[0] * amplitude, -0.5 * 0.015, 0.004);
+  EXPECT_NEAR(p[1] * amplitude, -0.866 * 0.015, 0.004);
+}
+
+// With the true effect left out of the library, no other candidate is
+// named in its place and the unexplained residual is reported.
+TEST(Discovery, AnEffectOutsideTheLibraryIsReportedNotRenamed) {
+  for (uint64_t seed : {200u, 202u}) {
+    PhantomOptions o;
+    o.seed = seed;
+    o.effects = {HiddenEffect::kMobilePelvis};
+    const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    DiscoveryOptions options;
+    options.excluded_candidates = {"mobile_pelvis"};
+    const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder(), options);
+    ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
+    EXPECT_TRUE(r.named_effects.empty()) << seed << ": " << r.message;
+    EXPECT_TRUE(r.unexplained_residual) << r.message;
   }
 }
 
@@ -72,8 +154,7 @@ TEST(Discovery, OneSidedDataIsReported) {
   BendingMeasurement m;
   m.amplitude_rad = 0.2;
   p.left_bending = m;
-  const SpineModel model = BuildSpineModel(p, testing::Table1(), testing::Morphometry());
-  EXPECT_EQ(DiscoverMissingEffects(model, p).status, DiscoveryStatus::kNotEnoughData);
+  EXPECT_EQ(DiscoverMissingEffects(p, Builder()).status, DiscoveryStatus::kNotEnoughData);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "io/csv.h"
 #include "test_support.h"
 
 namespace spine {
@@ -101,6 +102,84 @@ TEST(PatientJson, UnknownVertebraAndUnitsAreNamed) {
   EXPECT_NE(e.find("units.length"), std::string::npos) << e;
   e = ErrorOf(std::regex_replace(Example(), std::regex("\"apex\": \"T8\""), "\"apex\": \"T4\""));
   EXPECT_NE(e.find("segments.right_thoracic"), std::string::npos) << e;
+}
+
+// The bending 3D reconstructions beside patient.json are read in SI and
+// match the phantom's own poses; bad cells are named by file, line and
+// column.
+std::string PhantomDir() { return testing::SourceDir() + "/share/examples/phantom01"; }
+
+TEST(PatientJson, BendingReconstructionIsReadBesidePatientJson) {
+  const Patient p = ReadPatient(PhantomDir());
+  ASSERT_TRUE(p.left_bending && p.right_bending);
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    ASSERT_TRUE(p.left_bending->reconstruction_X_G_V[v]) << LevelName(v);
+    ASSERT_TRUE(p.right_bending->reconstruction_X_G_V[v]) << LevelName(v);
+  }
+  // Row T1 of left_reconstruction.csv, converted by hand (mm -> m, and the
+  // Cardan angles rebuilt as Rx Ry Rz).
+  const Eigen::Isometry3d& X = *p.left_bending->reconstruction_X_G_V[0];
+  const CsvTable t = ReadCsv(PhantomDir() + "/bending/left_reconstruction.csv");
+  EXPECT_NEAR(X.translation().x(), 1e-3 * t.Number(0, 1), 1e-15);
+  EXPECT_NEAR(X.translation().z(), 1e-3 * t.Number(0, 3), 1e-15);
+  const double d = M_PI / 180.0;
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(d * t.Number(0, 4), Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(d * t.Number(0, 5), Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(d * t.Number(0, 6), Eigen::Vector3d::UnitZ()))
+                                .toRotationMatrix();
+  EXPECT_LT((X.linear() - R).cwiseAbs().maxCoeff(), 1e-12);
+  // A patient folder without the files has none.
+  EXPECT_FALSE(ReadPatient(testing::ExamplePatientDir()).left_bending->reconstruction_X_G_V[0]);
+}
+
+// The markers of scan/markers.json (X-ray positions) and of the bending
+// radiographs are read; a marker not seen (empty cells) is absent.
+TEST(PatientJson, RadiographMarkersAreReadBesidePatientJson) {
+  const Patient p = ReadPatient(PhantomDir());
+  EXPECT_EQ(p.standing_markers_G_m.size(), 18u);
+  const CsvTable left = ReadCsv(PhantomDir() + "/bending/left_xray_markers.csv");
+  int seen = 0;
+  for (size_t r = 0; r < left.rows.size(); ++r) {
+    const std::string& name = left.rows[r][0];
+    if (left.rows[r][1].empty()) {
+      EXPECT_FALSE(p.left_bending->markers_G_m.count(name)) << name;
+      continue;
+    }
+    ++seen;
+    ASSERT_TRUE(p.left_bending->markers_G_m.count(name)) << name;
+    EXPECT_NEAR(p.left_bending->markers_G_m.at(name).y(), 1e-3 * left.Number(static_cast<int>(r), 2), 1e-15);
+  }
+  EXPECT_EQ(static_cast<int>(p.left_bending->markers_G_m.size()), seen);
+  EXPECT_GT(seen, 12);
+}
+
+TEST(PatientJson, BadBendingReconstructionIsNamed) {
+  const std::string dir = testing::MakeTempDir("reconstruction");
+  std::filesystem::copy(PhantomDir() + "/patient.json", dir + "/patient.json");
+  std::filesystem::create_directory(dir + "/bending");
+  const std::string csv = ReadText(PhantomDir() + "/bending/left_reconstruction.csv");
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(dir + "/bending/left_reconstruction.csv") << text;
+    try {
+      ReadPatient(dir);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of(csv), "");
+  std::string e = error_of(std::regex_replace(csv, std::regex("\nT7,[^,]*,"), "\nT7,abc,"));
+  EXPECT_NE(e.find("left_reconstruction.csv"), std::string::npos) << e;
+  EXPECT_NE(e.find("x_mm"), std::string::npos) << e;
+  EXPECT_NE(e.find("abc"), std::string::npos) << e;
+  e = error_of(std::regex_replace(csv, std::regex("\nT7,"), "\nT13,"));
+  EXPECT_NE(e.find("unknown vertebra 'T13'"), std::string::npos) << e;
+  // Positions in metres: every vertebra ~0.3 m away from where it stands.
+  std::string metres = "vertebra,x_mm,y_mm,z_mm,rot_x_deg,rot_y_deg,rot_z_deg\nT1,0.011,0.075,0.295,0,0,0\n";
+  e = error_of(metres);
+  EXPECT_NE(e.find("T1"), std::string::npos) << e;
+  EXPECT_NE(e.find("wrong unit"), std::string::npos) << e;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PatientJson, UnreadableFile) {

@@ -4,10 +4,12 @@
 // Z cephalad). Files use mm and degrees; io/patient_json converts.
 
 #include <array>
+#include <map>
 #include <optional>
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "anatomy/curve_segment.h"
 #include "anatomy/landmarks.h"
@@ -40,6 +42,14 @@ struct BendingMeasurement {
   std::array<std::optional<double>, kNumSegmentKinds> sagittal_ferguson_rad;
   /// Endplate midpoints per vertebra, when read on the radiograph.
   std::array<std::optional<FrontalEndplateMidpoints>, kNumVertebrae> endplate_midpoints;
+  /// The 3D reconstruction of the bending radiograph pair, when available
+  /// (PATIENT_DIR/bending/<side>_reconstruction.csv): per vertebra the pose
+  /// X_G_V of the vertebra frame (anatomy/landmarks.h) in the bent posture.
+  std::array<std::optional<Eigen::Isometry3d>, kNumVertebrae> reconstruction_X_G_V;
+  /// Radio-opaque skin markers located on this bending radiograph pair, by
+  /// name, global frame G, m (PATIENT_DIR/bending/<side>_xray_markers.csv);
+  /// markers not seen are absent.
+  std::map<std::string, Eigen::Vector3d> markers_G_m;
 };
 
 /// Optional per-vertebra overrides of the morphometric defaults.
@@ -53,6 +63,9 @@ struct Patient {
   PelvisLandmarks pelvis;
   std::array<VertebraOverrides, kNumVertebrae> overrides;
   CurveSegments segments;
+  /// The same skin markers located on the standing radiographs, by name, G,
+  /// m (the xray_G_mm of PATIENT_DIR/scan/markers.json), when available.
+  std::map<std::string, Eigen::Vector3d> standing_markers_G_m;
   std::optional<BendingMeasurement> left_bending;
   std::optional<BendingMeasurement> right_bending;
 

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <sstream>
+
+#include <Eigen/Cholesky>
 
 #include "personalisation/least_squares_nlp.h"
 
@@ -24,83 +27,288 @@ std::vector<int> RowFolds(const std::vector<ObservableLabel>& labels) {
     } else if (l.kind == "amplitude") {
       folds.push_back(-1);  // a prior: always fitted, never held out
     } else {
-      folds.push_back(*ParseLevel(l.name.substr(0, l.name.find('.'))) % 3);
+      folds.push_back(l.group % 3);
     }
   }
   return folds;
 }
 
-void Accumulate(const std::vector<ObservableLabel>& labels, const Eigen::VectorXd& r, Side side,
-                const std::vector<bool>& keep, Evaluation* e, double* mm2, double* deg2, int* n_mm, int* n_deg) {
-  for (int i = 0; i < r.size(); ++i) {
-    if (!keep[i] || labels[i].kind == "amplitude") continue;
-    const double physical = r[i] * labels[i].unit;
-    e->gap.chi2 += r[i] * r[i];
-    e->heldout.push_back({side, labels[i], physical, 0.0});
-    if (labels[i].unit_name == "mm") {
-      *mm2 += physical * physical;
-      ++*n_mm;
-    } else {
-      *deg2 += physical * physical;
-      ++*n_deg;
-    }
+// One observable of the discovery fit: a residual row of one side, or for
+// vertebral orientations the left-minus-right difference of the two sides'
+// rows (the error of the standing frame the model carries, 2-3 deg from
+// 0.5 mm landmark noise, is common to both sides and cancels).
+struct CombinedRow {
+  ObservableLabel label;
+  Side side = Side::kLeft;  // kLeft for paired rows
+  int fold = 0;             // observable fold (-1: always fitted)
+  int left = -1, right = -1;  // rows of each side used (-1: unused)
+  bool paired() const { return left >= 0 && right >= 0; }
+};
+
+// Sums of squares and counts per kind of held-out observable, physical units.
+struct Tally {
+  double mm2 = 0, ferguson2 = 0, orientation2 = 0, marker2 = 0;
+  int n_mm = 0, n_ferguson = 0, n_orientation = 0, n_marker = 0;
+};
+
+void Accumulate(const CombinedRow& row, double r, Evaluation* e, Tally* t) {
+  const double physical = r * row.label.unit;
+  e->heldout.push_back({row.side, row.label, physical, 0.0});
+  if (row.label.kind == "marker") {
+    t->marker2 += physical * physical;
+    ++t->n_marker;
+  } else if (row.label.unit_name == "mm") {
+    t->mm2 += physical * physical;
+    ++t->n_mm;
+  } else if (row.label.kind == "orientation") {
+    t->orientation2 += physical * physical;
+    ++t->n_orientation;
+  } else {
+    t->ferguson2 += physical * physical;
+    ++t->n_ferguson;
   }
 }
 
-Evaluation Evaluate(const SpineModel& model, const Patient& patient, const std::vector<const Effect*>& effects,
-                    const DiscoveryOptions& options) {
-  Evaluation e;
-  double mm2 = 0, deg2 = 0;
-  int n_mm = 0, n_deg = 0;
-  VariantModel variant(model, patient, effects, options.noise);
-  const std::vector<ObservableLabel> labels[2] = {variant.Labels(Side::kLeft), variant.Labels(Side::kRight)};
+std::vector<CombinedRow> CombineRows(const std::vector<ObservableLabel> labels[2]) {
+  std::vector<CombinedRow> rows;
   const std::vector<int> folds[2] = {RowFolds(labels[0]), RowFolds(labels[1])};
-  const int n_folds = options.protocol == HoldOutProtocol::kSideSwap ? 2 : 3;
-  for (int fold = 0; fold < n_folds; ++fold) {
-    // train[s][i]: row i of side s is fitted in this fold.
-    std::vector<bool> train[2];
-    for (int s = 0; s < 2; ++s) {
-      for (size_t i = 0; i < labels[s].size(); ++i) {
-        train[s].push_back(options.protocol == HoldOutProtocol::kSideSwap ? s == fold : folds[s][i] != fold);
+  for (int s = 0; s < 2; ++s) {
+    for (size_t i = 0; i < labels[s].size(); ++i) {
+      if (labels[s][i].kind == "orientation") continue;
+      CombinedRow c;
+      c.label = labels[s][i];
+      c.side = s == 0 ? Side::kLeft : Side::kRight;
+      c.fold = folds[s][i];
+      (s == 0 ? c.left : c.right) = static_cast<int>(i);
+      rows.push_back(c);
+    }
+  }
+  for (size_t i = 0; i < labels[0].size(); ++i) {
+    if (labels[0][i].kind != "orientation") continue;
+    for (size_t j = 0; j < labels[1].size(); ++j) {
+      if (labels[1][j].kind == "orientation" && labels[1][j].name == labels[0][i].name) {
+        CombinedRow c;
+        c.label = labels[0][i];
+        c.label.name += ".left_minus_right";
+        c.fold = folds[0][i];
+        c.left = static_cast<int>(i);
+        c.right = static_cast<int>(j);
+        rows.push_back(c);
       }
     }
+  }
+  return rows;
+}
+
+// Value (and Jacobian row) of a combined row from both sides' residuals;
+// a paired difference is divided by sqrt(2) to keep unit variance.
+double CombinedValue(const CombinedRow& c, const Eigen::VectorXd r[2], const Eigen::MatrixXd* J,
+                     Eigen::RowVectorXd* jrow) {
+  if (c.paired()) {
+    if (jrow) *jrow = (J[0].row(c.left) - J[1].row(c.right)) / std::sqrt(2.0);
+    return (r[0][c.left] - r[1][c.right]) / std::sqrt(2.0);
+  }
+  const int s = c.left >= 0 ? 0 : 1;
+  const int i = s == 0 ? c.left : c.right;
+  if (jrow) *jrow = J[s].row(i);
+  return r[s][i];
+}
+
+// All combined rows at u (normalised residuals) and their Jacobian.
+bool CombinedResiduals(VariantModel& variant, const std::vector<CombinedRow>& rows, const std::vector<bool>& use,
+                       const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+  bool needs[2] = {false, false};
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (!use[i]) continue;
+    if (rows[i].left >= 0) needs[0] = true;
+    if (rows[i].right >= 0) needs[1] = true;
+  }
+  Eigen::VectorXd rs[2];
+  Eigen::MatrixXd Js[2];
+  for (int s = 0; s < 2; ++s) {
+    if (needs[s] && !variant.Evaluate(s == 0 ? Side::kLeft : Side::kRight, u, &rs[s], J ? &Js[s] : nullptr)) {
+      return false;
+    }
+  }
+  const int n = static_cast<int>(std::count(use.begin(), use.end(), true));
+  r->resize(n);
+  if (J) J->resize(n, u.size());
+  int k = 0;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (!use[i]) continue;
+    Eigen::RowVectorXd jrow;
+    (*r)[k] = CombinedValue(rows[i], rs, Js, J ? &jrow : nullptr);
+    if (J) J->row(k) = jrow;
+    ++k;
+  }
+  return true;
+}
+
+// Rows of `all` selected by `use`.
+std::vector<int> Selected(const std::vector<bool>& use) {
+  std::vector<int> idx;
+  for (size_t i = 0; i < use.size(); ++i) {
+    if (use[i]) idx.push_back(static_cast<int>(i));
+  }
+  return idx;
+}
+
+// Covariance of the normalised combined rows (identity: measurement noise
+// alone) and, per fold, the Cholesky factors of its fitted and held-out
+// blocks.
+struct Whitening {
+  Eigen::MatrixXd covariance;
+  struct Fold {
+    std::vector<bool> train, held;
+    Eigen::LLT<Eigen::MatrixXd> train_llt, held_llt;
+  };
+  std::vector<Fold> folds;
+  Eigen::LLT<Eigen::MatrixXd> all_llt;
+};
+
+Eigen::MatrixXd Block(const Eigen::MatrixXd& S, const std::vector<int>& idx) {
+  Eigen::MatrixXd B(idx.size(), idx.size());
+  for (size_t a = 0; a < idx.size(); ++a) {
+    for (size_t b = 0; b < idx.size(); ++b) B(a, b) = S(idx[a], idx[b]);
+  }
+  return B;
+}
+
+Whitening MakeWhitening(const std::vector<CombinedRow>& rows, const Eigen::MatrixXd& covariance,
+                        HoldOutProtocol protocol) {
+  Whitening w;
+  w.covariance = covariance;
+  const bool side_swap = protocol == HoldOutProtocol::kSideSwap;
+  const int n_folds = side_swap ? 2 : 3;
+  for (int fold = 0; fold < n_folds; ++fold) {
+    // Paired rows are used by the observable folds only (side swap keeps
+    // the two sides apart).
+    Whitening::Fold f;
+    f.train.assign(rows.size(), false);
+    f.held.assign(rows.size(), false);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (side_swap) {
+        if (rows[i].paired()) continue;
+        f.train[i] = (rows[i].side == Side::kLeft) == (fold == 0);
+      } else {
+        f.train[i] = rows[i].fold != fold;
+      }
+      f.held[i] = !f.train[i] && rows[i].fold >= 0 && !(side_swap && rows[i].paired());
+    }
+    f.train_llt.compute(Block(covariance, Selected(f.train)));
+    f.held_llt.compute(Block(covariance, Selected(f.held)));
+    w.folds.push_back(std::move(f));
+  }
+  w.all_llt.compute(covariance);
+  return w;
+}
+
+// r -> L^-1 r and J -> L^-1 J for a covariance factor L L^T.
+void Whiten(const Eigen::LLT<Eigen::MatrixXd>& llt, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+  llt.matrixL().solveInPlace(*r);
+  if (J) llt.matrixL().solveInPlace(*J);
+}
+
+Evaluation Evaluate(const SpineModel& model, const Patient& patient, const std::vector<const Effect*>& effects,
+                    const DiscoveryOptions& options, const std::vector<CombinedRow>& rows, const Whitening& w) {
+  Evaluation e;
+  Tally t;
+  VariantModel variant(model, patient, effects, options.noise);
+  for (const Whitening::Fold& fold : w.folds) {
     const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
-      std::vector<double> rows;
-      std::vector<Eigen::RowVectorXd> jrows;
-      for (int s = 0; s < 2; ++s) {
-        if (std::find(train[s].begin(), train[s].end(), true) == train[s].end()) continue;
-        Eigen::VectorXd rs;
-        Eigen::MatrixXd Js;
-        if (!variant.Evaluate(s == 0 ? Side::kLeft : Side::kRight, u, &rs, J ? &Js : nullptr)) return false;
-        for (int i = 0; i < rs.size(); ++i) {
-          if (!train[s][i]) continue;
-          rows.push_back(rs[i]);
-          if (J) jrows.push_back(Js.row(i));
-        }
-      }
-      *r = Eigen::Map<Eigen::VectorXd>(rows.data(), rows.size());
-      if (J) {
-        J->resize(static_cast<int>(rows.size()), u.size());
-        for (size_t i = 0; i < jrows.size(); ++i) J->row(static_cast<int>(i)) = jrows[i];
-      }
+      if (!CombinedResiduals(variant, rows, fold.train, u, r, J)) return false;
+      Whiten(fold.train_llt, r, J);
       return true;
     };
     const LeastSquaresSummary fit =
         SolveBoundedLeastSquares(f, variant.Initial(), variant.Lower(), variant.Upper(), LeastSquaresOptions{});
-    for (int s = 0; s < 2; ++s) {
-      std::vector<bool> held(train[s].size());
-      for (size_t i = 0; i < held.size(); ++i) held[i] = !train[s][i];
-      if (std::find(held.begin(), held.end(), true) == held.end()) continue;
-      Eigen::VectorXd r;
-      if (!variant.Evaluate(s == 0 ? Side::kLeft : Side::kRight, fit.u, &r, nullptr)) return e;
-      Accumulate(labels[s], r, s == 0 ? Side::kLeft : Side::kRight, held, &e, &mm2, &deg2, &n_mm, &n_deg);
-    }
+    Eigen::VectorXd r;
+    if (!CombinedResiduals(variant, rows, fold.held, fit.u, &r, nullptr)) return e;
+    const std::vector<int> idx = Selected(fold.held);
+    for (size_t k = 0; k < idx.size(); ++k) Accumulate(rows[idx[k]], r[static_cast<int>(k)], &e, &t);
+    Eigen::VectorXd white = r;
+    Whiten(fold.held_llt, &white, nullptr);
+    e.gap.chi2 += white.squaredNorm();
   }
   e.ok = true;
-  e.gap.observations = n_mm + n_deg;
-  e.gap.midpoint_rms_mm = n_mm ? std::sqrt(mm2 / n_mm) : 0.0;
-  e.gap.ferguson_rms_deg = n_deg ? std::sqrt(deg2 / n_deg) : 0.0;
+  e.gap.observations = t.n_mm + t.n_ferguson + t.n_orientation + t.n_marker;
+  e.gap.marker_rms_mm = t.n_marker ? std::sqrt(t.marker2 / t.n_marker) : 0.0;
+  e.gap.midpoint_rms_mm = t.n_mm ? std::sqrt(t.mm2 / t.n_mm) : 0.0;
+  e.gap.ferguson_rms_deg = t.n_ferguson ? std::sqrt(t.ferguson2 / t.n_ferguson) : 0.0;
+  e.gap.orientation_rms_deg = t.n_orientation ? std::sqrt(t.orientation2 / t.n_orientation) : 0.0;
   return e;
+}
+
+// The covariance of the normalised combined rows: measurement noise (I),
+// the bending amplitudes' measurement error propagated linearly, and the
+// spread of the baseline model's predictions over models rebuilt from
+// landmarks perturbed by the reconstruction's landmark SD (the model's own
+// geometry is uncertain: 0.5 mm on the pedicles tilts a vertebral frame by
+// 2-3 deg, and the coupled stiffness follows).
+Eigen::MatrixXd CalcRowCovariance(const Patient& patient, const ModelBuilder& build, const SpineModel& model,
+                                  const std::vector<CombinedRow>& rows, const DiscoveryOptions& options) {
+  const int n = static_cast<int>(rows.size());
+  Eigen::MatrixXd covariance = Eigen::MatrixXd::Identity(n, n);
+  if (((options.landmark_sd_m <= 0.0 && options.joint_offset_sd_m <= 0.0) || options.geometry_samples < 2) &&
+      options.amplitude_sd_rad <= 0.0) {
+    return covariance;
+  }
+  const std::vector<bool> all(rows.size(), true);
+  VariantModel baseline(model, patient, {}, options.noise);
+  const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    return CombinedResiduals(baseline, rows, all, u, r, J);
+  };
+  const Eigen::VectorXd u0 =
+      SolveBoundedLeastSquares(f, baseline.Initial(), baseline.Lower(), baseline.Upper(), LeastSquaresOptions{}).u;
+  // The measured amplitudes drive the simulation: their error moves every
+  // prediction along dr/dA (the Jacobian columns of the amplitude offsets).
+  Eigen::VectorXd r0;
+  Eigen::MatrixXd J0;
+  if (options.amplitude_sd_rad > 0.0 && CombinedResiduals(baseline, rows, all, u0, &r0, &J0)) {
+    const int first_offset = baseline.NumParameters() - 2;  // no effects: the two offsets come last
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::VectorXd d = options.amplitude_sd_rad * J0.col(first_offset + side);
+      covariance += d * d.transpose();
+    }
+  }
+  if ((options.landmark_sd_m <= 0.0 && options.joint_offset_sd_m <= 0.0) || options.geometry_samples < 2) {
+    return covariance;
+  }
+  std::mt19937_64 rng(options.seed);
+  std::normal_distribution<double> normal(0.0, options.landmark_sd_m);
+  auto jitter = [&](Eigen::Vector3d* p) { *p += Eigen::Vector3d(normal(rng), normal(rng), normal(rng)); };
+  std::vector<Eigen::VectorXd> samples;
+  for (int k = 0; k < options.geometry_samples; ++k) {
+    Patient perturbed = patient;
+    for (VertebraLandmarks& v : perturbed.vertebrae) {
+      for (Eigen::Vector3d* p : {&v.superior_endplate_centre, &v.inferior_endplate_centre, &v.pedicle_left_superior,
+                                 &v.pedicle_left_inferior, &v.pedicle_right_superior, &v.pedicle_right_inferior}) {
+        jitter(p);
+      }
+    }
+    for (Eigen::Vector3d* p : {&perturbed.pelvis.iliac_crest_left, &perturbed.pelvis.iliac_crest_right,
+                               &perturbed.pelvis.sacral_plateau_centre, &perturbed.pelvis.acetabulum_left,
+                               &perturbed.pelvis.acetabulum_right}) {
+      jitter(p);
+    }
+    ModelOptions model_options;
+    std::normal_distribution<double> offset(0.0, options.joint_offset_sd_m);
+    for (Eigen::Vector3d& o : model_options.joint_offset_G_m) o = Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+    try {
+      const SpineModel m = build(perturbed, model_options);
+      VariantModel v(m, perturbed, {}, options.noise);
+      Eigen::VectorXd r;
+      if (CombinedResiduals(v, rows, all, u0, &r, nullptr)) samples.push_back(r);
+    } catch (const std::exception&) {
+      // A perturbed reconstruction whose frames cannot be built: skipped.
+    }
+  }
+  if (samples.size() < 2) return covariance;
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(n);
+  for (const auto& r : samples) mean += r;
+  mean /= static_cast<double>(samples.size());
+  for (const auto& r : samples) covariance += (r - mean) * (r - mean).transpose() / (samples.size() - 1.0);
+  return covariance;
 }
 
 }  // namespace
@@ -121,14 +329,20 @@ std::string DiscoveryStatusName(DiscoveryStatus s) {
 
 bool DiscoveryOptions::IsValid(std::string* error) const {
   if (!(penalty_per_parameter >= 0.0) || !(min_relative_gain >= 0.0 && min_relative_gain < 1.0) ||
-      max_effects < 0 || !(noise.ferguson_sd_rad > 0.0) || !(noise.midpoint_sd_m > 0.0)) {
-    if (error) *error = "penalty >= 0, 0 <= min_relative_gain < 1, max_effects >= 0, noise SDs > 0";
+      max_effects < 0 || !(noise.ferguson_sd_rad > 0.0) || !(noise.midpoint_sd_m > 0.0) ||
+      !(noise.reconstruction_angle_sd_rad > 0.0) || !(noise.marker_sd_m > 0.0) || !(landmark_sd_m >= 0.0) ||
+      !(amplitude_sd_rad >= 0.0) || !(joint_offset_sd_m >= 0.0) ||
+      geometry_samples < 0) {
+    if (error) {
+      *error = "penalty >= 0, 0 <= min_relative_gain < 1, max_effects >= 0, noise SDs > 0, landmark_sd_m >= 0, "
+               "geometry_samples >= 0";
+    }
     return false;
   }
   return true;
 }
 
-DiscoveryResult DiscoverMissingEffects(const SpineModel& model, const Patient& patient,
+DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilder& build,
                                        const DiscoveryOptions& options) {
   DiscoveryResult result;
   std::string error;
@@ -141,9 +355,21 @@ DiscoveryResult DiscoverMissingEffects(const SpineModel& model, const Patient& p
     result.message = "the held-out protocol needs both bending sides";
     return result;
   }
-  const std::vector<std::unique_ptr<Effect>> library = CandidateEffects();
+  const SpineModel model = build(patient, ModelOptions());
+  std::vector<CombinedRow> rows;
+  {
+    const VariantModel nominal(model, patient, {}, options.noise);
+    const std::vector<ObservableLabel> labels[2] = {nominal.Labels(Side::kLeft), nominal.Labels(Side::kRight)};
+    rows = CombineRows(labels);
+  }
+  const Whitening w = MakeWhitening(rows, CalcRowCovariance(patient, build, model, rows, options), options.protocol);
+  std::vector<std::unique_ptr<Effect>> library;
+  for (auto& effect : CandidateEffects()) {
+    const auto& ex = options.excluded_candidates;
+    if (std::find(ex.begin(), ex.end(), effect->Name()) == ex.end()) library.push_back(std::move(effect));
+  }
   std::vector<const Effect*> active;
-  Evaluation current = Evaluate(model, patient, active, options);
+  Evaluation current = Evaluate(model, patient, active, options, rows, w);
   if (!current.ok) {
     result.status = DiscoveryStatus::kFitFailed;
     result.message = "the baseline model could not be fitted";
@@ -165,7 +391,7 @@ DiscoveryResult DiscoverMissingEffects(const SpineModel& model, const Patient& p
       if (c.applicable) {
         std::vector<const Effect*> trial = active;
         trial.push_back(effect.get());
-        const Evaluation e = Evaluate(model, patient, trial, options);
+        const Evaluation e = Evaluate(model, patient, trial, options, rows, w);
         c.fitted = e.ok;
         if (e.ok) {
           c.heldout_chi2 = e.gap.chi2;
@@ -199,17 +425,10 @@ DiscoveryResult DiscoverMissingEffects(const SpineModel& model, const Patient& p
 
   // The extended model becomes the patient's model: fit it on both sides.
   VariantModel final_model(model, patient, active, options.noise);
+  const std::vector<bool> all(rows.size(), true);
   const ResidualFunction both = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
-    Eigen::VectorXd rl, rr;
-    Eigen::MatrixXd Jl, Jr;
-    if (!final_model.Evaluate(Side::kLeft, u, &rl, J ? &Jl : nullptr)) return false;
-    if (!final_model.Evaluate(Side::kRight, u, &rr, J ? &Jr : nullptr)) return false;
-    r->resize(rl.size() + rr.size());
-    *r << rl, rr;
-    if (J) {
-      J->resize(r->size(), u.size());
-      *J << Jl, Jr;
-    }
+    if (!CombinedResiduals(final_model, rows, all, u, r, J)) return false;
+    Whiten(w.all_llt, r, J);
     return true;
   };
   const LeastSquaresSummary fit = SolveBoundedLeastSquares(both, final_model.Initial(), final_model.Lower(),

@@ -10,6 +10,8 @@
 // is named if its score is positive and it removes at least a minimum share
 // of the held-out chi^2; the search repeats greedily for a second effect.
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,25 +26,55 @@ namespace spine {
 /// How the data are split into fitted and held-out parts.
 enum class HoldOutProtocol {
   /// Three folds across observables, both sides fitted: fold f holds out
-  /// the endplate midpoints of the vertebrae v with v mod 3 = f and the
-  /// Ferguson angle of segment f, on both sides (default).
+  /// the endplate midpoints of the vertebrae v with v mod 3 = f, the
+  /// Ferguson angle of segment f, on both sides, and the left-minus-right
+  /// orientation differences of those vertebrae when the bending 3D
+  /// reconstructions are given (default).
   kObservableFolds,
-  /// Fit on one bending side, predict the other (two folds).
+  /// Fit on one bending side, predict the other (two folds); orientation
+  /// differences, which need both sides, are not used.
   kSideSwap,
 };
 
 struct DiscoveryOptions {
   ObservationNoise noise;
   HoldOutProtocol protocol = HoldOutProtocol::kObservableFolds;
-  /// Penalty per extra parameter, in held-out chi^2 units.
-  double penalty_per_parameter = 20.0;
-  /// A named effect must remove at least this share of the held-out chi^2
-  /// that remains (guards against naming structure it only nibbles at).
-  double min_relative_gain = 0.25;
+  /// Penalty per extra parameter, in held-out chi^2 units. Calibrated on
+  /// 30 phantoms without a hidden effect (seeds 300-329, none of the
+  /// detection table's): the largest held-out gain of any one-parameter
+  /// candidate was 30.6, the next 22.7; at 25 one of the 30 gets a false
+  /// name (docs/discovery.md).
+  double penalty_per_parameter = 25.0;
+  /// A named effect must also remove at least this share of the held-out
+  /// chi^2 that remains. Off (0) by default: with the model's geometry and
+  /// amplitude uncertainty in the chi^2 the penalty alone holds the null,
+  /// and a local effect (two markers) cannot remove a large share.
+  double min_relative_gain = 0.0;
   int max_effects = 2;
   /// The held-out chi^2 per observation above which the remaining gap is
   /// reported as unexplained (1 = measurement noise alone).
   double unexplained_chi2_per_observation = 2.0;
+  /// SD of the reconstruction's landmarks, m (Cheriet et al. 1999 report
+  /// ~0.5 mm on stereo-radiographic reconstructions of the spine): the
+  /// model's geometry is built from them, so its predictions are uncertain
+  /// too. Propagated by rebuilding the model from `geometry_samples`
+  /// perturbed reconstructions; the spread of the predictions joins the
+  /// measurement noise in every chi^2 (0 = measurement noise only).
+  double landmark_sd_m = 0.5e-3;
+  /// SD of each joint centre about the placement rule (posterior superior
+  /// endplate of the inferior vertebra; Petit 2004's sensitivity study uses
+  /// 10 mm as a range, 3 mm is about a tenth of an endplate's depth), m,
+  /// propagated with the landmarks.
+  double joint_offset_sd_m = 3.0e-3;
+  int geometry_samples = 32;
+  /// SD of the bending amplitude read on the radiograph, rad (0.5 deg):
+  /// the simulation is driven by it, so its error is propagated to every
+  /// prediction too (0 = exact amplitudes).
+  double amplitude_sd_rad = 0.5 * 3.14159265358979323846 / 180.0;
+  uint64_t seed = 20261214;  ///< of the landmark perturbations
+  /// Candidates left out of the library, by name (e.g. to ask what the
+  /// search says when the true effect is not among its candidates).
+  std::vector<std::string> excluded_candidates;
   bool IsValid(std::string* error) const;
 };
 
@@ -69,6 +101,11 @@ struct ObservableResidual {
 struct Gap {
   double midpoint_rms_mm = 0.0;
   double ferguson_rms_deg = 0.0;
+  /// Left-minus-right differences of reconstructed vertebral orientations
+  /// (per rotation-vector component, over sqrt 2; 0 without reconstructions).
+  double orientation_rms_deg = 0.0;
+  /// Skin markers on the bending radiographs (0 without them).
+  double marker_rms_mm = 0.0;
   double chi2 = 0.0;
   int observations = 0;
 };
@@ -98,7 +135,14 @@ struct DiscoveryResult {
   Eigen::VectorXd parameters;
 };
 
-DiscoveryResult DiscoverMissingEffects(const SpineModel& model, const Patient& patient,
+/// Builds the patient's model from a (possibly perturbed) reconstruction
+/// and model options (joint offsets), e.g. BuildSpineModel with the
+/// stiffness and morphometry tables.
+using ModelBuilder = std::function<SpineModel(const Patient&, const ModelOptions&)>;
+
+/// Runs the search on `patient`'s bending data; `build` makes the nominal
+/// model (and the perturbed ones of DiscoveryOptions::landmark_sd_m).
+DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilder& build,
                                        const DiscoveryOptions& options = {});
 
 }  // namespace spine

@@ -27,8 +27,15 @@ struct VariantInputs {
   double beta = 1.0;                 ///< multiplies K_yy of every unit
   double stiffening_per_rad2 = 0.0;  ///< M = (1 + c |r|^2) K r
   double amplitude_scale = 1.0;      ///< simulated amplitude = scale x measured
+  /// Slide of the left scapula-borne marker (IsScapulaBorneMarker) per
+  /// radian of signed bending amplitude (+ toward the left), in its
+  /// vertebra's frame, m/rad; the right one mirrors it through the sagittal
+  /// plane (x and z negated, y kept: the same motion seen from the other side
+  /// of a bending the other way).
+  Eigen::Vector3d scapular_slide_m_per_rad = Eigen::Vector3d::Zero();
   std::array<Eigen::RowVectorXd, kNumJoints> dlevel_factor;
   Eigen::RowVectorXd dbeta, dstiffening, damplitude_scale;
+  Eigen::MatrixXd dscapular_slide;  ///< 3 x n
 
   /// Identity inputs with zero derivatives for n parameters.
   static VariantInputs Identity(int n);
@@ -57,6 +64,11 @@ class Effect {
   virtual void Apply(const SpineModel& model, const Eigen::VectorXd& theta, int offset,
                      VariantInputs* inputs) const = 0;
 };
+
+/// The markers the 2023 paper finds riding on the scapulae: the two lateral
+/// T4 markers ("T4_LL" left, "T4_RR" right; ik/avatar_marker_sets.h).
+/// Returns +1 for the left one, -1 for the right one, 0 otherwise.
+int ScapulaBorneMarkerSide(const std::string& marker_name);
 
 /// A one-parameter vector (start values and bounds of one-parameter effects).
 inline Eigen::VectorXd OneParameter(double value) { return Eigen::VectorXd::Constant(1, value); }

@@ -9,7 +9,14 @@ VariantInputs VariantInputs::Identity(int n) {
   v.level_factor.fill(1.0);
   for (auto& d : v.dlevel_factor) d = Eigen::RowVectorXd::Zero(n);
   v.dbeta = v.dstiffening = v.damplitude_scale = Eigen::RowVectorXd::Zero(n);
+  v.dscapular_slide = Eigen::MatrixXd::Zero(3, n);
   return v;
+}
+
+int ScapulaBorneMarkerSide(const std::string& marker_name) {
+  if (marker_name == "T4_LL") return +1;
+  if (marker_name == "T4_RR") return -1;
+  return 0;
 }
 
 std::unique_ptr<Effect> MakePreloadStiffeningEffect();

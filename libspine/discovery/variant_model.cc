@@ -50,6 +50,22 @@ VariantModel::VariantModel(const SpineModel& model, const Patient& patient, std:
   upper_ = Eigen::Map<Eigen::VectorXd>(hi.data(), hi.size());
 }
 
+std::vector<VariantModel::MarkerRow> VariantModel::MarkerRows(Side side) const {
+  std::vector<MarkerRow> rows;
+  const auto& m = patient_.bending(side);
+  if (!m) return rows;
+  int group = 0;
+  for (const auto& [name, p_stand] : patient_.standing_markers_G_m) {
+    const int index = group++;
+    const auto bent = m->markers_G_m.find(name);
+    const std::optional<Level> level = ParseLevel(name.substr(0, name.find('_')));
+    if (bent == m->markers_G_m.end() || !level) continue;
+    rows.push_back({name, *level, index, model_.X_G_V[*level].inverse() * p_stand, bent->second,
+                    ScapulaBorneMarkerSide(name)});
+  }
+  return rows;
+}
+
 std::vector<ObservableLabel> VariantModel::Labels(Side side) const {
   std::vector<ObservableLabel> labels;
   const auto& m = patient_.bending(side);
@@ -64,8 +80,20 @@ std::vector<ObservableLabel> VariantModel::Labels(Side side) const {
     if (!m->endplate_midpoints[v]) continue;
     for (const char* plate : {"superior", "inferior"}) {
       for (const char* axis : {"y", "z"}) {
-        labels.push_back({"midpoint", LevelName(v) + "." + plate + "." + axis, mm, "mm"});
+        labels.push_back({"midpoint", LevelName(v) + "." + plate + "." + axis, mm, "mm", v});
       }
+    }
+  }
+  const double rot_deg = units::RadToDeg(noise_.reconstruction_angle_sd_rad);
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    if (!m->reconstruction_X_G_V[v]) continue;
+    for (const char* axis : {"x", "y", "z"}) {
+      labels.push_back({"orientation", LevelName(v) + ".rotation." + axis, rot_deg, "deg", v});
+    }
+  }
+  for (const MarkerRow& marker : MarkerRows(side)) {
+    for (const char* axis : {".x", ".y", ".z"}) {
+      labels.push_back({"marker", marker.name + axis, units::MToMm(noise_.marker_sd_m), "mm", marker.group});
     }
   }
   if (noise_.amplitude_sd_rad > 0.0) {
@@ -141,6 +169,33 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
       row += 2;
     }
   }
+  std::vector<std::pair<int, Level>> orientation_rows;  // row of rotation.x; y and z follow
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    if (!measured->reconstruction_X_G_V[v]) continue;
+    const Eigen::Isometry3d& X_meas = *measured->reconstruction_X_G_V[v];
+    const Eigen::Vector3d e = LogSO3(b.pose.X_G_V[v].linear() * X_meas.linear().transpose());
+    residual->segment<3>(row) = e / noise_.reconstruction_angle_sd_rad;
+    orientation_rows.push_back({row, v});
+    row += 3;
+  }
+  // Markers: p = X_G_V(bent) p_V + A R_G_V(bent) d_V, d_V the scapular
+  // slide per radian (mirrored for the right marker), A the signed amplitude.
+  const double signed_amplitude = SideSign(side) * measured->amplitude_rad;
+  auto slide_V = [&](const MarkerRow& marker, const Eigen::Vector3d& d) {
+    return marker.scapula_side > 0 ? d : Eigen::Vector3d(-d.x(), d.y(), -d.z());
+  };
+  const std::vector<MarkerRow> markers = MarkerRows(side);
+  std::vector<std::pair<int, Eigen::Vector3d>> marker_points;  // row, predicted p_G
+  for (const MarkerRow& marker : markers) {
+    const Eigen::Isometry3d& X = b.pose.X_G_V[marker.level];
+    Eigen::Vector3d p_G = X * marker.p_V;
+    if (marker.scapula_side != 0) {
+      p_G += signed_amplitude * (X.linear() * slide_V(marker, in.scapular_slide_m_per_rad));
+    }
+    residual->segment<3>(row) = (p_G - marker.p_G_measured) / noise_.marker_sd_m;
+    marker_points.push_back({row, p_G});
+    row += 3;
+  }
   const bool nuisance = noise_.amplitude_sd_rad > 0.0;
   const int amplitude_row = row;
   if (nuisance) (*residual)[amplitude_row] = theta[delta_index] / noise_.amplitude_sd_rad;
@@ -188,6 +243,12 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
     for (int k = v; k < kNumJoints; ++k) D -= Skew(p_G - kin.p_G_J[k]) * G[k] * dx.middleRows<3>(3 * k);
     return D;
   };
+  // Angular velocity of vertebra v in G per unit change of each parameter.
+  auto dangle_dtheta = [&](Level v) {
+    Eigen::MatrixXd W = Eigen::MatrixXd::Zero(3, n);
+    for (int k = v; k < kNumJoints; ++k) W += G[k] * dx.middleRows<3>(3 * k);
+    return W;
+  };
   jacobian->resize(residual->size(), n);
   for (const auto& [r_row, kind] : ferguson_rows) {
     const CurveSegment& seg = *model_.segments[static_cast<int>(kind)];
@@ -208,6 +269,27 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
     const Eigen::MatrixXd D = dpoint_dtheta(point.v, p_G);
     jacobian->row(r_row) = D.row(1) / noise_.midpoint_sd_m;
     jacobian->row(r_row + 1) = D.row(2) / noise_.midpoint_sd_m;
+  }
+  for (const auto& [r_row, v] : orientation_rows) {
+    // Log(Exp(w dt) Exp(e)) = e + J_l^-1(e) w dt.
+    const Eigen::Vector3d e = residual->segment<3>(r_row) * noise_.reconstruction_angle_sd_rad;
+    jacobian->middleRows(r_row, 3) = InverseLeftJacobianSO3(e) * dangle_dtheta(v) / noise_.reconstruction_angle_sd_rad;
+  }
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const MarkerRow& marker = markers[i];
+    const auto& [r_row, p_G] = marker_points[i];
+    // The predicted point is fixed in the bent vertebra's frame for fixed
+    // slide parameters; the slide parameters move it along R_G_V d(d_V).
+    Eigen::MatrixXd D = dpoint_dtheta(marker.level, p_G);
+    if (marker.scapula_side != 0) {
+      Eigen::MatrixXd dslide = in.dscapular_slide;
+      if (marker.scapula_side < 0) {
+        dslide.row(0) *= -1.0;
+        dslide.row(2) *= -1.0;
+      }
+      D += signed_amplitude * b.pose.X_G_V[marker.level].linear() * dslide;
+    }
+    jacobian->middleRows(r_row, 3) = D / noise_.marker_sd_m;
   }
   if (nuisance) {
     jacobian->row(amplitude_row).setZero();

@@ -7,8 +7,16 @@
 // the amplitude offsets delta_left, delta_right (rad), then each effect's
 // parameters. Residuals of a side, normalised by their measurement SD:
 // Ferguson angles (1.8 deg), the frontal (Y, Z) endplate midpoints of every
-// vertebra read on that radiograph (1 mm), and the amplitude offset's prior
-// delta / SD.
+// vertebra read on that radiograph (1 mm), when the bending 3D reconstruction
+// is available the orientation of every vertebra (rotation vector of
+// R_model R_measured^T in G, 2 deg), the skin markers located on the
+// bending radiograph (3 mm per axis) predicted as carried rigidly by their
+// vertebra (named "<level>_...") from the standing radiograph, plus a
+// scapular slide for the scapula-borne ones, and the amplitude offset's
+// prior delta / SD. The reconstruction's positions are not used: the frontal ones
+// repeat the midpoints, and the model's anteroposterior motion in bending
+// is so sensitive to landmark noise (up to 14 mm at T1 on phantoms) that it
+// would mostly measure the model's geometry error.
 
 #include <string>
 #include <vector>
@@ -25,6 +33,19 @@ namespace spine {
 struct ObservationNoise {
   double ferguson_sd_rad = 1.8 * 3.14159265358979323846 / 180.0;
   double midpoint_sd_m = 1.0e-3;
+  /// SD of each rotation-vector component of a vertebra's orientation in
+  /// the bending 3D reconstruction (BendingMeasurement::reconstruction_X_G_V):
+  /// the reconstruction's own error (1 deg per axis on bending films, the
+  /// 2023 paper section 2.5) and that of the standing frame the model
+  /// carries, which 0.5 mm landmark noise tilts by 2-3 deg (measured on
+  /// phantoms). spine-discover compares left-minus-right differences, in
+  /// which the standing-frame part cancels (discover.h).
+  double reconstruction_angle_sd_rad = 2.0 * 3.14159265358979323846 / 180.0;
+  /// SD per axis of a skin marker located on a bending radiograph against
+  /// the model's prediction (the marker carried rigidly by its vertebra from
+  /// its standing position): 1 mm localisation and ~2-3 mm of skin motion
+  /// over the bone (the 2023 paper's soft-tissue artefact).
+  double marker_sd_m = 3.0e-3;
   /// If > 0, each side's simulated amplitude is measured + delta, delta a
   /// nuisance parameter with this SD as its prior. Off (0) by default: a
   /// per-side amplitude error and a pelvis that tilts with the bending leave
@@ -35,10 +56,13 @@ struct ObservationNoise {
 
 /// What a residual row measures.
 struct ObservableLabel {
-  std::string kind;  ///< "ferguson", "midpoint" or "amplitude"
-  std::string name;  ///< e.g. "right_thoracic" or "T7.superior.y"
+  std::string kind;  ///< "ferguson", "midpoint", "orientation", "marker" or "amplitude"
+  std::string name;  ///< e.g. "right_thoracic", "T7.superior.y", "T7.rotation.z"
   double unit = 1.0;  ///< residual x unit = physical difference in deg or mm
   std::string unit_name;  ///< "deg" or "mm"
+  /// Held-out group: the vertebra level of per-vertebra rows, the marker's
+  /// index among the patient's standing markers for marker rows.
+  int group = 0;
 };
 
 class VariantModel {
@@ -62,6 +86,17 @@ class VariantModel {
   bool Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian);
 
  private:
+  /// A skin marker seen on this side's radiograph and on the standing one.
+  struct MarkerRow {
+    std::string name;
+    Level level;                 ///< the vertebra carrying it (name prefix)
+    int group;                   ///< index among the standing markers
+    Eigen::Vector3d p_V;         ///< standing position in the vertebra's frame
+    Eigen::Vector3d p_G_measured;
+    int scapula_side;            ///< ScapulaBorneMarkerSide
+  };
+  std::vector<MarkerRow> MarkerRows(Side side) const;
+
   const SpineModel& model_;
   const Patient& patient_;
   std::vector<const Effect*> effects_;

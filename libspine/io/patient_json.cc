@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/rotation.h"
+#include "io/csv.h"
 #include "io/units.h"
 
 namespace spine {
@@ -250,6 +252,107 @@ json Array(const Eigen::Vector3d& p_m) {
   return json::array({RoundMm(p_m.x()), RoundMm(p_m.y()), RoundMm(p_m.z())});
 }
 
+// Largest plausible distance, mm, between a vertebra's reconstructed bent
+// position and its standing endplate centres: bending moves T1 by ~100 mm;
+// a file in metres or with swapped columns lands far outside.
+constexpr double kMaxBendingDisplacement_mm = 300.0;
+
+// PATIENT_DIR/bending/<side>_reconstruction.csv (docs/formats.md), if the
+// file exists: vertebra, x_mm, y_mm, z_mm, rot_x_deg, rot_y_deg, rot_z_deg
+// (R_G_V as intrinsic X-Y'-Z'' Cardan angles).
+void ReadBendingReconstruction(const std::filesystem::path& file, const Patient& patient,
+                               BendingMeasurement* m) {
+  if (!std::filesystem::exists(file)) return;
+  const CsvTable t = ReadCsv(file.string());
+  const int name = t.Column("vertebra");
+  const int cols[6] = {t.Column("x_mm"),      t.Column("y_mm"),      t.Column("z_mm"),
+                       t.Column("rot_x_deg"), t.Column("rot_y_deg"), t.Column("rot_z_deg")};
+  for (size_t row = 0; row < t.rows.size(); ++row) {
+    const int r = static_cast<int>(row);
+    const std::string where = "line " + std::to_string(t.line_numbers[r]) + ", column 'vertebra'";
+    const std::optional<Level> v = ParseLevel(t.rows[r][name]);
+    if (!v) throw InputError(t.path, where, "unknown vertebra '" + t.rows[r][name] + "' (expected T1..T12, L1..L5)");
+    if (m->reconstruction_X_G_V[*v]) throw InputError(t.path, where, "vertebra " + LevelName(*v) + " given twice");
+    Eigen::Vector3d p_mm, a_deg;
+    for (int i = 0; i < 3; ++i) {
+      p_mm[i] = t.Number(r, cols[i]);
+      a_deg[i] = t.Number(r, cols[3 + i]);
+    }
+    const VertebraLandmarks& lm = patient.vertebrae[*v];
+    const Eigen::Vector3d standing_mm = units::MToMm(0.5) * (lm.superior_endplate_centre + lm.inferior_endplate_centre);
+    if ((p_mm - standing_mm).norm() > kMaxBendingDisplacement_mm) {
+      std::ostringstream msg;
+      msg << LevelName(*v) << " at (" << p_mm.transpose() << ") mm is "
+          << static_cast<int>((p_mm - standing_mm).norm()) << " mm from its standing position (at most "
+          << kMaxBendingDisplacement_mm << " mm expected: wrong unit or columns?)";
+      throw InputError(t.path, "line " + std::to_string(t.line_numbers[r]), msg.str());
+    }
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
+    X.translation() = units::MmToM(1.0) * p_mm;
+    m->reconstruction_X_G_V[*v] = X;
+  }
+}
+
+// Largest plausible distance, mm, between a marker located on a bending
+// radiograph and its standing position (T1 moves ~100 mm in bending).
+constexpr double kMaxMarkerDisplacement_mm = 300.0;
+
+// Standing X-ray marker positions from PATIENT_DIR/scan/markers.json
+// (format libspine-markers, docs/formats.md), if the file exists.
+void ReadStandingMarkers(const std::filesystem::path& file, Patient* patient) {
+  if (!std::filesystem::exists(file)) return;
+  const Reader rd(file.string());
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(file.string(), "", "not valid JSON: " + DescribeParseError(text, e.byte));
+  }
+  const json& markers = rd.Child(doc, "markers", "");
+  if (!markers.is_array()) rd.Fail("markers", "expected an array");
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const std::string field = "markers[" + std::to_string(i) + "]";
+    const std::string name = rd.String(rd.Child(markers[i], "name", field), field + ".name");
+    if (patient->standing_markers_G_m.count(name)) rd.Fail(field + ".name", "duplicate marker \"" + name + "\"");
+    patient->standing_markers_G_m[name] =
+        units::MmToM(1.0) * rd.Vector<3>(rd.Child(markers[i], "xray_G_mm", field), field + ".xray_G_mm");
+  }
+}
+
+// PATIENT_DIR/bending/<side>_xray_markers.csv (marker, x_mm, y_mm, z_mm;
+// three empty cells for a marker not seen), if the file exists.
+void ReadBendingMarkers(const std::filesystem::path& file, const Patient& patient, BendingMeasurement* m) {
+  if (!std::filesystem::exists(file)) return;
+  const CsvTable t = ReadCsv(file.string());
+  const int name = t.Column("marker");
+  const int cols[3] = {t.Column("x_mm"), t.Column("y_mm"), t.Column("z_mm")};
+  for (size_t row = 0; row < t.rows.size(); ++row) {
+    const int r = static_cast<int>(row);
+    const std::string& marker = t.rows[r][name];
+    const std::string where = "line " + std::to_string(t.line_numbers[r]);
+    if (m->markers_G_m.count(marker)) throw InputError(t.path, where, "marker '" + marker + "' given twice");
+    int empty = 0;
+    for (int c : cols) empty += t.rows[r][c].empty();
+    if (empty == 3) continue;  // not seen on this radiograph
+    Eigen::Vector3d p_mm;
+    for (int i = 0; i < 3; ++i) p_mm[i] = t.Number(r, cols[i]);
+    const auto standing = patient.standing_markers_G_m.find(marker);
+    if (standing != patient.standing_markers_G_m.end() &&
+        (p_mm - units::MToMm(1.0) * standing->second).norm() > kMaxMarkerDisplacement_mm) {
+      std::ostringstream msg;
+      msg << "marker " << marker << " at (" << p_mm.transpose() << ") mm is "
+          << static_cast<int>((p_mm - units::MToMm(1.0) * standing->second).norm())
+          << " mm from its standing position (at most " << kMaxMarkerDisplacement_mm
+          << " mm expected: wrong unit or columns?)";
+      throw InputError(t.path, where, msg.str());
+    }
+    m->markers_G_m[marker] = units::MmToM(1.0) * p_mm;
+  }
+}
+
 }  // namespace
 
 Patient ReadPatient(const std::string& patient_dir_or_file) {
@@ -330,6 +433,15 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
     rd.OnlyKeys(bending, {"left", "right"}, "bending", "side (expected left, right)");
     if (bending.contains("left")) patient.left_bending = ReadBending(rd, bending["left"], "bending.left");
     if (bending.contains("right")) patient.right_bending = ReadBending(rd, bending["right"], "bending.right");
+  }
+  // Measurements kept beside patient.json (docs/formats.md).
+  ReadStandingMarkers(path.parent_path() / "scan" / "markers.json", &patient);
+  const std::filesystem::path bending_dir = path.parent_path() / "bending";
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    std::optional<BendingMeasurement>& m = side == Side::kLeft ? patient.left_bending : patient.right_bending;
+    if (!m) continue;
+    ReadBendingReconstruction(bending_dir / (SideName(side) + "_reconstruction.csv"), patient, &*m);
+    ReadBendingMarkers(bending_dir / (SideName(side) + "_xray_markers.csv"), patient, &*m);
   }
   return patient;
 }

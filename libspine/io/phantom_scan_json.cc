@@ -157,12 +157,8 @@ void WritePhantomScan(const PhantomScan& scan, const PhantomMarkerTrial& trial,
   // at the peak of each bending (skin artefact and 1 mm noise included;
   // empty cells where the sample is missing).
   std::filesystem::create_directories(dir / "bending");
-  for (int side = 0; side < 2; ++side) {
-    const double sign = side == 0 ? 1.0 : -1.0;
-    int peak = 0;
-    for (int f = 0; f < static_cast<int>(trial.bending_fraction.size()); ++f) {
-      if (sign * trial.bending_fraction[f] > sign * trial.bending_fraction[peak]) peak = f;
-    }
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const int peak = PeakBendingFrame(trial, side);
     std::ostringstream csv;
     csv << std::setprecision(10) << "marker,x_mm,y_mm,z_mm\n";
     for (int m = 0; m < trial.trial.num_markers(); ++m) {
@@ -174,7 +170,7 @@ void WritePhantomScan(const PhantomScan& scan, const PhantomMarkerTrial& trial,
         csv << ",,,\n";
       }
     }
-    WriteText(dir / "bending" / (std::string(side == 0 ? "left" : "right") + "_xray_markers.csv"), csv.str());
+    WriteText(dir / "bending" / (SideName(side) + "_xray_markers.csv"), csv.str());
   }
 }
 

@@ -113,4 +113,34 @@ PhantomMarkerTrial MakeLateralBendingTrial(const Phantom& phantom, const Phantom
   return out;
 }
 
+int PeakBendingFrame(const PhantomMarkerTrial& trial, Side side) {
+  const double sign = SideSign(side);
+  int peak = 0;
+  for (int f = 0; f < static_cast<int>(trial.bending_fraction.size()); ++f) {
+    if (sign * trial.bending_fraction[f] > sign * trial.bending_fraction[peak]) peak = f;
+  }
+  return peak;
+}
+
+void AddRadiographMarkers(const PhantomScan& scan, const PhantomMarkerTrial& trial, Patient* patient) {
+  patient->standing_markers_G_m.clear();
+  for (size_t i = 0; i < scan.layout.size(); ++i) patient->standing_markers_G_m[scan.layout[i].name] = scan.p_G_xray_m[i];
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    std::optional<BendingMeasurement>& m = side == Side::kLeft ? patient->left_bending : patient->right_bending;
+    if (!m) continue;
+    m->markers_G_m.clear();
+    const int peak = PeakBendingFrame(trial, side);
+    for (int i = 0; i < trial.trial.num_markers(); ++i) {
+      const Eigen::Vector3d& p = trial.trial.p_m[peak][i];
+      if (p.allFinite()) m->markers_G_m[trial.trial.marker_names[i]] = p;
+    }
+  }
+}
+
+void AddRadiographMarkers(const MorphometryTable& morphometry, Phantom* phantom) {
+  const PhantomScan scan = MakePhantomScan(*phantom, morphometry);
+  const PhantomMarkerTrial trial = MakeLateralBendingTrial(*phantom, scan);
+  AddRadiographMarkers(scan, trial, &phantom->patient);
+}
+
 }  // namespace spine

@@ -61,4 +61,18 @@ Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& X0, const Eigen::Isom
 PhantomMarkerTrial MakeLateralBendingTrial(const Phantom& phantom, const PhantomScan& scan,
                                            const MarkerTrialOptions& options = {});
 
+/// Frame of the trial at the peak of the bending toward `side`.
+int PeakBendingFrame(const PhantomMarkerTrial& trial, Side side);
+
+/// The markers as located on the radiographs, into `patient`: standing from
+/// the scan's X-ray positions (Patient::standing_markers_G_m), each bending
+/// side present from the trial's sample at that side's peak, with its skin
+/// artefact and noise (BendingMeasurement::markers_G_m; missing samples
+/// absent).
+void AddRadiographMarkers(const PhantomScan& scan, const PhantomMarkerTrial& trial, Patient* patient);
+
+/// The same for a phantom with its default scan and lateral-bending trial
+/// (those spine-phantom writes), into phantom->patient.
+void AddRadiographMarkers(const MorphometryTable& morphometry, Phantom* phantom);
+
 }  // namespace spine

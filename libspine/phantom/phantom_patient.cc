@@ -288,6 +288,7 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
       X.linear() = ExpSO3(options.reconstruction_angle_sd_rad * dr) * X.linear();
       X.translation() += options.reconstruction_position_sd_m * dp;
       phantom.reconstructed_bent_X_G_V[s][v] = X;
+      (s == 0 ? patient.left_bending : patient.right_bending)->reconstruction_X_G_V[v] = X;
     }
   }
   phantom.truth = std::move(truth);

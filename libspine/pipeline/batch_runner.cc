@@ -50,6 +50,13 @@ std::string HashOf(const ManifestEntry& e, const BatchOptions& o, const std::str
   h.Add(Version());
   h.Add(JoinSteps(o.steps));
   h.AddFile((fs::path(e.patient_dir) / "patient.json").string());
+  // Read by ReadPatient beside patient.json when present (docs/formats.md).
+  h.AddFile((fs::path(e.patient_dir) / "scan" / "markers.json").string());
+  for (const char* side : {"left", "right"}) {
+    for (const char* file : {"_reconstruction.csv", "_xray_markers.csv"}) {
+      h.AddFile((fs::path(e.patient_dir) / "bending" / (std::string(side) + file)).string());
+    }
+  }
   for (const auto& trial : e.trials) h.AddFile(trial);
   h.AddFile(stiffness);
   h.AddFile(morphometry);

@@ -63,8 +63,8 @@ PersonalisationResult RunPersonalizeStep(const StepInputs& in, const Personalisa
 
 DiscoveryResult RunDiscoverStep(const StepInputs& in, const DiscoveryOptions& options, const std::string& out_dir,
                                 bool snapshot) {
-  const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
-  const DiscoveryResult result = DiscoverMissingEffects(model, in.patient, options);
+  const DiscoveryResult result = DiscoverMissingEffects(
+      in.patient, [&](const Patient& p, const ModelOptions& mo) { return BuildSpineModel(p, in.stiffness, in.morphometry, mo); }, options);
   OutputDirectory out(out_dir);
   out.WriteFile("result.json", DiscoveryResultToJson(in.patient.id, result, Version()));
   out.WriteFile("residuals.csv", DiscoveryResidualsCsv(result));
