@@ -1,6 +1,7 @@
 #include "rendering/snapshots.h"
 
 #include <array>
+#include <map>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -133,7 +134,35 @@ std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result) {
   wide.width_px = 1280;
   const PlotResult p = PlotGroupedBars(chart, wide);
   if (!p.ok()) throw std::runtime_error("residual plot: " + p.message);
-  return {{"residuals.png", EncodePng(p.image)}};
+  std::vector<NamedPng> pngs = {{"residuals.png", EncodePng(p.image)}};
+
+  // Markers on the bending radiographs, when the patient has them: RMS over
+  // both sides and the three axes per marker.
+  std::map<std::string, std::array<double, 3>> markers;  // before^2, after^2, count
+  for (const ObservableResidual& r : result.residuals) {
+    if (r.label.kind != "marker") continue;
+    auto& m = markers[r.label.name.substr(0, r.label.name.rfind('.'))];
+    m[0] += r.before * r.before;
+    m[1] += r.after * r.after;
+    m[2] += 1.0;
+  }
+  if (!markers.empty()) {
+    GroupedBarChart mchart;
+    mchart.title = "HELD-OUT MARKER RESIDUAL";
+    mchart.y_label = "RMS MM";
+    BarSeries mb{"BASELINE", {}, colours::kSeries[1]};
+    BarSeries ma{"WITH NAMED EFFECTS", {}, colours::kSeries[2]};
+    for (const auto& [name, m] : markers) {
+      mchart.categories.push_back(name);
+      mb.values.push_back(std::sqrt(m[0] / m[2]));
+      ma.values.push_back(std::sqrt(m[1] / m[2]));
+    }
+    mchart.series = {mb, ma};
+    const PlotResult mp = PlotGroupedBars(mchart, wide);
+    if (!mp.ok()) throw std::runtime_error("marker residual plot: " + mp.message);
+    pngs.push_back({"marker_residuals.png", EncodePng(mp.image)});
+  }
+  return pngs;
 }
 
 }  // namespace spine
