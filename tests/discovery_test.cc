@@ -9,6 +9,16 @@
 namespace spine {
 namespace {
 
+// A phantom of `seed` with `effects` hidden, with its radiograph markers.
+Phantom DiscoveryPhantom(uint64_t seed, std::vector<HiddenEffect> effects) {
+  PhantomOptions o;
+  o.seed = seed;
+  o.effects = std::move(effects);
+  Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  AddRadiographMarkers(testing::Morphometry(), &ph);
+  return ph;
+}
+
 ModelBuilder Builder() {
   return [](const Patient& p, const ModelOptions& mo) {
     return BuildSpineModel(p, testing::Table1(), testing::Morphometry(), mo);
@@ -60,10 +70,7 @@ TEST(Discovery, VariantModelJacobianMatchesFiniteDifferences) {
 // shrinks by more than half.
 TEST(Discovery, MobilePelvisIsNamedAndTheGapShrinks) {
   for (uint64_t seed : {200u, 201u}) {
-    PhantomOptions o;
-    o.seed = seed;
-    o.effects = {HiddenEffect::kMobilePelvis};
-    const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    const Phantom ph = DiscoveryPhantom(seed, {HiddenEffect::kMobilePelvis});
     const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder());
     ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
     ASSERT_FALSE(r.named_effects.empty()) << r.message;
@@ -81,10 +88,7 @@ TEST(Discovery, MobilePelvisIsNamedAndTheGapShrinks) {
 // (docs/discovery.md); the held-out chi^2 is then near its count.
 TEST(Discovery, NothingIsNamedWithoutAHiddenEffect) {
   for (uint64_t seed : {201u, 206u}) {
-    PhantomOptions o;
-    o.seed = seed;
-    Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
-    AddRadiographMarkers(testing::Morphometry(), &ph);
+    const Phantom ph = DiscoveryPhantom(seed, {});
     const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder());
     ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
     EXPECT_TRUE(r.named_effects.empty()) << seed << ": " << r.message;
@@ -106,11 +110,7 @@ TEST(Discovery, NothingIsNamedWithoutAHiddenEffect) {
 // marker trial, are named from the bending radiographs' markers, and the
 // residual of those two markers falls by more than half.
 TEST(Discovery, ScapularSlidingIsNamedFromTheBendingMarkers) {
-  PhantomOptions o;
-  o.seed = 200;
-  o.effects = {HiddenEffect::kScapularMarkerSliding};
-  Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
-  AddRadiographMarkers(testing::Morphometry(), &ph);
+  const Phantom ph = DiscoveryPhantom(200, {HiddenEffect::kScapularMarkerSliding});
   const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder());
   ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
   ASSERT_FALSE(r.named_effects.empty()) << r.message;
@@ -136,10 +136,7 @@ TEST(Discovery, ScapularSlidingIsNamedFromTheBendingMarkers) {
 // named in its place and the unexplained residual is reported.
 TEST(Discovery, AnEffectOutsideTheLibraryIsReportedNotRenamed) {
   for (uint64_t seed : {200u, 202u}) {
-    PhantomOptions o;
-    o.seed = seed;
-    o.effects = {HiddenEffect::kMobilePelvis};
-    const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+    const Phantom ph = DiscoveryPhantom(seed, {HiddenEffect::kMobilePelvis});
     DiscoveryOptions options;
     options.excluded_candidates = {"mobile_pelvis"};
     const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder(), options);
