@@ -379,6 +379,11 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
   result.gap_before = baseline.gap;
   std::vector<double> scores;
   for (int round = 0; round < options.max_effects; ++round) {
+    // Overdispersion of the current model (QAIC, Burnham & Anderson 2002):
+    // when its held-out chi^2 per observation is above 1 the residuals are
+    // larger than the covariance says, and a gain counts for gain / c_hat.
+    const double c_hat = std::max(
+        1.0, current.gap.observations ? current.gap.chi2 / current.gap.observations : 1.0);
     std::vector<CandidateScore> candidates;
     const Effect* best = nullptr;
     Evaluation best_eval;
@@ -397,7 +402,8 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
           c.heldout_chi2 = e.gap.chi2;
           c.gain = current.gap.chi2 - e.gap.chi2;
           c.penalty = options.penalty_per_parameter * effect->NumParameters();
-          c.score = c.gain - c.penalty;
+          c.dispersion = c_hat;
+          c.score = c.gain / c_hat - c.penalty;
           const bool substantial = c.gain >= options.min_relative_gain * current.gap.chi2;
           if (c.score > best_score && substantial) {
             best_score = c.score;

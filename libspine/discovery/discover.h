@@ -5,8 +5,9 @@
 // Held-out protocol: three folds across observables (default) or fitting one
 // bending side and predicting the other, so that a better fit cannot pass
 // for a better model. Each candidate effect of the library is added in turn; its score
-// is the held-out improvement of chi^2 (residuals in units of their
-// measurement SD) minus a penalty per extra parameter. The best candidate
+// is the held-out improvement of chi^2 (with the covariance of the
+// measurements and of the model's own geometry and amplitude), divided by
+// the current model's overdispersion, minus a penalty per extra parameter. The best candidate
 // is named if its score is positive and it removes at least a minimum share
 // of the held-out chi^2; the search repeats greedily for a second effect.
 
@@ -85,7 +86,8 @@ struct CandidateScore {
   double heldout_chi2 = 0.0;
   double gain = 0.0;         ///< held-out chi^2 removed relative to the current model
   double penalty = 0.0;
-  double score = 0.0;        ///< gain - penalty
+  double dispersion = 1.0;   ///< c_hat = max(1, held-out chi^2 / n of the current model)
+  double score = 0.0;        ///< gain / dispersion - penalty
 };
 
 /// One observable's residual (simulated - measured), physical units, in the

@@ -41,7 +41,7 @@ std::string DiscoveryResultToJson(const std::string& patient_id, const Discovery
     json candidates = json::array();
     for (const CandidateScore& c : round) {
       candidates.push_back({{"name", c.name}, {"applicable", c.applicable}, {"fitted", c.fitted},
-                            {"heldout_chi2", c.heldout_chi2}, {"gain_chi2", c.gain},
+                            {"heldout_chi2", c.heldout_chi2}, {"gain_chi2", c.gain}, {"dispersion", c.dispersion},
                             {"penalty_chi2", c.penalty}, {"score_chi2", c.score}});
     }
     rounds.push_back(candidates);
