@@ -153,6 +153,34 @@ TEST(PatientJson, RadiographMarkersAreReadBesidePatientJson) {
   EXPECT_GT(seen, 12);
 }
 
+TEST(PatientJson, BadBendingMarkersAreNamed) {
+  const std::string dir = testing::MakeTempDir("xray_markers");
+  std::filesystem::copy(PhantomDir() + "/patient.json", dir + "/patient.json");
+  std::filesystem::create_directories(dir + "/scan");
+  std::filesystem::copy(PhantomDir() + "/scan/markers.json", dir + "/scan/markers.json");
+  std::filesystem::create_directory(dir + "/bending");
+  const std::string csv = ReadText(PhantomDir() + "/bending/left_xray_markers.csv");
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(dir + "/bending/left_xray_markers.csv") << text;
+    try {
+      ReadPatient(dir);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of(csv), "");
+  std::string e = error_of(csv + "T1_L,1,2,3\n");
+  EXPECT_NE(e.find("left_xray_markers.csv"), std::string::npos) << e;
+  EXPECT_NE(e.find("'T1_L' given twice"), std::string::npos) << e;
+  e = error_of("marker,x_mm,y_mm,z_mm\nT1_L,-0.04,0.115,0.29\n");  // metres
+  EXPECT_NE(e.find("T1_L"), std::string::npos) << e;
+  EXPECT_NE(e.find("wrong unit"), std::string::npos) << e;
+  e = error_of("marker,x_mm,y_mm,z_mm\nT1_L,-40,x,290\n");
+  EXPECT_NE(e.find("y_mm"), std::string::npos) << e;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(PatientJson, BadBendingReconstructionIsNamed) {
   const std::string dir = testing::MakeTempDir("reconstruction");
   std::filesystem::copy(PhantomDir() + "/patient.json", dir + "/patient.json");
