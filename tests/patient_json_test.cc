@@ -22,15 +22,20 @@ std::string ReadText(const std::string& path) {
 
 // Writes `text` as DIR/patient.json and returns the error message of reading
 // it, or "" if it was accepted.
-std::string ErrorOf(const std::string& text) {
-  const std::string dir = testing::MakeTempDir("patient");
-  std::ofstream(dir + "/patient.json") << text;
-  std::string message;
+// The error message of reading the patient folder `dir`, or "" if accepted.
+std::string ReadError(const std::string& dir) {
   try {
     ReadPatient(dir);
   } catch (const InputError& e) {
-    message = e.what();
+    return e.what();
   }
+  return "";
+}
+
+std::string ErrorOf(const std::string& text) {
+  const std::string dir = testing::MakeTempDir("patient");
+  std::ofstream(dir + "/patient.json") << text;
+  const std::string message = ReadError(dir);
   std::filesystem::remove_all(dir);
   return message;
 }
@@ -162,12 +167,7 @@ TEST(PatientJson, BadBendingMarkersAreNamed) {
   const std::string csv = ReadText(PhantomDir() + "/bending/left_xray_markers.csv");
   auto error_of = [&](const std::string& text) {
     std::ofstream(dir + "/bending/left_xray_markers.csv") << text;
-    try {
-      ReadPatient(dir);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return ReadError(dir);
   };
   EXPECT_EQ(error_of(csv), "");
   std::string e = error_of(csv + "T1_L,1,2,3\n");
@@ -188,12 +188,7 @@ TEST(PatientJson, BadBendingReconstructionIsNamed) {
   const std::string csv = ReadText(PhantomDir() + "/bending/left_reconstruction.csv");
   auto error_of = [&](const std::string& text) {
     std::ofstream(dir + "/bending/left_reconstruction.csv") << text;
-    try {
-      ReadPatient(dir);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return ReadError(dir);
   };
   EXPECT_EQ(error_of(csv), "");
   std::string e = error_of(std::regex_replace(csv, std::regex("\nT7,[^,]*,"), "\nT7,abc,"));

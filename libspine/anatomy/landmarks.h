@@ -32,4 +32,17 @@ struct PelvisLandmarks {
 
 using SpineLandmarks = std::array<VertebraLandmarks, kNumVertebrae>;
 
+/// The six landmarks of `v` in declaration order (the order of the patient
+/// file format and of every loop over them).
+inline std::array<Eigen::Vector3d*, 6> LandmarkPoints(VertebraLandmarks& v) {
+  return {&v.superior_endplate_centre, &v.inferior_endplate_centre, &v.pedicle_left_superior,
+          &v.pedicle_left_inferior,    &v.pedicle_right_superior,   &v.pedicle_right_inferior};
+}
+
+/// The five pelvic landmarks of `p` in declaration order.
+inline std::array<Eigen::Vector3d*, 5> PelvisPoints(PelvisLandmarks& p) {
+  return {&p.iliac_crest_left, &p.iliac_crest_right, &p.sacral_plateau_centre, &p.acetabulum_left,
+          &p.acetabulum_right};
+}
+
 }  // namespace spine

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -73,5 +74,9 @@ struct Patient {
     return side == Side::kLeft ? left_bending : right_bending;
   }
 };
+
+/// Every landmark of the patient's 3D reconstruction: the six of each
+/// vertebra T1..L5 (LandmarkPoints), then the five pelvic ones.
+std::vector<Eigen::Vector3d*> ReconstructionPoints(Patient* patient);
 
 }  // namespace spine

@@ -157,7 +157,6 @@ std::vector<int> Selected(const std::vector<bool>& use) {
 // alone) and, per fold, the Cholesky factors of its fitted and held-out
 // blocks.
 struct Whitening {
-  Eigen::MatrixXd covariance;
   struct Fold {
     std::vector<bool> train, held;
     Eigen::LLT<Eigen::MatrixXd> train_llt, held_llt;
@@ -177,7 +176,6 @@ Eigen::MatrixXd Block(const Eigen::MatrixXd& S, const std::vector<int>& idx) {
 Whitening MakeWhitening(const std::vector<CombinedRow>& rows, const Eigen::MatrixXd& covariance,
                         HoldOutProtocol protocol) {
   Whitening w;
-  w.covariance = covariance;
   const bool side_swap = protocol == HoldOutProtocol::kSideSwap;
   const int n_folds = side_swap ? 2 : 3;
   for (int fold = 0; fold < n_folds; ++fold) {
@@ -193,7 +191,7 @@ Whitening MakeWhitening(const std::vector<CombinedRow>& rows, const Eigen::Matri
       } else {
         f.train[i] = rows[i].fold != fold;
       }
-      f.held[i] = !f.train[i] && rows[i].fold >= 0 && !(side_swap && rows[i].paired());
+      f.held[i] = !f.train[i] && rows[i].fold >= 0;
     }
     f.train_llt.compute(Block(covariance, Selected(f.train)));
     f.held_llt.compute(Block(covariance, Selected(f.held)));
@@ -249,10 +247,9 @@ Eigen::MatrixXd CalcRowCovariance(const Patient& patient, const ModelBuilder& bu
                                   const std::vector<CombinedRow>& rows, const DiscoveryOptions& options) {
   const int n = static_cast<int>(rows.size());
   Eigen::MatrixXd covariance = Eigen::MatrixXd::Identity(n, n);
-  if (((options.landmark_sd_m <= 0.0 && options.joint_offset_sd_m <= 0.0) || options.geometry_samples < 2) &&
-      options.amplitude_sd_rad <= 0.0) {
-    return covariance;
-  }
+  const bool geometry =
+      (options.landmark_sd_m > 0.0 || options.joint_offset_sd_m > 0.0) && options.geometry_samples >= 2;
+  if (!geometry && options.amplitude_sd_rad <= 0.0) return covariance;
   const std::vector<bool> all(rows.size(), true);
   VariantModel baseline(model, patient, {}, options.noise);
   const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
@@ -271,25 +268,14 @@ Eigen::MatrixXd CalcRowCovariance(const Patient& patient, const ModelBuilder& bu
       covariance += d * d.transpose();
     }
   }
-  if ((options.landmark_sd_m <= 0.0 && options.joint_offset_sd_m <= 0.0) || options.geometry_samples < 2) {
-    return covariance;
-  }
+  if (!geometry) return covariance;
   std::mt19937_64 rng(options.seed);
   std::normal_distribution<double> normal(0.0, options.landmark_sd_m);
-  auto jitter = [&](Eigen::Vector3d* p) { *p += Eigen::Vector3d(normal(rng), normal(rng), normal(rng)); };
   std::vector<Eigen::VectorXd> samples;
   for (int k = 0; k < options.geometry_samples; ++k) {
     Patient perturbed = patient;
-    for (VertebraLandmarks& v : perturbed.vertebrae) {
-      for (Eigen::Vector3d* p : {&v.superior_endplate_centre, &v.inferior_endplate_centre, &v.pedicle_left_superior,
-                                 &v.pedicle_left_inferior, &v.pedicle_right_superior, &v.pedicle_right_inferior}) {
-        jitter(p);
-      }
-    }
-    for (Eigen::Vector3d* p : {&perturbed.pelvis.iliac_crest_left, &perturbed.pelvis.iliac_crest_right,
-                               &perturbed.pelvis.sacral_plateau_centre, &perturbed.pelvis.acetabulum_left,
-                               &perturbed.pelvis.acetabulum_right}) {
-      jitter(p);
+    for (Eigen::Vector3d* p : ReconstructionPoints(&perturbed)) {
+      *p += Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
     }
     ModelOptions model_options;
     std::normal_distribution<double> offset(0.0, options.joint_offset_sd_m);

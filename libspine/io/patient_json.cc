@@ -32,20 +32,12 @@ constexpr double kMinSpineSpan_mm = 150.0;
 constexpr double kMaxSpineSpan_mm = 900.0;
 constexpr double kMaxCoordinate_mm = 5000.0;
 
-Eigen::Vector3d* Landmark(VertebraLandmarks& v, int i) {
-  Eigen::Vector3d* p[6] = {&v.superior_endplate_centre, &v.inferior_endplate_centre,
-                           &v.pedicle_left_superior,    &v.pedicle_left_inferior,
-                           &v.pedicle_right_superior,   &v.pedicle_right_inferior};
-  return p[i];
-}
+// kLandmarkNames[i] / kPelvisNames[i] name LandmarkPoints(v)[i] / PelvisPoints(p)[i].
+Eigen::Vector3d* Landmark(VertebraLandmarks& v, int i) { return LandmarkPoints(v)[i]; }
 const Eigen::Vector3d& Landmark(const VertebraLandmarks& v, int i) {
   return *Landmark(const_cast<VertebraLandmarks&>(v), i);
 }
-Eigen::Vector3d* PelvisPoint(PelvisLandmarks& p, int i) {
-  Eigen::Vector3d* q[5] = {&p.iliac_crest_left, &p.iliac_crest_right, &p.sacral_plateau_centre,
-                           &p.acetabulum_left, &p.acetabulum_right};
-  return q[i];
-}
+Eigen::Vector3d* PelvisPoint(PelvisLandmarks& p, int i) { return PelvisPoints(p)[i]; }
 
 // Reads fields of one JSON document, naming the file and the field on error.
 class Reader {
@@ -252,10 +244,37 @@ json Array(const Eigen::Vector3d& p_m) {
   return json::array({RoundMm(p_m.x()), RoundMm(p_m.y()), RoundMm(p_m.z())});
 }
 
-// Largest plausible distance, mm, between a vertebra's reconstructed bent
-// position and its standing endplate centres: bending moves T1 by ~100 mm;
-// a file in metres or with swapped columns lands far outside.
+// The whole file `path` as JSON; InputError naming it if it cannot be read
+// or parsed.
+json ParseJsonFile(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "", "cannot open file for reading");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(path.string(), "", "not valid JSON: " + DescribeParseError(text, e.byte));
+  }
+}
+
+// Largest plausible distance, mm, between a point read on a bending
+// radiograph (a vertebra's reconstructed centre, a marker) and its standing
+// position: bending moves T1 by ~100 mm; a file in metres or with swapped
+// columns lands far outside.
 constexpr double kMaxBendingDisplacement_mm = 300.0;
+
+// Throws InputError(file, where) if `what` at p_mm lies farther than
+// kMaxBendingDisplacement_mm from its standing position.
+void CheckNearStanding(const std::string& file, const std::string& where, const std::string& what,
+                       const Eigen::Vector3d& p_mm, const Eigen::Vector3d& standing_mm) {
+  const double distance_mm = (p_mm - standing_mm).norm();
+  if (distance_mm <= kMaxBendingDisplacement_mm) return;
+  std::ostringstream msg;
+  msg << what << " at (" << p_mm.transpose() << ") mm is " << static_cast<int>(distance_mm)
+      << " mm from its standing position (at most " << kMaxBendingDisplacement_mm
+      << " mm expected: wrong unit or columns?)";
+  throw InputError(file, where, msg.str());
+}
 
 // PATIENT_DIR/bending/<side>_reconstruction.csv (docs/formats.md), if the
 // file exists: vertebra, x_mm, y_mm, z_mm, rot_x_deg, rot_y_deg, rot_z_deg
@@ -280,13 +299,7 @@ void ReadBendingReconstruction(const std::filesystem::path& file, const Patient&
     }
     const VertebraLandmarks& lm = patient.vertebrae[*v];
     const Eigen::Vector3d standing_mm = units::MToMm(0.5) * (lm.superior_endplate_centre + lm.inferior_endplate_centre);
-    if ((p_mm - standing_mm).norm() > kMaxBendingDisplacement_mm) {
-      std::ostringstream msg;
-      msg << LevelName(*v) << " at (" << p_mm.transpose() << ") mm is "
-          << static_cast<int>((p_mm - standing_mm).norm()) << " mm from its standing position (at most "
-          << kMaxBendingDisplacement_mm << " mm expected: wrong unit or columns?)";
-      throw InputError(t.path, "line " + std::to_string(t.line_numbers[r]), msg.str());
-    }
+    CheckNearStanding(t.path, "line " + std::to_string(t.line_numbers[r]), LevelName(*v), p_mm, standing_mm);
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
     X.translation() = units::MmToM(1.0) * p_mm;
@@ -294,23 +307,12 @@ void ReadBendingReconstruction(const std::filesystem::path& file, const Patient&
   }
 }
 
-// Largest plausible distance, mm, between a marker located on a bending
-// radiograph and its standing position (T1 moves ~100 mm in bending).
-constexpr double kMaxMarkerDisplacement_mm = 300.0;
-
 // Standing X-ray marker positions from PATIENT_DIR/scan/markers.json
 // (format libspine-markers, docs/formats.md), if the file exists.
 void ReadStandingMarkers(const std::filesystem::path& file, Patient* patient) {
   if (!std::filesystem::exists(file)) return;
   const Reader rd(file.string());
-  std::ifstream in(file);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(file.string(), "", "not valid JSON: " + DescribeParseError(text, e.byte));
-  }
+  const json doc = ParseJsonFile(file);
   const json& markers = rd.Child(doc, "markers", "");
   if (!markers.is_array()) rd.Fail("markers", "expected an array");
   for (size_t i = 0; i < markers.size(); ++i) {
@@ -340,14 +342,8 @@ void ReadBendingMarkers(const std::filesystem::path& file, const Patient& patien
     Eigen::Vector3d p_mm;
     for (int i = 0; i < 3; ++i) p_mm[i] = t.Number(r, cols[i]);
     const auto standing = patient.standing_markers_G_m.find(marker);
-    if (standing != patient.standing_markers_G_m.end() &&
-        (p_mm - units::MToMm(1.0) * standing->second).norm() > kMaxMarkerDisplacement_mm) {
-      std::ostringstream msg;
-      msg << "marker " << marker << " at (" << p_mm.transpose() << ") mm is "
-          << static_cast<int>((p_mm - units::MToMm(1.0) * standing->second).norm())
-          << " mm from its standing position (at most " << kMaxMarkerDisplacement_mm
-          << " mm expected: wrong unit or columns?)";
-      throw InputError(t.path, where, msg.str());
+    if (standing != patient.standing_markers_G_m.end()) {
+      CheckNearStanding(t.path, where, "marker " + marker, p_mm, units::MToMm(1.0) * standing->second);
     }
     m->markers_G_m[marker] = units::MmToM(1.0) * p_mm;
   }
@@ -360,15 +356,7 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
   if (path.extension() != ".json") path /= "patient.json";
   const std::string file = path.string();
   const Reader rd(file);
-  std::ifstream in(path);
-  if (!in) throw InputError(file, "", "cannot open file for reading");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(file, "", "not valid JSON: " + DescribeParseError(text, e.byte));
-  }
+  const json doc = ParseJsonFile(path);
   rd.OnlyKeys(doc, {"format", "format_version", "patient_id", "units", "frame", "vertebrae",
                     "pelvis", "segments", "bending", "standing", "comment"},
               "", "top-level field");

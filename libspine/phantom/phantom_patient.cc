@@ -229,15 +229,7 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
   Phantom phantom;
   Patient& patient = phantom.patient;
   patient = truth.exact_patient;
-  for (auto& v : patient.vertebrae) {
-    for (Eigen::Vector3d* p : {&v.superior_endplate_centre, &v.inferior_endplate_centre, &v.pedicle_left_superior,
-                               &v.pedicle_left_inferior, &v.pedicle_right_superior, &v.pedicle_right_inferior}) {
-      *p += options.landmark_noise_sd_m * Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal());
-    }
-  }
-  for (Eigen::Vector3d* p : {&patient.pelvis.iliac_crest_left, &patient.pelvis.iliac_crest_right,
-                             &patient.pelvis.sacral_plateau_centre, &patient.pelvis.acetabulum_left,
-                             &patient.pelvis.acetabulum_right}) {
+  for (Eigen::Vector3d* p : ReconstructionPoints(&patient)) {
     *p += options.landmark_noise_sd_m * Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal());
   }
   for (int s = 0; s < 2; ++s) {
