@@ -3,19 +3,20 @@
 // second (wall and CPU), converged frames, mean marker RMS and mean 3D
 // vertebral error against the phantom's truth, and the frame-rate ratio.
 //
-//   bench_ik [--frames N] [--seed S] [--lambda L] [--temporal-sd S]
+//   bench_ik [--frames N] [--cycles C] [--seed S] [--lambda L] [--temporal-sd S]
 //            [--ipopt-tol T]... [--reference-tol T] [--peer-accuracy A]...
-//            [--no-peer] [--no-predict] [--ipopt-option "NAME VALUE"]...
+//            [--no-peer] [--no-predict] [--linear-solver dense|mumps]
+//            [--ipopt-option "NAME VALUE"]...
 //
 // The trial: the phantom of seed S (3 = share/examples/phantom01), its
 // back-surface scan and radio-opaque markers, and MakeLateralBendingTrial at
-// 100 Hz with duration (N - 1) / 100 s, i.e. N frames of one bending cycle,
-// with its soft-tissue artefact, noise, missing samples and gap. The avatar
-// is BuildAvatar with spine-avatar's defaults (18 rigged skin markers); both
-// solvers get the same avatar, markers, weights, exclusions, regularisation
-// and warm-start rule, and the same temporal prior (--temporal-sd, mm or
-// mrad per sqrt(s); default spine-ik's MarkerIkOptions). Default N = 6000 (the trial, several
-// minutes); ctest runs only `--frames 30` as a smoke test (not timed).
+// 100 Hz with duration (N - 1) / 100 s, i.e. N frames of C bending cycles
+// (default 1: one 60-s cycle; 15 gives phantom01's 4-s cycles), with its soft-tissue artefact,
+// noise, missing samples and gap. The avatar is BuildAvatar with spine-avatar's defaults (18 rigged
+// skin markers); both solvers get the same avatar, markers, weights, exclusions, regularisation and
+// warm-start rule, and the same temporal prior (--temporal-sd, mm or mrad per sqrt(s); default
+// spine-ik's MarkerIkOptions). Default N = 6000 (the trial, several minutes); ctest runs
+// only `--frames 30` as a smoke test (not timed).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -118,10 +119,10 @@ void CompareToReference(const Run& a, const Run& reference, double* vertebra_m,
 }
 
 void Print(const Run& r, const Run* reference) {
-  std::printf(
-      "| %-30s | %7.0f | %7.0f | %5.2f | %4d/%d | %6.1f | %5d | %.3f | %.3f | %.2f |", r.name.c_str(),
-      r.fps(), r.cpu_fps(), 1e3 * r.wall_s / r.frames, r.converged, r.frames, r.iterations,
-      r.predicted, 1e3 * r.marker_rms_m, 1e3 * r.vertebra_error_m, 1e3 * r.vertebra_max_m);
+  std::printf("| %-30s | %7.0f | %7.0f | %5.2f | %4d/%d | %6.1f | %5d | %.3f | %.3f | %.2f |",
+              r.name.c_str(), r.fps(), r.cpu_fps(), 1e3 * r.wall_s / r.frames, r.converged,
+              r.frames, r.iterations, r.predicted, 1e3 * r.marker_rms_m, 1e3 * r.vertebra_error_m,
+              1e3 * r.vertebra_max_m);
   if (reference && reference != &r) {
     double dv, dv_max, dobj;
     CompareToReference(r, *reference, &dv, &dv_max, &dobj);
@@ -135,6 +136,7 @@ void Print(const Run& r, const Run* reference) {
 
 int main(int argc, char** argv) {
   int frames = 6000;
+  int cycles = 1;
   uint64_t seed = 3;
   bool predict = true;
   bool run_peer = true;
@@ -146,6 +148,8 @@ int main(int argc, char** argv) {
     const bool has_value = i + 1 < argc;
     if (arg == "--frames" && has_value) {
       frames = std::atoi(argv[++i]);
+    } else if (arg == "--cycles" && has_value) {
+      cycles = std::atoi(argv[++i]);
     } else if (arg == "--seed" && has_value) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (arg == "--lambda" && has_value) {
@@ -160,6 +164,15 @@ int main(int argc, char** argv) {
       options.ipopt_extra_options += std::string(argv[++i]) + "\n";
     } else if (arg == "--temporal-sd" && has_value) {
       options.temporal_sd_per_sqrt_s = std::atof(argv[++i]);
+    } else if (arg == "--linear-solver" && has_value) {
+      const std::string name = argv[++i];
+      if (name != "dense" && name != "mumps") {
+        std::fprintf(stderr, "bench_ik: --linear-solver must be dense or mumps, not '%s'\n",
+                     name.c_str());
+        return 2;
+      }
+      options.linear_solver =
+          name == "dense" ? spine::IkLinearSolver::kDense : spine::IkLinearSolver::kMumps;
     } else if (arg == "--no-peer") {
       run_peer = false;
     } else if (arg == "--no-predict") {
@@ -196,8 +209,11 @@ int main(int argc, char** argv) {
   spine::MarkerTrialOptions trial_options;
   trial_options.rate_Hz = kRate_Hz;
   trial_options.duration_s = (frames - 1) / kRate_Hz;
-  trial_options.gap_duration_s = std::min(trial_options.gap_duration_s, 0.5 * trial_options.duration_s);
-  const spine::PhantomMarkerTrial trial = spine::MakeLateralBendingTrial(phantom, scan, trial_options);
+  trial_options.cycles = cycles;
+  trial_options.gap_duration_s =
+      std::min(trial_options.gap_duration_s, 0.5 * trial_options.duration_s);
+  const spine::PhantomMarkerTrial trial =
+      spine::MakeLateralBendingTrial(phantom, scan, trial_options);
   spine::ScanMarkerSet scan_markers;
   for (size_t m = 0; m < scan.layout.size(); ++m) {
     scan_markers.p_G_m[scan.layout[m].name] = scan.p_G_xray_m[m];
@@ -216,8 +232,8 @@ int main(int argc, char** argv) {
   const std::vector<spine::MarkerFrame> measured = spine::MatchTrialMarkers(model, trial.trial);
   char temporal_text[96] = "off";
   if (options.temporal_sd_per_sqrt_s > 0.0) {
-    std::snprintf(temporal_text, sizeof temporal_text,
-                  "%.3g mm (mrad) per sqrt(s), %.3g per frame", options.temporal_sd_per_sqrt_s,
+    std::snprintf(temporal_text, sizeof temporal_text, "%.3g mm (mrad) per sqrt(s), %.3g per frame",
+                  options.temporal_sd_per_sqrt_s,
                   options.temporal_sd_per_sqrt_s / std::sqrt(kRate_Hz));
   }
   const std::string temporal = temporal_text;
@@ -225,15 +241,17 @@ int main(int argc, char** argv) {
   for (const auto& m : model.markers()) skin += !m.attachment.IsRigid();
   std::printf(
       "phantom seed %llu (%s), avatar of spine-avatar (%d markers, %d skin); %d frames at %.0f Hz, "
-      "one lateral-bending cycle, soft-tissue artefact up to %.1f mm, noise %.1f mm, %d missing "
+      "%d lateral-bending cycle(s) of %.1f s, soft-tissue artefact up to %.1f mm, noise %.1f mm, "
+      "%d missing "
       "samples; lambda %.1e m^2/J; temporal prior %s; warm start: %s; 1 thread\n\n",
       static_cast<unsigned long long>(seed), phantom.patient.id.c_str(), model.num_markers(), skin,
-      frames, kRate_Hz, 1e3 * trial.max_artefact_m, 1e3 * trial_options.noise_sd_m,
-      trial.missing_samples, options.lambda_m2_per_J, temporal.c_str(),
-      predict ? "constant-velocity predictor with fallback" : "previous frame");
+      frames, kRate_Hz, cycles, trial_options.duration_s / cycles, 1e3 * trial.max_artefact_m,
+      1e3 * trial_options.noise_sd_m, trial.missing_samples, options.lambda_m2_per_J,
+      temporal.c_str(), predict ? "constant-velocity predictor with fallback" : "previous frame");
   std::printf(
       "| solver | fps wall | fps CPU | ms/frame | converged | it/frame | predicted | marker RMS "
-      "mm | vertebra mean mm | vertebra max mm | vs Ipopt tol %.0e: vertebra diff mean / max mm | objective "
+      "mm | vertebra mean mm | vertebra max mm | vs Ipopt tol %.0e: vertebra diff mean / max mm | "
+      "objective "
       "rel. diff |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
       reference_tolerance);
 
@@ -275,7 +293,7 @@ int main(int argc, char** argv) {
       std::printf("  %s vs %s: fps x%.2f (CPU x%.2f), vertebral error x%.3f: %s\n",
                   ipopt.name.c_str(), peer.name.c_str(), rate_ratio,
                   ipopt.cpu_fps() / peer.cpu_fps(), error_ratio,
-                  !comparable          ? "Assembler error is lower: target not applicable, NOT met"
+                  !comparable         ? "Assembler error is lower: target not applicable, NOT met"
                   : rate_ratio >= 2.0 ? "target met"
                                       : "target NOT met");
     }

@@ -131,6 +131,19 @@ TEST(MarkerIkObjective, GradientAndJacobianMatchCentralDifferences) {
     }
   }
   EXPECT_LT((hessian - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff());
+  // Built on demand from the Jacobian of the last gradient evaluation:
+  // evaluations of f alone elsewhere (Ipopt's line search) leave it intact;
+  // a new frame or the marker Jacobian of all markers invalidates it.
+  Eigen::MatrixXd on_demand;
+  objective.Evaluate(x, &gradient);
+  objective.Evaluate(x + Eigen::VectorXd::Constant(kNumIkVariables, 1e-3));
+  ASSERT_TRUE(objective.CalcHessianAtLastGradient(&on_demand));
+  EXPECT_EQ(on_demand, hessian);
+  objective.CalcMarkerJacobian(x);
+  EXPECT_FALSE(objective.CalcHessianAtLastGradient(&on_demand));
+  objective.Evaluate(x, &gradient);
+  objective.SetFrame(measured, weights, 1e-5);
+  EXPECT_FALSE(objective.CalcHessianAtLastGradient(&on_demand));
 
   // The temporal prior c |x - x_prior|^2 toward a pose away from x (joints
   // and pelvis): gradient against central differences, Hessian + 2 c I.
@@ -276,6 +289,35 @@ TEST(MarkerIk, RecoversAPosedAvatarFromThreeMarkersPerBody) {
   ASSERT_EQ(r2.status, IkFrameStatus::kConverged) << r2.message;
   EXPECT_LT(r2.marker_max_m, 0.01e-3);
   EXPECT_LE(r2.iterations, r.iterations);
+}
+
+// The dense linear solver behind Ipopt's MA27 interface and MUMPS compute
+// the same Newton steps: a noisy 18-marker trial with the temporal prior
+// gives the same poses (to rounding amplified by the stopping test) and the
+// same iteration counts.
+TEST(MarkerIk, DenseAndMumpsLinearSolversGiveTheSameSolution) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  MarkerIkOptions dense_options;
+  ASSERT_EQ(dense_options.linear_solver, IkLinearSolver::kDense);
+  MarkerIkOptions mumps_options;
+  mumps_options.linear_solver = IkLinearSolver::kMumps;
+  AvatarIkSolver dense(model, dense_options), mumps(model, mumps_options);
+  dense.SetFrameRate(100.0);
+  mumps.SetFrameRate(100.0);
+  int iterations = 0;
+  for (int frame = 0; frame < 8; ++frame) {
+    const MarkerFrame measured =
+        MarkersAt(model, LateralBendingPose(model, 0.02 * frame), 1e-3, 40 + frame);
+    const IkFrameResult a = dense.SolveFrame(measured);
+    const IkFrameResult b = mumps.SolveFrame(measured);
+    ASSERT_EQ(a.status, IkFrameStatus::kConverged) << a.message;
+    ASSERT_EQ(b.status, IkFrameStatus::kConverged) << b.message;
+    EXPECT_EQ(a.iterations, b.iterations) << "frame " << frame;
+    EXPECT_LT(MaxVertebraPositionError(a.X_G_B, b.X_G_B), 1e-9) << "frame " << frame;
+    EXPECT_NEAR(a.objective_m2, b.objective_m2, 1e-12 * b.objective_m2);
+    iterations += a.iterations;
+  }
+  EXPECT_GE(iterations, 8);
 }
 
 TEST(MarkerIk, MissingAndExcludedMarkersChangeNothingElse) {

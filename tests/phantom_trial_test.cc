@@ -42,9 +42,9 @@ std::string ReadBytes(const std::filesystem::path& path) {
   return s.str();
 }
 
-const char* const kFiles[] = {"scan/back_surface_S.ply",      "scan/markers.json",
-                              "trials/lateral_bending.trc",   "truth/skin_G.ply",
-                              "truth/scan_truth.json",        "truth/lateral_bending_poses.csv",
+const char* const kFiles[] = {"scan/back_surface_S.ply",         "scan/markers.json",
+                              "trials/lateral_bending.trc",      "truth/skin_G.ply",
+                              "truth/scan_truth.json",           "truth/lateral_bending_poses.csv",
                               "truth/lateral_bending_truth.json"};
 
 TEST(PhantomTrial, TrcReadsBackWithMissingSamplesAndBoundedMotion) {
@@ -110,11 +110,37 @@ TEST(PhantomTrial, TrialFollowsTruthPosesAtTheExtremes) {
   const PhantomMarkerTrial trial = MakeLateralBendingTrial(TestPhantom(), TestScan());
   // Frame 100 (1 s) is the full left bending, 300 the full right one, 0 neutral.
   for (Level v = 0; v < kNumVertebrae; ++v) {
-    EXPECT_LT((trial.X_G_V[100][v].matrix() - TestPhantom().truth.bent_X_G_V[0][v].matrix()).norm(), 1e-9);
-    EXPECT_LT((trial.X_G_V[300][v].matrix() - TestPhantom().truth.bent_X_G_V[1][v].matrix()).norm(), 1e-9);
+    EXPECT_LT((trial.X_G_V[100][v].matrix() - TestPhantom().truth.bent_X_G_V[0][v].matrix()).norm(),
+              1e-9);
+    EXPECT_LT((trial.X_G_V[300][v].matrix() - TestPhantom().truth.bent_X_G_V[1][v].matrix()).norm(),
+              1e-9);
     EXPECT_LT((trial.X_G_V[0][v].matrix() - TestScan().skin.X_G_V[v].matrix()).norm(), 1e-9);
   }
-  for (int i = 0; i < 18; ++i) EXPECT_LT((trial.p_skin_m[0][i] - TestScan().p_G_exact_m[i]).norm(), 1e-12);
+  for (int i = 0; i < 18; ++i)
+    EXPECT_LT((trial.p_skin_m[0][i] - TestScan().p_G_exact_m[i]).norm(), 1e-12);
+}
+
+// Three cycles in 6 s: full left bending at 0.5, 2.5 and 4.5 s, full right
+// at 1.5, 3.5 and 5.5 s, neutral between.
+TEST(PhantomTrial, SeveralCyclesRepeatTheExtremes) {
+  MarkerTrialOptions o;
+  o.duration_s = 6.0;
+  o.cycles = 3;
+  const PhantomMarkerTrial trial = MakeLateralBendingTrial(TestPhantom(), TestScan(), o);
+  ASSERT_EQ(trial.bending_fraction.size(), 601u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(trial.bending_fraction[50 + 200 * k], 1.0, 1e-12);
+    EXPECT_NEAR(trial.bending_fraction[150 + 200 * k], -1.0, 1e-12);
+    EXPECT_NEAR(trial.bending_fraction[200 * k], 0.0, 1e-12);
+    for (Level v = 0; v < kNumVertebrae; ++v) {
+      EXPECT_LT(
+          (trial.X_G_V[50 + 200 * k][v].matrix() - TestPhantom().truth.bent_X_G_V[0][v].matrix())
+              .norm(),
+          1e-9);
+    }
+  }
+  o.cycles = 0;
+  EXPECT_THROW(MakeLateralBendingTrial(TestPhantom(), TestScan(), o), std::invalid_argument);
 }
 
 TEST(PhantomTrial, ScapularSlidingMovesOnlyTheT4LateralMarkers) {
@@ -151,8 +177,10 @@ TEST(PhantomTrial, SameSeedSameBytesDifferentSeedsDiffer) {
   MarkerTrialOptions to;
   to.seed_salt = 98;
   const PhantomScan scan_c = MakePhantomScan(TestPhantom(), testing::Morphometry(), po);
-  WritePhantomScan(scan_c, MakeLateralBendingTrial(TestPhantom(), scan_c, to), "x", dir + "/c", "test");
-  for (const char* f : {"scan/back_surface_S.ply", "scan/markers.json", "trials/lateral_bending.trc"}) {
+  WritePhantomScan(scan_c, MakeLateralBendingTrial(TestPhantom(), scan_c, to), "x", dir + "/c",
+                   "test");
+  for (const char* f :
+       {"scan/back_surface_S.ply", "scan/markers.json", "trials/lateral_bending.trc"}) {
     EXPECT_NE(ReadBytes(dir + "/a/" + f), ReadBytes(dir + "/c/" + f)) << f;
   }
   std::filesystem::remove_all(dir);

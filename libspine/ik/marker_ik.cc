@@ -11,6 +11,7 @@
 #include <coin/IpTNLP.hpp>
 
 #include "core/rotation.h"
+#include "ik/ipopt_dense_solver.h"
 #include "ik/marker_ik_objective.h"
 
 namespace spine {
@@ -36,7 +37,7 @@ class MarkerIkNlp : public Ipopt::TNLP {
   void Reset(const Eigen::VectorXd& x0) {
     x0_ = x0;
     x_final_ = x0;
-    f_valid_ = d_valid_ = false;
+    f_valid_ = d_valid_ = h_valid_ = false;
   }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
@@ -114,6 +115,8 @@ class MarkerIkNlp : public Ipopt::TNLP {
       return true;
     }
     if (!UpdateDerivatives(n, x)) return false;
+    if (!h_valid_) h_valid_ = objective_.CalcHessianAtLastGradient(&hessian_);
+    if (!h_valid_) return false;
     int k = 0;
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * hessian_(i, j);
@@ -131,14 +134,17 @@ class MarkerIkNlp : public Ipopt::TNLP {
   const Eigen::VectorXd& x_final() const { return x_final_; }
 
  private:
-  // The gradient and the Hessian share the marker Jacobian: Ipopt asks for
-  // both at every accepted iterate, so they are computed together.
+  // The gradient and the Hessian share the marker Jacobian. Ipopt asks for
+  // the gradient at every iterate, the Hessian only where it takes a step
+  // (not at the last one): the Hessian is built on demand from the
+  // Jacobian the gradient left (a third of the derivative work a frame).
   bool UpdateDerivatives(Ipopt::Index n, const Ipopt::Number* x) {
     const Eigen::Map<const Eigen::VectorXd> xv(x, n);
     if (d_valid_ && xv == x_d_) return true;
     x_d_ = xv;
-    const double f = objective_.Evaluate(x_d_, &gradient_, &hessian_);
+    const double f = objective_.Evaluate(x_d_, &gradient_);
     d_valid_ = true;
+    h_valid_ = false;
     return std::isfinite(f) && gradient_.allFinite();
   }
 
@@ -147,7 +153,7 @@ class MarkerIkNlp : public Ipopt::TNLP {
   Eigen::VectorXd x_final_;
   Eigen::VectorXd x_f_, x_d_;
   double f_ = 0.0;
-  bool f_valid_ = false, d_valid_ = false;
+  bool f_valid_ = false, d_valid_ = false, h_valid_ = false;
   Eigen::VectorXd gradient_;
   Eigen::MatrixXd hessian_;
 };
@@ -363,8 +369,18 @@ struct AvatarIkSolver::Impl {
     // entries 2e-3 .. 40, mm^2 per mm or mrad squared) and no residual check
     // of the step (fast_step_computation): together ~15% per iteration
     // (docs/ik.md, "Ipopt").
-    ipopt.SetIntegerValue("mumps_scaling", 0);
     ipopt.SetStringValue("fast_step_computation", "yes");
+    if (options.linear_solver == IkLinearSolver::kDense) {
+      // docs/ik.md, "Linear solver": dense Cholesky behind Ipopt's MA27
+      // interface, twice the frames per second of MUMPS on this dense
+      // 108 x 108 matrix.
+      UseDenseLinearSolverAsIpoptMa27();
+      ipopt.SetStringValue("linear_solver", "ma27");
+      ipopt.SetStringValue("linear_system_scaling", "none");
+    } else {
+      ipopt.SetStringValue("linear_solver", "mumps");
+      ipopt.SetIntegerValue("mumps_scaling", 0);
+    }
     initialized = true;
     if (!options.ipopt_extra_options.empty()) {
       std::istringstream extra(options.ipopt_extra_options);
@@ -454,10 +470,12 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
   }
   s.nlp->Reset(s.objective.Pack(start));
   // The structure never changes: after the first frame Ipopt reuses its
-  // algorithm objects and MUMPS's symbolic analysis (ReOptimizeTNLP).
+  // algorithm objects (ReOptimizeTNLP), and with warm_start_same_structure
+  // the NLP's spaces and the linear solver's analysis.
   const Ipopt::SmartPtr<Ipopt::TNLP> tnlp(GetRawPtr(s.nlp));
   const Ipopt::ApplicationReturnStatus status =
       s.optimized_once ? s.app->ReOptimizeTNLP(tnlp) : s.app->OptimizeTNLP(tnlp);
+  if (!s.optimized_once) s.app->Options()->SetStringValue("warm_start_same_structure", "yes");
   s.optimized_once = true;
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = s.app->Statistics(); Ipopt::IsValid(stats)) {
     result.iterations = stats->IterationCount();

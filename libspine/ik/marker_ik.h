@@ -26,6 +26,15 @@ namespace spine {
 /// model marker order); a non-finite entry is a missing marker.
 using MarkerFrame = std::vector<Eigen::Vector3d>;
 
+/// The linear solver of Ipopt's Newton steps (docs/ik.md, "Linear solver").
+enum class IkLinearSolver {
+  /// Dense Cholesky (Bunch-Kaufman when indefinite) behind Ipopt's MA27
+  /// interface (ik/ipopt_dense_solver.h): the Hessian is dense.
+  kDense,
+  /// MUMPS, Ipopt's default sparse solver in Debian, without its scaling.
+  kMumps,
+};
+
 struct MarkerIkOptions {
   /// Weight of E_model against the squared marker distances, m^2/J. With
   /// Table 1, 1e-5 m^2/J makes 1 mm of marker error cost as much as 0.9 mm
@@ -43,12 +52,13 @@ struct MarkerIkOptions {
   /// Ipopt's tol on the scaled problem (objective in mm^2, translations in
   /// mm, rotations in mrad): the largest gradient component at convergence,
   /// i.e. no single coordinate moved by 1 mm or 1 mrad could lower the
-  /// objective by more than `tolerance` mm^2 to first order. On bench_ik's
-  /// phantom trial 1e-2 leaves the vertebrae 1.2e-3 mm (mean; 0.02 mm max)
-  /// from the tol = 1e-10 optimum, the objective 2e-7 above it (relative),
-  /// the mean vertebral error unchanged; 1e-6 needs 5.5 Gauss-Newton
-  /// iterations a frame instead of 2.5 (docs/ik.md, "Benchmark").
-  double tolerance = 1e-2;
+  /// objective by more than `tolerance` mm^2 to first order. With 1 mm
+  /// marker noise the objective in mm^2 is a chi^2, and 0.1 is far below
+  /// what the data resolve: on bench_ik's 6000-frame phantom trial 1e-1
+  /// leaves the vertebrae 2.4e-3 mm (mean; 0.02 mm max) from the tol = 1e-10
+  /// optimum and the mean vertebral error unchanged, in 1.1 iterations a
+  /// frame (2.0 at 1e-2, 3.4 at 1e-6; docs/ik.md, "Benchmark").
+  double tolerance = 1e-1;
   int max_iterations = 100;
   /// Start each frame from the previous frame's solution (else from the
   /// reference pose, with the pelvis of the previous frame).
@@ -73,6 +83,8 @@ struct MarkerIkOptions {
   /// and a fast (4 s) bending cycle, 12% lower vertebral error on both;
   /// a file without the key (older avatar.json) reads as 0 (docs/ik.md).
   double temporal_sd_per_sqrt_s = 15.0;
+  /// Ipopt's linear solver; both give the same steps to rounding.
+  IkLinearSolver linear_solver = IkLinearSolver::kDense;
   /// Ipopt's print_level (0 silent .. 12), for diagnosis.
   int print_level = 0;
   /// More Ipopt options, for diagnosis and benchmarking: "name value" lines

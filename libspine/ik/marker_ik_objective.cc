@@ -43,6 +43,7 @@ void MarkerIkObjective::SetFrame(const std::vector<Eigen::Vector3d>& p_G_measure
   measured_ = p_G_measured_m;
   weights_ = weights;
   lambda_ = lambda_m2_per_J;
+  jacobian_valid_ = false;
   active_.clear();
   for (int i = 0; i < model_.num_markers(); ++i) {
     if (weights_[i] > 0.0 && measured_[i].allFinite()) active_.push_back(i);
@@ -131,21 +132,28 @@ double MarkerIkObjective::Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gr
     *gradient += lambda_ * stiffness_diag_.cwiseProduct(x);
     if (temporal) *gradient += 2.0 * temporal_weight_ * (x - x_prior_);
   }
-  if (hessian) {
-    // 2 J^T W J as 2 (W^1/2 J)^T (W^1/2 J), lower triangle, then mirrored.
-    Jw_ = J_;
-    for (int k = 0; k < n_active; ++k) Jw_.middleRows<3>(3 * k) *= std::sqrt(weights_[active_[k]]);
-    hessian->setZero(kNumIkVariables, kNumIkVariables);
-    hessian->selfadjointView<Eigen::Lower>().rankUpdate(Jw_.transpose(), 2.0);
-    hessian->diagonal() += lambda_ * stiffness_diag_;
-    if (temporal) hessian->diagonal().array() += 2.0 * temporal_weight_;
-    hessian->triangularView<Eigen::StrictlyUpper>() = hessian->transpose();
-  }
+  if (jacobian) jacobian_valid_ = true;
+  if (hessian) CalcHessianAtLastGradient(hessian);
   return f;
+}
+
+bool MarkerIkObjective::CalcHessianAtLastGradient(Eigen::MatrixXd* hessian) {
+  if (!jacobian_valid_) return false;
+  // 2 J^T W J as 2 (W^1/2 J)^T (W^1/2 J), lower triangle, then mirrored.
+  const int n_active = num_active_markers();
+  Jw_ = J_;
+  for (int k = 0; k < n_active; ++k) Jw_.middleRows<3>(3 * k) *= std::sqrt(weights_[active_[k]]);
+  hessian->setZero(kNumIkVariables, kNumIkVariables);
+  hessian->selfadjointView<Eigen::Lower>().rankUpdate(Jw_.transpose(), 2.0);
+  hessian->diagonal() += lambda_ * stiffness_diag_;
+  if (temporal_weight_ > 0.0) hessian->diagonal().array() += 2.0 * temporal_weight_;
+  hessian->triangularView<Eigen::StrictlyUpper>() = hessian->transpose();
+  return true;
 }
 
 Eigen::MatrixXd MarkerIkObjective::CalcMarkerJacobian(const Eigen::VectorXd& x) {
   Kinematics(x, all_, true);
+  jacobian_valid_ = false;
   return J_;
 }
 

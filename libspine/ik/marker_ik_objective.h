@@ -46,10 +46,14 @@ class MarkerIkObjective {
   void SetTemporalPrior(const Eigen::VectorXd& x_prior, double weight) {
     x_prior_ = x_prior;
     temporal_weight_ = weight;
+    jacobian_valid_ = false;
   }
   double temporal_weight() const { return temporal_weight_; }
   /// The pelvis frame X_GP0 the pelvis increment is measured from.
-  void SetPelvisBase(const Eigen::Isometry3d& X_G_P0) { X_G_P0_ = X_G_P0; }
+  void SetPelvisBase(const Eigen::Isometry3d& X_G_P0) {
+    X_G_P0_ = X_G_P0;
+    jacobian_valid_ = false;
+  }
   const Eigen::Isometry3d& pelvis_base() const { return X_G_P0_; }
   /// Markers with a finite measurement and a positive weight.
   int num_active_markers() const { return static_cast<int>(active_.size()); }
@@ -64,6 +68,14 @@ class MarkerIkObjective {
   /// (the last terms exact and constant), dense, of the active markers.
   double Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr,
                   Eigen::MatrixXd* hessian = nullptr);
+
+  /// The same Gauss-Newton Hessian at the x of the last Evaluate() that
+  /// computed a gradient, from the marker Jacobian it kept (evaluations of
+  /// f alone in between do not disturb it): Ipopt needs the gradient at every
+  /// iterate, the Hessian only where it takes a step. False, and nothing
+  /// written, when no such Jacobian is held (none yet, or a setter or
+  /// CalcMarkerJacobian since).
+  bool CalcHessianAtLastGradient(Eigen::MatrixXd* hessian);
 
   /// dm_i/dx of every model marker (rows 3i..3i+2, m per unit of x), analytic.
   Eigen::MatrixXd CalcMarkerJacobian(const Eigen::VectorXd& x);
@@ -92,6 +104,8 @@ class MarkerIkObjective {
   Eigen::Matrix3d J_delta_;
   std::vector<Eigen::Vector3d> positions_;
   Eigen::MatrixXd J_;
+  // J_ holds the active markers' Jacobian of the last gradient evaluation.
+  bool jacobian_valid_ = false;
   // Workspace of Evaluate() (no allocation once sized).
   Eigen::VectorXd weighted_error_;
   Eigen::MatrixXd Jw_;

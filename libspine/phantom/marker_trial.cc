@@ -25,6 +25,7 @@ bool MarkerTrialOptions::IsValid(std::string* error) const {
   for (double x : {noise_sd_m, sta_sd_m, scapular_slide_m, gap_duration_s}) {
     if (!(x >= 0.0) || !std::isfinite(x)) return fail("noise, artefact, slide and gap must be >= 0");
   }
+  if (cycles < 1) return fail("cycles must be at least 1, got " + std::to_string(cycles));
   if (gap_duration_s >= duration_s) return fail("gap_duration_s must be shorter than the trial");
   if (!(missing_fraction >= 0.0 && missing_fraction < 0.5)) return fail("missing_fraction must be in [0, 0.5)");
   return true;
@@ -74,7 +75,7 @@ PhantomMarkerTrial MakeLateralBendingTrial(const Phantom& phantom, const Phantom
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int f = 0; f < num_frames; ++f) {
     const double time = f / o.rate_Hz;
-    const double b = std::sin(kTwoPi * time / o.duration_s);  // + left, - right
+    const double b = std::sin(kTwoPi * o.cycles * time / o.duration_s);  // + left, - right
     const int side = b >= 0.0 ? 0 : 1;
     std::array<Eigen::Isometry3d, kNumVertebrae> X;
     for (Level v = 0; v < kNumVertebrae; ++v) {

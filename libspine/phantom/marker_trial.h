@@ -19,7 +19,10 @@ namespace spine {
 
 struct MarkerTrialOptions {
   double rate_Hz = 100.0;
-  double duration_s = 4.0;   ///< one full cycle: left at T/4, right at 3T/4
+  double duration_s = 4.0;   ///< the trial, T (s)
+  /// Full bending cycles in T, each neutral -> left -> neutral -> right ->
+  /// neutral (one cycle: left at T/4, right at 3T/4).
+  int cycles = 1;
   double noise_sd_m = 1.0e-3;  ///< per axis, every sample
   /// Soft-tissue artefact: per marker a fixed direction times the signed
   /// bending fraction, N(0, sd) per axis at full bending, plus N(0, sd/2)

@@ -1,0 +1,62 @@
+#ifndef LIBSPINE_IK_IPOPT_DENSE_SOLVER_H_
+#define LIBSPINE_IK_IPOPT_DENSE_SOLVER_H_
+
+#include <string>
+#include <vector>
+
+namespace spine {
+
+/// A dense symmetric linear solver for Ipopt's Newton systems, for small
+/// problems whose Hessian is dense (marker IK: 108 x 108, every entry
+/// nonzero; docs/ik.md, "Linear solver").
+///
+/// Debian's Ipopt 3.11 ships no header through which a new linear solver
+/// can be registered, but its HSL loader exports `LSL_setMA27`
+/// (coin/HSLLoader.h): an application may supply the four MA27 routines
+/// itself. This file implements those routines' contract, as
+/// Ipopt's Ma27TSolverInterface uses it, with a dense factorization:
+/// - the triplets (1-based, one triangle, duplicates summed) are scattered
+///   into a dense lower triangle stored in Ipopt's own real work array
+///   behind the values (no global state: thread-safe, re-entrant);
+/// - Cholesky LL^T (Eigen) first; if the matrix is not positive definite,
+///   Bunch-Kaufman LDL^T (LAPACK dsytrf) whose D gives the inertia Ipopt
+///   asks for (number of negative eigenvalues);
+/// - a pivot below `kSingularPivotRelative` times the largest diagonal entry
+///   is reported as singular (MA27's IFLAG = 3), which makes Ipopt perturb
+///   the system as it would with MA27.
+/// Ipopt then runs exactly as with `linear_solver ma27` and
+/// `linear_system_scaling none`.
+///
+/// Selecting it in a process makes these routines Ipopt's MA27 for every
+/// later solve in that process (a real HSL library is then not loaded).
+/// Idempotent and thread-safe. The IK (AvatarIkSolver) calls it when
+/// MarkerIkOptions::linear_solver is kDense.
+void UseDenseLinearSolverAsIpoptMa27();
+
+/// The Ipopt options that make a solve use the dense solver ("name value"
+/// lines); UseDenseLinearSolverAsIpoptMa27 must have been called.
+const char* DenseLinearSolverIpoptOptions();
+
+namespace dense_kkt {
+
+/// Relative pivot size below which the matrix is reported singular: 1e-14
+/// times the largest |diagonal| is the rounding level of a double
+/// factorization of a matrix of this size (n ~ 100, eps ~ 2.2e-16).
+constexpr double kSingularPivotRelative = 1e-14;
+
+/// The factorization of one symmetric matrix through the MA27-shaped
+/// routines, exposed for tests. `rows`, `cols` 1-based triplets of one
+/// triangle (duplicates summed), `values` their entries.
+struct Result {
+  int iflag = 0;                 ///< MA27's INFO(1): 0 ok, 3 singular, < 0 error.
+  int negative_eigenvalues = 0;  ///< MA27's INFO(15).
+  bool used_cholesky = false;
+  std::vector<double> solution;  ///< A^-1 rhs when iflag == 0.
+};
+Result FactorAndSolve(int n, const std::vector<int>& rows, const std::vector<int>& cols,
+                      const std::vector<double>& values, const std::vector<double>& rhs);
+
+}  // namespace dense_kkt
+}  // namespace spine
+
+#endif  // LIBSPINE_IK_IPOPT_DENSE_SOLVER_H_
