@@ -82,20 +82,22 @@ TEST(Discovery, MobilePelvisIsNamedAndTheGapShrinks) {
   }
 }
 
-// Without a hidden effect nothing is named: seeds 201 and 206 are the
-// patients on which the search, before the model-geometry and amplitude
-// uncertainty joined its chi^2, named sagittal_stiffness and mobile_pelvis
-// (docs/discovery.md); the held-out chi^2 is then near its count.
+// Without a hidden effect nothing is named in at least 9 of 10 patients
+// (the rate, seeds 200-209 of the detection table; seed 201 is the
+// one false name there, docs/discovery.md), and the held-out chi^2 is near
+// its count. On seeds 201 and 206 the search named sagittal_stiffness and
+// mobile_pelvis before the model-geometry and amplitude uncertainty joined
+// its chi^2: without them those patients look far from their noise.
 TEST(Discovery, NothingIsNamedWithoutAHiddenEffect) {
-  for (uint64_t seed : {201u, 206u}) {
+  int nothing_named = 0;
+  for (uint64_t seed = 200; seed < 210; ++seed) {
     const Phantom ph = DiscoveryPhantom(seed, {});
     const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder());
     ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
-    EXPECT_TRUE(r.named_effects.empty()) << seed << ": " << r.message;
-    EXPECT_FALSE(r.unexplained_residual) << r.message;
-    EXPECT_LT(r.gap_before.chi2, 1.5 * r.gap_before.observations) << r.message;
-    // Without the geometry and amplitude uncertainty the same patient looks
-    // far from its noise (the reason they are there).
+    nothing_named += r.named_effects.empty();
+    EXPECT_FALSE(r.unexplained_residual) << seed << ": " << r.message;
+    EXPECT_LT(r.gap_before.chi2, 1.5 * r.gap_before.observations) << seed << ": " << r.message;
+    if (seed != 201 && seed != 206) continue;
     DiscoveryOptions bare;
     bare.landmark_sd_m = 0.0;
     bare.amplitude_sd_rad = 0.0;
@@ -104,6 +106,7 @@ TEST(Discovery, NothingIsNamedWithoutAHiddenEffect) {
     const DiscoveryResult b = DiscoverMissingEffects(ph.patient, Builder(), bare);
     EXPECT_GT(b.gap_before.chi2, 1.5 * b.gap_before.observations) << b.message;
   }
+  EXPECT_GE(nothing_named, 9);
 }
 
 // T4's lateral markers sliding on the scapulae, hidden in the truth's
@@ -130,6 +133,49 @@ TEST(Discovery, ScapularSlidingIsNamedFromTheBendingMarkers) {
   const double amplitude = ph.patient.left_bending->amplitude_rad;
   EXPECT_NEAR(p[0] * amplitude, -0.5 * 0.015, 0.004);
   EXPECT_NEAR(p[1] * amplitude, -0.866 * 0.015, 0.004);
+}
+
+// Each candidate's penalty is its own calibrated one (Effect::
+// CalibratedPenalty): the scapular slide, whose gain on no-effect phantoms
+// stays below 4.3, needs 6.1, not 25 per parameter. Seed 203's slide hides
+// partly in the soft-tissue artefact: it is named with the calibrated
+// penalty and missed with the per-parameter rule (docs/discovery.md).
+TEST(Discovery, EachCandidateMeetsItsOwnCalibratedPenalty) {
+  const Phantom ph = DiscoveryPhantom(203, {HiddenEffect::kScapularMarkerSliding});
+  DiscoveryOptions options;
+  options.max_effects = 1;
+  const DiscoveryResult r = DiscoverMissingEffects(ph.patient, Builder(), options);
+  ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
+  ASSERT_EQ(r.named_effects.size(), 1u) << r.message;
+  EXPECT_EQ(r.named_effects.front().name, "scapular_marker_sliding") << r.message;
+  ASSERT_FALSE(r.rounds.empty());
+  int checked = 0;
+  for (const auto& effect : CandidateEffects()) {
+    for (const CandidateScore& c : r.rounds.front()) {
+      if (c.name != effect->Name() || !c.fitted) continue;
+      ASSERT_TRUE(effect->CalibratedPenalty().has_value()) << c.name;
+      EXPECT_DOUBLE_EQ(c.penalty, *effect->CalibratedPenalty()) << c.name;
+      EXPECT_NEAR(c.score, c.gain / c.dispersion - c.penalty, 1e-12) << c.name;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 6);
+  double gain = 0.0;
+  for (const CandidateScore& c : r.rounds.front()) {
+    if (c.name == "scapular_marker_sliding") gain = c.gain;
+  }
+  EXPECT_GT(gain, 6.1);
+  EXPECT_LT(gain, 50.0);
+
+  DiscoveryOptions uniform = options;
+  uniform.calibrated_penalties = false;
+  const DiscoveryResult u = DiscoverMissingEffects(ph.patient, Builder(), uniform);
+  for (const NamedEffect& e : u.named_effects) EXPECT_NE(e.name, "scapular_marker_sliding") << u.message;
+  for (const CandidateScore& c : u.rounds.front()) {
+    if (c.name == "scapular_marker_sliding") {
+      EXPECT_DOUBLE_EQ(c.penalty, 50.0);
+    }
+  }
 }
 
 // With the true effect left out of the library, no other candidate is

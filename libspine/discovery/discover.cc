@@ -387,7 +387,10 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
         if (e.ok) {
           c.heldout_chi2 = e.gap.chi2;
           c.gain = current.gap.chi2 - e.gap.chi2;
-          c.penalty = options.penalty_per_parameter * effect->NumParameters();
+          const std::optional<double> calibrated = effect->CalibratedPenalty();
+          c.penalty = options.calibrated_penalties && calibrated
+                          ? *calibrated
+                          : options.penalty_per_parameter * effect->NumParameters();
           c.dispersion = c_hat;
           c.score = c.gain / c_hat - c.penalty;
           const bool substantial = c.gain >= options.min_relative_gain * current.gap.chi2;

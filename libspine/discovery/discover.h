@@ -46,6 +46,13 @@ struct DiscoveryOptions {
   /// candidate was 30.6, the next 22.7; at 25 one of the 30 gets a false
   /// name (docs/discovery.md).
   double penalty_per_parameter = 25.0;
+  /// Use each candidate's own calibrated penalty (Effect::CalibratedPenalty)
+  /// where it has one, instead of penalty_per_parameter times its
+  /// parameters. A candidate's penalty then holds its own null distribution:
+  /// a global stiffness change can absorb model errors spread over every
+  /// observable (null gains up to 31 on the calibration phantoms), the two
+  /// scapular markers' slide only those of two markers (up to 4.3).
+  bool calibrated_penalties = true;
   /// A named effect must also remove at least this share of the held-out
   /// chi^2 that remains. Off (0) by default: with the model's geometry and
   /// amplitude uncertainty in the chi^2 the penalty alone holds the null,

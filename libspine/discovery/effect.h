@@ -10,6 +10,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,11 @@ class Effect {
   virtual Eigen::VectorXd Initial() const = 0;
   virtual Eigen::VectorXd Lower() const = 0;
   virtual Eigen::VectorXd Upper() const = 0;
+  /// The penalty (held-out chi^2 units) its gain must beat, calibrated on
+  /// phantoms without a hidden effect (`bench_discovery --calibrate`,
+  /// docs/discovery.md "Selection"); none (the default) for an effect not
+  /// calibrated yet: then DiscoveryOptions::penalty_per_parameter applies.
+  virtual std::optional<double> CalibratedPenalty() const { return std::nullopt; }
   /// False when the patient's data cannot inform it (e.g. marker effects
   /// without marker trials).
   virtual bool Applicable(const Patient&) const { return true; }

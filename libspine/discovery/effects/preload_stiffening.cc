@@ -18,6 +18,9 @@ class PreloadStiffening : public Effect {
            "caudally with opposite signs on left and right";
   }
   int NumParameters() const override { return 1; }
+  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 6.89 (RMS of the
+  // positive held-out gains), largest gain 30.60; max(T s_c, largest), T = 4.31.
+  std::optional<double> CalibratedPenalty() const override { return 30.6; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(-0.5); }
   Eigen::VectorXd Upper() const override { return OneParameter(3.0); }
