@@ -320,6 +320,33 @@ TEST(MarkerIk, DenseAndMumpsLinearSolversGiveTheSameSolution) {
   EXPECT_GE(iterations, 8);
 }
 
+// Without regularisation and with 3 of 18 markers the Gauss-Newton matrix
+// has rank 9 of 108: the dense solver reports it singular (MA27's IFLAG 3)
+// and Ipopt regularises it as it does with MUMPS. Both fit the 3 markers
+// to the same point (the pose is not determined; the marker residual is):
+// the stopping test (gradient below 0.1 mm^2 per mm, i.e. 2 e < 0.1 mm
+// along a marker's own translation) bounds each residual by 0.05 mm.
+TEST(MarkerIk, ASingularNewtonMatrixIsRegularisedAsWithMumps) {
+  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  MarkerFrame measured = MarkersAt(model, KnownPose(model));
+  for (size_t i = 3; i < measured.size(); ++i) measured[i] = Eigen::Vector3d::Constant(kNaN);
+  std::vector<IkFrameResult> results;
+  for (const IkLinearSolver linear_solver : {IkLinearSolver::kDense, IkLinearSolver::kMumps}) {
+    MarkerIkOptions options;
+    options.lambda_m2_per_J = 0.0;
+    options.temporal_sd_per_sqrt_s = 0.0;
+    options.linear_solver = linear_solver;
+    results.push_back(AvatarIkSolver(model, options).SolveFrame(measured));
+    const IkFrameResult& r = results.back();
+    ASSERT_EQ(r.status, IkFrameStatus::kConverged) << r.message;
+    EXPECT_EQ(r.markers_used, 3);
+    EXPECT_LT(r.marker_max_m, 0.05e-3);
+  }
+  EXPECT_EQ(results[0].iterations, results[1].iterations);
+  EXPECT_NEAR(results[0].marker_max_m, results[1].marker_max_m, 1e-9);
+  EXPECT_LT(MaxVertebraPositionError(results[0].X_G_B, results[1].X_G_B), 1e-6);
+}
+
 TEST(MarkerIk, MissingAndExcludedMarkersChangeNothingElse) {
   std::vector<AvatarMarker> all = MakeRadioOpaqueMarkerSet();
   const int k = 6;  // T4_LL, over the scapula
