@@ -8,9 +8,9 @@ add_library(libspine version.cc)
 # Each domain lists its own sources (one concept per file pair). Order
 # follows the dependency direction:
 #   core <- anatomy <- mesh <- model <- metrics <- simulation
-#   <- personalisation <- phantom
+#   <- optim (Ipopt) <- personalisation <- discovery, ik <- phantom
 #   <- rendering <- io <- pipeline
-foreach(domain core anatomy mesh model metrics simulation personalisation discovery ik registration phantom rendering io pipeline)
+foreach(domain core anatomy mesh model metrics simulation optim personalisation discovery ik registration phantom rendering io pipeline)
   add_subdirectory(${domain})
 endforeach()
 add_library(libspine::libspine ALIAS libspine)

@@ -5,7 +5,7 @@ add_executable(ik_tests
   ik_avatar_stiffness_test.cc
   ik_avatar_model_test.cc
   ik_marker_ik_test.cc
-  ik_ipopt_dense_solver_test.cc
+  optim_ipopt_dense_solver_test.cc
   ik_assembler_peer_test.cc
   trc_test.cc
 )

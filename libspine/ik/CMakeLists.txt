@@ -9,7 +9,6 @@ target_sources(libspine PRIVATE
   avatar_marker_sets.cc
   synthetic_motion.cc
   marker_ik_objective.cc
-  ipopt_dense_solver.cc
   marker_ik.cc
   assembler_ik.cc
   shape_fit.cc

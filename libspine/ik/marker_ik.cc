@@ -11,15 +11,14 @@
 #include <coin/IpTNLP.hpp>
 
 #include "core/rotation.h"
-#include "ik/ipopt_dense_solver.h"
 #include "ik/marker_ik_objective.h"
+#include "optim/dense_tnlp.h"
+#include "optim/ipopt_dense_solver.h"
 
 namespace spine {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Ipopt treats bounds beyond +-1e19 (nlp_upper_bound_inf) as absent.
-constexpr double kNoBound = 2e19;
 // Ipopt works on the scaled problem: objective in mm^2 (f in m^2 times 1e6),
 // translations in mm and rotations in mrad (x times 1e3), so that gradient
 // and Hessian entries are O(1) for O(1 mm) errors and tol is meaningful.
@@ -29,40 +28,18 @@ constexpr double kVariableScale = 1e3;
 // Equation (1) of the 2023 paper for one frame as an Ipopt NLP: no
 // constraints, no bounds, exact gradient, Gauss-Newton Hessian (exact for
 // the regularisation), dense lower triangle.
-class MarkerIkNlp : public Ipopt::TNLP {
+class MarkerIkNlp : public DenseTnlp {
  public:
-  explicit MarkerIkNlp(MarkerIkObjective& objective) : objective_(objective) {}
+  explicit MarkerIkNlp(MarkerIkObjective& objective)
+      : DenseTnlp(Eigen::VectorXd::Zero(kNumIkVariables),
+                  Eigen::VectorXd::Constant(kNumIkVariables, -kNoBound),
+                  Eigen::VectorXd::Constant(kNumIkVariables, kNoBound)),
+        objective_(objective) {}
 
   /// A new frame: the objective changed, the start is x0.
   void Reset(const Eigen::VectorXd& x0) {
-    x0_ = x0;
-    x_final_ = x0;
+    SetStart(x0);
     f_valid_ = d_valid_ = h_valid_ = false;
-  }
-
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
-                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
-    n = kNumIkVariables;
-    m = 0;
-    nnz_jac_g = 0;
-    nnz_h_lag = kNumIkVariables * (kNumIkVariables + 1) / 2;
-    index_style = C_STYLE;
-    return true;
-  }
-
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
-                       Ipopt::Number*, Ipopt::Number*) override {
-    for (int i = 0; i < n; ++i) {
-      x_l[i] = -kNoBound;
-      x_u[i] = kNoBound;
-    }
-    return true;
-  }
-
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool, Ipopt::Number*,
-                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
-    if (init_x) Eigen::Map<Eigen::VectorXd>(x, n) = x0_;
-    return true;
   }
 
   bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n,
@@ -87,61 +64,26 @@ class MarkerIkNlp : public Ipopt::TNLP {
   }
 
   bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
-    if (!UpdateDerivatives(n, x)) return false;
+    if (!UpdateDerivatives(Eigen::Map<const Eigen::VectorXd>(x, n))) return false;
     Eigen::Map<Eigen::VectorXd>(grad_f, n) = gradient_;
     return true;
   }
 
-  bool eval_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Number*) override {
-    return true;
-  }
-
-  bool eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index,
-                  Ipopt::Index*, Ipopt::Index*, Ipopt::Number*) override {
-    return true;
-  }
-
-  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index,
-              const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
-              Ipopt::Number* values) override {
-    if (values == nullptr) {
-      int k = 0;
-      for (int i = 0; i < n; ++i) {
-        for (int j = 0; j <= i; ++j, ++k) {
-          iRow[k] = i;
-          jCol[k] = j;
-        }
-      }
-      return true;
-    }
-    if (!UpdateDerivatives(n, x)) return false;
+ protected:
+  const Eigen::MatrixXd* EvalHessian(const Eigen::Map<const Eigen::VectorXd>& x) override {
+    if (!UpdateDerivatives(x)) return nullptr;
     if (!h_valid_) h_valid_ = objective_.CalcHessianAtLastGradient(&hessian_);
-    if (!h_valid_) return false;
-    int k = 0;
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * hessian_(i, j);
-    }
-    return true;
+    return h_valid_ ? &hessian_ : nullptr;
   }
-
-  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    x_final_ = Eigen::Map<const Eigen::VectorXd>(x, n);
-  }
-
-  const Eigen::VectorXd& x_final() const { return x_final_; }
 
  private:
   // The gradient and the Hessian share the marker Jacobian. Ipopt asks for
   // the gradient at every iterate, the Hessian only where it takes a step
   // (not at the last one): the Hessian is built on demand from the
   // Jacobian the gradient left (a third of the derivative work a frame).
-  bool UpdateDerivatives(Ipopt::Index n, const Ipopt::Number* x) {
-    const Eigen::Map<const Eigen::VectorXd> xv(x, n);
-    if (d_valid_ && xv == x_d_) return true;
-    x_d_ = xv;
+  bool UpdateDerivatives(const Eigen::Map<const Eigen::VectorXd>& x) {
+    if (d_valid_ && x == x_d_) return true;
+    x_d_ = x;
     const double f = objective_.Evaluate(x_d_, &gradient_);
     d_valid_ = true;
     h_valid_ = false;
@@ -149,8 +91,6 @@ class MarkerIkNlp : public Ipopt::TNLP {
   }
 
   MarkerIkObjective& objective_;
-  Eigen::VectorXd x0_;
-  Eigen::VectorXd x_final_;
   Eigen::VectorXd x_f_, x_d_;
   double f_ = 0.0;
   bool f_valid_ = false, d_valid_ = false, h_valid_ = false;

@@ -29,7 +29,7 @@ using MarkerFrame = std::vector<Eigen::Vector3d>;
 /// The linear solver of Ipopt's Newton steps (docs/ik.md, "Linear solver").
 enum class IkLinearSolver {
   /// Dense Cholesky (Bunch-Kaufman when indefinite) behind Ipopt's MA27
-  /// interface (ik/ipopt_dense_solver.h): the Hessian is dense.
+  /// interface (optim/ipopt_dense_solver.h): the Hessian is dense.
   kDense,
   /// MUMPS, Ipopt's default sparse solver in Debian, without its scaling.
   kMumps,

@@ -7,7 +7,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "metrics/curve_angles.h"
-#include "personalisation/least_squares_nlp.h"
+#include "optim/least_squares_nlp.h"
 
 namespace spine {
 namespace {

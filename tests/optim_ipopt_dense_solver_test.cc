@@ -1,4 +1,4 @@
-#include "ik/ipopt_dense_solver.h"
+#include "optim/ipopt_dense_solver.h"
 
 #include <random>
 #include <vector>

@@ -1,5 +1,5 @@
-#ifndef LIBSPINE_IK_IPOPT_DENSE_SOLVER_H_
-#define LIBSPINE_IK_IPOPT_DENSE_SOLVER_H_
+#ifndef LIBSPINE_OPTIM_IPOPT_DENSE_SOLVER_H_
+#define LIBSPINE_OPTIM_IPOPT_DENSE_SOLVER_H_
 
 #include <string>
 #include <vector>
@@ -59,4 +59,4 @@ Result FactorAndSolve(int n, const std::vector<int>& rows, const std::vector<int
 }  // namespace dense_kkt
 }  // namespace spine
 
-#endif  // LIBSPINE_IK_IPOPT_DENSE_SOLVER_H_
+#endif  // LIBSPINE_OPTIM_IPOPT_DENSE_SOLVER_H_
