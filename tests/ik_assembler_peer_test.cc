@@ -13,29 +13,6 @@
 namespace spine {
 namespace {
 
-const Patient& Example() {
-  static const Patient patient = ReadPatient(testing::ExamplePatientDir());
-  return patient;
-}
-
-const AvatarStiffnessTable& Table() {
-  static const AvatarStiffnessTable table = LoadAvatarStiffnessTable(DefaultAvatarStiffnessPath());
-  return table;
-}
-
-AvatarPose KnownPose(const AvatarModel& model) {
-  AvatarPose pose = LateralBendingPose(model, 0.26);
-  for (int j = 0; j < kNumAvatarJoints; ++j) {
-    pose.r_F_rad[j] += Eigen::Vector3d(0.02 * std::sin(1.3 * j), 0.03 * std::cos(0.7 * j),
-                                       -0.025 * std::sin(2.1 * j + 0.4));
-    pose.d_F_m[j] = Eigen::Vector3d(0.5e-3 * std::cos(j), -0.3e-3 * std::sin(3.0 * j),
-                                    0.2e-3 * std::cos(2.0 * j));
-  }
-  pose.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.05, -0.08, 0.2)) * pose.X_G_P.linear();
-  pose.X_G_P.translation() += Eigen::Vector3d(0.02, -0.015, 0.01);
-  return pose;
-}
-
 double MaxBodyPositionDifference(const AvatarBodyFrames& a, const AvatarBodyFrames& b) {
   double worst = 0.0;
   for (int v = 0; v < kNumAvatarBodies; ++v)
@@ -52,20 +29,20 @@ double MaxBodyRotationDifference(const AvatarBodyFrames& a, const AvatarBodyFram
 }
 
 TEST(AssemblerIkPeer, RegularisationGradientMatchesFiniteDifferences) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-5;
   AssemblerIkSolver peer(model, options);
   // Goal scale 1 (no frame set yet): gradient entries are lambda * O(10 J).
-  EXPECT_LT(peer.CheckRegularisationGradient(KnownPose(model)), 1e-9);
+  EXPECT_LT(peer.CheckRegularisationGradient(testing::KnownAvatarPose(model)), 1e-9);
 }
 
 TEST(AssemblerIkPeer, TemporalPriorGradientMatchesFiniteDifferences) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.temporal_sd_per_sqrt_s = 1.0;
   AssemblerIkSolver peer(model, options);
-  const AvatarPose pose = KnownPose(model);
+  const AvatarPose pose = testing::KnownAvatarPose(model);
   AvatarPose prior = LateralBendingPose(model, 0.2);
   prior.X_G_P.linear() = ExpSO3(Eigen::Vector3d(-0.03, 0.02, 0.05)) * pose.X_G_P.linear();
   prior.X_G_P.translation() = pose.X_G_P.translation() + Eigen::Vector3d(0.004, 0.002, -0.003);
@@ -80,8 +57,8 @@ TEST(AssemblerIkPeer, TemporalPriorGradientMatchesFiniteDifferences) {
 // so the regularisation decides most of the pose; both solvers minimise the
 // same objective from the same start.
 TEST(AssemblerIkPeer, SameOptimumAsIpoptWithFarFewerObservationsThanFreedoms) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
-  const AvatarPose truth = KnownPose(model);
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarPose truth = testing::KnownAvatarPose(model);
   const MarkerFrame measured = model.CalcMarkerPositions(model.CalcBodyFrames(truth));
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-6;
@@ -111,7 +88,7 @@ TEST(AssemblerIkPeer, SameOptimumAsIpoptWithFarFewerObservationsThanFreedoms) {
 // through the peer's own blended-markers goal: same optimum as the Ipopt IK,
 // which also checks that goal's gradient (L-BFGS would stall on a wrong one).
 TEST(AssemblerIkPeer, SkinMarkersReachTheSameOptimumAsIpopt) {
-  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(testing::ExamplePatient());
   std::vector<AvatarMarker> markers;
   for (int b = 0; b + 2 < kNumAvatarBodies; b += 2) {
     for (int k = 0; k < 2; ++k) {
@@ -122,8 +99,8 @@ TEST(AssemblerIkPeer, SkinMarkersReachTheSameOptimumAsIpopt) {
     }
   }
   markers.push_back(MakeRigidMarker("T1_rigid", 0, Eigen::Vector3d(-0.06, 0.0, 0.0)));
-  const AvatarModel model(Example(), Table(), markers);
-  const AvatarPose truth = KnownPose(model);
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), markers);
+  const AvatarPose truth = testing::KnownAvatarPose(model);
   MarkerFrame measured = model.CalcMarkerPositions(model.CalcBodyFrames(truth));
   measured[3] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   MarkerIkOptions options;
@@ -148,8 +125,8 @@ TEST(AssemblerIkPeer, SkinMarkersReachTheSameOptimumAsIpopt) {
 // objective, so from the same previous solution a noisy frame reaches the
 // same optimum, which the prior pulls measurably away from the prior-free one.
 TEST(AssemblerIkPeer, TemporalPriorReachesTheSameOptimumAsIpopt) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
-  const AvatarPose previous = KnownPose(model);
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarPose previous = testing::KnownAvatarPose(model);
   AvatarPose truth = previous;
   truth.r_F_rad[4].x() += 0.004;
   truth.r_F_rad[10].y() -= 0.003;
@@ -190,7 +167,7 @@ TEST(AssemblerIkPeer, TemporalPriorReachesTheSameOptimumAsIpopt) {
 // on noise-free constant-velocity frames the third starts from the
 // extrapolation.
 TEST(AssemblerIkPeer, UsesTheSameWarmStartPredictor) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-6;
   options.temporal_sd_per_sqrt_s = 0.0;  // the predictor alone

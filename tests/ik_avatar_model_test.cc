@@ -15,14 +15,9 @@ namespace {
 // Rounding of a few composed transforms of O(1 m) coordinates.
 constexpr double kTight = 1e-12;
 
-const AvatarStiffnessTable& Table() {
-  static const AvatarStiffnessTable table = LoadAvatarStiffnessTable(DefaultAvatarStiffnessPath());
-  return table;
-}
-
 AvatarModel ExampleAvatar(std::vector<AvatarMarker> markers = MakeRadioOpaqueMarkerSet(),
                           const AvatarOptions& options = AvatarOptions()) {
-  return AvatarModel(ReadPatient(testing::ExamplePatientDir()), Table(), std::move(markers),
+  return AvatarModel(ReadPatient(testing::ExamplePatientDir()), testing::AvatarTable(), std::move(markers),
                      options);
 }
 
@@ -78,8 +73,8 @@ TEST(AvatarModel, StiffnessRegions) {
   for (int j = 0; j < kNumAvatarJoints; ++j) {
     const SpinalRegion expected = j <= 11 ? SpinalRegion::kThoracic : SpinalRegion::kLumbar;
     EXPECT_EQ(model.joint(j).region, expected) << AvatarJointName(j);
-    EXPECT_EQ(model.joint(j).Kr_Nm_per_rad, Table().Row(expected).Rotational());
-    EXPECT_EQ(model.joint(j).Kt_N_per_m, Table().Row(expected).Translational());
+    EXPECT_EQ(model.joint(j).Kr_Nm_per_rad, testing::AvatarTable().Row(expected).Rotational());
+    EXPECT_EQ(model.joint(j).Kt_N_per_m, testing::AvatarTable().Row(expected).Translational());
   }
   AvatarOptions lumbar_junction;
   lumbar_junction.t12_l1_region = SpinalRegion::kLumbar;
@@ -139,7 +134,7 @@ TEST(AvatarModel, SkinMarkersBlendBodyTransforms) {
   const Eigen::Vector3d p_ref = X_ref[6] * Eigen::Vector3d(-0.08, 0.02, -0.012);
   std::vector<AvatarMarker> markers = MakeRadioOpaqueMarkerSet();
   markers.push_back(MakeSkinMarker("skin_T7_T8", p_ref, {{6, 3.0}, {7, 1.0}}, X_ref));
-  const AvatarModel model(patient, Table(), markers);
+  const AvatarModel model(patient, testing::AvatarTable(), markers);
   const int k = *model.FindMarker("skin_T7_T8");
   ASSERT_EQ(model.markers()[k].attachment.influences.size(), 2u);
   EXPECT_DOUBLE_EQ(model.markers()[k].attachment.influences[0].weight, 0.75);
@@ -153,7 +148,7 @@ TEST(AvatarModel, SkinMarkersBlendBodyTransforms) {
 TEST(AvatarModel, RejectsBadMarkers) {
   const Patient patient = ReadPatient(testing::ExamplePatientDir());
   auto build = [&](std::vector<AvatarMarker> markers) {
-    AvatarModel(patient, Table(), std::move(markers));
+    AvatarModel(patient, testing::AvatarTable(), std::move(markers));
   };
   EXPECT_THROW(build({MakeRigidMarker("a", 0, Eigen::Vector3d::Zero()),
                       MakeRigidMarker("a", 1, Eigen::Vector3d::Zero())}),

@@ -20,31 +20,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-const Patient& Example() {
-  static const Patient patient = ReadPatient(testing::ExamplePatientDir());
-  return patient;
-}
-
-const AvatarStiffnessTable& Table() {
-  static const AvatarStiffnessTable table = LoadAvatarStiffnessTable(DefaultAvatarStiffnessPath());
-  return table;
-}
-
-// A pose away from the reference: every joint rotated (up to ~3 degrees) and
-// translated (up to ~0.5 mm), a 15-degree left bend, the pelvis moved.
-AvatarPose KnownPose(const AvatarModel& model) {
-  AvatarPose pose = LateralBendingPose(model, 0.26);
-  for (int j = 0; j < kNumAvatarJoints; ++j) {
-    pose.r_F_rad[j] += Eigen::Vector3d(0.02 * std::sin(1.3 * j), 0.03 * std::cos(0.7 * j),
-                                       -0.025 * std::sin(2.1 * j + 0.4));
-    pose.d_F_m[j] = Eigen::Vector3d(0.5e-3 * std::cos(j), -0.3e-3 * std::sin(3.0 * j),
-                                    0.2e-3 * std::cos(2.0 * j));
-  }
-  pose.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.05, -0.08, 0.2)) * pose.X_G_P.linear();
-  pose.X_G_P.translation() += Eigen::Vector3d(0.02, -0.015, 0.01);
-  return pose;
-}
-
 MarkerFrame MarkersAt(const AvatarModel& model, const AvatarPose& pose, double noise_sd_m = 0.0,
                       unsigned seed = 7) {
   MarkerFrame frame = model.CalcMarkerPositions(model.CalcBodyFrames(pose));
@@ -66,14 +41,14 @@ double MaxVertebraPositionError(const AvatarBodyFrames& a, const AvatarBodyFrame
 TEST(MarkerIkObjective, GradientAndJacobianMatchCentralDifferences) {
   // Rigid markers, a skin marker blended over three bodies, and one missing
   // marker; lambda large enough that E_model matters.
-  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(testing::ExamplePatient());
   std::vector<AvatarMarker> markers = MakeRadioOpaqueMarkerSet();
   markers.push_back(MakeSkinMarker("skin", X_ref[9] * Eigen::Vector3d(-0.08, 0.03, 0.0),
                                    {{8, 0.2}, {9, 0.5}, {10, 0.3}}, X_ref));
   markers.push_back(MakeRigidMarker("pelvis_x", kAvatarPelvis, Eigen::Vector3d(0.05, 0.1, 0.04)));
-  const AvatarModel model(Example(), Table(), markers);
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), markers);
   MarkerIkObjective objective(model);
-  const AvatarPose truth = KnownPose(model);
+  const AvatarPose truth = testing::KnownAvatarPose(model);
   MarkerFrame measured = MarkersAt(model, truth, 2e-3);
   measured[4] = Eigen::Vector3d::Constant(kNaN);
   std::vector<double> weights(model.num_markers(), 1.0);
@@ -147,7 +122,7 @@ TEST(MarkerIkObjective, GradientAndJacobianMatchCentralDifferences) {
 
   // The temporal prior c |x - x_prior|^2 toward a pose away from x (joints
   // and pelvis): gradient against central differences, Hessian + 2 c I.
-  AvatarPose prior = KnownPose(model);
+  AvatarPose prior = testing::KnownAvatarPose(model);
   prior.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.01, 0.02, -0.015)) * start.X_G_P.linear();
   prior.X_G_P.translation() = start.X_G_P.translation() + Eigen::Vector3d(0.003, -0.002, 0.001);
   const double c = TemporalPriorWeight(1.0, 100.0, 1);  // sigma = 0.1 mm (mrad) per frame
@@ -220,8 +195,8 @@ TEST(MarkerIk, TemporalPriorWeightFollowsTheRandomWalk) {
 // the truth by the regularisation's bias); the temporal prior averages over
 // frames, so the vertebrae scatter far less about that optimum.
 TEST(MarkerIk, TemporalPriorAveragesNoiseOnAStaticPose) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
-  const AvatarPose truth = KnownPose(model);
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarPose truth = testing::KnownAvatarPose(model);
   MarkerIkOptions off;
   off.temporal_sd_per_sqrt_s = 0.0;
   MarkerIkOptions tight;
@@ -270,8 +245,8 @@ TEST(MarkerIk, TemporalPriorAveragesNoiseOnAStaticPose) {
 }
 
 TEST(MarkerIk, RecoversAPosedAvatarFromThreeMarkersPerBody) {
-  const AvatarModel model(Example(), Table(), MakeBodyTriadMarkerSet());
-  const AvatarPose truth = KnownPose(model);
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeBodyTriadMarkerSet());
+  const AvatarPose truth = testing::KnownAvatarPose(model);
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-12;
   options.temporal_sd_per_sqrt_s = 0.0;  // recovery of each frame on its own
@@ -296,7 +271,7 @@ TEST(MarkerIk, RecoversAPosedAvatarFromThreeMarkersPerBody) {
 // gives the same poses (to rounding amplified by the stopping test) and the
 // same iteration counts.
 TEST(MarkerIk, DenseAndMumpsLinearSolversGiveTheSameSolution) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
   MarkerIkOptions dense_options;
   ASSERT_EQ(dense_options.linear_solver, IkLinearSolver::kDense);
   MarkerIkOptions mumps_options;
@@ -327,8 +302,8 @@ TEST(MarkerIk, DenseAndMumpsLinearSolversGiveTheSameSolution) {
 // the stopping test (gradient below 0.1 mm^2 per mm, i.e. 2 e < 0.1 mm
 // along a marker's own translation) bounds each residual by 0.05 mm.
 TEST(MarkerIk, ASingularNewtonMatrixIsRegularisedAsWithMumps) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
-  MarkerFrame measured = MarkersAt(model, KnownPose(model));
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  MarkerFrame measured = MarkersAt(model, testing::KnownAvatarPose(model));
   for (size_t i = 3; i < measured.size(); ++i) measured[i] = Eigen::Vector3d::Constant(kNaN);
   std::vector<IkFrameResult> results;
   for (const IkLinearSolver linear_solver : {IkLinearSolver::kDense, IkLinearSolver::kMumps}) {
@@ -353,9 +328,9 @@ TEST(MarkerIk, MissingAndExcludedMarkersChangeNothingElse) {
   ASSERT_EQ(all[k].name, "T4_LL");
   std::vector<AvatarMarker> without = all;
   without.erase(without.begin() + k);
-  const AvatarModel full(Example(), Table(), all);
-  const AvatarModel reduced(Example(), Table(), without);
-  const MarkerFrame measured = MarkersAt(full, KnownPose(full), 1e-3);
+  const AvatarModel full(testing::ExamplePatient(), testing::AvatarTable(), all);
+  const AvatarModel reduced(testing::ExamplePatient(), testing::AvatarTable(), without);
+  const MarkerFrame measured = MarkersAt(full, testing::KnownAvatarPose(full), 1e-3);
   MarkerFrame measured_reduced = measured;
   measured_reduced.erase(measured_reduced.begin() + k);
 
@@ -386,7 +361,7 @@ TEST(MarkerIk, MissingAndExcludedMarkersChangeNothingElse) {
 }
 
 TEST(MarkerIk, AFrameWithTooFewMarkersIsReportedAndTheTrialGoesOn) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
   MarkerTrial trial;
   trial.data_rate_Hz = 60.0;
   for (const AvatarMarker& m : model.markers()) trial.marker_names.push_back(m.name);
@@ -418,13 +393,13 @@ TEST(MarkerIk, AFrameWithTooFewMarkersIsReportedAndTheTrialGoesOn) {
 }
 
 TEST(MarkerIk, AFrameThatDoesNotConvergeIsReportedAndTheNextIsSolved) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.max_iterations = 1;
   AvatarIkSolver solver(model, options);
   // From the reference pose one Gauss-Newton step cannot reach a 15-degree
   // bend to tolerance.
-  const IkFrameResult r = solver.SolveFrame(MarkersAt(model, KnownPose(model)));
+  const IkFrameResult r = solver.SolveFrame(MarkersAt(model, testing::KnownAvatarPose(model)));
   EXPECT_EQ(r.status, IkFrameStatus::kMaxIterations);
   EXPECT_EQ(IkFrameStatusName(r.status), "max_iterations");
   EXPECT_NE(r.message.find("max_iterations = 1"), std::string::npos) << r.message;
@@ -442,7 +417,7 @@ TEST(MarkerIk, AFrameThatDoesNotConvergeIsReportedAndTheNextIsSolved) {
 // third pose exactly, so it is picked; a frame that jumps back makes the
 // extrapolation worse than the last solution, which is kept.
 TEST(MarkerIk, WarmStartExtrapolatesAtConstantVelocityAndFallsBack) {
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
   auto pose_at = [&](double s) {
     AvatarPose pose = LateralBendingPose(model, 0.1 * s);
     pose.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.0, 0.0, 0.05 * s)) * pose.X_G_P.linear();
@@ -542,7 +517,7 @@ TEST(MarkerIk, OptionsValidation) {
   EXPECT_FALSE(options.IsValid(&error));
   options = MarkerIkOptions();
   options.excluded_markers = {"no_such_marker"};
-  const AvatarModel model(Example(), Table(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
   EXPECT_THROW(AvatarIkSolver(model, options), std::invalid_argument);
   AvatarIkSolver solver(model, MarkerIkOptions());
   EXPECT_EQ(solver.SolveFrame(MarkerFrame(3)).status, IkFrameStatus::kInvalidInput);

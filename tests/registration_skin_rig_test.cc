@@ -18,16 +18,6 @@ namespace {
 // Rounding of a few composed transforms of O(1 m) coordinates.
 constexpr double kTight_m = 1e-12;
 
-const AvatarStiffnessTable& Table() {
-  static const AvatarStiffnessTable table = LoadAvatarStiffnessTable(DefaultAvatarStiffnessPath());
-  return table;
-}
-
-const Patient& Example() {
-  static const Patient patient = ReadPatient(testing::ExamplePatientDir());
-  return patient;
-}
-
 // An open elliptic tube around the example's spine, from 3 cm below the
 // pelvis origin to 3 cm above T1: the trunk's skin, coarsely.
 TriangleMesh Trunk(const AvatarBodyFrames& X, int n_theta = 32, int n_z = 48) {
@@ -75,7 +65,7 @@ AvatarPose SomePose(const AvatarModel& model) {
 }
 
 TEST(SkinRig, WeightsBlendTwoOrThreeNeighbouringBodies) {
-  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(testing::ExamplePatient());
   const SkinRig rig = BuildSkinRig(Trunk(X_ref), X_ref);
   int two = 0, three = 0;
   for (Eigen::Index v = 0; v < rig.weights.cols(); ++v) {
@@ -98,7 +88,7 @@ TEST(SkinRig, WeightsBlendTwoOrThreeNeighbouringBodies) {
 }
 
 TEST(SkinRig, ReferencePoseReproducesTheMesh) {
-  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(testing::ExamplePatient());
   const TriangleMesh skin = Trunk(X_ref);
   const SkinRig rig = BuildSkinRig(skin, X_ref);
   const TriangleMesh posed = CalcSkinnedMesh(rig, X_ref);
@@ -107,7 +97,7 @@ TEST(SkinRig, ReferencePoseReproducesTheMesh) {
 }
 
 TEST(SkinRig, RigidMotionOfAllBodiesMovesTheSkinRigidly) {
-  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(testing::ExamplePatient());
   const TriangleMesh skin = Trunk(X_ref);
   const SkinRig rig = BuildSkinRig(skin, X_ref);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -121,7 +111,7 @@ TEST(SkinRig, RigidMotionOfAllBodiesMovesTheSkinRigidly) {
 }
 
 TEST(SkinRig, RiggedMarkerEqualsTheTransferredMarkerOnThePosedMesh) {
-  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(testing::ExamplePatient());
   const TriangleMesh skin = Trunk(X_ref);
   const SkinRig rig = BuildSkinRig(skin, X_ref);
   // Markers 2-6 mm off the back of the skin (posterior, -X), along the spine.
@@ -140,7 +130,7 @@ TEST(SkinRig, RiggedMarkerEqualsTheTransferredMarkerOnThePosedMesh) {
     EXPECT_GE(avatar_markers.back().attachment.influences.size(), 1u);
     EXPECT_LE(avatar_markers.back().attachment.influences.size(), 4u);
   }
-  const AvatarModel model(Example(), Table(), avatar_markers);  // validates the weights
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), avatar_markers);  // validates the weights
 
   const AvatarBodyFrames X = model.CalcBodyFrames(SomePose(model));
   const TriangleMesh posed = CalcSkinnedMesh(rig, X);
@@ -157,7 +147,7 @@ TEST(SkinRig, RiggedMarkerEqualsTheTransferredMarkerOnThePosedMesh) {
 }
 
 TEST(SkinRig, InvalidInputs) {
-  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(Example());
+  const AvatarBodyFrames X_ref = CalcAvatarReferenceFrames(testing::ExamplePatient());
   SkinRigOptions o;
   EXPECT_TRUE(o.IsValid(nullptr));
   o.support_bodies = 2.0;

@@ -3,6 +3,9 @@
 #include <filesystem>
 #include <random>
 
+#include "core/rotation.h"
+#include "ik/synthetic_motion.h"
+#include "io/patient_json.h"
 #include "io/tables.h"
 
 namespace spine::testing {
@@ -20,6 +23,29 @@ const MorphometryTable& Morphometry() {
 std::string SourceDir() { return LIBSPINE_SOURCE_DIR; }
 
 std::string ExamplePatientDir() { return SourceDir() + "/share/examples/example01"; }
+
+const Patient& ExamplePatient() {
+  static const Patient patient = ReadPatient(ExamplePatientDir());
+  return patient;
+}
+
+const AvatarStiffnessTable& AvatarTable() {
+  static const AvatarStiffnessTable table = LoadAvatarStiffnessTable(DefaultAvatarStiffnessPath());
+  return table;
+}
+
+AvatarPose KnownAvatarPose(const AvatarModel& model) {
+  AvatarPose pose = LateralBendingPose(model, 0.26);
+  for (int j = 0; j < kNumAvatarJoints; ++j) {
+    pose.r_F_rad[j] += Eigen::Vector3d(0.02 * std::sin(1.3 * j), 0.03 * std::cos(0.7 * j),
+                                       -0.025 * std::sin(2.1 * j + 0.4));
+    pose.d_F_m[j] = Eigen::Vector3d(0.5e-3 * std::cos(j), -0.3e-3 * std::sin(3.0 * j),
+                                    0.2e-3 * std::cos(2.0 * j));
+  }
+  pose.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.05, -0.08, 0.2)) * pose.X_G_P.linear();
+  pose.X_G_P.translation() += Eigen::Vector3d(0.02, -0.015, 0.01);
+  return pose;
+}
 
 Patient StraightSpine() {
   ParametricSpineSpec spec;

@@ -7,6 +7,8 @@
 #include "anatomy/morphometry.h"
 #include "anatomy/parametric_spine.h"
 #include "anatomy/patient.h"
+#include "ik/avatar_model.h"
+#include "ik/avatar_stiffness.h"
 #include "model/stiffness_matrix.h"
 
 namespace spine::testing {
@@ -16,6 +18,14 @@ const MorphometryTable& Morphometry();
 std::string SourceDir();
 /// share/examples/example01 (the bundled example patient folder).
 std::string ExamplePatientDir();
+/// The bundled example patient, read once.
+const Patient& ExamplePatient();
+/// The avatar's joint stiffness (2023 paper, Table 1), read once.
+const AvatarStiffnessTable& AvatarTable();
+/// A pose away from the avatar's reference: every joint rotated (up to ~3
+/// degrees) and translated (up to ~0.5 mm), a 15-degree left bend, the
+/// pelvis moved.
+AvatarPose KnownAvatarPose(const AvatarModel& model);
 /// A straight, symmetric spine (no curves, no sagittal profile).
 Patient StraightSpine();
 /// Count, mean and sample SD of a stream of values (cohort statistics).
