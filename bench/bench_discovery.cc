@@ -12,12 +12,11 @@
 // --scale S multiplies every hidden effect's size (stiffness factors in
 // log space, so S = 2 squares a factor): the power analysis of the docs.
 // --noise free sets every measurement noise to zero (Ferguson, amplitude,
-// landmarks, radiograph midpoints, reconstructions, markers and their
-// soft-tissue artefact) but keeps the truth's structural departures from
-// the model (perturbed joints, per-level stiffness jitter); --noise ideal
-// removes those too. The held-out gain of the hidden effect's candidate on
-// such data is its signal alone: the noncentrality of its chi^2 gain, the
-// identifiability analysis of the docs.
+// landmarks, radiograph midpoints, reconstructions, the markers' location
+// on the standing and bending radiographs and their soft-tissue artefact) but keeps the truth's
+// structural departures from the model (perturbed joints, per-level stiffness jitter); --noise
+// ideal removes those too. The held-out gain of the hidden effect's candidate on such data is its
+// signal alone: the noncentrality of its chi^2 gain, the identifiability analysis of the docs.
 // --first-seed F runs seeds F.. instead of 200.. (300.. is the calibration
 // set of the penalty); --sagittal adds sagittal Ferguson angles measured on
 // lateral bending radiographs (not routine); --gains prints every
@@ -26,11 +25,14 @@
 // are exact (no geometry or amplitude term in the covariance; meaningful
 // with --noise ideal only): what the signal would be worth if the patient's
 // geometry were known exactly.
-// --calibrate computes each candidate's penalty from its held-out gains on
-// phantoms without a hidden effect (docs/discovery.md, "Selection"): s_c,
-// the RMS of its positive gains; T, the second largest over the seeds of
-// max_c gain_c / s_c (so that one calibration phantom in SEEDS would get a
-// false name); penalty_c = max(T s_c, the candidate's largest gain).
+// --calibrate computes each candidate's penalty from its held-out gains
+// (divided by the dispersion c_hat, as the selection uses them) on phantoms
+// without a hidden effect (docs/discovery.md, "Selection"): s_c, the RMS
+// over the seeds of the gain's positive part; T, the second largest over
+// the seeds of max_c gain_c / s_c; penalty_c = max(T s_c, the candidate's
+// largest gain), rounded up to 0.1. So no calibration phantom would get a
+// false name, and T lifts the penalty of a candidate whose largest gain is
+// below T s_c.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -98,8 +100,9 @@ int Calibrate(int seeds, int first_seed, const spine::StiffnessTable& K,
     per_seed.emplace_back();
     for (const auto& c : r.rounds.front()) {
       if (!c.applicable || !c.fitted) continue;
-      gains[c.name].push_back(c.gain);
-      per_seed.back()[c.name] = c.gain;
+      // In the units the selection compares with the penalty: gain / c_hat.
+      gains[c.name].push_back(c.gain / c.dispersion);
+      per_seed.back()[c.name] = c.gain / c.dispersion;
     }
     std::printf("seed %d done\n", first_seed + s);
     std::fflush(stdout);
@@ -117,18 +120,24 @@ int Calibrate(int seeds, int first_seed, const spine::StiffnessTable& K,
       worst = std::max(worst, scale[name] > 0.0 ? g / scale[name] : 0.0);
     studentized.push_back(worst);
   }
+  if (studentized.empty()) {
+    std::fprintf(stderr, "bench_discovery: no calibration phantom was evaluated\n");
+    return 1;
+  }
   std::sort(studentized.begin(), studentized.end());
   const double T =
       studentized.size() >= 2 ? studentized[studentized.size() - 2] : studentized.back();
   std::printf("\nSeeds %d..%d, T = %.2f (largest %.2f)\n\n", first_seed, first_seed + seeds - 1, T,
               studentized.back());
   std::printf(
-      "| candidate | phantoms | s_c (RMS of positive gains) | largest gain | T s_c | penalty |\n");
+      "| candidate | phantoms | s_c (RMS of the gains' positive parts) | largest gain | T s_c | "
+      "penalty (rounded up to 0.1) |\n");
   std::printf("|---|---|---|---|---|---|\n");
   for (const auto& [name, g] : gains) {
     const double largest = *std::max_element(g.begin(), g.end());
-    std::printf("| %s | %zu | %.2f | %.2f | %.1f | %.1f |\n", name.c_str(), g.size(), scale[name],
-                largest, T * scale[name], std::max(T * scale[name], largest));
+    const double penalty = std::ceil(10.0 * std::max(T * scale[name], largest)) / 10.0;
+    std::printf("| %s | %zu | %.3f | %.3f | %.3f | %.1f |\n", name.c_str(), g.size(), scale[name],
+                largest, T * scale[name], penalty);
   }
   return 0;
 }
@@ -210,8 +219,10 @@ int main(int argc, char** argv) {
         trial.noise_sd_m = trial.sta_sd_m = 0.0;
       }
       if (noise == "ideal") o.joint_offset_sd_m = o.level_jitter_log_sd = 0.0;
+      spine::MarkerProtocolOptions protocol;
+      if (noise != "measured") protocol.xray_noise_sd_m = protocol.scan_noise_sd_m = 0.0;
       spine::Phantom ph = spine::MakePhantom(o, K, M);
-      const spine::PhantomScan scan = spine::MakePhantomScan(ph, M);
+      const spine::PhantomScan scan = spine::MakePhantomScan(ph, M, protocol);
       spine::AddRadiographMarkers(scan, spine::MakeLateralBendingTrial(ph, scan, trial),
                                   &ph.patient);
       spine::DiscoveryOptions options;

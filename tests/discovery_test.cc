@@ -137,7 +137,7 @@ TEST(Discovery, ScapularSlidingIsNamedFromTheBendingMarkers) {
 
 // Each candidate's penalty is its own calibrated one (Effect::
 // CalibratedPenalty): the scapular slide, whose gain on no-effect phantoms
-// stays below 4.3, needs 6.1, not 25 per parameter. Seed 203's slide hides
+// stays below 4.3, needs 6.2, not 25 per parameter. Seed 203's slide hides
 // partly in the soft-tissue artefact: it is named with the calibrated
 // penalty and missed with the per-parameter rule (docs/discovery.md).
 TEST(Discovery, EachCandidateMeetsItsOwnCalibratedPenalty) {
@@ -164,7 +164,7 @@ TEST(Discovery, EachCandidateMeetsItsOwnCalibratedPenalty) {
   for (const CandidateScore& c : r.rounds.front()) {
     if (c.name == "scapular_marker_sliding") gain = c.gain;
   }
-  EXPECT_GT(gain, 6.1);
+  EXPECT_GT(gain, 6.2);
   EXPECT_LT(gain, 50.0);
 
   DiscoveryOptions uniform = options;

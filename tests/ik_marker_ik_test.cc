@@ -1,10 +1,12 @@
 #include "ik/marker_ik.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <random>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "core/rotation.h"
@@ -13,6 +15,7 @@
 #include "ik/synthetic_motion.h"
 #include "io/avatar_file.h"
 #include "io/patient_json.h"
+#include "optim/ipopt_dense_solver.h"
 #include "test_support.h"
 
 namespace spine {
@@ -293,6 +296,52 @@ TEST(MarkerIk, DenseAndMumpsLinearSolversGiveTheSameSolution) {
     iterations += a.iterations;
   }
   EXPECT_GE(iterations, 8);
+}
+
+// A first frame already at its optimum (markers exactly at the reference
+// pose, the start) takes no Newton step; the frames after it must still be
+// solved (Ipopt's structure is kept only once a step was factorized).
+TEST(MarkerIk, FramesAfterAFirstFrameAtItsOptimumAreSolved) {
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
+  for (const IkLinearSolver linear_solver : {IkLinearSolver::kDense, IkLinearSolver::kMumps}) {
+    MarkerIkOptions options;
+    options.linear_solver = linear_solver;
+    AvatarIkSolver solver(model, options);
+    solver.SetFrameRate(100.0);
+    const IkFrameResult first = solver.SolveFrame(MarkersAt(model, model.ReferencePose()));
+    ASSERT_EQ(first.status, IkFrameStatus::kConverged) << first.message;
+    EXPECT_EQ(first.iterations, 0);
+    for (int f = 1; f <= 3; ++f) {
+      const IkFrameResult r =
+          solver.SolveFrame(MarkersAt(model, LateralBendingPose(model, 0.01 * f), 1e-3, 60 + f));
+      ASSERT_EQ(r.status, IkFrameStatus::kConverged) << "frame " << f << ": " << r.message;
+      EXPECT_GE(r.iterations, 1);
+      EXPECT_LT(r.marker_rms_m, 3e-3);
+    }
+  }
+}
+
+// The dense solver reports a pivot below 1e-11 of the matrix's largest
+// entry as singular (optim/ipopt_dense_solver.h). The IK's Gauss-Newton
+// matrix with its default regularisation and 18 markers is far from that:
+// its smallest eigenvalue (a lower bound of every Cholesky pivot) is more
+// than 1e-7 of its largest entry, without the temporal prior.
+TEST(MarkerIkObjective, NewtonMatrixIsFarFromTheDenseSolversSingularityThreshold) {
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
+  MarkerIkObjective objective(model);
+  const AvatarPose pose = testing::KnownAvatarPose(model);
+  objective.SetFrame(MarkersAt(model, pose, 1e-3), std::vector<double>(model.num_markers(), 1.0),
+                     MarkerIkOptions().lambda_m2_per_J);
+  objective.SetPelvisBase(pose.X_G_P);
+  Eigen::VectorXd gradient;
+  Eigen::MatrixXd hessian;
+  objective.Evaluate(objective.Pack(pose), &gradient, &hessian);
+  const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(hessian).eigenvalues()[0];
+  const double ratio = smallest / hessian.cwiseAbs().maxCoeff();
+  std::printf("IK Newton matrix: smallest eigenvalue / largest entry = %.3g\n", ratio);
+  EXPECT_GT(ratio, 1e4 * dense_kkt::kSingularPivotRelative);
 }
 
 // Without regularisation and with 3 of 18 markers the Gauss-Newton matrix

@@ -98,5 +98,32 @@ TEST(IpoptDenseSolver, ReportsSingularMatricesAndBadIndices) {
   EXPECT_EQ(dense_kkt::FactorAndSolve(n, {0}, {1}, {1.0}, b).iflag, 1);
 }
 
+// Exactly rank-deficient 108 x 108 positive semi-definite matrices with
+// the IK's spread of eigenvalues (2e-3 .. 40) and one or three zero
+// eigenvalues are reported singular, not solved into a huge step.
+TEST(IpoptDenseSolver, RankDeficientMatricesOfTheIksSizeAreSingular) {
+  const int n = 108;
+  for (unsigned seed = 20; seed < 40; ++seed) {
+    Eigen::VectorXd ev = Eigen::VectorXd::LinSpaced(n, 2e-3, 40.0);
+    const int zeros = seed % 2 ? 1 : 3;
+    for (int i = 0; i < zeros; ++i) ev[(17 * i + seed) % n] = 0.0;
+    const Triplets t = ToTriplets(RandomSymmetric(n, ev, seed));
+    EXPECT_EQ(
+        dense_kkt::FactorAndSolve(n, t.rows, t.cols, t.values, std::vector<double>(n, 1.0)).iflag,
+        3)
+        << "seed " << seed << ", " << zeros << " zero eigenvalue(s)";
+  }
+}
+
+// A zero diagonal is not singularity: [[0, 1], [1, 0]] has eigenvalues +-1.
+TEST(IpoptDenseSolver, AZeroDiagonalIsNotSingular) {
+  const dense_kkt::Result r = dense_kkt::FactorAndSolve(2, {2}, {1}, {1.0}, {3.0, 5.0});
+  ASSERT_EQ(r.iflag, 0);
+  EXPECT_EQ(r.negative_eigenvalues, 1);
+  ASSERT_EQ(r.solution.size(), 2u);
+  EXPECT_NEAR(r.solution[0], 5.0, 1e-15);
+  EXPECT_NEAR(r.solution[1], 3.0, 1e-15);
+}
+
 }  // namespace
 }  // namespace spine

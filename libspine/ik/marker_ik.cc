@@ -82,18 +82,19 @@ class MarkerIkNlp : public DenseTnlp {
   // (not at the last one): the Hessian is built on demand from the
   // Jacobian the gradient left (a third of the derivative work a frame).
   bool UpdateDerivatives(const Eigen::Map<const Eigen::VectorXd>& x) {
-    if (d_valid_ && x == x_d_) return true;
+    if (d_valid_ && x == x_d_) return d_finite_;
     x_d_ = x;
     const double f = objective_.Evaluate(x_d_, &gradient_);
     d_valid_ = true;
+    d_finite_ = std::isfinite(f) && gradient_.allFinite();
     h_valid_ = false;
-    return std::isfinite(f) && gradient_.allFinite();
+    return d_finite_;
   }
 
   MarkerIkObjective& objective_;
   Eigen::VectorXd x_f_, x_d_;
   double f_ = 0.0;
-  bool f_valid_ = false, d_valid_ = false, h_valid_ = false;
+  bool f_valid_ = false, d_valid_ = false, d_finite_ = false, h_valid_ = false;
   Eigen::VectorXd gradient_;
   Eigen::MatrixXd hessian_;
 };
@@ -341,7 +342,7 @@ struct AvatarIkSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   Ipopt::SmartPtr<MarkerIkNlp> nlp;
   bool initialized = false;
-  bool optimized_once = false;
+  bool structure_kept = false;  // see SolveFrame
 };
 
 AvatarIkSolver::AvatarIkSolver(const AvatarModel& model, const MarkerIkOptions& options) {
@@ -409,16 +410,23 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
     s.objective.SetTemporalPrior(Eigen::VectorXd(), 0.0);
   }
   s.nlp->Reset(s.objective.Pack(start));
-  // The structure never changes: after the first frame Ipopt reuses its
-  // algorithm objects (ReOptimizeTNLP), and with warm_start_same_structure
-  // the NLP's spaces and the linear solver's analysis.
+  // The structure never changes. Once Ipopt has built its algorithm and
+  // factorized a Newton matrix (a solve that took a step), later frames reuse
+  // the algorithm objects (ReOptimizeTNLP) and, with
+  // warm_start_same_structure, the NLP's spaces and the linear solver's
+  // analysis. Until then every frame is a fresh OptimizeTNLP: the option
+  // needs that first factorization (a first frame already at its optimum
+  // takes no step) and ReOptimizeTNLP a built algorithm.
   const Ipopt::SmartPtr<Ipopt::TNLP> tnlp(GetRawPtr(s.nlp));
   const Ipopt::ApplicationReturnStatus status =
-      s.optimized_once ? s.app->ReOptimizeTNLP(tnlp) : s.app->OptimizeTNLP(tnlp);
-  if (!s.optimized_once) s.app->Options()->SetStringValue("warm_start_same_structure", "yes");
-  s.optimized_once = true;
+      s.structure_kept ? s.app->ReOptimizeTNLP(tnlp) : s.app->OptimizeTNLP(tnlp);
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = s.app->Statistics(); Ipopt::IsValid(stats)) {
     result.iterations = stats->IterationCount();
+  }
+  // Statuses -10 and below are set-up failures and exceptions.
+  if (!s.structure_kept && result.iterations >= 1 && static_cast<int>(status) > -10) {
+    s.app->Options()->SetStringValue("warm_start_same_structure", "yes");
+    s.structure_kept = true;
   }
   const AvatarPose pose = s.objective.Unpack(s.nlp->x_final());
   EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);

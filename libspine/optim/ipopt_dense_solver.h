@@ -21,8 +21,8 @@ namespace spine {
 /// - Cholesky LL^T (Eigen) first; if the matrix is not positive definite,
 ///   Bunch-Kaufman LDL^T (LAPACK dsytrf) whose D gives the inertia Ipopt
 ///   asks for (number of negative eigenvalues);
-/// - a pivot below `kSingularPivotRelative` times the largest diagonal entry
-///   is reported as singular (MA27's IFLAG = 3), which makes Ipopt perturb
+/// - a pivot below `kSingularPivotRelative` times the largest entry is
+///   reported as singular (MA27's IFLAG = 3), which makes Ipopt perturb
 ///   the system as it would with MA27.
 /// Ipopt then runs exactly as with `linear_solver ma27` and
 /// `linear_system_scaling none`.
@@ -33,16 +33,14 @@ namespace spine {
 /// MarkerIkOptions::linear_solver is kDense.
 void UseDenseLinearSolverAsIpoptMa27();
 
-/// The Ipopt options that make a solve use the dense solver ("name value"
-/// lines); UseDenseLinearSolverAsIpoptMa27 must have been called.
-const char* DenseLinearSolverIpoptOptions();
-
 namespace dense_kkt {
 
-/// Relative pivot size below which the matrix is reported singular: 1e-14
-/// times the largest |diagonal| is the rounding level of a double
-/// factorization of a matrix of this size (n ~ 100, eps ~ 2.2e-16).
-constexpr double kSingularPivotRelative = 1e-14;
+/// Relative pivot size below which the matrix is reported singular: a
+/// pivot below 1e-11 times the largest |entry| is within ~400 n eps of zero
+/// for n ~ 100 (eps = 2.2e-16), i.e. rounding noise of the elimination;
+/// the IK's smallest eigenvalue is ~6e-6 of its largest entry
+/// (MarkerIkObjective.NewtonMatrixIsFarFromTheDenseSolversSingularityThreshold).
+constexpr double kSingularPivotRelative = 1e-11;
 
 /// The factorization of one symmetric matrix through the MA27-shaped
 /// routines, exposed for tests. `rows`, `cols` 1-based triplets of one

@@ -20,8 +20,8 @@ class ApexConcentration : public Effect {
     return "residual kinks of the endplate midpoints at the apices with a correct overall Ferguson angle";
   }
   int NumParameters() const override { return 1; }
-  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 5.25 (RMS of the
-  // positive held-out gains), largest gain 22.65; max(T s_c, largest), T = 4.31.
+  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 5.255, largest
+  // gain 22.653, T s_c = 22.653 (T = 4.31); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 22.7; }
   // Parameter: ln(a).
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }

@@ -16,9 +16,9 @@ class NonlinearSpring : public Effect {
     return "residuals that grow with the bending amplitude, larger on the side that bends more";
   }
   int NumParameters() const override { return 1; }
-  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 5.59 (RMS of the
-  // positive held-out gains), largest gain 30.52; max(T s_c, largest), T = 4.31.
-  std::optional<double> CalibratedPenalty() const override { return 30.5; }
+  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 5.587, largest
+  // gain 30.521, T s_c = 24.088 (T = 4.31); max of the two, rounded up to 0.1.
+  std::optional<double> CalibratedPenalty() const override { return 30.6; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(0.0); }
   Eigen::VectorXd Upper() const override { return OneParameter(400.0); }

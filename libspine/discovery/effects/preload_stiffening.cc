@@ -18,8 +18,8 @@ class PreloadStiffening : public Effect {
            "caudally with opposite signs on left and right";
   }
   int NumParameters() const override { return 1; }
-  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 6.89 (RMS of the
-  // positive held-out gains), largest gain 30.60; max(T s_c, largest), T = 4.31.
+  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 6.891, largest
+  // gain 30.599, T s_c = 29.707 (T = 4.31); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 30.6; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(-0.5); }

@@ -19,9 +19,9 @@ class SagittalStiffness : public Effect {
     return "small frontal residuals in the kyphotic and lordotic regions, same sign on both sides";
   }
   int NumParameters() const override { return 1; }
-  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 3.77 (RMS of the
-  // positive held-out gains), largest gain 10.67; max(T s_c, largest), T = 4.31.
-  std::optional<double> CalibratedPenalty() const override { return 16.2; }
+  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 3.766, largest
+  // gain 10.671, T s_c = 16.236 (T = 4.31); max of the two, rounded up to 0.1.
+  std::optional<double> CalibratedPenalty() const override { return 16.3; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }  // ln(beta)
   Eigen::VectorXd Lower() const override { return OneParameter(std::log(0.2)); }
   Eigen::VectorXd Upper() const override { return OneParameter(std::log(10.0)); }

@@ -22,9 +22,9 @@ class ScapularMarkerSliding : public Effect {
     return "residuals of the two lateral T4 markers, mirrored left and right, reversing with the bending side";
   }
   int NumParameters() const override { return 2; }
-  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 1.43 (RMS of the
-  // positive held-out gains), largest gain 4.30; max(T s_c, largest), T = 4.31.
-  std::optional<double> CalibratedPenalty() const override { return 6.1; }
+  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 1.426, largest
+  // gain 4.300, T s_c = 6.148 (T = 4.31); max of the two, rounded up to 0.1.
+  std::optional<double> CalibratedPenalty() const override { return 6.2; }
   Eigen::VectorXd Initial() const override { return Eigen::VectorXd::Zero(2); }
   // 0.2 m/rad: 70 mm at 20 deg of bending, beyond any scapular glide.
   Eigen::VectorXd Lower() const override { return Eigen::VectorXd::Constant(2, -0.2); }
