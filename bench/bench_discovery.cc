@@ -93,8 +93,7 @@ int Calibrate(int seeds, int first_seed, const spine::StiffnessTable& K,
     spine::PhantomOptions o;
     o.seed = first_seed + s;
     spine::Phantom ph = spine::MakePhantom(o, K, M);
-    const spine::PhantomScan scan = spine::MakePhantomScan(ph, M);
-    spine::AddRadiographMarkers(scan, spine::MakeLateralBendingTrial(ph, scan, {}), &ph.patient);
+    spine::AddRadiographMarkers(M, &ph);
     const spine::DiscoveryResult r = spine::DiscoverMissingEffects(ph.patient, build, {});
     if (r.rounds.empty()) continue;
     per_seed.emplace_back();

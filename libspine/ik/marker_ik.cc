@@ -302,14 +302,13 @@ struct AvatarIkSolver::Impl {
     ipopt.SetNumericValue("tol", options.tolerance);
     ipopt.SetStringValue("hessian_approximation", "exact");
     ipopt.SetStringValue("nlp_scaling_method", "user-scaling");
-    // The Gauss-Newton matrix is positive semi-definite plus lambda K: MUMPS
-    // solves it accurately without a mandatory refinement step (Ipopt still
-    // refines when the residual is large). Saves ~15% per iteration.
+    // The Gauss-Newton matrix is positive semi-definite plus lambda K, with
+    // entries 2e-3 .. 40 after the user scaling (mm^2 per mm or mrad
+    // squared): it is solved accurately without a mandatory refinement step
+    // (Ipopt still refines when the residual is large), without a residual
+    // check of the step (fast_step_computation) and, with MUMPS, without
+    // MUMPS's scaling (docs/ik.md, "Ipopt").
     ipopt.SetIntegerValue("min_refinement_steps", 0);
-    // The same matrix needs no MUMPS scaling (user scaling already makes its
-    // entries 2e-3 .. 40, mm^2 per mm or mrad squared) and no residual check
-    // of the step (fast_step_computation): together ~15% per iteration
-    // (docs/ik.md, "Ipopt").
     ipopt.SetStringValue("fast_step_computation", "yes");
     if (options.linear_solver == IkLinearSolver::kDense) {
       // docs/ik.md, "Linear solver": dense Cholesky behind Ipopt's MA27

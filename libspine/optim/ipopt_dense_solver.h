@@ -1,7 +1,6 @@
 #ifndef LIBSPINE_OPTIM_IPOPT_DENSE_SOLVER_H_
 #define LIBSPINE_OPTIM_IPOPT_DENSE_SOLVER_H_
 
-#include <string>
 #include <vector>
 
 namespace spine {
