@@ -1,11 +1,13 @@
 # Tests of the ik domain (the kinematic avatar, marker IK and its Simbody
-# Assembler peer) and of the TRC reader; included from tests/CMakeLists.txt.
-# trc_test reads ../shared/data/opensim-trc and skips when it is absent.
+# Assembler peer), of the optim domain (Ipopt) and of the TRC reader;
+# included from tests/CMakeLists.txt. trc_test reads
+# ../shared/data/opensim-trc and skips when it is absent.
 add_executable(ik_tests
   ik_avatar_stiffness_test.cc
   ik_avatar_model_test.cc
   ik_marker_ik_test.cc
   optim_ipopt_dense_solver_test.cc
+  optim_least_squares_test.cc
   ik_assembler_peer_test.cc
   trc_test.cc
 )

@@ -72,7 +72,8 @@ LeastSquaresSummary SolveBoundedLeastSquares(const ResidualFunction& residuals,
   app->Options()->SetNumericValue("tol", options.tolerance);
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   app->Options()->SetStringValue("hessian_approximation", "exact");
-  Ipopt::ApplicationReturnStatus status = app->Initialize();
+  // "": no options file, so a stray ./ipopt.opt cannot change the fit.
+  Ipopt::ApplicationReturnStatus status = app->Initialize("");
   if (status == Ipopt::Solve_Succeeded)
     status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
   LeastSquaresSummary summary;

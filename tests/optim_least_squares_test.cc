@@ -1,0 +1,83 @@
+// Bounded least squares (optim/least_squares_nlp.h) against closed forms,
+// and its independence from an ipopt.opt file in the working directory.
+#include "optim/least_squares_nlp.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+namespace spine {
+namespace {
+
+// r(u) = A u - b.
+ResidualFunction Linear(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  return [A, b](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    *r = A * u - b;
+    if (J) *J = A;
+    return true;
+  };
+}
+
+// Converged to 1e-9 of Ipopt's scaled error: the solution to well below the
+// data's 1e-1 scale.
+constexpr double kSolutionTol = 1e-6;
+
+TEST(LeastSquares, UnboundedLinearProblemMatchesQr) {
+  Eigen::MatrixXd A(6, 3);
+  A << 1, 2, 0, 0, 1, 1, 3, 0, 1, 1, 1, 1, 0, 2, 5, 4, 0, 1;
+  Eigen::VectorXd b(6);
+  b << 1, -2, 3, 0.5, 4, -1;
+  const Eigen::VectorXd expected = A.colPivHouseholderQr().solve(b);
+  const LeastSquaresSummary s =
+      SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(3),
+                               Eigen::VectorXd::Constant(3, -1e3),
+                               Eigen::VectorXd::Constant(3, 1e3), LeastSquaresOptions{});
+  ASSERT_TRUE(s.succeeded) << s.ipopt_status;
+  EXPECT_LT((s.u - expected).norm(), kSolutionTol);
+}
+
+TEST(LeastSquares, ActiveBoundOfASeparableProblemIsTheClampedSolution) {
+  // Diagonal A: the problem separates, so the bounded optimum is the
+  // unbounded one clamped to the box.
+  const Eigen::MatrixXd A = Eigen::Vector3d(2.0, 1.0, 0.5).asDiagonal();
+  const Eigen::VectorXd b = Eigen::Vector3d(4.0, -3.0, 0.25);  // u* = (2, -3, 0.5)
+  const Eigen::VectorXd lower = Eigen::Vector3d(-1.0, -1.0, -1.0);
+  const Eigen::VectorXd upper = Eigen::Vector3d(1.0, 1.0, 1.0);
+  const LeastSquaresSummary s = SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(3),
+                                                         lower, upper, LeastSquaresOptions{});
+  ASSERT_TRUE(s.succeeded) << s.ipopt_status;
+  EXPECT_NEAR(s.u[0], 1.0, kSolutionTol);
+  EXPECT_NEAR(s.u[1], -1.0, kSolutionTol);
+  EXPECT_NEAR(s.u[2], 0.5, kSolutionTol);
+}
+
+TEST(LeastSquares, AStrayIpoptOptFileInTheWorkingDirectoryIsIgnored) {
+  // Ipopt's Initialize() reads ./ipopt.opt unless told otherwise; a batch
+  // job's fits must not depend on the directory it was started from.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("libspine_ipopt_opt_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  { std::ofstream(dir / "ipopt.opt") << "max_iter 0\n"; }
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir);
+  Eigen::MatrixXd A(3, 2);
+  A << 1, 0, 0, 2, 1, 1;
+  const Eigen::VectorXd b = Eigen::Vector3d(1.0, 2.0, 3.0);
+  const LeastSquaresSummary s =
+      SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(2),
+                               Eigen::VectorXd::Constant(2, -10.0),
+                               Eigen::VectorXd::Constant(2, 10.0), LeastSquaresOptions{});
+  std::filesystem::current_path(cwd);
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(s.succeeded) << s.ipopt_status;
+  EXPECT_LT((s.u - A.colPivHouseholderQr().solve(b)).norm(), kSolutionTol);
+}
+
+}  // namespace
+}  // namespace spine
