@@ -1,5 +1,7 @@
 #include "discovery/discover.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "phantom/marker_trial.h"
@@ -62,6 +64,97 @@ TEST(Discovery, VariantModelJacobianMatchesFiniteDifferences) {
       // is off by O(1) of it.
       EXPECT_LT((fd - J.col(p)).cwiseAbs().maxCoeff(), 1e-3 * std::max(1.0, J.col(p).cwiseAbs().maxCoeff()))
           << variant.ParameterNames()[p];
+    }
+  }
+}
+
+// The apex candidate moves compliance within a segment and never changes
+// its total: for every ratio rho the apex units are rho times as stiff as
+// the others and each segment's series compliance sum_j 1/f_j stays n.
+TEST(Discovery, ApexProfileKeepsEachSegmentsSeriesCompliance) {
+  PhantomOptions o;
+  o.seed = 200;
+  const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  const SpineModel model = BuildSpineModel(ph.patient, testing::Table1(), testing::Morphometry());
+  const auto library = CandidateEffects();
+  const Effect* apex = nullptr;
+  for (const auto& e : library) {
+    if (e->Name() == "apex_concentration") apex = e.get();
+  }
+  ASSERT_NE(apex, nullptr);
+  for (double rho : {0.2, 0.45, 1.0, 2.0}) {
+    VariantInputs in = VariantInputs::Identity(1);
+    apex->Apply(model, Eigen::VectorXd::Constant(1, std::log(rho)), 0, &in);
+    int checked = 0;
+    for (const auto& s : model.segments) {
+      if (!s) continue;
+      double compliance = 0.0, f_apex = 0.0, f_rest = 0.0;
+      for (int j = s->upper_end; j < s->lower_end; ++j) {
+        compliance += 1.0 / in.level_factor[j];
+        (std::abs(j + 0.5 - s->apex) <= 1.5 ? f_apex : f_rest) = in.level_factor[j];
+      }
+      EXPECT_NEAR(compliance, s->lower_end - s->upper_end, 1e-12) << "rho " << rho;
+      if (f_rest > 0.0) {
+        EXPECT_NEAR(f_apex / f_rest, rho, 1e-12) << "rho " << rho;
+        ++checked;
+      }
+    }
+    EXPECT_GE(checked, 2);
+  }
+}
+
+// The phantom's truth and the candidate files implement each stiffness
+// effect independently. On an ideal phantom (no noise, no perturbed joints,
+// no per-level jitter: the truth is the model plus the effect) the
+// candidate's in-sample fit from alpha = 1 and the effect absent must reach
+// the truth: chi^2 zero, the hidden size and the truth's alphas recovered.
+// So the small held-out gains of these effects (docs/discovery.md,
+// "Identifiability") are the data's, not a wrong candidate's or a fit
+// trapped on the way (the apex profile of the previous version had a pole
+// at a = n_apex / n that stopped fits at a = 0.8 on seed 200).
+TEST(Discovery, StiffnessCandidatesRecoverTheirHiddenSizeOnIdealPhantoms) {
+  struct Case {
+    HiddenEffect effect;
+    double truth_parameter;  // in the candidate's parametrisation
+  };
+  PhantomOptions o;
+  o.seed = 200;
+  o.ferguson_noise_sd_rad = o.amplitude_noise_sd_rad = 0.0;
+  o.landmark_noise_sd_m = o.radiograph_noise_sd_m = 0.0;
+  o.reconstruction_position_sd_m = o.reconstruction_angle_sd_rad = 0.0;
+  o.joint_offset_sd_m = o.level_jitter_log_sd = 0.0;
+  const Case cases[] = {{HiddenEffect::kPreloadStiffening, o.preload_stiffening},
+                        {HiddenEffect::kApexConcentration, std::log(o.apex_flexibility)},
+                        {HiddenEffect::kSagittalStiffness, std::log(o.sagittal_beta)},
+                        {HiddenEffect::kNonlinearSpring, o.nonlinear_stiffening_per_rad2}};
+  const auto library = CandidateEffects();
+  for (const Case& c : cases) {
+    const std::string name = HiddenEffectName(c.effect);
+    const Effect* candidate = nullptr;
+    for (const auto& e : library) {
+      if (e->Name() == name) candidate = e.get();
+    }
+    ASSERT_NE(candidate, nullptr) << name;
+    PhantomOptions po = o;
+    po.effects = {c.effect};
+    const Phantom ph = MakePhantom(po, testing::Table1(), testing::Morphometry());
+    const SpineModel model = BuildSpineModel(ph.patient, testing::Table1(), testing::Morphometry());
+    const VariantFit baseline = FitVariantModel(model, {&ph.patient}, {});
+    const VariantFit fit = FitVariantModel(model, {&ph.patient}, {candidate});
+    ASSERT_TRUE(baseline.succeeded) << name << ": " << baseline.message;
+    ASSERT_TRUE(fit.succeeded) << name << ": " << fit.message;
+    // The effect is there (the baseline cannot reach zero) but the
+    // candidate removes all of it; 1e-6 is far below one observation's
+    // chi^2 of 1 and above the fit's tolerance.
+    EXPECT_GT(baseline.chi2, 0.3) << name;
+    EXPECT_LT(fit.chi2, 1e-6) << name;
+    const double fitted = fit.theta[fit.theta.size() - 1];
+    EXPECT_NEAR(fitted, c.truth_parameter, 1e-3 * std::max(1.0, std::abs(c.truth_parameter)))
+        << name;
+    int k = 0;
+    for (int s = 0; s < kNumSegmentKinds; ++s) {
+      if (!model.segments[s]) continue;
+      EXPECT_NEAR(fit.theta[k++], std::log(ph.truth.alpha[s]), 1e-3) << name << " segment " << s;
     }
   }
 }
@@ -137,7 +230,7 @@ TEST(Discovery, ScapularSlidingIsNamedFromTheBendingMarkers) {
 
 // Each candidate's penalty is its own calibrated one (Effect::
 // CalibratedPenalty): the scapular slide, whose gain on no-effect phantoms
-// stays below 4.3, needs 6.2, not 25 per parameter. Seed 203's slide hides
+// stays below 4.3, needs 6.8, not 25 per parameter. Seed 203's slide hides
 // partly in the soft-tissue artefact: it is named with the calibrated
 // penalty and missed with the per-parameter rule (docs/discovery.md).
 TEST(Discovery, EachCandidateMeetsItsOwnCalibratedPenalty) {
@@ -164,7 +257,7 @@ TEST(Discovery, EachCandidateMeetsItsOwnCalibratedPenalty) {
   for (const CandidateScore& c : r.rounds.front()) {
     if (c.name == "scapular_marker_sliding") gain = c.gain;
   }
-  EXPECT_GT(gain, 6.2);
+  EXPECT_GT(gain, 6.8);
   EXPECT_LT(gain, 50.0);
 
   DiscoveryOptions uniform = options;

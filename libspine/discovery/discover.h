@@ -40,11 +40,12 @@ enum class HoldOutProtocol {
 struct DiscoveryOptions {
   ObservationNoise noise;
   HoldOutProtocol protocol = HoldOutProtocol::kObservableFolds;
-  /// Penalty per extra parameter, in held-out chi^2 units. Calibrated on
-  /// 30 phantoms without a hidden effect (seeds 300-329, none of the
-  /// detection table's): the largest held-out gain of any one-parameter
-  /// candidate was 30.6, the next 22.7; at 25 one of the 30 gets a false
-  /// name (docs/discovery.md).
+  /// Penalty per extra parameter, in held-out chi^2 units, of a candidate
+  /// without a calibrated penalty (and of every candidate when
+  /// calibrated_penalties is false). On the 30 calibration phantoms without
+  /// a hidden effect (seeds 300-329) the largest one-parameter gains are
+  /// 30.6 (preload, spring) and 23.5 (apex): at 25 some of the 30 would be
+  /// given a name.
   double penalty_per_parameter = 25.0;
   /// Use each candidate's own calibrated penalty (Effect::CalibratedPenalty)
   /// where it has one, instead of penalty_per_parameter times its

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include <Eigen/LU>
 
 #include "core/rotation.h"
 #include "io/units.h"
 #include "metrics/curve_angles.h"
+#include "optim/least_squares_nlp.h"
 #include "personalisation/bending_sensitivity.h"
 
 namespace spine {
@@ -296,6 +298,55 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
     (*jacobian)(amplitude_row, delta_index) = 1.0 / noise_.amplitude_sd_rad;
   }
   return true;
+}
+
+VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Patient*>& patients,
+                           const std::vector<const Effect*>& effects, const ObservationNoise& noise) {
+  VariantFit result;
+  if (patients.empty()) {
+    result.message = "no patient";
+    return result;
+  }
+  std::vector<std::unique_ptr<VariantModel>> variants;
+  for (const Patient* p : patients) {
+    if (!p->left_bending || !p->right_bending) {
+      result.message = "patient " + p->id + " lacks a bending side";
+      return result;
+    }
+    variants.push_back(std::make_unique<VariantModel>(model, *p, effects, noise));
+  }
+  const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    std::vector<Eigen::VectorXd> rs;
+    std::vector<Eigen::MatrixXd> Js;
+    for (auto& v : variants) {
+      for (Side side : {Side::kLeft, Side::kRight}) {
+        rs.emplace_back();
+        Js.emplace_back();
+        if (!v->Evaluate(side, u, &rs.back(), J ? &Js.back() : nullptr)) return false;
+      }
+    }
+    Eigen::Index rows = 0;
+    for (const auto& x : rs) rows += x.size();
+    r->resize(rows);
+    if (J) J->resize(rows, u.size());
+    Eigen::Index at = 0;
+    for (size_t i = 0; i < rs.size(); ++i) {
+      r->segment(at, rs[i].size()) = rs[i];
+      if (J) J->middleRows(at, rs[i].size()) = Js[i];
+      at += rs[i].size();
+    }
+    return true;
+  };
+  const VariantModel& first = *variants.front();
+  const LeastSquaresSummary fit =
+      SolveBoundedLeastSquares(f, first.Initial(), first.Lower(), first.Upper(), LeastSquaresOptions{});
+  result.message = fit.ipopt_status;
+  Eigen::VectorXd r;
+  if (!fit.succeeded || !f(fit.u, &r, nullptr)) return result;
+  result.succeeded = true;
+  result.theta = fit.u;
+  result.chi2 = r.squaredNorm();
+  return result;
 }
 
 }  // namespace spine

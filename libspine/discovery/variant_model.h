@@ -108,4 +108,23 @@ class VariantModel {
   std::array<std::optional<EquilibriumPoint>, 2> warm_;
 };
 
+/// An in-sample fit of a variant model (FitVariantModel).
+struct VariantFit {
+  bool succeeded = false;
+  std::string message;    ///< Ipopt's status, or why no fit was made
+  Eigen::VectorXd theta;  ///< fitted parameters (VariantModel order)
+  double chi2 = 0.0;      ///< sum of squared normalised residuals at theta
+};
+
+/// Fits theta to both bending sides of every patient at once, from the
+/// model's initial point (alpha 1, every effect absent): the minimum of the
+/// summed squared normalised residuals, no held-out part and no model
+/// covariance. The identifiability analysis (bench_identifiability,
+/// docs/discovery.md) compares it with and without an effect on noise-free
+/// phantoms; with several patients, e.g. one phantom's bendings at several
+/// amplitudes. Precondition: every patient shares `model`'s geometry and has
+/// both bending sides; `effects` outlive the call.
+VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Patient*>& patients,
+                           const std::vector<const Effect*>& effects, const ObservationNoise& noise = {});
+
 }  // namespace spine

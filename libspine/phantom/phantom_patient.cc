@@ -35,7 +35,12 @@ double Sample(const Distribution& d, double z) {
   return DegToRad(std::clamp(d.mean_deg + d.sd_deg * z, d.min_deg, d.max_deg));
 }
 
-std::array<double, kNumJoints> ApexConcentration(const CurveSegments& segments, double apex_factor) {
+// The units at apex +-1 of every segment `apex_ratio` times as stiff as the
+// segment's other units, with the segment's series compliance sum_j 1/f_j
+// kept at its n units: f = (n_apex + n_rest ratio) / n at the apex and
+// (n_apex / ratio + n_rest) / n elsewhere. A segment made only of apex units
+// is left as it is (nothing to concentrate away from).
+std::array<double, kNumJoints> ApexConcentration(const CurveSegments& segments, double apex_ratio) {
   std::array<double, kNumJoints> f;
   f.fill(1.0);
   for (const auto& s : segments) {
@@ -45,11 +50,12 @@ std::array<double, kNumJoints> ApexConcentration(const CurveSegments& segments, 
       ++n;
       n_apex += std::abs(j + 0.5 - s->apex) <= 1.5;
     }
-    // Keep the segment's series compliance sum(1/k) unchanged.
-    const double rest = n - n_apex / apex_factor;
-    const double g = rest > 0.1 * (n - n_apex) && n > n_apex ? (n - n_apex) / rest : 1.0;
+    const int n_rest = n - n_apex;
+    if (n_apex == 0 || n_rest == 0) continue;
+    const double compliance = n_apex / apex_ratio + n_rest;  // relative to one rest unit
     for (int j = s->upper_end; j < s->lower_end; ++j) {
-      f[j] = std::abs(j + 0.5 - s->apex) <= 1.5 ? apex_factor : g;
+      const bool apex = std::abs(j + 0.5 - s->apex) <= 1.5;
+      f[j] = compliance / n * (apex ? apex_ratio : 1.0);
     }
   }
   return f;

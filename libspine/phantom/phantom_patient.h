@@ -54,7 +54,10 @@ struct PhantomOptions {
   double level_jitter_log_sd = 0.10;     ///< per-level stiffness within a segment
   /// Sizes of the hidden effects, when switched on (clinically plausible).
   double preload_stiffening = 0.8;       ///< K *= 1 + s * (share of trunk weight above)
-  double apex_flexibility = 0.45;        ///< K at apex +-1 scaled by this, rest renormalised
+  /// K of the units at apex +-1 over K of the segment's other units, the
+  /// segment's series compliance kept (Perdriolle: about 63% of a
+  /// six-unit segment's compliance at its apex at 0.45).
+  double apex_flexibility = 0.45;
   double sagittal_beta = 3.0;
   double pelvic_tilt_per_amplitude = 0.2;
   double nonlinear_stiffening_per_rad2 = 40.0;

@@ -6,9 +6,12 @@
 namespace spine {
 namespace {
 
-// Stiffness concentrated away from the apex: the units at apex +-1 of every
-// segment scaled by a, the rest of the segment by b(a) so that the
-// segment's series compliance sum(1/k) is unchanged (Perdriolle 1979).
+// Compliance concentrated at the apex: the units at apex +-1 of every
+// segment rho times as stiff as the segment's other units, the segment's
+// series compliance sum_j 1/k_j unchanged (Perdriolle 1979), so the
+// parameter moves compliance within a segment and never changes its total:
+// f_apex = (n_apex + n_rest rho) / n, f_rest = (n_apex / rho + n_rest) / n,
+// smooth for every rho > 0. Parameter u = ln(rho).
 class ApexConcentration : public Effect {
  public:
   std::string Name() const override { return "apex_concentration"; }
@@ -20,15 +23,16 @@ class ApexConcentration : public Effect {
     return "residual kinks of the endplate midpoints at the apices with a correct overall Ferguson angle";
   }
   int NumParameters() const override { return 1; }
-  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 5.255, largest
-  // gain 22.653, T s_c = 22.653 (T = 4.31); max of the two, rounded up to 0.1.
-  std::optional<double> CalibratedPenalty() const override { return 22.7; }
-  // Parameter: ln(a).
+  // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 4.967, largest
+  // gain 23.536, T s_c = 23.536 (T = 4.74); max of the two, rounded up to 0.1.
+  std::optional<double> CalibratedPenalty() const override { return 23.6; }
+  // Parameter: ln(rho).
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(std::log(0.2)); }
   Eigen::VectorXd Upper() const override { return OneParameter(std::log(2.0)); }
-  void Apply(const SpineModel& model, const Eigen::VectorXd& theta, int offset, VariantInputs* in) const override {
-    const double a = std::exp(theta[offset]);
+  void Apply(const SpineModel& model, const Eigen::VectorXd& theta, int offset,
+             VariantInputs* in) const override {
+    const double rho = std::exp(theta[offset]);
     for (const auto& s : model.segments) {
       if (!s) continue;
       int n = 0, n_apex = 0;
@@ -37,19 +41,12 @@ class ApexConcentration : public Effect {
         n_apex += std::abs(j + 0.5 - s->apex) <= 1.5;
       }
       const int n_rest = n - n_apex;
+      if (n_apex == 0 || n_rest == 0) continue;
       for (int j = s->upper_end; j < s->lower_end; ++j) {
         const bool apex = std::abs(j + 0.5 - s->apex) <= 1.5;
-        double f, df_du;
-        if (apex) {
-          f = a;
-          df_du = a;
-        } else {
-          // b = n_rest / (n - n_apex / a); db/du = -n_rest n_apex / (a (n - n_apex/a)^2).
-          const double d = n - n_apex / a;
-          if (n_rest == 0 || d <= 0.05 * n_rest) continue;
-          f = n_rest / d;
-          df_du = -n_rest * (n_apex / a) / (d * d);
-        }
+        // Apex: f = (n_apex + n_rest rho) / n; rest: f = (n_apex / rho + n_rest) / n.
+        const double f = apex ? (n_apex + n_rest * rho) / n : (n_apex / rho + n_rest) / n;
+        const double df_du = apex ? n_rest * rho / n : -n_apex / (rho * n);
         in->dlevel_factor[j] = in->dlevel_factor[j] * f;
         in->dlevel_factor[j][offset] += in->level_factor[j] * df_du;
         in->level_factor[j] *= f;

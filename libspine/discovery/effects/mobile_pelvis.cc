@@ -18,8 +18,8 @@ class MobilePelvis : public Effect {
   }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 4.853, largest
-  // gain 15.206, T s_c = 20.924 (T = 4.31); max of the two, rounded up to 0.1.
-  std::optional<double> CalibratedPenalty() const override { return 21.0; }
+  // gain 15.206, T s_c = 22.999 (T = 4.74); max of the two, rounded up to 0.1.
+  std::optional<double> CalibratedPenalty() const override { return 23.0; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(-0.3); }
   Eigen::VectorXd Upper() const override { return OneParameter(0.6); }

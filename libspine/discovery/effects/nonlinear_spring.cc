@@ -17,7 +17,7 @@ class NonlinearSpring : public Effect {
   }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 5.587, largest
-  // gain 30.521, T s_c = 24.088 (T = 4.31); max of the two, rounded up to 0.1.
+  // gain 30.521, T s_c = 26.476 (T = 4.74); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 30.6; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(0.0); }

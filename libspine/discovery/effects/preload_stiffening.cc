@@ -19,8 +19,8 @@ class PreloadStiffening : public Effect {
   }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 6.891, largest
-  // gain 30.599, T s_c = 29.707 (T = 4.31); max of the two, rounded up to 0.1.
-  std::optional<double> CalibratedPenalty() const override { return 30.6; }
+  // gain 30.599, T s_c = 32.653 (T = 4.74); max of the two, rounded up to 0.1.
+  std::optional<double> CalibratedPenalty() const override { return 32.7; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(-0.5); }
   Eigen::VectorXd Upper() const override { return OneParameter(3.0); }

@@ -20,8 +20,8 @@ class SagittalStiffness : public Effect {
   }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 3.766, largest
-  // gain 10.671, T s_c = 16.236 (T = 4.31); max of the two, rounded up to 0.1.
-  std::optional<double> CalibratedPenalty() const override { return 16.3; }
+  // gain 10.671, T s_c = 17.846 (T = 4.74); max of the two, rounded up to 0.1.
+  std::optional<double> CalibratedPenalty() const override { return 17.9; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }  // ln(beta)
   Eigen::VectorXd Lower() const override { return OneParameter(std::log(0.2)); }
   Eigen::VectorXd Upper() const override { return OneParameter(std::log(10.0)); }
