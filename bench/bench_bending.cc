@@ -18,7 +18,8 @@ double Median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string patient_dir = argc > 1 ? argv[1] : spine::ShareDirectory() + "/examples/example01";
+  const std::string patient_dir =
+      argc > 1 ? argv[1] : spine::ShareDirectory() + "/examples/example01";
   const spine::Patient patient = spine::ReadPatient(patient_dir);
   const spine::SpineModel model =
       spine::BuildSpineModel(patient, spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath()),
@@ -31,7 +32,8 @@ int main(int argc, char** argv) {
   for (int run = 0; run < kRuns; ++run) {
     spine::BendingOptions options;
     options.side = run % 2 ? spine::Side::kRight : spine::Side::kLeft;
-    options.target_amplitude_rad = spine::units::DegToRad(options.side == spine::Side::kLeft ? 18.0 : 16.0);
+    options.target_amplitude_rad =
+        spine::units::DegToRad(options.side == spine::Side::kLeft ? 18.0 : 16.0);
     const auto t0 = Clock::now();
     const spine::BendingSummary s = simulator.Solve(options);
     solve_s.push_back(std::chrono::duration<double>(Clock::now() - t0).count());

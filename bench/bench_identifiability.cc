@@ -121,8 +121,8 @@ int main(int argc, char** argv) {
       std::vector<const spine::Patient*> all = {&full.patient};
       for (const auto& p : partial) all.push_back(&p.patient);
       const spine::SpineModel model = spine::BuildSpineModel(full.patient, K, M, {});
-      const double g1 = BestChi2(model, {&full.patient}, {}) -
-                        BestChi2(model, {&full.patient}, {candidate});
+      const double g1 =
+          BestChi2(model, {&full.patient}, {}) - BestChi2(model, {&full.patient}, {candidate});
       const double g2 = BestChi2(model, all, {}) - BestChi2(model, all, {candidate});
       // The effect's raw size: the same truth (same alpha) without it.
       spine::PhantomOptions without = o;
@@ -147,8 +147,8 @@ int main(int argc, char** argv) {
       raw_position.push_back(dposition * 1e3);
       one.push_back(g1);
       two.push_back(g2);
-      std::printf("| %s | %d | %.1f | %.1f | %.2f | %.2f |\n", name.c_str(), first_seed + s,
-                  g1, g2, raw_ferguson.back(), raw_position.back());
+      std::printf("| %s | %d | %.1f | %.1f | %.2f | %.2f |\n", name.c_str(), first_seed + s, g1, g2,
+                  raw_ferguson.back(), raw_position.back());
       std::fflush(stdout);
     }
     // min / median / max over the seeds whose fits succeeded.

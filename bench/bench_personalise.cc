@@ -12,21 +12,26 @@
 
 int main(int argc, char** argv) {
   const int patients = argc > 1 ? std::atoi(argv[1]) : 20;
-  const spine::StiffnessTable stiffness = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
-  const spine::MorphometryTable morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+  const spine::StiffnessTable stiffness =
+      spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
+  const spine::MorphometryTable morphometry =
+      spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
   using Clock = std::chrono::steady_clock;
-  for (auto protocol : {spine::PersonalisationProtocol::kSequential, spine::PersonalisationProtocol::kJoint}) {
+  for (auto protocol :
+       {spine::PersonalisationProtocol::kSequential, spine::PersonalisationProtocol::kJoint}) {
     std::vector<double> fit_s, bend_s;
     std::vector<int> solves;
     for (int i = 0; i < patients; ++i) {
       spine::PhantomOptions o;
       o.seed = 9000 + i;
       const spine::Phantom phantom = spine::MakePhantom(o, stiffness, morphometry);
-      const spine::SpineModel model = spine::BuildSpineModel(phantom.patient, stiffness, morphometry);
+      const spine::SpineModel model =
+          spine::BuildSpineModel(phantom.patient, stiffness, morphometry);
       spine::PersonalisationOptions options;
       options.protocol = protocol;
       const auto t0 = Clock::now();
-      const spine::PersonalisationResult r = spine::PersonaliseStiffness(model, phantom.patient, options);
+      const spine::PersonalisationResult r =
+          spine::PersonaliseStiffness(model, phantom.patient, options);
       fit_s.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
       solves.push_back(r.equilibrium_solves);
       spine::LateralBendingSimulator simulator(model);
@@ -40,10 +45,11 @@ int main(int argc, char** argv) {
     std::sort(bend_s.begin(), bend_s.end());
     std::sort(solves.begin(), solves.end());
     const double fit = fit_s[fit_s.size() / 2], bend = bend_s[bend_s.size() / 2];
-    std::printf("%s personalisation over %d phantom patients: median %.1f ms per patient (max %.1f ms), "
-                "median %d equilibrium solves; one bending solve from standing %.2f ms; ratio %.0f\n",
-                spine::ProtocolName(protocol).c_str(), patients, 1e3 * fit, 1e3 * fit_s.back(),
-                solves[solves.size() / 2], 1e3 * bend, fit / bend);
+    std::printf(
+        "%s personalisation over %d phantom patients: median %.1f ms per patient (max %.1f ms), "
+        "median %d equilibrium solves; one bending solve from standing %.2f ms; ratio %.0f\n",
+        spine::ProtocolName(protocol).c_str(), patients, 1e3 * fit, 1e3 * fit_s.back(),
+        solves[solves.size() / 2], 1e3 * bend, fit / bend);
     std::printf("  target < 500 ms per patient: %s\n", fit < 0.5 ? "met" : "NOT met");
   }
   return 0;

@@ -43,7 +43,8 @@ TEST(AvatarCorrection, CorrectedAvatarTracksTheTruthBetter) {
   for (int corrected = 0; corrected < 2; ++corrected) {
     AvatarBuildOptions options;
     options.bind_corrected_skin = corrected == 1;
-    const AvatarBuildResult avatar = BuildAvatar(phantom.patient, stiffness, scan.scan_mesh_S, markers, options);
+    const AvatarBuildResult avatar =
+        BuildAvatar(phantom.patient, stiffness, scan.scan_mesh_S, markers, options);
     mean_marker[corrected] = corrected ? avatar.mean_after_m : avatar.mean_before_m;
     const AvatarModel model(phantom.patient, stiffness, avatar.avatar_markers);
     const IkTrialRun run = RunIkTrial(model, sub);
@@ -51,7 +52,9 @@ TEST(AvatarCorrection, CorrectedAvatarTracksTheTruthBetter) {
     for (size_t i = 0; i < run.result.frames.size(); ++i) {
       if (run.result.frames[i].status != IkFrameStatus::kConverged) continue;
       for (Level v = 0; v < kNumVertebrae; ++v) {
-        error[corrected] += (run.result.frames[i].X_G_B[v].translation() - trial.X_G_V[kept[i]][v].translation()).norm();
+        error[corrected] +=
+            (run.result.frames[i].X_G_B[v].translation() - trial.X_G_V[kept[i]][v].translation())
+                .norm();
         ++n;
       }
     }
@@ -61,9 +64,10 @@ TEST(AvatarCorrection, CorrectedAvatarTracksTheTruthBetter) {
   // Marker error at the X-ray pose falls substantially with the correction.
   EXPECT_LT(mean_marker[1], 0.6 * mean_marker[0]) << mean_marker[0] << " -> " << mean_marker[1];
   // And the vertebrae tracked through the trial are closer to the truth.
-  EXPECT_LT(error[1], error[0]) << "vertebral error " << error[0] * 1e3 << " mm -> " << error[1] * 1e3 << " mm";
-  std::printf("marker error %.2f -> %.2f mm; vertebral error %.2f -> %.2f mm\n", mean_marker[0] * 1e3,
-              mean_marker[1] * 1e3, error[0] * 1e3, error[1] * 1e3);
+  EXPECT_LT(error[1], error[0]) << "vertebral error " << error[0] * 1e3 << " mm -> "
+                                << error[1] * 1e3 << " mm";
+  std::printf("marker error %.2f -> %.2f mm; vertebral error %.2f -> %.2f mm\n",
+              mean_marker[0] * 1e3, mean_marker[1] * 1e3, error[0] * 1e3, error[1] * 1e3);
 }
 
 }  // namespace

@@ -14,9 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
+void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 TEST(AvatarFile, RoundTripKeepsMarkersAndOptions) {
   const std::string dir = testing::MakeTempDir("avatar_file");
@@ -67,7 +65,8 @@ TEST(AvatarFile, BadFilesNameTheField) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "format");
   }
-  WriteText(dir + "/b.json", R"({"format": "libspine-avatar", "format_version": 1, "patient_id": "x",
+  WriteText(dir + "/b.json",
+            R"({"format": "libspine-avatar", "format_version": 1, "patient_id": "x",
     "patient": "p", "stiffness_table": "s",
     "markers": [{"name": "m", "influences": [{"body": "T13", "weight": 1, "p_B_mm": [0, 0, 0]}]}]})");
   try {

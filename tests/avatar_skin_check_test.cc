@@ -33,9 +33,11 @@ TEST(AvatarSkinCheck, AcceptsTheScanAndRefusesBrokenOnes) {
   TriangleMesh non_manifold = scan;
   const Eigen::Vector3i f = scan.faces.col(0);
   non_manifold.vertices_m.conservativeResize(3, scan.vertices_m.cols() + 1);
-  non_manifold.vertices_m.col(scan.vertices_m.cols()) = scan.vertices_m.col(f[0]) + Eigen::Vector3d(0, 0, 0.01);
+  non_manifold.vertices_m.col(scan.vertices_m.cols()) =
+      scan.vertices_m.col(f[0]) + Eigen::Vector3d(0, 0, 0.01);
   non_manifold.faces.conservativeResize(3, scan.faces.cols() + 1);
-  non_manifold.faces.col(scan.faces.cols()) = Eigen::Vector3i(f[0], f[1], static_cast<int>(scan.vertices_m.cols()));
+  non_manifold.faces.col(scan.faces.cols()) =
+      Eigen::Vector3i(f[0], f[1], static_cast<int>(scan.vertices_m.cols()));
   EXPECT_NE(ErrorOf(non_manifold).find("not manifold"), std::string::npos) << ErrorOf(non_manifold);
 
   // A file in metres read as millimetres: 1000 times too small.

@@ -63,8 +63,9 @@ class AvatarTools : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = testing::MakeTempDir("avatar_tools");
-    avatar_run_ = RunTool(LIBSPINE_SPINE_AVATAR, Phantom01() + " --out " + dir_ + "/avatar --snapshot",
-                      dir_ + "/avatar_stderr.txt");
+    avatar_run_ =
+        RunTool(LIBSPINE_SPINE_AVATAR, Phantom01() + " --out " + dir_ + "/avatar --snapshot",
+                dir_ + "/avatar_stderr.txt");
     // The first kTrialFrames frames of the trial.
     MarkerTrial trial = ReadTrc(Phantom01() + "/trials/lateral_bending.trc");
     trial.p_m.resize(kTrialFrames);
@@ -73,9 +74,10 @@ class AvatarTools : public ::testing::Test {
     trial.header["NumFrames"] = std::to_string(kTrialFrames);
     trial.header["OrigNumFrames"] = std::to_string(kTrialFrames);
     WriteTrc(dir_ + "/short.trc", trial);
-    ik_run_ = RunTool(LIBSPINE_SPINE_IK, dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out " +
-                                         dir_ + "/ik",
-                  dir_ + "/ik_stderr.txt");
+    ik_run_ =
+        RunTool(LIBSPINE_SPINE_IK,
+                dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out " + dir_ + "/ik",
+                dir_ + "/ik_stderr.txt");
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
 
@@ -89,7 +91,8 @@ ToolRun AvatarTools::ik_run_;
 
 TEST_F(AvatarTools, SpineAvatarBuildsPhantom01AndCorrectionLowersMarkerError) {
   ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
-  for (const char* f : {"avatar.json", "result.json", "markers.csv", "skin_G.ply", "marker_errors.png"}) {
+  for (const char* f :
+       {"avatar.json", "result.json", "markers.csv", "skin_G.ply", "marker_errors.png"}) {
     EXPECT_TRUE(fs::exists(dir_ + "/avatar/" + f)) << f;
   }
   const json r = ReadJson(dir_ + "/avatar/result.json");
@@ -97,14 +100,16 @@ TEST_F(AvatarTools, SpineAvatarBuildsPhantom01AndCorrectionLowersMarkerError) {
   const double before = r["marker_error_mm"]["mean_before"].get<double>();
   const double after = r["marker_error_mm"]["mean_after"].get<double>();
   const double final_mm = r["marker_error_mm"]["mean_final"].get<double>();
-  std::cerr << "phantom01: inliers " << r["registration"]["inliers"].size() << " of " << r["markers"].size()
-            << ", inlier RMS " << r["registration"]["inlier_rms_mm"].get<double>()
-            << " mm; marker error " << before << " -> " << after << " mm (final " << final_mm << ")\n";
+  std::cerr << "phantom01: inliers " << r["registration"]["inliers"].size() << " of "
+            << r["markers"].size() << ", inlier RMS "
+            << r["registration"]["inlier_rms_mm"].get<double>() << " mm; marker error " << before
+            << " -> " << after << " mm (final " << final_mm << ")\n";
   EXPECT_LT(after, before);
   // The avatar's markers at the reference pose lie on the corrected skin.
   constexpr double kRebindTolerance_mm = 1e-6;
   for (const json& m : r["markers"]) {
-    EXPECT_NEAR(m["final_mm"].get<double>(), m["after_mm"].get<double>(), kRebindTolerance_mm) << m["name"];
+    EXPECT_NEAR(m["final_mm"].get<double>(), m["after_mm"].get<double>(), kRebindTolerance_mm)
+        << m["name"];
   }
   EXPECT_GE(r["registration"]["inliers"].size(), 3u);
   EXPECT_EQ(ReadLines(dir_ + "/avatar/markers.csv").size(), r["markers"].size() + 1);
@@ -119,7 +124,8 @@ TEST_F(AvatarTools, SpineIkSolvesEveryFrameAndWritesTables) {
   ASSERT_EQ(ik_run_.exit_code, 0) << ik_run_.stderr_text;
   const json r = ReadJson(dir_ + "/ik/result.json");
   EXPECT_EQ(r["frames"], kTrialFrames);
-  EXPECT_EQ(r["frames_converged"].get<int>() + r["frames_not_solved"].get<int>() + r["frames_failed"].get<int>(),
+  EXPECT_EQ(r["frames_converged"].get<int>() + r["frames_not_solved"].get<int>() +
+                r["frames_failed"].get<int>(),
             kTrialFrames);
   std::cerr << "spine-ik: " << r["message"].get<std::string>() << ", mean RMS "
             << r["mean_rms_mm"].get<double>() << " mm, " << r["frames_per_second"].get<double>()
@@ -167,7 +173,8 @@ TEST_F(AvatarTools, SpineIkVertebralErrorAgainstTruthIsReported) {
     if (c.back() != "converged") continue;
     const auto it = truth.find({std::stoi(c[0]), c[2]});
     ASSERT_NE(it, truth.end()) << p[i];
-    const double e = (Eigen::Vector3d(std::stod(c[3]), std::stod(c[4]), std::stod(c[5])) - it->second).norm();
+    const double e =
+        (Eigen::Vector3d(std::stod(c[3]), std::stod(c[4]), std::stod(c[5])) - it->second).norm();
     sum += e;
     max = std::max(max, e);
     ++n;
@@ -192,9 +199,10 @@ TEST_F(AvatarTools, TrialMarkerUnknownToAvatarIsIgnoredWithWarning) {
   const std::string renamed = trial.marker_names[0];
   trial.marker_names[0] = "EXTRA_marker";
   WriteTrc(dir_ + "/extra.trc", trial);
-  const ToolRun run = RunTool(LIBSPINE_SPINE_IK, dir_ + "/avatar/avatar.json --markers " + dir_ +
-                                                 "/extra.trc --out " + dir_ + "/ik_extra",
-                          dir_ + "/extra_stderr.txt");
+  const ToolRun run = RunTool(
+      LIBSPINE_SPINE_IK,
+      dir_ + "/avatar/avatar.json --markers " + dir_ + "/extra.trc --out " + dir_ + "/ik_extra",
+      dir_ + "/extra_stderr.txt");
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   EXPECT_NE(run.stderr_text.find("warning: trial markers not on the avatar, ignored: EXTRA_marker"),
             std::string::npos)
@@ -207,17 +215,19 @@ TEST_F(AvatarTools, TrialMarkerUnknownToAvatarIsIgnoredWithWarning) {
 
 TEST_F(AvatarTools, SpineIkRefusesUnknownExcludedMarker) {
   ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
-  const ToolRun run = RunTool(LIBSPINE_SPINE_IK, dir_ + "/avatar/avatar.json --markers " + dir_ +
-                                                 "/short.trc --out " + dir_ + "/ik_bad --exclude NOPE",
-                          dir_ + "/bad_stderr.txt");
+  const ToolRun run = RunTool(LIBSPINE_SPINE_IK,
+                              dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out " +
+                                  dir_ + "/ik_bad --exclude NOPE",
+                              dir_ + "/bad_stderr.txt");
   EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
   EXPECT_NE(run.stderr_text.find("NOPE"), std::string::npos) << run.stderr_text;
   EXPECT_FALSE(fs::exists(dir_ + "/ik_bad"));
 }
 
 TEST_F(AvatarTools, SpineAvatarMissingPatientIsBadInput) {
-  const ToolRun run = RunTool(LIBSPINE_SPINE_AVATAR, dir_ + "/no_such_patient --out " + dir_ + "/avatar_bad",
-                          dir_ + "/missing_stderr.txt");
+  const ToolRun run =
+      RunTool(LIBSPINE_SPINE_AVATAR, dir_ + "/no_such_patient --out " + dir_ + "/avatar_bad",
+              dir_ + "/missing_stderr.txt");
   EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
   EXPECT_FALSE(fs::exists(dir_ + "/avatar_bad"));
 }

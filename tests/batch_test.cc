@@ -82,7 +82,8 @@ TEST(Batch, CorruptedPatientsAreReportedAndTheOthersComplete) {
   std::map<std::string, PatientOutcome> by_id;
   for (const auto& p : s.patients) by_id[p.patient_id] = p;
   EXPECT_EQ(by_id["phantom-702"].failed_step, "read");
-  EXPECT_NE(by_id["phantom-702"].error.find("vertebrae.T9.superior_endplate_centre: missing"), std::string::npos);
+  EXPECT_NE(by_id["phantom-702"].error.find("vertebrae.T9.superior_endplate_centre: missing"),
+            std::string::npos);
   EXPECT_NE(by_id["phantom-705"].error.find("units.length"), std::string::npos);
   EXPECT_NE(by_id["phantom-708"].error.find("not valid JSON"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir + "/out/patients/phantom-703/personalize/result.json"));
@@ -126,8 +127,8 @@ TEST(Batch, KilledRunLeavesNoPartialResultAndTheRerunMatchesAnUninterruptedOne) 
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setpgid(0, 0);
-    ::execl(LIBSPINE_SPINE_BATCH, LIBSPINE_SPINE_BATCH, manifest.c_str(), "--out", (dir + "/killed").c_str(),
-            "--quiet", static_cast<char*>(nullptr));
+    ::execl(LIBSPINE_SPINE_BATCH, LIBSPINE_SPINE_BATCH, manifest.c_str(), "--out",
+            (dir + "/killed").c_str(), "--quiet", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   ::setpgid(pid, pid);
@@ -137,7 +138,8 @@ TEST(Batch, KilledRunLeavesNoPartialResultAndTheRerunMatchesAnUninterruptedOne) 
   auto finished = [&]() {
     int n = 0;
     if (fs::exists(dir + "/killed/patients")) {
-      for (const auto& e : fs::directory_iterator(dir + "/killed/patients")) n += fs::exists(e.path() / "status.json");
+      for (const auto& e : fs::directory_iterator(dir + "/killed/patients"))
+        n += fs::exists(e.path() / "status.json");
     }
     return n;
   };
@@ -174,8 +176,8 @@ TEST(Batch, ShardsAreDisjointAndCoverTheManifestAndMergeJoinsThem) {
   const std::string manifest = MakeCohort(dir, 5);
   EXPECT_EQ(RunTool(manifest + " --out " + dir + "/out --shard 1/2 --quiet"), 0);
   EXPECT_EQ(RunTool(manifest + " --out " + dir + "/out --shard 2/2 --quiet"), 0);
-  EXPECT_EQ(RunTool("merge --out " + dir + "/merged " + dir + "/out/summary-shard-1-of-2.json " + dir +
-                    "/out/summary-shard-2-of-2.json"),
+  EXPECT_EQ(RunTool("merge --out " + dir + "/merged " + dir + "/out/summary-shard-1-of-2.json " +
+                    dir + "/out/summary-shard-2-of-2.json"),
             0);
   const BatchSummary merged = ReadBatchSummaryJson(dir + "/merged/summary.json");
   EXPECT_EQ(merged.patients.size(), 5u);
@@ -184,10 +186,12 @@ TEST(Batch, ShardsAreDisjointAndCoverTheManifestAndMergeJoinsThem) {
 }
 
 TEST(Batch, PathEscapingIdsAreRefused) {
-  for (const std::string bad : {"../escape", "/etc/passwd", "a/b", "..", ".hidden", "a..b", "a b", "x;rm", ""}) {
+  for (const std::string bad :
+       {"../escape", "/etc/passwd", "a/b", "..", ".hidden", "a..b", "a b", "x;rm", ""}) {
     EXPECT_FALSE(IsSafePatientId(bad)) << bad;
   }
-  for (const std::string good : {"p001", "phantom-5000", "A.B_c-1"}) EXPECT_TRUE(IsSafePatientId(good)) << good;
+  for (const std::string good : {"p001", "phantom-5000", "A.B_c-1"})
+    EXPECT_TRUE(IsSafePatientId(good)) << good;
   const std::string dir = testing::MakeTempDir("batch");
   std::ofstream(dir + "/manifest.csv") << "patient_id,patient_dir\n../up,somewhere\n";
   EXPECT_EQ(RunTool(dir + "/manifest.csv --out " + dir + "/out"), 2);

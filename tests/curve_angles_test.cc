@@ -28,7 +28,8 @@ SpinePose ArcPose(double theta, int convex_side, Level upper, Level lower) {
     // Tangent (d/dphi) = (-sin phi, cos phi) * (convex_side, 1) -> tilt of Z
     // toward +Y equals -convex_side * phi.
     pose.X_G_V[v] = Eigen::Isometry3d::Identity();
-    pose.X_G_V[v].linear() = Eigen::AngleAxisd(convex_side * phi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    pose.X_G_V[v].linear() =
+        Eigen::AngleAxisd(convex_side * phi, Eigen::Vector3d::UnitX()).toRotationMatrix();
     pose.X_G_V[v].translation() = Eigen::Vector3d(0.0, y, z);
   }
   return pose;
@@ -37,7 +38,8 @@ SpinePose ArcPose(double theta, int convex_side, Level upper, Level lower) {
 TEST(CurveAngles, CircularArcGivesAnalyticFergusonAndCobb) {
   for (double theta_deg : {10.0, 35.0, 60.0}) {
     const double theta = units::DegToRad(theta_deg);
-    for (SegmentKind kind : {SegmentKind::kLeftThoracic, SegmentKind::kRightThoracic, SegmentKind::kLeftLumbar}) {
+    for (SegmentKind kind :
+         {SegmentKind::kLeftThoracic, SegmentKind::kRightThoracic, SegmentKind::kLeftLumbar}) {
       const CurveSegment s{kind, 4, 8, 12};
       const SpinePose pose = ArcPose(theta, ConvexSide(kind), s.upper_end, s.lower_end);
       EXPECT_NEAR(CalcFergusonAngle(pose, s), theta / 2, kRoundOff) << theta_deg;
@@ -56,7 +58,8 @@ TEST(CurveAngles, BendingAmplitudeOfATiltedColumn) {
     pose.X_G_V[v] = Eigen::Isometry3d::Identity();
     // Straight column tilted 12 degrees toward the left from L5.
     const double s = 0.03 * (kNumVertebrae - 1 - v);
-    pose.X_G_V[v].translation() = s * Eigen::Vector3d(0.0, std::sin(units::DegToRad(12)), std::cos(units::DegToRad(12)));
+    pose.X_G_V[v].translation() =
+        s * Eigen::Vector3d(0.0, std::sin(units::DegToRad(12)), std::cos(units::DegToRad(12)));
   }
   PelvisLandmarks pelvis;
   pelvis.iliac_crest_left = {0, 0.12, 0};
@@ -81,7 +84,8 @@ TEST(CurveAngles, AmplitudeGradientMatchesFiniteDifferences) {
   for (int i = 0; i < 3; ++i) {
     const Eigen::Vector3d d = h * Eigen::Vector3d::Unit(i);
     const double fd = (CalcBendingAmplitudeAt(p_T1 + d, p_L5, pelvis, nullptr) -
-                       CalcBendingAmplitudeAt(p_T1 - d, p_L5, pelvis, nullptr)) / (2 * h);
+                       CalcBendingAmplitudeAt(p_T1 - d, p_L5, pelvis, nullptr)) /
+                      (2 * h);
     EXPECT_NEAR(fd, grad[i], 1e-7);
   }
 }

@@ -62,7 +62,8 @@ TEST(Discovery, VariantModelJacobianMatchesFiniteDifferences) {
       // Central differences through warm-started solves converged to 1e-8
       // N*m: noise up to 1e-4 of the column (measured); a wrong derivative
       // is off by O(1) of it.
-      EXPECT_LT((fd - J.col(p)).cwiseAbs().maxCoeff(), 1e-3 * std::max(1.0, J.col(p).cwiseAbs().maxCoeff()))
+      EXPECT_LT((fd - J.col(p)).cwiseAbs().maxCoeff(),
+                1e-3 * std::max(1.0, J.col(p).cwiseAbs().maxCoeff()))
           << variant.ParameterNames()[p];
     }
   }
@@ -219,7 +220,8 @@ TEST(Discovery, ScapularSlidingIsNamedFromTheBendingMarkers) {
     }
   }
   EXPECT_GT(before, 0.0);
-  EXPECT_LT(after, 0.25 * before) << "T4 lateral marker RMS " << std::sqrt(before) << " -> " << std::sqrt(after);
+  EXPECT_LT(after, 0.25 * before) << "T4 lateral marker RMS " << std::sqrt(before) << " -> "
+                                  << std::sqrt(after);
   // The phantom slides 15 mm at full bending along (0, -0.5, -0.866) in T4's
   // frame for the left marker: per radian of that patient's amplitude.
   const Eigen::VectorXd& p = r.named_effects.front().parameters;
@@ -263,7 +265,8 @@ TEST(Discovery, EachCandidateMeetsItsOwnCalibratedPenalty) {
   DiscoveryOptions uniform = options;
   uniform.calibrated_penalties = false;
   const DiscoveryResult u = DiscoverMissingEffects(ph.patient, Builder(), uniform);
-  for (const NamedEffect& e : u.named_effects) EXPECT_NE(e.name, "scapular_marker_sliding") << u.message;
+  for (const NamedEffect& e : u.named_effects)
+    EXPECT_NE(e.name, "scapular_marker_sliding") << u.message;
   for (const CandidateScore& c : u.rounds.front()) {
     if (c.name == "scapular_marker_sliding") {
       EXPECT_DOUBLE_EQ(c.penalty, 50.0);

@@ -29,7 +29,8 @@ double MaxBodyRotationDifference(const AvatarBodyFrames& a, const AvatarBodyFram
 }
 
 TEST(AssemblerIkPeer, RegularisationGradientMatchesFiniteDifferences) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-5;
   AssemblerIkSolver peer(model, options);
@@ -38,7 +39,8 @@ TEST(AssemblerIkPeer, RegularisationGradientMatchesFiniteDifferences) {
 }
 
 TEST(AssemblerIkPeer, TemporalPriorGradientMatchesFiniteDifferences) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.temporal_sd_per_sqrt_s = 1.0;
   AssemblerIkSolver peer(model, options);
@@ -57,7 +59,8 @@ TEST(AssemblerIkPeer, TemporalPriorGradientMatchesFiniteDifferences) {
 // so the regularisation decides most of the pose; both solvers minimise the
 // same objective from the same start.
 TEST(AssemblerIkPeer, SameOptimumAsIpoptWithFarFewerObservationsThanFreedoms) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   const AvatarPose truth = testing::KnownAvatarPose(model);
   const MarkerFrame measured = model.CalcMarkerPositions(model.CalcBodyFrames(truth));
   MarkerIkOptions options;
@@ -125,7 +128,8 @@ TEST(AssemblerIkPeer, SkinMarkersReachTheSameOptimumAsIpopt) {
 // objective, so from the same previous solution a noisy frame reaches the
 // same optimum, which the prior pulls measurably away from the prior-free one.
 TEST(AssemblerIkPeer, TemporalPriorReachesTheSameOptimumAsIpopt) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   const AvatarPose previous = testing::KnownAvatarPose(model);
   AvatarPose truth = previous;
   truth.r_F_rad[4].x() += 0.004;
@@ -133,7 +137,8 @@ TEST(AssemblerIkPeer, TemporalPriorReachesTheSameOptimumAsIpopt) {
   truth.X_G_P.translation() += Eigen::Vector3d(0.0005, -0.0003, 0.0002);
   MarkerFrame measured = model.CalcMarkerPositions(model.CalcBodyFrames(truth));
   for (size_t i = 0; i < measured.size(); ++i)
-    measured[i] += 1e-3 * Eigen::Vector3d(std::sin(3.1 * i), std::cos(1.7 * i), std::sin(0.9 * i + 1.0));
+    measured[i] +=
+        1e-3 * Eigen::Vector3d(std::sin(3.1 * i), std::cos(1.7 * i), std::sin(0.9 * i + 1.0));
   measured[5] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   MarkerIkOptions options;
   options.tolerance = 1e-10;
@@ -167,7 +172,8 @@ TEST(AssemblerIkPeer, TemporalPriorReachesTheSameOptimumAsIpopt) {
 // on noise-free constant-velocity frames the third starts from the
 // extrapolation.
 TEST(AssemblerIkPeer, UsesTheSameWarmStartPredictor) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-6;
   options.temporal_sd_per_sqrt_s = 0.0;  // the predictor alone

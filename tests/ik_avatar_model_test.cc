@@ -17,8 +17,8 @@ constexpr double kTight = 1e-12;
 
 AvatarModel ExampleAvatar(std::vector<AvatarMarker> markers = MakeRadioOpaqueMarkerSet(),
                           const AvatarOptions& options = AvatarOptions()) {
-  return AvatarModel(ReadPatient(testing::ExamplePatientDir()), testing::AvatarTable(), std::move(markers),
-                     options);
+  return AvatarModel(ReadPatient(testing::ExamplePatientDir()), testing::AvatarTable(),
+                     std::move(markers), options);
 }
 
 AvatarPose SomePose(const AvatarModel& model) {

@@ -6,8 +6,8 @@
 #include <limits>
 #include <random>
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include "core/rotation.h"
 #include "ik/avatar_marker_sets.h"
@@ -198,7 +198,8 @@ TEST(MarkerIk, TemporalPriorWeightFollowsTheRandomWalk) {
 // the truth by the regularisation's bias); the temporal prior averages over
 // frames, so the vertebrae scatter far less about that optimum.
 TEST(MarkerIk, TemporalPriorAveragesNoiseOnAStaticPose) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   const AvatarPose truth = testing::KnownAvatarPose(model);
   MarkerIkOptions off;
   off.temporal_sd_per_sqrt_s = 0.0;
@@ -214,7 +215,8 @@ TEST(MarkerIk, TemporalPriorAveragesNoiseOnAStaticPose) {
   AvatarIkSolver plain(model, off), smooth(model, on);
   // A first frame needs no rate; the next, with a previous solution, does.
   EXPECT_TRUE(smooth.SolveFrame(MarkersAt(model, truth, 1e-3, 1)).IsSolutionUsable());
-  EXPECT_EQ(smooth.SolveFrame(MarkersAt(model, truth, 1e-3, 2)).status, IkFrameStatus::kInvalidInput);
+  EXPECT_EQ(smooth.SolveFrame(MarkersAt(model, truth, 1e-3, 2)).status,
+            IkFrameStatus::kInvalidInput);
   plain.SetFrameRate(100.0);
   smooth.SetFrameRate(100.0);
   plain.SetWarmStart(truth);
@@ -234,7 +236,8 @@ TEST(MarkerIk, TemporalPriorAveragesNoiseOnAStaticPose) {
       continue;
     }
     EXPECT_GT(b.temporal_cost_m2, 0.0);
-    EXPECT_NEAR(b.objective_m2, b.marker_cost_m2 + on.lambda_m2_per_J * b.model_energy_J + b.temporal_cost_m2,
+    EXPECT_NEAR(b.objective_m2,
+                b.marker_cost_m2 + on.lambda_m2_per_J * b.model_energy_J + b.temporal_cost_m2,
                 1e-12);
     if (f < kBurnIn) continue;
     for (int v = 0; v < kNumVertebrae; ++v) {
@@ -244,11 +247,13 @@ TEST(MarkerIk, TemporalPriorAveragesNoiseOnAStaticPose) {
   }
   // sigma = 1 mm (mrad) a frame against 1 mm marker noise on 18 markers:
   // 22% less scatter (mean 0.74 vs 0.95 mm over 60 frames x 17 vertebrae).
-  EXPECT_LT(error_smooth, 0.85 * error_plain) << "plain " << error_plain << ", smooth " << error_smooth;
+  EXPECT_LT(error_smooth, 0.85 * error_plain)
+      << "plain " << error_plain << ", smooth " << error_smooth;
 }
 
 TEST(MarkerIk, RecoversAPosedAvatarFromThreeMarkersPerBody) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeBodyTriadMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeBodyTriadMarkerSet());
   const AvatarPose truth = testing::KnownAvatarPose(model);
   MarkerIkOptions options;
   options.lambda_m2_per_J = 1e-12;
@@ -274,7 +279,8 @@ TEST(MarkerIk, RecoversAPosedAvatarFromThreeMarkersPerBody) {
 // gives the same poses (to rounding amplified by the stopping test) and the
 // same iteration counts.
 TEST(MarkerIk, DenseAndMumpsLinearSolversGiveTheSameSolution) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   MarkerIkOptions dense_options;
   ASSERT_EQ(dense_options.linear_solver, IkLinearSolver::kDense);
   MarkerIkOptions mumps_options;
@@ -351,7 +357,8 @@ TEST(MarkerIkObjective, NewtonMatrixIsFarFromTheDenseSolversSingularityThreshold
 // the stopping test (gradient below 0.1 mm^2 per mm, i.e. 2 e < 0.1 mm
 // along a marker's own translation) bounds each residual by 0.05 mm.
 TEST(MarkerIk, ASingularNewtonMatrixIsRegularisedAsWithMumps) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   MarkerFrame measured = MarkersAt(model, testing::KnownAvatarPose(model));
   for (size_t i = 3; i < measured.size(); ++i) measured[i] = Eigen::Vector3d::Constant(kNaN);
   std::vector<IkFrameResult> results;
@@ -410,7 +417,8 @@ TEST(MarkerIk, MissingAndExcludedMarkersChangeNothingElse) {
 }
 
 TEST(MarkerIk, AFrameWithTooFewMarkersIsReportedAndTheTrialGoesOn) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   MarkerTrial trial;
   trial.data_rate_Hz = 60.0;
   for (const AvatarMarker& m : model.markers()) trial.marker_names.push_back(m.name);
@@ -442,7 +450,8 @@ TEST(MarkerIk, AFrameWithTooFewMarkersIsReportedAndTheTrialGoesOn) {
 }
 
 TEST(MarkerIk, AFrameThatDoesNotConvergeIsReportedAndTheNextIsSolved) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   MarkerIkOptions options;
   options.max_iterations = 1;
   AvatarIkSolver solver(model, options);
@@ -466,7 +475,8 @@ TEST(MarkerIk, AFrameThatDoesNotConvergeIsReportedAndTheNextIsSolved) {
 // third pose exactly, so it is picked; a frame that jumps back makes the
 // extrapolation worse than the last solution, which is kept.
 TEST(MarkerIk, WarmStartExtrapolatesAtConstantVelocityAndFallsBack) {
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   auto pose_at = [&](double s) {
     AvatarPose pose = LateralBendingPose(model, 0.1 * s);
     pose.X_G_P.linear() = ExpSO3(Eigen::Vector3d(0.0, 0.0, 0.05 * s)) * pose.X_G_P.linear();
@@ -491,16 +501,19 @@ TEST(MarkerIk, WarmStartExtrapolatesAtConstantVelocityAndFallsBack) {
   warm.Start(model, MarkersAt(model, pose_at(2.0)), weights, 1e-5, true, &predicted);
   EXPECT_FALSE(predicted);  // one solved frame: still no velocity
   warm.Solved(pose_at(2.0));
-  AvatarPose start = warm.Start(model, MarkersAt(model, pose_at(3.0)), weights, 1e-5, true, &predicted);
+  AvatarPose start =
+      warm.Start(model, MarkersAt(model, pose_at(3.0)), weights, 1e-5, true, &predicted);
   EXPECT_TRUE(predicted);
-  EXPECT_LT(MaxVertebraPositionError(model.CalcBodyFrames(start), model.CalcBodyFrames(pose_at(3.0))),
-            1e-12);
+  EXPECT_LT(
+      MaxVertebraPositionError(model.CalcBodyFrames(start), model.CalcBodyFrames(pose_at(3.0))),
+      1e-12);
   start = warm.Start(model, MarkersAt(model, pose_at(3.0)), weights, 1e-5, false, &predicted);
   EXPECT_FALSE(predicted);  // prediction off: the last solution
   start = warm.Start(model, MarkersAt(model, pose_at(1.0)), weights, 1e-5, true, &predicted);
   EXPECT_FALSE(predicted);  // the motion reversed: the extrapolation is worse
-  EXPECT_LT(MaxVertebraPositionError(model.CalcBodyFrames(start), model.CalcBodyFrames(pose_at(2.0))),
-            1e-15);
+  EXPECT_LT(
+      MaxVertebraPositionError(model.CalcBodyFrames(start), model.CalcBodyFrames(pose_at(2.0))),
+      1e-15);
   warm.NotSolved();
   warm.Start(model, MarkersAt(model, pose_at(3.0)), weights, 1e-5, true, &predicted);
   EXPECT_FALSE(predicted);  // a frame not solved breaks the velocity
@@ -511,7 +524,8 @@ TEST(MarkerIk, WarmStartExtrapolatesAtConstantVelocityAndFallsBack) {
   options.lambda_m2_per_J = 1e-12;
   options.temporal_sd_per_sqrt_s = 0.0;  // the predictor alone
   AvatarIkSolver solver(model, options);
-  for (double s : {1.0, 2.0}) ASSERT_TRUE(solver.SolveFrame(MarkersAt(model, pose_at(s))).IsSolutionUsable());
+  for (double s : {1.0, 2.0})
+    ASSERT_TRUE(solver.SolveFrame(MarkersAt(model, pose_at(s))).IsSolutionUsable());
   const IkFrameResult third = solver.SolveFrame(MarkersAt(model, pose_at(3.0)));
   EXPECT_EQ(solver.num_predicted_starts(), 1);
   EXPECT_TRUE(third.IsSolutionUsable()) << third.message;
@@ -566,7 +580,8 @@ TEST(MarkerIk, OptionsValidation) {
   EXPECT_FALSE(options.IsValid(&error));
   options = MarkerIkOptions();
   options.excluded_markers = {"no_such_marker"};
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), MakeRadioOpaqueMarkerSet());
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          MakeRadioOpaqueMarkerSet());
   EXPECT_THROW(AvatarIkSolver(model, options), std::invalid_argument);
   AvatarIkSolver solver(model, MarkerIkOptions());
   EXPECT_EQ(solver.SolveFrame(MarkerFrame(3)).status, IkFrameStatus::kInvalidInput);

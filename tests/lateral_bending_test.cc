@@ -27,7 +27,8 @@ struct Fixture {
 EquilibriumPoint SomePoint() {
   EquilibriumPoint x;
   for (int j = 0; j < kNumJoints; ++j) {
-    x.r_F_rad[j] = Eigen::Vector3d(-0.02 + 0.003 * j, 0.01 * std::sin(j), 0.015 * std::cos(2.0 * j));
+    x.r_F_rad[j] =
+        Eigen::Vector3d(-0.02 + 0.003 * j, 0.01 * std::sin(j), 0.015 * std::cos(2.0 * j));
   }
   x.lateral_force_N = 37.0;
   return x;
@@ -41,8 +42,10 @@ TEST(LateralBending, SimbodyGeneralizedForcesEqualTheClosedForm) {
   EquilibriumPoint with_torque = x;
   with_torque.t1_torque_G_Nm = Eigen::Vector3d(0.3, 0.2, -0.5);
   Eigen::VectorXd residual_torque;
-  f.simulator.CalcResidual(with_torque, 0.0, &residual_torque, nullptr, T1Boundary::kRotationRestrained);
-  EXPECT_LT((residual_torque.head(3 * kNumJoints) - f.simulator.CalcGeneralizedForcesClosedForm(with_torque))
+  f.simulator.CalcResidual(with_torque, 0.0, &residual_torque, nullptr,
+                           T1Boundary::kRotationRestrained);
+  EXPECT_LT((residual_torque.head(3 * kNumJoints) -
+             f.simulator.CalcGeneralizedForcesClosedForm(with_torque))
                 .cwiseAbs()
                 .maxCoeff(),
             1e-10);
@@ -54,7 +57,8 @@ void ExpectJacobianMatchesFiniteDifferences(T1Boundary boundary, double stiffeni
   Fixture f(ReadPatient(testing::ExamplePatientDir()));
   f.simulator.SetSpringLaw(SpringLaw{stiffening_per_rad2});
   EquilibriumPoint x = SomePoint();
-  if (boundary == T1Boundary::kRotationRestrained) x.t1_torque_G_Nm = Eigen::Vector3d(0.4, -1.1, 0.7);
+  if (boundary == T1Boundary::kRotationRestrained)
+    x.t1_torque_G_Nm = Eigen::Vector3d(0.4, -1.1, 0.7);
   Eigen::VectorXd r0;
   Eigen::MatrixXd J;
   f.simulator.CalcResidual(x, 0.1, &r0, &J, boundary);
@@ -148,7 +152,9 @@ TEST(LateralBending, StraightSymmetricSpineBendsMirrorSymmetrically) {
     EXPECT_LT((pl.cwiseProduct(mirror_position) - pr).norm(), 1e-9) << LevelName(v);
   }
   for (int j = 0; j < kNumJoints; ++j) {
-    EXPECT_LT((left.solution.r_F_rad[j].cwiseProduct(mirror_rotation) - right.solution.r_F_rad[j]).norm(), 1e-9);
+    EXPECT_LT(
+        (left.solution.r_F_rad[j].cwiseProduct(mirror_rotation) - right.solution.r_F_rad[j]).norm(),
+        1e-9);
   }
 }
 
@@ -182,7 +188,8 @@ TEST(LateralBending, CouplingProducesAxialRotationOfTheImpliedSign) {
     const double rx = coupled.solution.r_F_rad[j].x();
     const double predicted = -k.Kxz * rx / k.Kzz;
     const double change = coupled.solution.r_F_rad[j].z() - uncoupled.solution.r_F_rad[j].z();
-    const double flipped_change = flipped.solution.r_F_rad[j].z() - uncoupled.solution.r_F_rad[j].z();
+    const double flipped_change =
+        flipped.solution.r_F_rad[j].z() - uncoupled.solution.r_F_rad[j].z();
     EXPECT_GT(change * predicted, 0.0) << JointName(j);
     EXPECT_LT(flipped_change * predicted, 0.0) << JointName(j);
   }
@@ -201,7 +208,8 @@ TEST(LateralBending, StiffnessChangeIsSeenByTheNextSolve) {
   const BendingSummary stiff = f.simulator.Solve(options);
   // Doubling every stiffness leaves the linear-spring pose unchanged and
   // doubles the load: the static problem is homogeneous in K.
-  EXPECT_NEAR(stiff.lateral_force_N, 2.0 * base.lateral_force_N, 1e-7 * std::abs(base.lateral_force_N));
+  EXPECT_NEAR(stiff.lateral_force_N, 2.0 * base.lateral_force_N,
+              1e-7 * std::abs(base.lateral_force_N));
 }
 
 TEST(LateralBending, InvalidOptionsAreAStatus) {

@@ -20,7 +20,8 @@ TEST(NdebugTrap, RealizeTopologyAndDynamicsOfAChain) {
   SimTK::SimbodyMatterSubsystem matter(system);
   SimTK::GeneralForceSubsystem forces(system);
   SimTK::Force::Gravity gravity(forces, matter, -SimTK::ZAxis, 9.81);
-  const SimTK::Body::Rigid body(SimTK::MassProperties(1.0, SimTK::Vec3(0), SimTK::UnitInertia(0.01)));
+  const SimTK::Body::Rigid body(
+      SimTK::MassProperties(1.0, SimTK::Vec3(0), SimTK::UnitInertia(0.01)));
   SimTK::MobilizedBody parent = matter.Ground();
   for (int i = 0; i < 5; ++i) {
     parent = SimTK::MobilizedBody::Ball(parent, SimTK::Transform(SimTK::Vec3(0, 0, 0.03)), body,

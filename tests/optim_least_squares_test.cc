@@ -9,8 +9,8 @@
 #include <fstream>
 #include <string>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 namespace spine {
 namespace {
@@ -34,10 +34,9 @@ TEST(LeastSquares, UnboundedLinearProblemMatchesQr) {
   Eigen::VectorXd b(6);
   b << 1, -2, 3, 0.5, 4, -1;
   const Eigen::VectorXd expected = A.colPivHouseholderQr().solve(b);
-  const LeastSquaresSummary s =
-      SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(3),
-                               Eigen::VectorXd::Constant(3, -1e3),
-                               Eigen::VectorXd::Constant(3, 1e3), LeastSquaresOptions{});
+  const LeastSquaresSummary s = SolveBoundedLeastSquares(
+      Linear(A, b), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Constant(3, -1e3),
+      Eigen::VectorXd::Constant(3, 1e3), LeastSquaresOptions{});
   ASSERT_TRUE(s.succeeded) << s.ipopt_status;
   EXPECT_LT((s.u - expected).norm(), kSolutionTol);
 }
@@ -69,10 +68,9 @@ TEST(LeastSquares, AStrayIpoptOptFileInTheWorkingDirectoryIsIgnored) {
   Eigen::MatrixXd A(3, 2);
   A << 1, 0, 0, 2, 1, 1;
   const Eigen::VectorXd b = Eigen::Vector3d(1.0, 2.0, 3.0);
-  const LeastSquaresSummary s =
-      SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(2),
-                               Eigen::VectorXd::Constant(2, -10.0),
-                               Eigen::VectorXd::Constant(2, 10.0), LeastSquaresOptions{});
+  const LeastSquaresSummary s = SolveBoundedLeastSquares(
+      Linear(A, b), Eigen::VectorXd::Zero(2), Eigen::VectorXd::Constant(2, -10.0),
+      Eigen::VectorXd::Constant(2, 10.0), LeastSquaresOptions{});
   std::filesystem::current_path(cwd);
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(s.succeeded) << s.ipopt_status;

@@ -46,7 +46,8 @@ TEST(PatientJson, ExampleLoadsInSI) {
   const Patient p = ReadPatient(testing::ExamplePatientDir());
   EXPECT_EQ(p.id, "example01");
   // T1 to L5 about 0.4 m in metres, not millimetres.
-  const double span = (p.vertebrae[0].superior_endplate_centre - p.vertebrae[16].inferior_endplate_centre).norm();
+  const double span =
+      (p.vertebrae[0].superior_endplate_centre - p.vertebrae[16].inferior_endplate_centre).norm();
   EXPECT_GT(span, 0.3);
   EXPECT_LT(span, 0.6);
   ASSERT_TRUE(p.left_bending.has_value());
@@ -89,8 +90,9 @@ TEST(PatientJson, NullAndNaNAreRefused) {
 TEST(PatientJson, MetresWhereMillimetresAreExpectedAreDetected) {
   Patient p = ReadPatient(testing::ExamplePatientDir());
   for (auto& v : p.vertebrae) {
-    for (Eigen::Vector3d* q : {&v.superior_endplate_centre, &v.inferior_endplate_centre, &v.pedicle_left_superior,
-                               &v.pedicle_left_inferior, &v.pedicle_right_superior, &v.pedicle_right_inferior}) {
+    for (Eigen::Vector3d* q :
+         {&v.superior_endplate_centre, &v.inferior_endplate_centre, &v.pedicle_left_superior,
+          &v.pedicle_left_inferior, &v.pedicle_right_superior, &v.pedicle_right_inferior}) {
       *q *= 1e-3;  // written out as "mm", the numbers are now metres
     }
   }
@@ -152,7 +154,8 @@ TEST(PatientJson, RadiographMarkersAreReadBesidePatientJson) {
     }
     ++seen;
     ASSERT_TRUE(p.left_bending->markers_G_m.count(name)) << name;
-    EXPECT_NEAR(p.left_bending->markers_G_m.at(name).y(), 1e-3 * left.Number(static_cast<int>(r), 2), 1e-15);
+    EXPECT_NEAR(p.left_bending->markers_G_m.at(name).y(),
+                1e-3 * left.Number(static_cast<int>(r), 2), 1e-15);
   }
   EXPECT_EQ(static_cast<int>(p.left_bending->markers_G_m.size()), seen);
   EXPECT_GT(seen, 12);
@@ -198,7 +201,8 @@ TEST(PatientJson, BadBendingReconstructionIsNamed) {
   e = error_of(std::regex_replace(csv, std::regex("\nT7,"), "\nT13,"));
   EXPECT_NE(e.find("unknown vertebra 'T13'"), std::string::npos) << e;
   // Positions in metres: every vertebra ~0.3 m away from where it stands.
-  std::string metres = "vertebra,x_mm,y_mm,z_mm,rot_x_deg,rot_y_deg,rot_z_deg\nT1,0.011,0.075,0.295,0,0,0\n";
+  std::string metres =
+      "vertebra,x_mm,y_mm,z_mm,rot_x_deg,rot_y_deg,rot_z_deg\nT1,0.011,0.075,0.295,0,0,0\n";
   e = error_of(metres);
   EXPECT_NE(e.find("T1"), std::string::npos) << e;
   EXPECT_NE(e.find("wrong unit"), std::string::npos) << e;

@@ -25,16 +25,18 @@ TEST(BendingSensitivity, FergusonGradientMatchesFiniteDifferences) {
   const Patient patient = ReadPatient(testing::ExamplePatientDir());
   const SpineModel model = BuildSpineModel(patient, testing::Table1(), testing::Morphometry());
   LateralBendingSimulator simulator(model);
-  const std::vector<FactorParameter> params = {
-      {SegmentKind::kLeftThoracic, 0}, {SegmentKind::kRightThoracic, 0}, {SegmentKind::kLeftLumbar, 0},
-      {SegmentKind::kRightThoracic, 1}};
+  const std::vector<FactorParameter> params = {{SegmentKind::kLeftThoracic, 0},
+                                               {SegmentKind::kRightThoracic, 0},
+                                               {SegmentKind::kLeftLumbar, 0},
+                                               {SegmentKind::kRightThoracic, 1}};
   const Eigen::Vector4d u(std::log(0.6), std::log(1.7), std::log(2.5), std::log(1.3));
   for (Side side : {Side::kLeft, Side::kRight}) {
     BendingOptions options;
     options.side = side;
     options.target_amplitude_rad = DegToRad(17);
     simulator.SetJointStiffness(StiffnessForParameters(model, params, u, {}));
-    const FergusonSensitivity s = CalcFergusonSensitivity(model, simulator, options, params, nullptr);
+    const FergusonSensitivity s =
+        CalcFergusonSensitivity(model, simulator, options, params, nullptr);
     ASSERT_TRUE(s.summary.IsSolutionUsable());
     const double h = 1e-5;  // central differences in ln(alpha)
     for (int p = 0; p < 4; ++p) {
@@ -42,9 +44,11 @@ TEST(BendingSensitivity, FergusonGradientMatchesFiniteDifferences) {
       up[p] += h;
       um[p] -= h;
       simulator.SetJointStiffness(StiffnessForParameters(model, params, up, {}));
-      const FergusonSensitivity sp = CalcFergusonSensitivity(model, simulator, options, {}, nullptr);
+      const FergusonSensitivity sp =
+          CalcFergusonSensitivity(model, simulator, options, {}, nullptr);
       simulator.SetJointStiffness(StiffnessForParameters(model, params, um, {}));
-      const FergusonSensitivity sm = CalcFergusonSensitivity(model, simulator, options, {}, nullptr);
+      const FergusonSensitivity sm =
+          CalcFergusonSensitivity(model, simulator, options, {}, nullptr);
       for (int k = 0; k < kNumSegmentKinds; ++k) {
         const double fd = (*sp.ferguson_rad[k] - *sm.ferguson_rad[k]) / (2 * h);
         EXPECT_NEAR(s.dferguson_du(k, p), fd, 1e-7 + 1e-5 * std::abs(fd))
@@ -100,7 +104,8 @@ TEST(Personalisation, NoiseFreePhantomRecoversAlphaWithinTwoPercent) {
     o.joint_offset_sd_m = 0.0;
     o.alpha = std::array<double, 3>{0.5, 2.0, 1.5};
     const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
-    const SpineModel model = BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+    const SpineModel model =
+        BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
     for (auto protocol : {PersonalisationProtocol::kJoint, PersonalisationProtocol::kSequential}) {
       PersonalisationOptions options;
       options.protocol = protocol;
@@ -129,7 +134,8 @@ TEST(Personalisation, ReportedUncertaintyCoversTheTruth) {
     PhantomOptions o;
     o.seed = seed;
     const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
-    const SpineModel model = BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+    const SpineModel model =
+        BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
     PersonalisationOptions options;
     options.protocol = PersonalisationProtocol::kJoint;
     const PersonalisationResult r = PersonaliseStiffness(model, phantom.patient, options);
@@ -152,7 +158,8 @@ TEST(Personalisation, TinyBendingAmplitudeIsFlaggedPoorlyDetermined) {
     o.alpha = std::array<double, 3>{0.7, 1.0, 1.5};
     o.amplitude_rad = std::array<double, 2>{DegToRad(amplitude_deg), DegToRad(amplitude_deg)};
     const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
-    const SpineModel model = BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+    const SpineModel model =
+        BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
     PersonalisationOptions options;
     options.protocol = PersonalisationProtocol::kJoint;
     const PersonalisationResult r = PersonaliseStiffness(model, phantom.patient, options);
@@ -179,7 +186,8 @@ TEST(Personalisation, SagittalMeasurementsFitBeta) {
   o.effects = {HiddenEffect::kSagittalStiffness};  // truth beta = 3 everywhere
   o.sagittal_measurements = true;
   const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
-  const SpineModel model = BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+  const SpineModel model =
+      BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
   PersonalisationOptions options;
   options.protocol = PersonalisationProtocol::kJoint;
   const PersonalisationResult with = PersonaliseStiffness(model, phantom.patient, options);
@@ -197,7 +205,8 @@ TEST(Personalisation, SagittalMeasurementsFitBeta) {
     EXPECT_TRUE(f.beta_fitted);
     EXPECT_FALSE(without.segments[k].beta_fitted);
     EXPECT_NEAR(f.beta, 3.0, 0.05 * 3.0) << SegmentName(f.kind);
-    EXPECT_NEAR(f.alpha, phantom.truth.alpha[k], 0.05 * phantom.truth.alpha[k]) << SegmentName(f.kind);
+    EXPECT_NEAR(f.alpha, phantom.truth.alpha[k], 0.05 * phantom.truth.alpha[k])
+        << SegmentName(f.kind);
   }
 }
 

@@ -40,7 +40,8 @@ TEST(Phantom, LandmarksReproduceTheRequestedFergusonAngles) {
     ASSERT_EQ(ph.truth.requested_standing_ferguson_rad.size(), ph.truth.spec.curves.size());
     for (size_t k = 0; k < ph.truth.spec.curves.size(); ++k) {
       const CurveSegment& s = ph.truth.spec.curves[k].segment;
-      EXPECT_NEAR(RadToDeg(CalcFergusonAngle(pose, s)), RadToDeg(ph.truth.requested_standing_ferguson_rad[k]), 1.0)
+      EXPECT_NEAR(RadToDeg(CalcFergusonAngle(pose, s)),
+                  RadToDeg(ph.truth.requested_standing_ferguson_rad[k]), 1.0)
           << "seed " << seed << " " << SegmentName(s.kind);
     }
   }
@@ -62,7 +63,8 @@ TEST(Phantom, ParametricCurveHasTheRequestedCobbAngle) {
   spec.lordosis_rad = DegToRad(45);
   spec.curves = {{{SegmentKind::kRightThoracic, 4, 7, 10}, DegToRad(50), DegToRad(12), 3.0},
                  {{SegmentKind::kLeftLumbar, 10, 13, 15}, DegToRad(40), DegToRad(8), 3.0}};
-  const Patient p = GenerateSpineWithFerguson(&spec, {DegToRad(38), DegToRad(27)}, testing::Morphometry());
+  const Patient p =
+      GenerateSpineWithFerguson(&spec, {DegToRad(38), DegToRad(27)}, testing::Morphometry());
   EXPECT_NEAR(RadToDeg(CalcFergusonAngle(PoseOf(p), *p.segments[1])), 38.0, 1.0);
   EXPECT_NEAR(RadToDeg(CalcFergusonAngle(PoseOf(p), *p.segments[2])), 27.0, 1.0);
 }
@@ -86,7 +88,8 @@ TEST(Phantom, MeasurementsCarryNoiseAndTheTruthIsRicher) {
   const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
   // Noisy landmarks differ from the exact ones by about 0.5 mm.
   const double d = (ph.patient.vertebrae[5].superior_endplate_centre -
-                    ph.truth.exact_patient.vertebrae[5].superior_endplate_centre).norm();
+                    ph.truth.exact_patient.vertebrae[5].superior_endplate_centre)
+                       .norm();
   EXPECT_GT(d, 1e-5);
   EXPECT_LT(d, 5e-3);
   // Ferguson measurements differ from the truth by the 1.8 degree noise.
@@ -124,7 +127,8 @@ TEST(Phantom, CohortOf200FollowsTable2) {
     o.seed = 3000 + i;
     const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
     const SpinePose pose = PoseOf(ph.patient);
-    for (int k = 0; k < 3; ++k) standing[k].Add(RadToDeg(CalcFergusonAngle(pose, *ph.patient.segments[k])));
+    for (int k = 0; k < 3; ++k)
+      standing[k].Add(RadToDeg(CalcFergusonAngle(pose, *ph.patient.segments[k])));
     for (int s = 0; s < 2; ++s) {
       const auto& m = s == 0 ? ph.patient.left_bending : ph.patient.right_bending;
       amplitude[s].Add(RadToDeg(m->amplitude_rad));

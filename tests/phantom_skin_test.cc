@@ -72,7 +72,8 @@ TEST(PhantomSkin, SoftTissueDepthOverSpinousProcessesInDocumentedRange) {
 
 TEST(PhantomSkin, RibHumpOnTheConvexSideOfTheRightThoracicCurve) {
   const PhantomScan& scan = TestScan();
-  const int apex = TestPhantom().patient.segments[static_cast<int>(SegmentKind::kRightThoracic)]->apex;
+  const int apex =
+      TestPhantom().patient.segments[static_cast<int>(SegmentKind::kRightThoracic)]->apex;
   EXPECT_EQ(scan.skin.rib_hump_side[apex], -1);
   EXPECT_GT(scan.skin.rib_hump_m[apex], 5e-3);
 }

@@ -28,9 +28,9 @@ struct Case {
 };
 
 // 20 markers on a patient's back (posterior of the spine, 0.45 m tall, 0.3 m
-// wide, curving 6 cm forward at the sides), in G; the scan frame S is a rigid motion away; 1 mm RMS noise on
-// every marker and 6 of 20 (30 %) moved by 2-5 cm in random directions (the
-// pose changed between the acquisitions).
+// wide, curving 6 cm forward at the sides), in G; the scan frame S is a rigid motion away; 1 mm RMS
+// noise on every marker and 6 of 20 (30 %) moved by 2-5 cm in random directions (the pose changed
+// between the acquisitions).
 Case MakeCase(unsigned seed, int num_markers = 20, int num_displaced = 6) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -101,8 +101,7 @@ TEST(MarkerRegistration, RansacRecoversTheTransformAndRejectsTheDisplacedMarkers
     if (seed == 1) {
       std::cout << "[ seed 1  ] RANSAC: " << r.message << "; error " << e_m * 1e3 << " mm, "
                 << e_rad * 180.0 / M_PI << " deg; least squares: " << ls_m * 1e3 << " mm, "
-                << ls_rad * 180.0 / M_PI << " deg, inlier RMS " << ls.inlier_rms_m * 1e3
-                << " mm\n";
+                << ls_rad * 180.0 / M_PI << " deg, inlier RMS " << ls.inlier_rms_m * 1e3 << " mm\n";
     }
   }
   std::cout << "[ 10 cases] RANSAC worst " << worst_ransac_m * 1e3 << " mm, "

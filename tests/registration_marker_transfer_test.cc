@@ -115,8 +115,8 @@ TEST(MarkerTransfer, MarkersLandOnTheClosestPointOfTheMesh) {
     EXPECT_NEAR(m.barycentric.sum(), 1.0, 1e-15);
   }
   std::cout << "[ transfer ] " << r.markers.size() << " markers, " << r.faces_tested
-            << " exact triangle tests (" << mesh.NumFaces() << " faces), worst on-surface "
-            << worst << " m\n";
+            << " exact triangle tests (" << mesh.NumFaces() << " faces), worst on-surface " << worst
+            << " m\n";
 }
 
 TEST(MarkerTransfer, MarkersFollowTheMesh) {
@@ -155,18 +155,22 @@ TEST(MarkerTransfer, MarkersFollowTheMesh) {
 TEST(MarkerTransfer, ClosestPointOnTriangleRegions) {
   const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   Eigen::Vector3d w;
-  EXPECT_TRUE(ClosestPointOnTriangle({0.2, 0.3, 0.5}, a, b, c, &w).isApprox(Eigen::Vector3d(0.2, 0.3, 0)));
+  EXPECT_TRUE(
+      ClosestPointOnTriangle({0.2, 0.3, 0.5}, a, b, c, &w).isApprox(Eigen::Vector3d(0.2, 0.3, 0)));
   EXPECT_TRUE(w.isApprox(Eigen::Vector3d(0.5, 0.2, 0.3)));
   EXPECT_TRUE(ClosestPointOnTriangle({-1, -1, 0}, a, b, c, &w).isApprox(a));
   EXPECT_EQ(w, Eigen::Vector3d(1, 0, 0));
-  EXPECT_TRUE(ClosestPointOnTriangle({1, 1, 0.3}, a, b, c, &w).isApprox(Eigen::Vector3d(0.5, 0.5, 0)));
+  EXPECT_TRUE(
+      ClosestPointOnTriangle({1, 1, 0.3}, a, b, c, &w).isApprox(Eigen::Vector3d(0.5, 0.5, 0)));
   EXPECT_TRUE(w.isApprox(Eigen::Vector3d(0, 0.5, 0.5)));
-  EXPECT_TRUE(ClosestPointOnTriangle({0.5, -2, 0}, a, b, c, &w).isApprox(Eigen::Vector3d(0.5, 0, 0)));
+  EXPECT_TRUE(
+      ClosestPointOnTriangle({0.5, -2, 0}, a, b, c, &w).isApprox(Eigen::Vector3d(0.5, 0, 0)));
 }
 
 TEST(MarkerTransfer, ErrorsAreReported) {
   const TriangleMesh mesh = BackPatch(6, 6);
-  NamedMarkerPositions far{{"far", Eigen::Vector3d(1.0, 0, 0)}, {"ok", Eigen::Vector3d(-0.15, 0, 0.2)}};
+  NamedMarkerPositions far{{"far", Eigen::Vector3d(1.0, 0, 0)},
+                           {"ok", Eigen::Vector3d(-0.15, 0, 0.2)}};
   const MarkerTransferResult r = TransferMarkersToMesh(far, mesh);
   EXPECT_EQ(r.status, MarkerTransferStatus::kTooFar);
   EXPECT_NE(r.message.find("'far'"), std::string::npos) << r.message;

@@ -120,7 +120,8 @@ TEST(SkinRig, RiggedMarkerEqualsTheTransferredMarkerOnThePosedMesh) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int i = 0; i < 18; ++i) {
     const Eigen::Vector3d v = skin.vertices_m.col(static_cast<int>(unit(rng) * skin.NumVertices()));
-    markers["R" + std::to_string(10 + i)] = v + Eigen::Vector3d(-0.002 - 0.004 * unit(rng), 0.0, 0.0);
+    markers["R" + std::to_string(10 + i)] =
+        v + Eigen::Vector3d(-0.002 - 0.004 * unit(rng), 0.0, 0.0);
   }
   const MarkerTransferResult transfer = TransferMarkersToMesh(markers, skin);
   ASSERT_EQ(transfer.status, MarkerTransferStatus::kTransferred) << transfer.message;
@@ -130,7 +131,8 @@ TEST(SkinRig, RiggedMarkerEqualsTheTransferredMarkerOnThePosedMesh) {
     EXPECT_GE(avatar_markers.back().attachment.influences.size(), 1u);
     EXPECT_LE(avatar_markers.back().attachment.influences.size(), 4u);
   }
-  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(), avatar_markers);  // validates the weights
+  const AvatarModel model(testing::ExamplePatient(), testing::AvatarTable(),
+                          avatar_markers);  // validates the weights
 
   const AvatarBodyFrames X = model.CalcBodyFrames(SomePose(model));
   const TriangleMesh posed = CalcSkinnedMesh(rig, X);

@@ -30,7 +30,7 @@ TEST(Rotation, ExpMatchesHandComputedQuarterTurn) {
 TEST(Rotation, InverseLeftJacobianMatchesFiniteDifferences) {
   const double h = 1e-6;  // central differences: error O(h^2) ~ 1e-12
   for (const Eigen::Vector3d& r : {Eigen::Vector3d(0.3, -0.2, 0.5), Eigen::Vector3d(1e-6, 0, 0),
-                                  Eigen::Vector3d(-1.2, 0.7, 0.1)}) {
+                                   Eigen::Vector3d(-1.2, 0.7, 0.1)}) {
     const Eigen::Matrix3d Jinv = InverseLeftJacobianSO3(r);
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector3d d = h * Eigen::Vector3d::Unit(i);

@@ -12,13 +12,18 @@ namespace {
 constexpr double kTol = 1e-12;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-Eigen::Matrix3d Rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
-Eigen::Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d Rx(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+Eigen::Matrix3d Rz(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
 TEST(IsbAngles, RoundTripWithCardanXYZ) {
   const Eigen::Matrix3d R_G_Vref = FromCardanXYZ(Eigen::Vector3d(-20, 12, 7) * kDeg);
-  for (const Eigen::Vector3d& abc_deg : {Eigen::Vector3d(5, -3, 8), Eigen::Vector3d(-40, 30, -60),
-                                         Eigen::Vector3d(0.1, 0, -0.2), Eigen::Vector3d(170, 80, -170)}) {
+  for (const Eigen::Vector3d& abc_deg :
+       {Eigen::Vector3d(5, -3, 8), Eigen::Vector3d(-40, 30, -60), Eigen::Vector3d(0.1, 0, -0.2),
+        Eigen::Vector3d(170, 80, -170)}) {
     const Eigen::Vector3d abc = abc_deg * kDeg;
     const Eigen::Matrix3d R_G_Vpred = R_G_Vref * FromCardanXYZ(abc);
     const IsbAngles a = CalcIsbRelativeAngles(R_G_Vpred, R_G_Vref);
@@ -75,8 +80,8 @@ TEST(IsbAngles, PlaneAnglesOfAxialRotation) {
 // Hand-computed projection: u_ref = (0, 1, 0), u_pred = (0.5, 1, 1) on the
 // coronal (Y-Z) plane: (0, 1, 0) -> (0, 1, 1), 45 deg about +X.
 TEST(IsbAngles, ProjectedAngleHandCase) {
-  const std::optional<double> a =
-      CalcProjectedAngle(Eigen::Vector3d(0.5, 1, 1), Eigen::Vector3d(0, 1, 0), AnatomicalPlane::kCoronal);
+  const std::optional<double> a = CalcProjectedAngle(
+      Eigen::Vector3d(0.5, 1, 1), Eigen::Vector3d(0, 1, 0), AnatomicalPlane::kCoronal);
   ASSERT_TRUE(a);
   EXPECT_NEAR(*a, 45 * kDeg, kTol);
 }

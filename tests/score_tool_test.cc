@@ -31,7 +31,8 @@ struct ToolRun {
 
 ToolRun RunScore(const std::string& args, const std::string& dir) {
   const std::string err = dir + "/score_stderr.txt";
-  const std::string cmd = std::string(LIBSPINE_SPINE_SCORE) + " " + args + " 2> " + err + " > /dev/null";
+  const std::string cmd =
+      std::string(LIBSPINE_SPINE_SCORE) + " " + args + " 2> " + err + " > /dev/null";
   const int status = std::system(cmd.c_str());
   std::ifstream in(err);
   return {WEXITSTATUS(status), std::string(std::istreambuf_iterator<char>(in), {})};
@@ -71,7 +72,8 @@ std::string* ScoreTool::dir_ = nullptr;
 
 TEST_F(ScoreTool, BendResultAgainstTruthWritesFiniteScores) {
   const std::string& d = *dir_;
-  const ToolRun run = RunScore(d + "/bend --reference " + d + "/patient --out " + d + "/score --mesh-spacing 2", d);
+  const ToolRun run =
+      RunScore(d + "/bend --reference " + d + "/patient --out " + d + "/score --mesh-spacing 2", d);
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   for (const char* name : {"score.json", "vertebrae.csv", "table.md"}) {
     EXPECT_TRUE(fs::is_regular_file(d + "/score/" + name)) << name;
@@ -102,9 +104,10 @@ TEST_F(ScoreTool, BendResultAgainstTruthWritesFiniteScores) {
 
 TEST_F(ScoreTool, TruthAgainstItselfIsZero) {
   const std::string& d = *dir_;
-  const ToolRun run = RunScore(d + "/patient --side left --reference " + d + "/patient/truth/truth.json --out " + d +
-                                   "/self --mesh-spacing 3",
-                               d);
+  const ToolRun run =
+      RunScore(d + "/patient --side left --reference " + d + "/patient/truth/truth.json --out " +
+                   d + "/self --mesh-spacing 3",
+               d);
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   const json doc = ReadJson(d + "/self/score.json");
   for (const auto& cell : doc["table"][17]["cells"].items()) {
@@ -121,7 +124,8 @@ TEST_F(ScoreTool, BadInputNamesFileFieldAndExits2) {
     std::ofstream out(bad);
     out << doc.dump();
   }
-  const ToolRun run = RunScore(d + "/bend --reference " + bad + " --out " + d + "/never --no-shape", d);
+  const ToolRun run =
+      RunScore(d + "/bend --reference " + bad + " --out " + d + "/never --no-shape", d);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.stderr_text.find("bad_truth.json"), std::string::npos) << run.stderr_text;
   EXPECT_NE(run.stderr_text.find("bending.left.vertebra_poses[3].centre_G_mm"), std::string::npos)
@@ -129,7 +133,8 @@ TEST_F(ScoreTool, BadInputNamesFileFieldAndExits2) {
   EXPECT_NE(run.stderr_text.find("\"x\""), std::string::npos) << run.stderr_text;
   EXPECT_FALSE(fs::exists(d + "/never"));
   // A truth without a side.
-  const ToolRun no_side = RunScore(d + "/patient --reference " + d + "/patient --out " + d + "/never", d);
+  const ToolRun no_side =
+      RunScore(d + "/patient --reference " + d + "/patient --out " + d + "/never", d);
   EXPECT_EQ(no_side.exit_code, 2);
   EXPECT_FALSE(fs::exists(d + "/never"));
 }

@@ -44,7 +44,8 @@ TEST(ScorePointToSurface, FlatFaceTranslatedAlongItsNormal) {
   const double d_m = 2.5e-3;
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = Eigen::Vector3d(0, 0, d_m);
-  const PointToSurfaceResult r = CalcPointToSurfaceDistances(Transformed(FlatSquare(), X), FlatSquare());
+  const PointToSurfaceResult r =
+      CalcPointToSurfaceDistances(Transformed(FlatSquare(), X), FlatSquare());
   EXPECT_NEAR(r.stats.mean_m, d_m, kFlatTol_m);
   EXPECT_NEAR(r.stats.max_m, d_m, kFlatTol_m);
   EXPECT_NEAR(r.stats.p95_m, d_m, kFlatTol_m);

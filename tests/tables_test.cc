@@ -16,7 +16,7 @@ TEST(Tables, StiffnessTableIsTable1Of2004) {
   // Spot checks against the paper, including the asymmetric couplings.
   EXPECT_EQ(t[0].Kxx, 210);
   EXPECT_EQ(t[0].Kxz, -50.9);
-  EXPECT_EQ(t[10].Kxz, 9.5);   // T11-T12
+  EXPECT_EQ(t[10].Kxz, 9.5);  // T11-T12
   EXPECT_EQ(t[10].Kzx, 25.2);
   EXPECT_EQ(t[12].Kzx, -123.6);  // L1-L2
   EXPECT_EQ(t[15].Kzz, 324);     // L4-L5

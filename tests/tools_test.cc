@@ -27,7 +27,8 @@ struct ToolRun {
 
 ToolRun RunCommand(const std::string& args, const std::string& dir) {
   const std::string err = dir + "/stderr.txt";
-  const std::string cmd = std::string(LIBSPINE_SPINE_BEND) + " " + args + " 2> " + err + " > /dev/null";
+  const std::string cmd =
+      std::string(LIBSPINE_SPINE_BEND) + " " + args + " 2> " + err + " > /dev/null";
   const int status = std::system(cmd.c_str());
   std::ifstream in(err);
   return {WEXITSTATUS(status), std::string(std::istreambuf_iterator<char>(in), {})};
@@ -40,7 +41,8 @@ std::string ExampleText() {
 
 TEST(SpineBend, ExampleProducesResultAndPoses) {
   const std::string dir = testing::MakeTempDir("bend");
-  const ToolRun run = RunCommand(testing::ExamplePatientDir() + " --side left --out " + dir + "/out", dir);
+  const ToolRun run =
+      RunCommand(testing::ExamplePatientDir() + " --side left --out " + dir + "/out", dir);
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   std::ifstream in(dir + "/out/result.json");
   const nlohmann::json result = nlohmann::json::parse(in);
@@ -56,8 +58,8 @@ TEST(SpineBend, ExampleProducesResultAndPoses) {
 
 TEST(SpineBend, SnapshotWritesPngs) {
   const std::string dir = testing::MakeTempDir("bend");
-  const ToolRun run =
-      RunCommand(testing::ExamplePatientDir() + " --side right --out " + dir + "/out --snapshot", dir);
+  const ToolRun run = RunCommand(
+      testing::ExamplePatientDir() + " --side right --out " + dir + "/out --snapshot", dir);
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   for (const char* name : {"coronal.png", "sagittal.png"}) {
     std::ifstream in(dir + "/out/" + name, std::ios::binary);
@@ -70,7 +72,8 @@ TEST(SpineBend, SnapshotWritesPngs) {
 
 TEST(SpinePhantom, TemplatesAreClosedMeshesInMillimetres) {
   const std::string dir = testing::MakeTempDir("templates");
-  const std::string cmd = std::string(LIBSPINE_SPINE_PHANTOM) + " templates --spacing 4 --out " + dir + "/t";
+  const std::string cmd =
+      std::string(LIBSPINE_SPINE_PHANTOM) + " templates --spacing 4 --out " + dir + "/t";
   ASSERT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0);
   for (const char* name : {"T1.stl", "T8.stl", "L5.stl", "pelvis.stl"}) {
     const TriangleMesh mesh = ReadMesh(dir + "/t/" + name, 1e-3);
@@ -103,19 +106,20 @@ TEST(SpineBend, BadInputsExitTwoWithNamedFieldAndNoOutput) {
   const std::vector<Case> cases = {
       {"missing landmark", std::regex(",\\s*\"pedicle_right_inferior\": \\[[^\\]]*\\]"), "",
        "pedicle_right_inferior: missing"},
-      {"NaN", std::regex("\"inferior_endplate_centre\": \\[\\s*[-0-9.e]+"), "\"inferior_endplate_centre\": [NaN",
-       "NaN"},
+      {"NaN", std::regex("\"inferior_endplate_centre\": \\[\\s*[-0-9.e]+"),
+       "\"inferior_endplate_centre\": [NaN", "NaN"},
       {"unknown vertebra", std::regex("\"L3\": \\{"), "\"L6\": {", "vertebrae.L6"},
       {"wrong unit", std::regex("\"length\": \"mm\""), "\"length\": \"cm\"", "units.length"},
   };
   for (const Case& c : cases) {
     const std::string dir = testing::MakeTempDir("bad");
     fs::create_directories(dir + "/patient");
-    std::ofstream(dir + "/patient/patient.json")
-        << std::regex_replace(ExampleText(), c.pattern, c.replacement, std::regex_constants::format_first_only);
+    std::ofstream(dir + "/patient/patient.json") << std::regex_replace(
+        ExampleText(), c.pattern, c.replacement, std::regex_constants::format_first_only);
     const ToolRun run = RunCommand(dir + "/patient --side right --out " + dir + "/out", dir);
     EXPECT_EQ(run.exit_code, 2) << c.name << ": " << run.stderr_text;
-    EXPECT_NE(run.stderr_text.find(c.expected_in_message), std::string::npos) << c.name << ": " << run.stderr_text;
+    EXPECT_NE(run.stderr_text.find(c.expected_in_message), std::string::npos)
+        << c.name << ": " << run.stderr_text;
     EXPECT_NE(run.stderr_text.find("patient.json"), std::string::npos) << c.name;
     EXPECT_FALSE(fs::exists(dir + "/out")) << c.name;
     fs::remove_all(dir);

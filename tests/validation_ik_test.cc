@@ -47,8 +47,10 @@ TEST(Validation, MarkerIkOnPhantomTrialsReproducesTable3Of2023) {
       markers.p_G_m[scan.layout[m].name] = scan.p_G_xray_m[m];
       markers.p_S_m[scan.layout[m].name] = scan.p_S_scan_m[m];
     }
-    const AvatarBuildResult avatar = BuildAvatar(phantom.patient, stiffness, scan.scan_mesh_S, markers);
-    ASSERT_TRUE(avatar.status == AvatarBuildStatus::kOk || avatar.status == AvatarBuildStatus::kCorrectionFailed)
+    const AvatarBuildResult avatar =
+        BuildAvatar(phantom.patient, stiffness, scan.scan_mesh_S, markers);
+    ASSERT_TRUE(avatar.status == AvatarBuildStatus::kOk ||
+                avatar.status == AvatarBuildStatus::kCorrectionFailed)
         << avatar.message;
     const AvatarModel model(phantom.patient, stiffness, avatar.avatar_markers);
     const IkTrialRun run = RunIkTrial(model, trial.trial);
@@ -62,8 +64,13 @@ TEST(Validation, MarkerIkOnPhantomTrialsReproducesTable3Of2023) {
         const Eigen::Isometry3d& truth = trial.X_G_V[f][v];
         const Eigen::Vector3d d = pred.translation() - truth.translation();
         const IsbAngles a = CalcIsbRelativeAngles(pred.linear(), truth.linear());
-        const double values[7] = {d.norm(), std::abs(d.x()), std::abs(d.y()), std::abs(d.z()),
-                                  std::abs(a.coronal_rad), std::abs(a.sagittal_rad), std::abs(a.axial_rad)};
+        const double values[7] = {d.norm(),
+                                  std::abs(d.x()),
+                                  std::abs(d.y()),
+                                  std::abs(d.z()),
+                                  std::abs(a.coronal_rad),
+                                  std::abs(a.sagittal_rad),
+                                  std::abs(a.axial_rad)};
         for (int q = 0; q < 7; ++q) {
           stats[v][q].Add(values[q]);
           stats[kNumVertebrae][q].Add(values[q]);
@@ -74,21 +81,25 @@ TEST(Validation, MarkerIkOnPhantomTrialsReproducesTable3Of2023) {
   std::ostringstream t;
   t << "Phantom lateral-bending trials, " << kPatients << " patients (seeds " << kFirstSeed << ".."
     << kFirstSeed + kPatients - 1 << "), " << frames << " frames (" << converged
-    << " converged), 18 skin markers with soft-tissue artefact, 1 mm noise and gaps. Mean absolute error (SD) "
+    << " converged), 18 skin markers with soft-tissue artefact, 1 mm noise and gaps. Mean absolute "
+       "error (SD) "
        "against the truth, as Table 3 of the 2023 paper.\n\n"
-    << "| vertebra | 3D, mm | AP, mm | ML, mm | IS, mm | coronal, deg | sagittal, deg | axial, deg |\n"
+    << "| vertebra | 3D, mm | AP, mm | ML, mm | IS, mm | coronal, deg | sagittal, deg | axial, deg "
+       "|\n"
     << "|---|---|---|---|---|---|---|---|\n";
   char cell[64];
   for (int v = 0; v <= kNumVertebrae; ++v) {
     t << "| " << (v == kNumVertebrae ? std::string("All") : LevelName(v)) << " |";
     for (int q = 0; q < 7; ++q) {
       const double scale = q < 4 ? 1e3 : units::RadToDeg(1.0);
-      std::snprintf(cell, sizeof cell, " %.2f (%.2f) |", stats[v][q].Mean() * scale, stats[v][q].Sd() * scale);
+      std::snprintf(cell, sizeof cell, " %.2f (%.2f) |", stats[v][q].Mean() * scale,
+                    stats[v][q].Sd() * scale);
       t << cell;
     }
     t << "\n";
   }
-  t << "| Paper, Table 3, All | 10.7 (4.2) | 4.39 (3.13) | 8.49 (5.13) | 1.84 (1.45) | 4.57 (4.53) | 2.57 (2.77) | "
+  t << "| Paper, Table 3, All | 10.7 (4.2) | 4.39 (3.13) | 8.49 (5.13) | 1.84 (1.45) | 4.57 (4.53) "
+       "| 2.57 (2.77) | "
        "5.60 (4.38) |\n";
   std::printf("%s", t.str().c_str());
   std::ofstream(std::string(LIBSPINE_BINARY_DIR) + "/validation_ik_table3.md") << t.str();

@@ -32,7 +32,8 @@ constexpr int kCohortSize = 30;
 constexpr uint64_t kFirstSeed = 5000;
 
 TEST(Validation, PersonalisationReproducesTable2OfPetit2004) {
-  Stat standing[3], measured[2][3], initial[2][3], personalised[2][3], amplitude[2], cost_before[2], cost_after[2];
+  Stat standing[3], measured[2][3], initial[2][3], personalised[2][3], amplitude[2], cost_before[2],
+      cost_after[2];
   int flexible[3] = {}, nominal[3] = {}, rigid[3] = {}, determined[3] = {};
   const double deg2 = units::RadToDeg(1.0) * units::RadToDeg(1.0);
   for (int i = 0; i < kCohortSize; ++i) {
@@ -66,35 +67,41 @@ TEST(Validation, PersonalisationReproducesTable2OfPetit2004) {
     }
   }
   // The paper's Table 2, mean (SD), degrees and degrees^2.
-  const char* paper[3][7] = {{"21 (12)", "16 (9)", "26 (11)", "19 (9)", "17 (10)", "20 (9)", "22 (9)"},
-                             {"43 (9)", "48 (6)", "34 (8)", "44 (6)", "47 (9)", "38 (8)", "35 (8)"},
-                             {"29 (8)", "16 (9)", "32 (10)", "17 (6)", "20 (7)", "34 (9)", "33 (10)"}};
+  const char* paper[3][7] = {
+      {"21 (12)", "16 (9)", "26 (11)", "19 (9)", "17 (10)", "20 (9)", "22 (9)"},
+      {"43 (9)", "48 (6)", "34 (8)", "44 (6)", "47 (9)", "38 (8)", "35 (8)"},
+      {"29 (8)", "16 (9)", "32 (10)", "17 (6)", "20 (7)", "34 (9)", "33 (10)"}};
   const char* names[3] = {"left thoracic", "right thoracic", "left lumbar"};
   std::ostringstream t;
   t << "Phantom cohort of " << kCohortSize << " patients (seeds " << kFirstSeed << ".."
-    << kFirstSeed + kCohortSize - 1 << "), sequential protocol. Each cell: this cohort / Petit 2004.\n\n"
+    << kFirstSeed + kCohortSize - 1
+    << "), sequential protocol. Each cell: this cohort / Petit 2004.\n\n"
     << "| Ferguson angle, deg | standing | bending left | bending right | simulated left initial | "
        "left personalised | simulated right initial | right personalised |\n"
     << "|---|---|---|---|---|---|---|---|\n";
   for (int k = 0; k < 3; ++k) {
-    t << "| " << names[k] << " | " << standing[k].Show() << " / " << paper[k][0] << " | " << measured[0][k].Show()
-      << " / " << paper[k][1] << " | " << measured[1][k].Show() << " / " << paper[k][2] << " | "
-      << initial[0][k].Show() << " / " << paper[k][3] << " | " << personalised[0][k].Show() << " / "
-      << paper[k][4] << " | " << initial[1][k].Show() << " / " << paper[k][5] << " | "
-      << personalised[1][k].Show() << " / " << paper[k][6] << " |\n";
+    t << "| " << names[k] << " | " << standing[k].Show() << " / " << paper[k][0] << " | "
+      << measured[0][k].Show() << " / " << paper[k][1] << " | " << measured[1][k].Show() << " / "
+      << paper[k][2] << " | " << initial[0][k].Show() << " / " << paper[k][3] << " | "
+      << personalised[0][k].Show() << " / " << paper[k][4] << " | " << initial[1][k].Show() << " / "
+      << paper[k][5] << " | " << personalised[1][k].Show() << " / " << paper[k][6] << " |\n";
   }
-  t << "| bending amplitude, deg | | " << amplitude[0].Show() << " / 18 (7) | " << amplitude[1].Show()
-    << " / 16 (6) | | | | |\n";
-  t << "| cost omega, deg^2 | | | | " << cost_before[0].Show() << " / 64 (54) | " << cost_after[0].Show()
-    << " / 58 (43) | " << cost_before[1].Show() << " / 104 (92) | " << cost_after[1].Show() << " / 52 (37) |\n\n";
-  t << "| segment | flexible | nominal | rigid | well determined (1.8 deg noise) |\n|---|---|---|---|---|\n";
+  t << "| bending amplitude, deg | | " << amplitude[0].Show() << " / 18 (7) | "
+    << amplitude[1].Show() << " / 16 (6) | | | | |\n";
+  t << "| cost omega, deg^2 | | | | " << cost_before[0].Show() << " / 64 (54) | "
+    << cost_after[0].Show() << " / 58 (43) | " << cost_before[1].Show() << " / 104 (92) | "
+    << cost_after[1].Show() << " / 52 (37) |\n\n";
+  t << "| segment | flexible | nominal | rigid | well determined (1.8 deg noise) "
+       "|\n|---|---|---|---|---|\n";
   for (int k = 0; k < 3; ++k) {
-    t << "| " << names[k] << " | " << flexible[k] << " | " << nominal[k] << " | " << rigid[k] << " | "
-      << determined[k] << " |\n";
+    t << "| " << names[k] << " | " << flexible[k] << " | " << nominal[k] << " | " << rigid[k]
+      << " | " << determined[k] << " |\n";
   }
   std::printf("%s", t.str().c_str());
-  std::ofstream(std::string(LIBSPINE_BINARY_DIR) + "/validation_personalisation_table2.md") << t.str();
-  EXPECT_LT(cost_after[0].Mean() + cost_after[1].Mean(), cost_before[0].Mean() + cost_before[1].Mean());
+  std::ofstream(std::string(LIBSPINE_BINARY_DIR) + "/validation_personalisation_table2.md")
+      << t.str();
+  EXPECT_LT(cost_after[0].Mean() + cost_after[1].Mean(),
+            cost_before[0].Mean() + cost_before[1].Mean());
   EXPECT_LT(cost_after[0].Mean(), cost_before[0].Mean());
   EXPECT_LT(cost_after[1].Mean(), cost_before[1].Mean());
 }

@@ -34,7 +34,8 @@ TEST(VertebralFrame, WorkedExampleOfDocs) {
 }
 
 TEST(VertebralFrame, SwappedPediclesAreRefused) {
-  const VertebraLandmarks good = LandmarksFromFrame(Eigen::Isometry3d::Identity(), testing::Morphometry()[3]);
+  const VertebraLandmarks good =
+      LandmarksFromFrame(Eigen::Isometry3d::Identity(), testing::Morphometry()[3]);
   VertebraLandmarks bad = good;
   std::swap(bad.pedicle_left_superior, bad.pedicle_right_superior);
   std::swap(bad.pedicle_left_inferior, bad.pedicle_right_inferior);

@@ -13,8 +13,9 @@
 #include "version.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Simulate supine lateral bending of a patient's flexible multibody spine "
-               "(Petit et al. 2004) to the measured bending amplitude."};
+  CLI::App app{
+      "Simulate supine lateral bending of a patient's flexible multibody spine "
+      "(Petit et al. 2004) to the measured bending amplitude."};
   app.set_version_flag("--version", spine::Version());
   std::string patient_dir, side_name, out_dir;
   std::optional<double> amplitude_deg;
@@ -36,7 +37,8 @@ int main(int argc, char** argv) {
     std::optional<double> target;
     if (amplitude_deg) target = spine::units::DegToRad(*amplitude_deg);
     const spine::BendingReport report = spine::RunBendStep(inputs, side, target, out_dir, snapshot);
-    std::cerr << "spine-bend: " << inputs.patient.id << " " << side_name << ": " << report.summary.message << "\n";
+    std::cerr << "spine-bend: " << inputs.patient.id << " " << side_name << ": "
+              << report.summary.message << "\n";
     return report.summary.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }

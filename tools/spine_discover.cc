@@ -12,14 +12,16 @@
 #include "version.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Find the missing effect: held-out comparison of the flexible multibody model with candidate "
-               "extensions on the patient's bending radiographs (docs/discovery.md)."};
+  CLI::App app{
+      "Find the missing effect: held-out comparison of the flexible multibody model with candidate "
+      "extensions on the patient's bending radiographs (docs/discovery.md)."};
   app.set_version_flag("--version", spine::Version());
   std::string patient_dir, out_dir, protocol = "folds";
   bool snapshot = false;
   app.add_option("patient", patient_dir, "Patient folder (holding patient.json)")->required();
   app.add_option("--out", out_dir, "Output folder (written whole or not at all)")->required();
-  app.add_option("--protocol", protocol, "Held-out protocol: folds (across observables) or side-swap")
+  app.add_option("--protocol", protocol,
+                 "Held-out protocol: folds (across observables) or side-swap")
       ->check(CLI::IsMember({"folds", "side-swap"}));
   app.add_flag("--snapshot", snapshot, "Also write residuals.png");
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
@@ -28,7 +30,8 @@ int main(int argc, char** argv) {
     spine::DiscoveryOptions options;
     options.protocol = protocol == "side-swap" ? spine::HoldOutProtocol::kSideSwap
                                                : spine::HoldOutProtocol::kObservableFolds;
-    const spine::DiscoveryResult result = spine::RunDiscoverStep(inputs, options, out_dir, snapshot);
+    const spine::DiscoveryResult result =
+        spine::RunDiscoverStep(inputs, options, out_dir, snapshot);
     std::cerr << "spine-discover: " << inputs.patient.id << ": " << result.message << "\n";
     return result.status == spine::DiscoveryStatus::kCompleted ? spine::tools::kExitOk
                                                                : spine::tools::kExitFailure;

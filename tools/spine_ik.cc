@@ -32,7 +32,8 @@ std::string JoinNames(const std::vector<std::string>& names) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Solve the avatar's marker inverse kinematics (equation 1) for every frame of a TRC trial."};
+  CLI::App app{
+      "Solve the avatar's marker inverse kinematics (equation 1) for every frame of a TRC trial."};
   app.set_version_flag("--version", spine::Version());
   std::string avatar_path, trc_path, out_dir;
   std::vector<std::string> excluded;
@@ -52,8 +53,9 @@ int main(int argc, char** argv) {
     options.ik = avatar.ik_options;
     for (const std::string& name : excluded) {
       if (!model.FindMarker(name)) {
-        throw spine::InputError("--exclude", name, "no such avatar marker (avatar has " +
-                                                       std::to_string(model.num_markers()) + " markers)");
+        throw spine::InputError("--exclude", name,
+                                "no such avatar marker (avatar has " +
+                                    std::to_string(model.num_markers()) + " markers)");
       }
       options.ik.excluded_markers.push_back(name);
     }
@@ -69,13 +71,15 @@ int main(int argc, char** argv) {
                 << JoinNames(r.trial_markers_unused) << "\n";
     }
     if (!r.model_markers_absent.empty()) {
-      std::cerr << "spine-ik: warning: avatar markers absent from the trial (missing in every frame): "
-                << JoinNames(r.model_markers_absent) << "\n";
+      std::cerr
+          << "spine-ik: warning: avatar markers absent from the trial (missing in every frame): "
+          << JoinNames(r.model_markers_absent) << "\n";
     }
     for (std::size_t f = 0; f < r.frames.size(); ++f) {
       if (r.frames[f].IsSolutionUsable()) continue;
       std::cerr << "spine-ik: frame " << trial.frame_numbers[f] << ": "
-                << spine::IkFrameStatusName(r.frames[f].status) << ": " << r.frames[f].message << "\n";
+                << spine::IkFrameStatusName(r.frames[f].status) << ": " << r.frames[f].message
+                << "\n";
     }
 
     spine::OutputDirectory out(out_dir);
@@ -98,8 +102,9 @@ int main(int argc, char** argv) {
       out.WriteFile("marker_rms.png", spine::EncodePng(png.image));
     }
     out.Commit();
-    std::cerr << "spine-ik: " << r.message << "; mean marker RMS " << spine::units::MToMm(run.mean_rms_m)
-              << " mm; " << run.frames_per_second << " frames/s\n";
+    std::cerr << "spine-ik: " << r.message << "; mean marker RMS "
+              << spine::units::MToMm(run.mean_rms_m) << " mm; " << run.frames_per_second
+              << " frames/s\n";
     return r.num_converged > 0 ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }

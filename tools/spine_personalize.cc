@@ -12,8 +12,9 @@
 #include "version.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Personalise the frontal stiffness factors alpha of the scoliotic segments to the "
-               "left/right bending radiographs (Petit et al. 2004), with Ipopt."};
+  CLI::App app{
+      "Personalise the frontal stiffness factors alpha of the scoliotic segments to the "
+      "left/right bending radiographs (Petit et al. 2004), with Ipopt."};
   app.set_version_flag("--version", spine::Version());
   std::string patient_dir, out_dir, protocol = "sequential";
   std::string stiffness_path = spine::DefaultStiffnessTablePath();

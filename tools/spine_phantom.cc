@@ -14,13 +14,13 @@
 #include "io/patient_json.h"
 #include "io/phantom_json.h"
 #include "io/phantom_scan_json.h"
+#include "io/tables.h"
 #include "io/units.h"
 #include "mesh/mesh_io.h"
 #include "mesh/vertebra_template.h"
+#include "phantom/example_patient.h"
 #include "phantom/marker_protocol.h"
 #include "phantom/marker_trial.h"
-#include "io/tables.h"
-#include "phantom/example_patient.h"
 #include "phantom/phantom_patient.h"
 #include "tool_common.h"
 #include "version.h"
@@ -61,29 +61,36 @@ int main(int argc, char** argv) {
   cohort->add_option("--seed", seed, "Seed of the first patient (patient i uses seed + i)");
   cohort->add_option("--out", out_dir, "Cohort folder to write")->required();
   CLI::App* templates = app.add_subcommand(
-      "templates", "Template meshes of T1..L5 (each in its vertebral frame) and of the example pelvis, mm");
+      "templates",
+      "Template meshes of T1..L5 (each in its vertebral frame) and of the example pelvis, mm");
   double spacing_mm = 2.0;
-  templates->add_option("--out", out_dir, "Folder to write (T1.stl .. L5.stl, pelvis.stl)")->required();
+  templates->add_option("--out", out_dir, "Folder to write (T1.stl .. L5.stl, pelvis.stl)")
+      ->required();
   templates->add_option("--spacing", spacing_mm, "Sampling step of the implicit surface, mm")
       ->check(CLI::Range(0.5, 5.0));
-  CLI::App* example = app.add_subcommand("example", "The deterministic Table 2 means patient (no truth)");
+  CLI::App* example =
+      app.add_subcommand("example", "The deterministic Table 2 means patient (no truth)");
   example->add_option("--out", out_dir, "Patient folder to write")->required();
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-phantom", [&]() {
-    const spine::StiffnessTable stiffness = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
-    const spine::MorphometryTable morphometry = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+    const spine::StiffnessTable stiffness =
+        spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
+    const spine::MorphometryTable morphometry =
+        spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
     if (templates->parsed()) {
       spine::OutputDirectory out(out_dir);
       spine::TemplateMeshOptions mesh_options;
       mesh_options.grid_spacing_m = spine::units::MmToM(spacing_mm);
       for (spine::Level v = 0; v < spine::kNumVertebrae; ++v) {
-        const spine::TriangleMesh mesh = spine::GenerateVertebraTemplate(v, morphometry[v], mesh_options);
-        spine::WriteMesh(mesh, out.PathOf(spine::LevelName(v) + ".stl"), spine::MeshFileFormat::kStlBinary, 1e-3);
+        const spine::TriangleMesh mesh =
+            spine::GenerateVertebraTemplate(v, morphometry[v], mesh_options);
+        spine::WriteMesh(mesh, out.PathOf(spine::LevelName(v) + ".stl"),
+                         spine::MeshFileFormat::kStlBinary, 1e-3);
       }
       spine::PelvisTemplateOptions pelvis_options;
       pelvis_options.grid_spacing_m = 2.0 * mesh_options.grid_spacing_m;
-      const spine::TriangleMesh pelvis =
-          spine::GeneratePelvisTemplate(spine::MakeExamplePatient(morphometry).pelvis, pelvis_options);
+      const spine::TriangleMesh pelvis = spine::GeneratePelvisTemplate(
+          spine::MakeExamplePatient(morphometry).pelvis, pelvis_options);
       spine::WriteMesh(pelvis, out.PathOf("pelvis.stl"), spine::MeshFileFormat::kStlBinary, 1e-3);
       out.Commit();
       return spine::tools::kExitOk;
@@ -95,7 +102,8 @@ int main(int argc, char** argv) {
       return spine::tools::kExitOk;
     }
     spine::PhantomOptions options;
-    for (const std::string& name : effects) options.effects.push_back(*spine::ParseHiddenEffect(name));
+    for (const std::string& name : effects)
+      options.effects.push_back(*spine::ParseHiddenEffect(name));
     if (patient->parsed()) {
       options.seed = seed;
       spine::Phantom phantom = spine::MakePhantom(options, stiffness, morphometry);
@@ -112,7 +120,8 @@ int main(int argc, char** argv) {
       options.seed = seed + static_cast<uint64_t>(i);
       try {
         const spine::Phantom phantom = spine::MakePhantom(options, stiffness, morphometry);
-        spine::WritePhantom(phantom, out.PathOf(phantom.patient.id), spine::Version(), WithScan(phantom, morphometry));
+        spine::WritePhantom(phantom, out.PathOf(phantom.patient.id), spine::Version(),
+                            WithScan(phantom, morphometry));
         manifest << phantom.patient.id << ',' << phantom.patient.id << ',' << options.seed << '\n';
       } catch (const std::runtime_error& e) {
         ++failed;
@@ -121,7 +130,8 @@ int main(int argc, char** argv) {
     }
     out.WriteFile("manifest.csv", manifest.str());
     out.Commit();
-    std::cerr << "spine-phantom: " << (count - failed) << " patients written, " << failed << " failed\n";
+    std::cerr << "spine-phantom: " << (count - failed) << " patients written, " << failed
+              << " failed\n";
     return failed == 0 ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }

@@ -5,8 +5,8 @@
 
 #include <iostream>
 
-#include "io/tables.h"
 #include "io/bend_result_poses.h"
+#include "io/tables.h"
 #include "rendering/offscreen_renderer.h"
 #include "rendering/png_writer.h"
 #include "rendering/spine_scene.h"

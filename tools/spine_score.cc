@@ -18,28 +18,34 @@
 #include "version.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Score predicted vertebra poses against a reference (positions, ISB orientations, "
-               "point-to-surface distances), as Tables 2 and 3 of the 2023 multimodal paper."};
+  CLI::App app{
+      "Score predicted vertebra poses against a reference (positions, ISB orientations, "
+      "point-to-surface distances), as Tables 2 and 3 of the 2023 multimodal paper."};
   app.set_version_flag("--version", spine::Version());
   std::string prediction_path, reference_path, out_dir, side;
   std::string morphometry_path = spine::DefaultMorphometryPath();
   double mesh_spacing_mm = 1.0;
   bool no_shape = false;
-  app.add_option("prediction", prediction_path,
-                 "Predicted poses: a spine-bend result folder (or its result.json), or a phantom truth")
+  app.add_option(
+         "prediction", prediction_path,
+         "Predicted poses: a spine-bend result folder (or its result.json), or a phantom truth")
       ->required();
   app.add_option("--reference", reference_path,
-                 "Reference poses: a phantom patient folder (truth/truth.json), truth.json, or a spine-bend result")
+                 "Reference poses: a phantom patient folder (truth/truth.json), truth.json, or a "
+                 "spine-bend result")
       ->required();
   app.add_option("--out", out_dir, "Output folder (written whole or not at all)")->required();
-  app.add_option("--side", side, "Bending side (default: the prediction's, for a spine-bend result)")
+  app.add_option("--side", side,
+                 "Bending side (default: the prediction's, for a spine-bend result)")
       ->check(CLI::IsMember({"left", "right"}));
-  app.add_option("--morphometry", morphometry_path, "Vertebral dimensions CSV for the template meshes");
+  app.add_option("--morphometry", morphometry_path,
+                 "Vertebral dimensions CSV for the template meshes");
   app.add_option("--mesh-spacing", mesh_spacing_mm, "Template mesh sampling step, mm (default 1)")
       ->check(CLI::Range(0.25, 5.0));
   app.add_flag("--no-shape", no_shape, "Skip the template meshes' point-to-surface distances");
   bool snapshot = false;
-  app.add_flag("--snapshot", snapshot, "Also write positions.png (predicted vs reference, coronal and sagittal)");
+  app.add_flag("--snapshot", snapshot,
+               "Also write positions.png (predicted vs reference, coronal and sagittal)");
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-score", [&]() {
     const spine::ScorePoses prediction = spine::ReadScorePoses(prediction_path, side);
@@ -53,7 +59,8 @@ int main(int argc, char** argv) {
     }
     spine::SpineScoreOptions options;
     options.point_to_surface = !no_shape;
-    const spine::SpineScore score = spine::ScoreSpinePose(prediction.pose, reference.pose, meshes_V, options);
+    const spine::SpineScore score =
+        spine::ScoreSpinePose(prediction.pose, reference.pose, meshes_V, options);
     if (score.status != spine::ScoreStatus::kOk) {
       std::cerr << "spine-score: failed: " << score.message << "\n";
       return spine::tools::kExitFailure;
@@ -63,14 +70,16 @@ int main(int argc, char** argv) {
     out.WriteFile("vertebrae.csv", spine::ScoreToCsv(score));
     out.WriteFile("table.md", spine::ScoreToMarkdown(score, prediction, reference));
     if (snapshot) {
-      for (const auto& png : spine::RenderPositionPlots(prediction.pose, reference.pose, "PREDICTED", "REFERENCE")) {
+      for (const auto& png :
+           spine::RenderPositionPlots(prediction.pose, reference.pose, "PREDICTED", "REFERENCE")) {
         out.WriteFile(png.file_name, png.png);
       }
     }
     out.Commit();
     const spine::ScoreTableRow& all = score.table.back();
-    std::cerr << "spine-score: " << prediction.side << ": 3D " << spine::units::MToMm(all.cells[0].mae)
-              << " mm, coronal " << spine::units::RadToDeg(all.cells[4].mae) << " deg, sagittal "
+    std::cerr << "spine-score: " << prediction.side << ": 3D "
+              << spine::units::MToMm(all.cells[0].mae) << " mm, coronal "
+              << spine::units::RadToDeg(all.cells[4].mae) << " deg, sagittal "
               << spine::units::RadToDeg(all.cells[5].mae) << " deg, axial "
               << spine::units::RadToDeg(all.cells[6].mae) << " deg\n";
     return spine::tools::kExitOk;

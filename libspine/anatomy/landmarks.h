@@ -23,11 +23,11 @@ struct VertebraLandmarks {
 
 /// Pelvis landmarks, global frame, metres.
 struct PelvisLandmarks {
-  Eigen::Vector3d iliac_crest_left;   ///< superior tip of the left iliac crest
-  Eigen::Vector3d iliac_crest_right;  ///< superior tip of the right iliac crest
+  Eigen::Vector3d iliac_crest_left;       ///< superior tip of the left iliac crest
+  Eigen::Vector3d iliac_crest_right;      ///< superior tip of the right iliac crest
   Eigen::Vector3d sacral_plateau_centre;  ///< centre of the S1 superior endplate
-  Eigen::Vector3d acetabulum_left;    ///< left hip joint centre
-  Eigen::Vector3d acetabulum_right;   ///< right hip joint centre
+  Eigen::Vector3d acetabulum_left;        ///< left hip joint centre
+  Eigen::Vector3d acetabulum_right;       ///< right hip joint centre
 };
 
 using SpineLandmarks = std::array<VertebraLandmarks, kNumVertebrae>;

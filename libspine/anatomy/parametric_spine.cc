@@ -41,8 +41,8 @@ Eigen::Matrix3d Orientation(double frontal, double sagittal, double axial) {
 }
 
 std::array<Eigen::Isometry3d, kNumVertebrae> Integrate(const Profile& p, double frontal0,
-                                                       double sagittal0,
-                                                       const MorphometryTable& m, double scale) {
+                                                       double sagittal0, const MorphometryTable& m,
+                                                       double scale) {
   std::array<Eigen::Isometry3d, kNumVertebrae> X;
   double frontal = frontal0;
   double sagittal = sagittal0;
@@ -55,7 +55,8 @@ std::array<Eigen::Isometry3d, kNumVertebrae> Integrate(const Profile& p, double 
     X[v] = Eigen::Isometry3d::Identity();
     X[v].linear() = Orientation(frontal, sagittal, p.axial[v]);
     const Eigen::Vector3d t = (X[v].linear().col(2) + X[v + 1].linear().col(2)).normalized();
-    const double step = scale * (0.5 * (m[v].body_height_m + m[v + 1].body_height_m) + m[v].disc_height_below_m);
+    const double step =
+        scale * (0.5 * (m[v].body_height_m + m[v + 1].body_height_m) + m[v].disc_height_below_m);
     X[v].translation() = X[v + 1].translation() + step * t;
   }
   return X;
@@ -65,7 +66,9 @@ std::array<Eigen::Isometry3d, kNumVertebrae> Integrate(const Profile& p, double 
 
 VertebraLandmarks LandmarksFromFrame(const Eigen::Isometry3d& X, const VertebraDimensions& d) {
   VertebraLandmarks lm;
-  auto at = [&](double x, double y, double z) -> Eigen::Vector3d { return X * Eigen::Vector3d(x, y, z); };
+  auto at = [&](double x, double y, double z) -> Eigen::Vector3d {
+    return X * Eigen::Vector3d(x, y, z);
+  };
   const double h = d.body_height_m;
   lm.superior_endplate_centre = at(0, 0, 0.5 * h);
   lm.inferior_endplate_centre = at(0, 0, -0.5 * h);
@@ -81,7 +84,8 @@ VertebraLandmarks LandmarksFromFrame(const Eigen::Isometry3d& X, const VertebraD
   return lm;
 }
 
-Patient GenerateParametricSpine(const ParametricSpineSpec& spec, const MorphometryTable& morphometry) {
+Patient GenerateParametricSpine(const ParametricSpineSpec& spec,
+                                const MorphometryTable& morphometry) {
   if (!(spec.size_scale > 0.0)) throw std::invalid_argument("size_scale must be positive");
   Profile profile;
   Patient patient;

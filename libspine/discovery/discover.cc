@@ -39,8 +39,8 @@ std::vector<int> RowFolds(const std::vector<ObservableLabel>& labels) {
 // 0.5 mm landmark noise, is common to both sides and cancels).
 struct CombinedRow {
   ObservableLabel label;
-  Side side = Side::kLeft;  // kLeft for paired rows
-  int fold = 0;             // observable fold (-1: always fitted)
+  Side side = Side::kLeft;    // kLeft for paired rows
+  int fold = 0;               // observable fold (-1: always fitted)
   int left = -1, right = -1;  // rows of each side used (-1: unused)
   bool paired() const { return left >= 0 && right >= 0; }
 };
@@ -115,8 +115,9 @@ double CombinedValue(const CombinedRow& c, const Eigen::VectorXd r[2], const Eig
 }
 
 // All combined rows at u (normalised residuals) and their Jacobian.
-bool CombinedResiduals(VariantModel& variant, const std::vector<CombinedRow>& rows, const std::vector<bool>& use,
-                       const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+bool CombinedResiduals(VariantModel& variant, const std::vector<CombinedRow>& rows,
+                       const std::vector<bool>& use, const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                       Eigen::MatrixXd* J) {
   bool needs[2] = {false, false};
   for (size_t i = 0; i < rows.size(); ++i) {
     if (!use[i]) continue;
@@ -126,7 +127,8 @@ bool CombinedResiduals(VariantModel& variant, const std::vector<CombinedRow>& ro
   Eigen::VectorXd rs[2];
   Eigen::MatrixXd Js[2];
   for (int s = 0; s < 2; ++s) {
-    if (needs[s] && !variant.Evaluate(s == 0 ? Side::kLeft : Side::kRight, u, &rs[s], J ? &Js[s] : nullptr)) {
+    if (needs[s] &&
+        !variant.Evaluate(s == 0 ? Side::kLeft : Side::kRight, u, &rs[s], J ? &Js[s] : nullptr)) {
       return false;
     }
   }
@@ -207,23 +209,26 @@ void Whiten(const Eigen::LLT<Eigen::MatrixXd>& llt, Eigen::VectorXd* r, Eigen::M
   if (J) llt.matrixL().solveInPlace(*J);
 }
 
-Evaluation Evaluate(const SpineModel& model, const Patient& patient, const std::vector<const Effect*>& effects,
-                    const DiscoveryOptions& options, const std::vector<CombinedRow>& rows, const Whitening& w) {
+Evaluation Evaluate(const SpineModel& model, const Patient& patient,
+                    const std::vector<const Effect*>& effects, const DiscoveryOptions& options,
+                    const std::vector<CombinedRow>& rows, const Whitening& w) {
   Evaluation e;
   Tally t;
   VariantModel variant(model, patient, effects, options.noise);
   for (const Whitening::Fold& fold : w.folds) {
-    const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                   Eigen::MatrixXd* J) {
       if (!CombinedResiduals(variant, rows, fold.train, u, r, J)) return false;
       Whiten(fold.train_llt, r, J);
       return true;
     };
-    const LeastSquaresSummary fit =
-        SolveBoundedLeastSquares(f, variant.Initial(), variant.Lower(), variant.Upper(), LeastSquaresOptions{});
+    const LeastSquaresSummary fit = SolveBoundedLeastSquares(
+        f, variant.Initial(), variant.Lower(), variant.Upper(), LeastSquaresOptions{});
     Eigen::VectorXd r;
     if (!CombinedResiduals(variant, rows, fold.held, fit.u, &r, nullptr)) return e;
     const std::vector<int> idx = Selected(fold.held);
-    for (size_t k = 0; k < idx.size(); ++k) Accumulate(rows[idx[k]], r[static_cast<int>(k)], &e, &t);
+    for (size_t k = 0; k < idx.size(); ++k)
+      Accumulate(rows[idx[k]], r[static_cast<int>(k)], &e, &t);
     Eigen::VectorXd white = r;
     Whiten(fold.held_llt, &white, nullptr);
     e.gap.chi2 += white.squaredNorm();
@@ -243,20 +248,22 @@ Evaluation Evaluate(const SpineModel& model, const Patient& patient, const std::
 // landmarks perturbed by the reconstruction's landmark SD (the model's own
 // geometry is uncertain: 0.5 mm on the pedicles tilts a vertebral frame by
 // 2-3 deg, and the coupled stiffness follows).
-Eigen::MatrixXd CalcRowCovariance(const Patient& patient, const ModelBuilder& build, const SpineModel& model,
-                                  const std::vector<CombinedRow>& rows, const DiscoveryOptions& options) {
+Eigen::MatrixXd CalcRowCovariance(const Patient& patient, const ModelBuilder& build,
+                                  const SpineModel& model, const std::vector<CombinedRow>& rows,
+                                  const DiscoveryOptions& options) {
   const int n = static_cast<int>(rows.size());
   Eigen::MatrixXd covariance = Eigen::MatrixXd::Identity(n, n);
-  const bool geometry =
-      (options.landmark_sd_m > 0.0 || options.joint_offset_sd_m > 0.0) && options.geometry_samples >= 2;
+  const bool geometry = (options.landmark_sd_m > 0.0 || options.joint_offset_sd_m > 0.0) &&
+                        options.geometry_samples >= 2;
   if (!geometry && options.amplitude_sd_rad <= 0.0) return covariance;
   const std::vector<bool> all(rows.size(), true);
   VariantModel baseline(model, patient, {}, options.noise);
   const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
     return CombinedResiduals(baseline, rows, all, u, r, J);
   };
-  const Eigen::VectorXd u0 =
-      SolveBoundedLeastSquares(f, baseline.Initial(), baseline.Lower(), baseline.Upper(), LeastSquaresOptions{}).u;
+  const Eigen::VectorXd u0 = SolveBoundedLeastSquares(f, baseline.Initial(), baseline.Lower(),
+                                                      baseline.Upper(), LeastSquaresOptions{})
+                                 .u;
   // The measured amplitudes drive the simulation: their error moves every
   // prediction along dr/dA (the Jacobian columns of the amplitude offsets).
   Eigen::VectorXd r0;
@@ -279,7 +286,8 @@ Eigen::MatrixXd CalcRowCovariance(const Patient& patient, const ModelBuilder& bu
     }
     ModelOptions model_options;
     std::normal_distribution<double> offset(0.0, options.joint_offset_sd_m);
-    for (Eigen::Vector3d& o : model_options.joint_offset_G_m) o = Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+    for (Eigen::Vector3d& o : model_options.joint_offset_G_m)
+      o = Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
     try {
       const SpineModel m = build(perturbed, model_options);
       VariantModel v(m, perturbed, {}, options.noise);
@@ -293,7 +301,8 @@ Eigen::MatrixXd CalcRowCovariance(const Patient& patient, const ModelBuilder& bu
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(n);
   for (const auto& r : samples) mean += r;
   mean /= static_cast<double>(samples.size());
-  for (const auto& r : samples) covariance += (r - mean) * (r - mean).transpose() / (samples.size() - 1.0);
+  for (const auto& r : samples)
+    covariance += (r - mean) * (r - mean).transpose() / (samples.size() - 1.0);
   return covariance;
 }
 
@@ -316,12 +325,14 @@ std::string DiscoveryStatusName(DiscoveryStatus s) {
 bool DiscoveryOptions::IsValid(std::string* error) const {
   if (!(penalty_per_parameter >= 0.0) || !(min_relative_gain >= 0.0 && min_relative_gain < 1.0) ||
       max_effects < 0 || !(noise.ferguson_sd_rad > 0.0) || !(noise.midpoint_sd_m > 0.0) ||
-      !(noise.reconstruction_angle_sd_rad > 0.0) || !(noise.marker_sd_m > 0.0) || !(landmark_sd_m >= 0.0) ||
-      !(amplitude_sd_rad >= 0.0) || !(joint_offset_sd_m >= 0.0) ||
+      !(noise.reconstruction_angle_sd_rad > 0.0) || !(noise.marker_sd_m > 0.0) ||
+      !(landmark_sd_m >= 0.0) || !(amplitude_sd_rad >= 0.0) || !(joint_offset_sd_m >= 0.0) ||
       geometry_samples < 0) {
     if (error) {
-      *error = "penalty >= 0, 0 <= min_relative_gain < 1, max_effects >= 0, noise SDs > 0, landmark_sd_m >= 0, "
-               "geometry_samples >= 0";
+      *error =
+          "penalty >= 0, 0 <= min_relative_gain < 1, max_effects >= 0, noise SDs > 0, "
+          "landmark_sd_m >= 0, "
+          "geometry_samples >= 0";
     }
     return false;
   }
@@ -345,14 +356,17 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
   std::vector<CombinedRow> rows;
   {
     const VariantModel nominal(model, patient, {}, options.noise);
-    const std::vector<ObservableLabel> labels[2] = {nominal.Labels(Side::kLeft), nominal.Labels(Side::kRight)};
+    const std::vector<ObservableLabel> labels[2] = {nominal.Labels(Side::kLeft),
+                                                    nominal.Labels(Side::kRight)};
     rows = CombineRows(labels);
   }
-  const Whitening w = MakeWhitening(rows, CalcRowCovariance(patient, build, model, rows, options), options.protocol);
+  const Whitening w = MakeWhitening(rows, CalcRowCovariance(patient, build, model, rows, options),
+                                    options.protocol);
   std::vector<std::unique_ptr<Effect>> library;
   for (auto& effect : CandidateEffects()) {
     const auto& ex = options.excluded_candidates;
-    if (std::find(ex.begin(), ex.end(), effect->Name()) == ex.end()) library.push_back(std::move(effect));
+    if (std::find(ex.begin(), ex.end(), effect->Name()) == ex.end())
+      library.push_back(std::move(effect));
   }
   std::vector<const Effect*> active;
   Evaluation current = Evaluate(model, patient, active, options, rows, w);
@@ -368,8 +382,8 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
     // Overdispersion of the current model (QAIC, Burnham & Anderson 2002):
     // when its held-out chi^2 per observation is above 1 the residuals are
     // larger than the covariance says, and a gain counts for gain / c_hat.
-    const double c_hat = std::max(
-        1.0, current.gap.observations ? current.gap.chi2 / current.gap.observations : 1.0);
+    const double c_hat =
+        std::max(1.0, current.gap.observations ? current.gap.chi2 / current.gap.observations : 1.0);
     std::vector<CandidateScore> candidates;
     const Effect* best = nullptr;
     Evaluation best_eval;
@@ -410,7 +424,8 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
     scores.push_back(best_score);
   }
   result.gap_after = current.gap;
-  const double chi2_per_obs = current.gap.observations ? current.gap.chi2 / current.gap.observations : 0.0;
+  const double chi2_per_obs =
+      current.gap.observations ? current.gap.chi2 / current.gap.observations : 0.0;
   result.unexplained_residual = chi2_per_obs > options.unexplained_chi2_per_observation;
   for (size_t i = 0; i < baseline.heldout.size() && i < current.heldout.size(); ++i) {
     ObservableResidual r = baseline.heldout[i];
@@ -421,13 +436,14 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
   // The extended model becomes the patient's model: fit it on both sides.
   VariantModel final_model(model, patient, active, options.noise);
   const std::vector<bool> all(rows.size(), true);
-  const ResidualFunction both = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+  const ResidualFunction both = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                    Eigen::MatrixXd* J) {
     if (!CombinedResiduals(final_model, rows, all, u, r, J)) return false;
     Whiten(w.all_llt, r, J);
     return true;
   };
-  const LeastSquaresSummary fit = SolveBoundedLeastSquares(both, final_model.Initial(), final_model.Lower(),
-                                                           final_model.Upper(), LeastSquaresOptions{});
+  const LeastSquaresSummary fit = SolveBoundedLeastSquares(
+      both, final_model.Initial(), final_model.Lower(), final_model.Upper(), LeastSquaresOptions{});
   result.parameter_names = final_model.ParameterNames();
   result.parameters = fit.u;
   int offset = static_cast<int>(fit.u.size());
@@ -445,15 +461,17 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
   result.status = DiscoveryStatus::kCompleted;
   std::ostringstream m;
   if (active.empty()) {
-    m << "no missing effect found: no candidate improved the held-out prediction beyond its penalty";
+    m << "no missing effect found: no candidate improved the held-out prediction beyond its "
+         "penalty";
   } else {
     m << "named";
     for (const auto& n : result.named_effects) m << " " << n.name;
   }
-  m << "; held-out midpoint RMS " << result.gap_before.midpoint_rms_mm << " -> " << result.gap_after.midpoint_rms_mm
-    << " mm, Ferguson RMS " << result.gap_before.ferguson_rms_deg << " -> " << result.gap_after.ferguson_rms_deg
-    << " deg";
-  if (result.unexplained_residual) m << "; an unexplained residual remains (chi2 per observation " << chi2_per_obs << ")";
+  m << "; held-out midpoint RMS " << result.gap_before.midpoint_rms_mm << " -> "
+    << result.gap_after.midpoint_rms_mm << " mm, Ferguson RMS "
+    << result.gap_before.ferguson_rms_deg << " -> " << result.gap_after.ferguson_rms_deg << " deg";
+  if (result.unexplained_residual)
+    m << "; an unexplained residual remains (chi2 per observation " << chi2_per_obs << ")";
   result.message = m.str();
   return result;
 }

@@ -90,12 +90,12 @@ struct DiscoveryOptions {
 struct CandidateScore {
   std::string name;
   bool applicable = false;
-  bool fitted = false;       ///< false if a fit failed
+  bool fitted = false;  ///< false if a fit failed
   double heldout_chi2 = 0.0;
-  double gain = 0.0;         ///< held-out chi^2 removed relative to the current model
+  double gain = 0.0;  ///< held-out chi^2 removed relative to the current model
   double penalty = 0.0;
-  double dispersion = 1.0;   ///< c_hat = max(1, held-out chi^2 / n of the current model)
-  double score = 0.0;        ///< gain / dispersion - penalty
+  double dispersion = 1.0;  ///< c_hat = max(1, held-out chi^2 / n of the current model)
+  double score = 0.0;       ///< gain / dispersion - penalty
 };
 
 /// One observable's residual (simulated - measured), physical units, in the

@@ -25,9 +25,9 @@ namespace spine {
 /// the effect's parameters (columns).
 struct VariantInputs {
   std::array<double, kNumJoints> level_factor;  ///< multiplies every K_j
-  double beta = 1.0;                 ///< multiplies K_yy of every unit
-  double stiffening_per_rad2 = 0.0;  ///< M = (1 + c |r|^2) K r
-  double amplitude_scale = 1.0;      ///< simulated amplitude = scale x measured
+  double beta = 1.0;                            ///< multiplies K_yy of every unit
+  double stiffening_per_rad2 = 0.0;             ///< M = (1 + c |r|^2) K r
+  double amplitude_scale = 1.0;                 ///< simulated amplitude = scale x measured
   /// Slide of the left scapula-borne marker (IsScapulaBorneMarker) per
   /// radian of signed bending amplitude (+ toward the left), in its
   /// vertebra's frame, m/rad; the right one mirrors it through the sagittal

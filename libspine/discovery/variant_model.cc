@@ -19,9 +19,13 @@ constexpr double kMinAlpha = 0.1;
 constexpr double kMaxAlpha = 10.0;
 }  // namespace
 
-VariantModel::VariantModel(const SpineModel& model, const Patient& patient, std::vector<const Effect*> effects,
-                           ObservationNoise noise)
-    : model_(model), patient_(patient), effects_(std::move(effects)), noise_(noise), simulator_(model) {
+VariantModel::VariantModel(const SpineModel& model, const Patient& patient,
+                           std::vector<const Effect*> effects, ObservationNoise noise)
+    : model_(model),
+      patient_(patient),
+      effects_(std::move(effects)),
+      noise_(noise),
+      simulator_(model) {
   std::vector<double> init, lo, hi;
   for (int k = 0; k < kNumSegmentKinds; ++k) {
     if (!model.segments[k]) continue;
@@ -72,7 +76,8 @@ std::vector<ObservableLabel> VariantModel::Labels(Side side) const {
   std::vector<ObservableLabel> labels;
   const auto& m = patient_.bending(side);
   if (!m) return labels;
-  const double deg = units::RadToDeg(noise_.ferguson_sd_rad), mm = units::MToMm(noise_.midpoint_sd_m);
+  const double deg = units::RadToDeg(noise_.ferguson_sd_rad),
+               mm = units::MToMm(noise_.midpoint_sd_m);
   for (int k = 0; k < kNumSegmentKinds; ++k) {
     if (model_.segments[k] && m->ferguson_rad[k]) {
       labels.push_back({"ferguson", SegmentName(static_cast<SegmentKind>(k)), deg, "deg"});
@@ -95,7 +100,8 @@ std::vector<ObservableLabel> VariantModel::Labels(Side side) const {
   }
   for (const MarkerRow& marker : MarkerRows(side)) {
     for (const char* axis : {".x", ".y", ".z"}) {
-      labels.push_back({"marker", marker.name + axis, units::MToMm(noise_.marker_sd_m), "mm", marker.group});
+      labels.push_back(
+          {"marker", marker.name + axis, units::MToMm(noise_.marker_sd_m), "mm", marker.group});
     }
   }
   if (noise_.amplitude_sd_rad > 0.0) {
@@ -161,7 +167,8 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
     const VertebraLandmarks& lm = patient_.vertebrae[v];
     const Eigen::Isometry3d V_G = model_.X_G_V[v].inverse();
     for (int plate = 0; plate < 2; ++plate) {
-      const Eigen::Vector3d p_V = V_G * (plate == 0 ? lm.superior_endplate_centre : lm.inferior_endplate_centre);
+      const Eigen::Vector3d p_V =
+          V_G * (plate == 0 ? lm.superior_endplate_centre : lm.inferior_endplate_centre);
       const Eigen::Vector3d p_G = b.pose.X_G_V[v] * p_V;
       const Eigen::Vector2d m = plate == 0 ? measured->endplate_midpoints[v]->superior
                                            : measured->endplate_midpoints[v]->inferior;
@@ -239,10 +246,12 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
 
   const BendingKinematics kin = simulator_.CalcKinematics(x);
   std::array<Eigen::Matrix3d, kNumJoints> G;  // R_GF J_l(r) per joint
-  for (int k = 0; k < kNumJoints; ++k) G[k] = kin.R_G_F[k] * InverseLeftJacobianSO3(x.r_F_rad[k]).inverse();
+  for (int k = 0; k < kNumJoints; ++k)
+    G[k] = kin.R_G_F[k] * InverseLeftJacobianSO3(x.r_F_rad[k]).inverse();
   auto dpoint_dtheta = [&](Level v, const Eigen::Vector3d& p_G) {
     Eigen::MatrixXd D = Eigen::MatrixXd::Zero(3, n);
-    for (int k = v; k < kNumJoints; ++k) D -= Skew(p_G - kin.p_G_J[k]) * G[k] * dx.middleRows<3>(3 * k);
+    for (int k = v; k < kNumJoints; ++k)
+      D -= Skew(p_G - kin.p_G_J[k]) * G[k] * dx.middleRows<3>(3 * k);
     return D;
   };
   // Angular velocity of vertebra v in G per unit change of each parameter.
@@ -256,10 +265,11 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
     const CurveSegment& seg = *model_.segments[static_cast<int>(kind)];
     auto frontal = [&](Level v) { return Eigen::Vector2d(kin.p_G_V[v].y(), kin.p_G_V[v].z()); };
     Eigen::Vector2d du, da, dl;
-    CalcFergusonGradient2D(frontal(seg.upper_end), frontal(seg.apex), frontal(seg.lower_end), seg.kind, &du, &da,
-                           &dl);
+    CalcFergusonGradient2D(frontal(seg.upper_end), frontal(seg.apex), frontal(seg.lower_end),
+                           seg.kind, &du, &da, &dl);
     Eigen::RowVectorXd d = Eigen::RowVectorXd::Zero(n);
-    const std::pair<Level, Eigen::Vector2d> terms[3] = {{seg.upper_end, du}, {seg.apex, da}, {seg.lower_end, dl}};
+    const std::pair<Level, Eigen::Vector2d> terms[3] = {
+        {seg.upper_end, du}, {seg.apex, da}, {seg.lower_end, dl}};
     for (const auto& [level, g] : terms) {
       const Eigen::MatrixXd D = dpoint_dtheta(level, kin.p_G_V[level]);
       d += g.x() * D.row(1) + g.y() * D.row(2);
@@ -275,7 +285,8 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
   for (const auto& [r_row, v] : orientation_rows) {
     // Log(Exp(w dt) Exp(e)) = e + J_l^-1(e) w dt.
     const Eigen::Vector3d e = residual->segment<3>(r_row) * noise_.reconstruction_angle_sd_rad;
-    jacobian->middleRows(r_row, 3) = InverseLeftJacobianSO3(e) * dangle_dtheta(v) / noise_.reconstruction_angle_sd_rad;
+    jacobian->middleRows(r_row, 3) =
+        InverseLeftJacobianSO3(e) * dangle_dtheta(v) / noise_.reconstruction_angle_sd_rad;
   }
   for (size_t i = 0; i < markers.size(); ++i) {
     const MarkerRow& marker = markers[i];
@@ -301,7 +312,8 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
 }
 
 VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Patient*>& patients,
-                           const std::vector<const Effect*>& effects, const ObservationNoise& noise) {
+                           const std::vector<const Effect*>& effects,
+                           const ObservationNoise& noise) {
   VariantFit result;
   if (patients.empty()) {
     result.message = "no patient";
@@ -338,8 +350,8 @@ VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Pati
     return true;
   };
   const VariantModel& first = *variants.front();
-  const LeastSquaresSummary fit =
-      SolveBoundedLeastSquares(f, first.Initial(), first.Lower(), first.Upper(), LeastSquaresOptions{});
+  const LeastSquaresSummary fit = SolveBoundedLeastSquares(f, first.Initial(), first.Lower(),
+                                                           first.Upper(), LeastSquaresOptions{});
   result.message = fit.ipopt_status;
   Eigen::VectorXd r;
   if (!fit.succeeded || !f(fit.u, &r, nullptr)) return result;

@@ -56,9 +56,9 @@ struct ObservationNoise {
 
 /// What a residual row measures.
 struct ObservableLabel {
-  std::string kind;  ///< "ferguson", "midpoint", "orientation", "marker" or "amplitude"
-  std::string name;  ///< e.g. "right_thoracic", "T7.superior.y", "T7.rotation.z"
-  double unit = 1.0;  ///< residual x unit = physical difference in deg or mm
+  std::string kind;       ///< "ferguson", "midpoint", "orientation", "marker" or "amplitude"
+  std::string name;       ///< e.g. "right_thoracic", "T7.superior.y", "T7.rotation.z"
+  double unit = 1.0;      ///< residual x unit = physical difference in deg or mm
   std::string unit_name;  ///< "deg" or "mm"
   /// Held-out group: the vertebra level of per-vertebra rows, the marker's
   /// index among the patient's standing markers for marker rows.
@@ -83,17 +83,18 @@ class VariantModel {
 
   /// Residuals of `side` at theta and their Jacobian; false if the bending
   /// could not be solved.
-  bool Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian);
+  bool Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::VectorXd* residual,
+                Eigen::MatrixXd* jacobian);
 
  private:
   /// A skin marker seen on this side's radiograph and on the standing one.
   struct MarkerRow {
     std::string name;
-    Level level;                 ///< the vertebra carrying it (name prefix)
-    int group;                   ///< index among the standing markers
-    Eigen::Vector3d p_V;         ///< standing position in the vertebra's frame
+    Level level;          ///< the vertebra carrying it (name prefix)
+    int group;            ///< index among the standing markers
+    Eigen::Vector3d p_V;  ///< standing position in the vertebra's frame
     Eigen::Vector3d p_G_measured;
-    int scapula_side;            ///< ScapulaBorneMarkerSide
+    int scapula_side;  ///< ScapulaBorneMarkerSide
   };
   std::vector<MarkerRow> MarkerRows(Side side) const;
 
@@ -125,6 +126,7 @@ struct VariantFit {
 /// amplitudes. Precondition: every patient shares `model`'s geometry and has
 /// both bending sides; `effects` outlive the call.
 VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Patient*>& patients,
-                           const std::vector<const Effect*>& effects, const ObservationNoise& noise = {});
+                           const std::vector<const Effect*>& effects,
+                           const ObservationNoise& noise = {});
 
 }  // namespace spine

@@ -150,8 +150,7 @@ class TemporalPrior : public SimTK::AssemblyCondition {
       }
       const SimTK::MobilizedBody& pelvis = matter.getMobilizedBody(pelvis_);
       const Eigen::Isometry3d X_G_P = ToEigen(pelvis.getBodyTransform(state));
-      const Eigen::Vector3d delta =
-          LogSO3(X_G_P.linear() * prior_.X_G_P.linear().transpose());
+      const Eigen::Vector3d delta = LogSO3(X_G_P.linear() * prior_.X_G_P.linear().transpose());
       put(pelvis, R_G_Pref_.transpose() * InverseLeftJacobianSO3(delta).transpose() * (c * delta),
           R_G_Pref_.transpose() * (c * (X_G_P.translation() - prior_.X_G_P.translation())));
     }
@@ -468,9 +467,9 @@ IkFrameResult AssemblerIkSolver::SolveFrame(const MarkerFrame& measured) {
   // previous solution, the internal state already holds it.
   if (s.options.warm_start) {
     bool predicted = false;
-    const AvatarPose start = s.warm.Start(s.model, measured, s.weights, s.options.lambda_m2_per_J,
-                                          s.options.predict_warm_start, &predicted,
-                                          temporal_weight);
+    const AvatarPose start =
+        s.warm.Start(s.model, measured, s.weights, s.options.lambda_m2_per_J,
+                     s.options.predict_warm_start, &predicted, temporal_weight);
     if (predicted) {
       s.SetStartPose(start);
       ++s.predicted_starts;
@@ -541,8 +540,8 @@ double AssemblerIkSolver::CheckRegularisationGradient(const AvatarPose& pose) {
   return worst;
 }
 
-double AssemblerIkSolver::CheckTemporalPriorGradient(const AvatarPose& pose, const AvatarPose& prior,
-                                                     double weight) {
+double AssemblerIkSolver::CheckTemporalPriorGradient(const AvatarPose& pose,
+                                                     const AvatarPose& prior, double weight) {
   Impl& s = *impl_;
   if (!s.temporal) throw std::logic_error("CheckTemporalPriorGradient: the temporal prior is off");
   s.SetWarmStart(pose);

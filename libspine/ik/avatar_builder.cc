@@ -55,10 +55,11 @@ void CheckSkinScan(const TriangleMesh& skin, const std::string& file) {
   if (skin.faces.cols() == 0) throw InputError(file, "faces", "the skin mesh has no faces");
   const MeshTopology topology = CalcMeshTopology(skin);
   if (!topology.IsManifold()) {
-    throw InputError(file, "faces",
-                     "the skin mesh is not manifold (" + std::to_string(topology.non_manifold_edges) +
-                         " edges shared by more than two faces, " + std::to_string(topology.non_manifold_vertices) +
-                         " non-manifold vertices)");
+    throw InputError(
+        file, "faces",
+        "the skin mesh is not manifold (" + std::to_string(topology.non_manifold_edges) +
+            " edges shared by more than two faces, " +
+            std::to_string(topology.non_manifold_vertices) + " non-manifold vertices)");
   }
   // A back from C7 to the sacrum: 0.15 .. 2 m of bounding-box diagonal.
   constexpr double kMinBackDiagonal_m = 0.15, kMaxBackDiagonal_m = 2.0;
@@ -135,7 +136,8 @@ AvatarBuildResult BuildAvatar(const Patient& patient, const AvatarStiffnessTable
 
   // Errors per marker.
   const std::vector<Eigen::Vector3d> before = model_scan.CalcMarkerPositions(X_G_B_ref);
-  const std::vector<Eigen::Vector3d> after = model_scan.CalcMarkerPositions(result.correction.X_G_B);
+  const std::vector<Eigen::Vector3d> after =
+      model_scan.CalcMarkerPositions(result.correction.X_G_B);
   const std::vector<Eigen::Vector3d> final_ref = model_final.CalcMarkerPositions(X_G_B_ref);
   std::vector<double> e_before, e_after, e_final;
   for (int i = 0; i < model_scan.num_markers(); ++i) {
@@ -161,9 +163,9 @@ AvatarBuildResult BuildAvatar(const Patient& patient, const AvatarStiffnessTable
 
   if (result.correction.IsSolutionUsable()) {
     result.status = AvatarBuildStatus::kOk;
-    result.message = "marker error " + std::to_string(units::MToMm(result.mean_before_m)) + " mm -> " +
-                     std::to_string(units::MToMm(result.mean_after_m)) + " mm (mean of " +
-                     std::to_string(result.markers.size()) + ")";
+    result.message = "marker error " + std::to_string(units::MToMm(result.mean_before_m)) +
+                     " mm -> " + std::to_string(units::MToMm(result.mean_after_m)) +
+                     " mm (mean of " + std::to_string(result.markers.size()) + ")";
   } else {
     result.status = AvatarBuildStatus::kCorrectionFailed;
     result.message = "pose correction: " + IkFrameStatusName(result.correction.status) + ": " +

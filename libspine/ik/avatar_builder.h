@@ -79,7 +79,8 @@ struct AvatarBuildResult {
   double mean_before_m = 0.0, mean_after_m = 0.0, mean_final_m = 0.0;
   double std_before_m = 0.0, std_after_m = 0.0;
   TriangleMesh skin_registered_G;  ///< scan skin after X_GS
-  TriangleMesh skin_corrected_G;   ///< the avatar's reference skin: re-posed by x' (or the registered one)
+  TriangleMesh
+      skin_corrected_G;  ///< the avatar's reference skin: re-posed by x' (or the registered one)
   /// The avatar's markers (weighted body points on the corrected skin).
   std::vector<AvatarMarker> avatar_markers;
 

@@ -14,7 +14,8 @@ IkTrialRun RunIkTrial(const AvatarModel& model, const MarkerTrial& trial,
     if (trial.FindMarker(m.name)) ++matched;
   }
   if (matched < options.min_matched_markers) {
-    throw std::invalid_argument("only " + std::to_string(matched) + " of the trial's markers match the avatar's " +
+    throw std::invalid_argument("only " + std::to_string(matched) +
+                                " of the trial's markers match the avatar's " +
                                 std::to_string(model.num_markers()) + " (at least " +
                                 std::to_string(options.min_matched_markers) + " needed)");
   }

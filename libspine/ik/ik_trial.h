@@ -23,7 +23,7 @@ struct IkTrialRun {
   IkTrialResult result;  ///< frames, counters, unmatched names
   double wall_time_s = 0.0;
   double frames_per_second = 0.0;
-  double mean_rms_m = 0.0;  ///< mean marker RMS over converged frames
+  double mean_rms_m = 0.0;   ///< mean marker RMS over converged frames
   double max_error_m = 0.0;  ///< largest marker distance over converged frames
 };
 

@@ -220,8 +220,9 @@ void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const Mar
   result->objective_m2 = result->marker_cost_m2 + lambda_m2_per_J * result->model_energy_J;
 }
 
-double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
-                       const std::vector<double>& weights, double lambda_m2_per_J) {
+double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose,
+                       const MarkerFrame& measured, const std::vector<double>& weights,
+                       double lambda_m2_per_J) {
   const AvatarBodyFrames X_G_B = model.CalcBodyFrames(pose);
   double f = lambda_m2_per_J * model.CalcEnergy(pose);
   for (int i = 0; i < model.num_markers(); ++i) {

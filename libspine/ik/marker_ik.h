@@ -7,8 +7,8 @@
 // over the pose of all 18 bodies (MarkerIkObjective documents the
 // variables), optionally plus a temporal prior toward the previous frame's
 // solution (MarkerIkOptions::temporal_sd_per_sqrt_s). Warm-started from the
-// previous frame; missing markers are skipped; a frame that cannot be solved is reported and the trial goes on.
-// See docs/ik.md.
+// previous frame; missing markers are skipped; a frame that cannot be solved is reported and the
+// trial goes on. See docs/ik.md.
 
 #include <map>
 #include <memory>
@@ -117,8 +117,8 @@ struct IkFrameResult {
   double model_energy_J = 0.0;  ///< E_model
   /// The temporal prior T at the pose (0 when off), included in objective_m2.
   double temporal_cost_m2 = 0.0;
-  double marker_rms_m = 0.0;    ///< RMS distance of the used markers (unweighted)
-  double marker_max_m = 0.0;    ///< largest distance of a used marker
+  double marker_rms_m = 0.0;  ///< RMS distance of the used markers (unweighted)
+  double marker_max_m = 0.0;  ///< largest distance of a used marker
   /// Distance per model marker, m; NaN for markers not used in this frame.
   std::vector<double> marker_error_m;
   AvatarPose pose;
@@ -160,8 +160,9 @@ void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const Mar
 
 /// f(pose) = sum_i w_i |m_i(pose) - m_i^meas|^2 + lambda E_model(pose), m^2,
 /// over the markers with a positive weight and a finite measurement.
-double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
-                       const std::vector<double>& weights, double lambda_m2_per_J);
+double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose,
+                       const MarkerFrame& measured, const std::vector<double>& weights,
+                       double lambda_m2_per_J);
 
 /// Weight c of the temporal prior for a frame n = frames_elapsed frames after
 /// the prior's pose at rate_Hz: c = 1 / sigma^2 with sigma =

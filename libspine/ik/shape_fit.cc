@@ -29,13 +29,16 @@ ShapeFitResult FitVertebraTemplates(const Patient& patient, const MorphometryTab
     }
     // The template and its landmarks in the template's own frame (= V of a
     // mean vertebra); the patient's landmarks in the patient's frame V.
-    const Eigen::Matrix3Xd template_m = Columns(LandmarksFromFrame(Eigen::Isometry3d::Identity(), morphometry[v]));
+    const Eigen::Matrix3Xd template_m =
+        Columns(LandmarksFromFrame(Eigen::Isometry3d::Identity(), morphometry[v]));
     Eigen::Matrix3Xd patient_V(3, 6);
     const Eigen::Matrix3Xd patient_G = Columns(patient.vertebrae[v]);
-    for (int i = 0; i < 6; ++i) patient_V.col(i) = X_GV.inverse() * Eigen::Vector3d(patient_G.col(i));
+    for (int i = 0; i < 6; ++i)
+      patient_V.col(i) = X_GV.inverse() * Eigen::Vector3d(patient_G.col(i));
     const SimilarityTransform T = FitSimilarity(template_m, patient_V, true);
     out.scale[v] = T.scale;
-    out.landmark_rms_m[v] = std::sqrt((T.Apply(template_m) - patient_V).colwise().squaredNorm().mean());
+    out.landmark_rms_m[v] =
+        std::sqrt((T.Apply(template_m) - patient_V).colwise().squaredNorm().mean());
     out.meshes_V[v] = Transformed(GenerateVertebraTemplate(v, morphometry[v], options), T);
   }
   return out;

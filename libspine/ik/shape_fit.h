@@ -18,8 +18,9 @@ namespace spine {
 struct ShapeFitResult {
   /// The patient's mesh of each vertebra in its body frame V, m.
   std::array<TriangleMesh, kNumVertebrae> meshes_V;
-  std::array<double, kNumVertebrae> scale{};           ///< fitted uniform scale
-  std::array<double, kNumVertebrae> landmark_rms_m{};  ///< residual of the 6 landmarks after the fit
+  std::array<double, kNumVertebrae> scale{};  ///< fitted uniform scale
+  std::array<double, kNumVertebrae>
+      landmark_rms_m{};  ///< residual of the 6 landmarks after the fit
 };
 
 /// Fits every level's template (GenerateVertebraTemplate with `options`) to

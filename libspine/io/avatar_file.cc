@@ -93,16 +93,18 @@ std::string AvatarFileToJson(const AvatarFile& avatar, const std::string& progra
   doc["program_version"] = program_version;
   doc["patient_id"] = avatar.patient_id;
   doc["units"] = {{"length", "mm"}};
-  doc["frame"] = "body frames of the avatar (docs/ik.md); reference pose = the X-ray reconstruction";
+  doc["frame"] =
+      "body frames of the avatar (docs/ik.md); reference pose = the X-ray reconstruction";
   doc["patient"] = avatar.patient_path;
   doc["stiffness_table"] = avatar.stiffness_path;
-  doc["avatar_options"] = {{"t12_l1_region", SpinalRegionName(avatar.avatar_options.t12_l1_region)}};
+  doc["avatar_options"] = {
+      {"t12_l1_region", SpinalRegionName(avatar.avatar_options.t12_l1_region)}};
   json markers = json::array();
   for (const AvatarMarker& m : avatar.markers) {
     json influences = json::array();
     for (const MarkerInfluence& inf : m.attachment.influences) {
-      influences.push_back({{"body", AvatarBodyName(inf.body)}, {"weight", inf.weight},
-                            {"p_B_mm", Mm(inf.p_B_m)}});
+      influences.push_back(
+          {{"body", AvatarBodyName(inf.body)}, {"weight", inf.weight}, {"p_B_mm", Mm(inf.p_B_m)}});
     }
     markers.push_back({{"name", m.name}, {"influences", influences}});
   }
@@ -171,11 +173,14 @@ AvatarFile ReadAvatarFile(const std::string& path) {
     MarkerIkOptions& k = a.ik_options;
     const std::string f = "ik_options";
     if (o.contains("temporal_sd_per_sqrt_s"))
-      k.temporal_sd_per_sqrt_s = r.Number(o["temporal_sd_per_sqrt_s"], f + ".temporal_sd_per_sqrt_s");
-    if (o.contains("lambda_m2_per_J")) k.lambda_m2_per_J = r.Number(o["lambda_m2_per_J"], f + ".lambda_m2_per_J");
+      k.temporal_sd_per_sqrt_s =
+          r.Number(o["temporal_sd_per_sqrt_s"], f + ".temporal_sd_per_sqrt_s");
+    if (o.contains("lambda_m2_per_J"))
+      k.lambda_m2_per_J = r.Number(o["lambda_m2_per_J"], f + ".lambda_m2_per_J");
     if (o.contains("tolerance")) k.tolerance = r.Number(o["tolerance"], f + ".tolerance");
     if (o.contains("min_markers")) k.min_markers = r.Integer(o["min_markers"], f + ".min_markers");
-    if (o.contains("max_iterations")) k.max_iterations = r.Integer(o["max_iterations"], f + ".max_iterations");
+    if (o.contains("max_iterations"))
+      k.max_iterations = r.Integer(o["max_iterations"], f + ".max_iterations");
     if (o.contains("warm_start")) k.warm_start = r.Bool(o["warm_start"], f + ".warm_start");
     if (o.contains("predict_warm_start"))
       k.predict_warm_start = r.Bool(o["predict_warm_start"], f + ".predict_warm_start");

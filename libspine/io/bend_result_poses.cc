@@ -20,7 +20,6 @@ namespace {
 
 using nlohmann::json;
 
-
 void CheckRotation(const Eigen::Matrix3d& R, const std::string& file, const std::string& field) {
   const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (off > kRotationFileTolerance || R.determinant() < 0.0) {
@@ -54,13 +53,16 @@ SpinePose ReadStanding(const json& doc, const std::string& file) {
     const std::string field = "model.vertebrae." + name;
     if (!node.contains("centre_G_mm")) throw InputError(file, field + ".centre_G_mm", "missing");
     if (!node.contains("R_G_V")) throw InputError(file, field + ".R_G_V", "missing");
-    const Eigen::Vector3d centre_mm = ReadJsonVector3(node["centre_G_mm"], file, field + ".centre_G_mm");
+    const Eigen::Vector3d centre_mm =
+        ReadJsonVector3(node["centre_G_mm"], file, field + ".centre_G_mm");
     const json& rows = node["R_G_V"];
     if (!rows.is_array() || rows.size() != 3) {
-      throw InputError(file, field + ".R_G_V", "expected 3 rows of 3 numbers, got " + ShortJsonText(rows));
+      throw InputError(file, field + ".R_G_V",
+                       "expected 3 rows of 3 numbers, got " + ShortJsonText(rows));
     }
     Eigen::Matrix3d R;
-    for (int r = 0; r < 3; ++r) R.row(r) = ReadJsonVector3(rows[r], file, field + ".R_G_V").transpose();
+    for (int r = 0; r < 3; ++r)
+      R.row(r) = ReadJsonVector3(rows[r], file, field + ".R_G_V").transpose();
     CheckRotation(R, file, field + ".R_G_V");
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = R;
@@ -130,7 +132,8 @@ BendResultPoses ReadBendResultPoses(const std::string& result_json_path) {
   }
   if (doc.contains("units") && doc["units"].is_object() && doc["units"].contains("length") &&
       doc["units"]["length"] != "mm") {
-    throw InputError(file, "units.length", "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
+    throw InputError(file, "units.length",
+                     "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
   }
   BendResultPoses out;
   if (doc.contains("patient_id") && doc["patient_id"].is_string())

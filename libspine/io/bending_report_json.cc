@@ -54,7 +54,10 @@ std::string BendingReportToJson(const SpineModel& model, const BendingReport& re
   doc["side"] = SideName(report.side);
   doc["status"] = SolveStatusName(s.status);
   doc["message"] = s.message;
-  doc["units"] = {{"length", "mm"}, {"angle", "deg"}, {"moment", "N*m"}, {"force", "N"},
+  doc["units"] = {{"length", "mm"},
+                  {"angle", "deg"},
+                  {"moment", "N*m"},
+                  {"force", "N"},
                   {"stiffness", "N*m/rad"}};
   doc["amplitude"] = {{"target_deg", units::RadToDeg(report.target_amplitude_rad)},
                       {"reached_deg", units::RadToDeg(s.amplitude_rad)},
@@ -78,13 +81,14 @@ std::string BendingReportToJson(const SpineModel& model, const BendingReport& re
                       {"moment_F_Nm", Vec(M)},
                       {"frontal_moment_Nm", M.x()},
                       {"frontal_moment_G_Nm", (R_G_F_bent * M).x()}});
-    joints.push_back({{"joint", JointName(j)},
-                      {"superior", LevelName(joint.superior)},
-                      {"inferior", LevelName(joint.inferior)},
-                      {"centre_G_mm", Mm(joint.p_G_J_m)},
-                      {"R_G_F", Matrix(joint.R_G_F)},
-                      {"segment", joint.segment ? json(SegmentName(*joint.segment)) : json(nullptr)},
-                      {"K_F_Nm_per_rad", Matrix(joint.K_F)}});
+    joints.push_back(
+        {{"joint", JointName(j)},
+         {"superior", LevelName(joint.superior)},
+         {"inferior", LevelName(joint.inferior)},
+         {"centre_G_mm", Mm(joint.p_G_J_m)},
+         {"R_G_F", Matrix(joint.R_G_F)},
+         {"segment", joint.segment ? json(SegmentName(*joint.segment)) : json(nullptr)},
+         {"K_F_Nm_per_rad", Matrix(joint.K_F)}});
   }
   doc["levels"] = levels;
   json vertebrae = json::array();

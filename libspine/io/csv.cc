@@ -34,8 +34,8 @@ int CsvTable::Column(const std::string& name) const {
 
 double CsvTable::Number(int row, int column) const {
   const std::string& cell = rows[row][column];
-  const std::string where = "line " + std::to_string(line_numbers[row]) + ", column '" +
-                            header[column] + "'";
+  const std::string where =
+      "line " + std::to_string(line_numbers[row]) + ", column '" + header[column] + "'";
   try {
     size_t used = 0;
     const double value = std::stod(cell, &used);

@@ -9,9 +9,12 @@ namespace spine {
 namespace {
 using nlohmann::json;
 json GapJson(const Gap& g) {
-  return {{"midpoint_rms_mm", g.midpoint_rms_mm}, {"ferguson_rms_deg", g.ferguson_rms_deg},
-          {"orientation_rms_deg", g.orientation_rms_deg}, {"marker_rms_mm", g.marker_rms_mm},
-          {"chi2", g.chi2}, {"observations", g.observations}};
+  return {{"midpoint_rms_mm", g.midpoint_rms_mm},
+          {"ferguson_rms_deg", g.ferguson_rms_deg},
+          {"orientation_rms_deg", g.orientation_rms_deg},
+          {"marker_rms_mm", g.marker_rms_mm},
+          {"chi2", g.chi2},
+          {"observations", g.observations}};
 }
 }  // namespace
 
@@ -29,7 +32,8 @@ std::string DiscoveryResultToJson(const std::string& patient_id, const Discovery
     named.push_back({{"name", e.name},
                      {"sentence", e.sentence},
                      {"signature", e.signature},
-                     {"parameters", std::vector<double>(e.parameters.data(), e.parameters.data() + e.parameters.size())},
+                     {"parameters", std::vector<double>(e.parameters.data(),
+                                                        e.parameters.data() + e.parameters.size())},
                      {"score_chi2", e.score}});
   }
   doc["named_effects"] = named;
@@ -40,15 +44,21 @@ std::string DiscoveryResultToJson(const std::string& patient_id, const Discovery
   for (const auto& round : r.rounds) {
     json candidates = json::array();
     for (const CandidateScore& c : round) {
-      candidates.push_back({{"name", c.name}, {"applicable", c.applicable}, {"fitted", c.fitted},
-                            {"heldout_chi2", c.heldout_chi2}, {"gain_chi2", c.gain}, {"dispersion", c.dispersion},
-                            {"penalty_chi2", c.penalty}, {"score_chi2", c.score}});
+      candidates.push_back({{"name", c.name},
+                            {"applicable", c.applicable},
+                            {"fitted", c.fitted},
+                            {"heldout_chi2", c.heldout_chi2},
+                            {"gain_chi2", c.gain},
+                            {"dispersion", c.dispersion},
+                            {"penalty_chi2", c.penalty},
+                            {"score_chi2", c.score}});
     }
     rounds.push_back(candidates);
   }
   doc["candidate_scores"] = rounds;
   json params = json::object();
-  for (size_t i = 0; i < r.parameter_names.size(); ++i) params[r.parameter_names[i]] = r.parameters[static_cast<int>(i)];
+  for (size_t i = 0; i < r.parameter_names.size(); ++i)
+    params[r.parameter_names[i]] = r.parameters[static_cast<int>(i)];
   doc["final_model_parameters"] = params;
   return doc.dump(2) + "\n";
 }
@@ -57,8 +67,8 @@ std::string DiscoveryResidualsCsv(const DiscoveryResult& r) {
   std::ostringstream out;
   out << std::setprecision(8) << "side,kind,observable,unit,heldout_before,heldout_after\n";
   for (const ObservableResidual& o : r.residuals) {
-    out << SideName(o.side) << ',' << o.label.kind << ',' << o.label.name << ',' << o.label.unit_name << ','
-        << o.before << ',' << o.after << '\n';
+    out << SideName(o.side) << ',' << o.label.kind << ',' << o.label.name << ','
+        << o.label.unit_name << ',' << o.before << ',' << o.after << '\n';
   }
   return out.str();
 }

@@ -34,8 +34,9 @@ json IsometryJson(const Eigen::Isometry3d& X) {
   }
   const Eigen::Vector3d w = LogSO3(X.linear());
   return {{"R_row_major", R},
-          {"p_mm", {units::MToMm(X.translation().x()), units::MToMm(X.translation().y()),
-                    units::MToMm(X.translation().z())}},
+          {"p_mm",
+           {units::MToMm(X.translation().x()), units::MToMm(X.translation().y()),
+            units::MToMm(X.translation().z())}},
           {"rotation_vector_deg",
            {units::RadToDeg(w.x()), units::RadToDeg(w.y()), units::RadToDeg(w.z())}}};
 }
@@ -102,7 +103,8 @@ std::string AvatarMarkerErrorsToCsv(const AvatarBuildResult& r) {
   return out.str();
 }
 
-std::string IkPosesToCsv(const AvatarModel& /*model*/, const MarkerTrial& trial, const IkTrialRun& run) {
+std::string IkPosesToCsv(const AvatarModel& /*model*/, const MarkerTrial& trial,
+                         const IkTrialRun& run) {
   std::ostringstream out;
   out << "frame,time_s,vertebra,x_mm,y_mm,z_mm,cardan_x_deg,cardan_y_deg,cardan_z_deg,status\n";
   for (std::size_t f = 0; f < run.result.frames.size(); ++f) {
@@ -120,7 +122,8 @@ std::string IkPosesToCsv(const AvatarModel& /*model*/, const MarkerTrial& trial,
   return out.str();
 }
 
-std::string IkPosesToSto(const AvatarModel& /*model*/, const MarkerTrial& trial, const IkTrialRun& run) {
+std::string IkPosesToSto(const AvatarModel& /*model*/, const MarkerTrial& trial,
+                         const IkTrialRun& run) {
   const int rows = static_cast<int>(run.result.frames.size());
   const int columns = 1 + 6 * kNumAvatarBodies;
   std::ostringstream out;
@@ -163,7 +166,8 @@ std::string IkMarkerErrorsToCsv(const AvatarModel& model, const MarkerTrial& tri
         << IkFrameStatusName(fr.status) << ',' << fr.markers_used << ','
         << Fixed(units::MToMm(fr.marker_rms_m)) << ',' << Fixed(units::MToMm(fr.marker_max_m));
     for (int i = 0; i < model.num_markers(); ++i) {
-      const double e = i < static_cast<int>(fr.marker_error_m.size()) ? fr.marker_error_m[i] : std::nan("");
+      const double e =
+          i < static_cast<int>(fr.marker_error_m.size()) ? fr.marker_error_m[i] : std::nan("");
       out << ',' << Fixed(units::MToMm(e));
     }
     out << '\n';
@@ -185,7 +189,8 @@ std::string IkRunToJson(const AvatarModel& model, const MarkerTrial& trial, cons
   doc["frames_converged"] = r.num_converged;
   doc["frames_not_solved"] = r.num_not_solved;
   doc["frames_failed"] = r.num_failed;
-  doc["status"] = r.num_converged == trial.num_frames() ? "ok" : (r.num_converged > 0 ? "partial" : "failed");
+  doc["status"] =
+      r.num_converged == trial.num_frames() ? "ok" : (r.num_converged > 0 ? "partial" : "failed");
   doc["message"] = r.message;
   doc["mean_rms_mm"] = MmOrNull(run.mean_rms_m);
   doc["max_marker_error_mm"] = units::MToMm(run.max_error_m);

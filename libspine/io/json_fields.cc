@@ -12,7 +12,8 @@ std::string ShortJsonText(const nlohmann::json& value) {
   return text;
 }
 
-Eigen::Vector3d ReadJsonVector3(const nlohmann::json& node, const std::string& file, const std::string& field) {
+Eigen::Vector3d ReadJsonVector3(const nlohmann::json& node, const std::string& file,
+                                const std::string& field) {
   bool ok = node.is_array() && node.size() == 3;
   Eigen::Vector3d v;
   for (size_t i = 0; ok && i < 3; ++i) {
@@ -23,15 +24,16 @@ Eigen::Vector3d ReadJsonVector3(const nlohmann::json& node, const std::string& f
   return v;
 }
 
-Level ReadJsonVertebraName(const nlohmann::json& node, const std::string& file, const std::string& at,
-                           std::array<bool, kNumVertebrae>* seen) {
+Level ReadJsonVertebraName(const nlohmann::json& node, const std::string& file,
+                           const std::string& at, std::array<bool, kNumVertebrae>* seen) {
   if (!node.is_object() || !node.contains("vertebra") || !node["vertebra"].is_string()) {
     throw InputError(file, at + ".vertebra", "missing (expected a name T1..L5)");
   }
   const std::string name = node["vertebra"].get<std::string>();
   const std::optional<Level> level = ParseLevel(name);
   if (!level) throw InputError(file, at + ".vertebra", "unknown vertebra '" + name + "'");
-  if ((*seen)[*level]) throw InputError(file, at + ".vertebra", "duplicate vertebra '" + name + "'");
+  if ((*seen)[*level])
+    throw InputError(file, at + ".vertebra", "duplicate vertebra '" + name + "'");
   (*seen)[*level] = true;
   return *level;
 }

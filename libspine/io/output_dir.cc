@@ -15,8 +15,10 @@ OutputDirectory::OutputDirectory(const std::string& target) : target_(fs::absolu
   std::error_code ec;
   const fs::path parent = target_.parent_path();
   fs::create_directories(parent, ec);
-  if (ec) throw InputError(parent.string(), "", "cannot create output parent folder: " + ec.message());
-  staging_ = parent / ("." + target_.filename().string() + ".partial-" + std::to_string(::getpid()));
+  if (ec)
+    throw InputError(parent.string(), "", "cannot create output parent folder: " + ec.message());
+  staging_ =
+      parent / ("." + target_.filename().string() + ".partial-" + std::to_string(::getpid()));
   fs::remove_all(staging_, ec);
   if (!fs::create_directory(staging_, ec) || ec) {
     throw InputError(staging_.string(), "", "cannot create staging folder: " + ec.message());
@@ -30,7 +32,9 @@ OutputDirectory::~OutputDirectory() {
   }
 }
 
-std::string OutputDirectory::PathOf(const std::string& name) const { return (staging_ / name).string(); }
+std::string OutputDirectory::PathOf(const std::string& name) const {
+  return (staging_ / name).string();
+}
 
 void OutputDirectory::WriteFile(const std::string& name, const std::string& contents) const {
   const std::string path = PathOf(name);
@@ -42,8 +46,8 @@ void OutputDirectory::WriteFile(const std::string& name, const std::string& cont
 
 void OutputDirectory::Commit() {
   std::error_code ec;
-  const fs::path old = target_.parent_path() / ("." + target_.filename().string() + ".old-" +
-                                                std::to_string(::getpid()));
+  const fs::path old = target_.parent_path() /
+                       ("." + target_.filename().string() + ".old-" + std::to_string(::getpid()));
   const bool had_target = fs::exists(target_);
   if (had_target) {
     fs::rename(target_, old, ec);

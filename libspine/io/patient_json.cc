@@ -55,8 +55,8 @@ class Reader {
     return *it;
   }
 
-  void OnlyKeys(const json& object, const std::set<std::string>& allowed,
-                const std::string& field, const std::string& what) const {
+  void OnlyKeys(const json& object, const std::set<std::string>& allowed, const std::string& field,
+                const std::string& what) const {
     if (!object.is_object()) Fail(field, "expected an object, got " + Show(object));
     for (const auto& item : object.items()) {
       if (!allowed.count(item.key())) Fail(Join(field, item.key()), "unknown " + what);
@@ -115,15 +115,18 @@ CurveSegments ReadSegments(const Reader& rd, const json& node) {
   CurveSegments segments;
   std::set<std::string> names;
   for (int k = 0; k < kNumSegmentKinds; ++k) names.insert(SegmentName(static_cast<SegmentKind>(k)));
-  rd.OnlyKeys(node, names, "segments", "segment (expected left_thoracic, right_thoracic, left_lumbar)");
+  rd.OnlyKeys(node, names, "segments",
+              "segment (expected left_thoracic, right_thoracic, left_lumbar)");
   for (const auto& item : node.items()) {
     const std::string field = "segments." + item.key();
     rd.OnlyKeys(item.value(), {"upper_end", "apex", "lower_end"}, field, "field");
     CurveSegment s;
     s.kind = *ParseSegment(item.key());
-    s.upper_end = rd.ParseLevelName(rd.Child(item.value(), "upper_end", field), field + ".upper_end");
+    s.upper_end =
+        rd.ParseLevelName(rd.Child(item.value(), "upper_end", field), field + ".upper_end");
     s.apex = rd.ParseLevelName(rd.Child(item.value(), "apex", field), field + ".apex");
-    s.lower_end = rd.ParseLevelName(rd.Child(item.value(), "lower_end", field), field + ".lower_end");
+    s.lower_end =
+        rd.ParseLevelName(rd.Child(item.value(), "lower_end", field), field + ".lower_end");
     if (!(s.upper_end < s.apex && s.apex < s.lower_end)) {
       rd.Fail(field, "expected upper_end above apex above lower_end, got " +
                          LevelName(s.upper_end) + ", " + LevelName(s.apex) + ", " +
@@ -148,7 +151,8 @@ CurveSegments ReadSegments(const Reader& rd, const json& node) {
 }
 
 BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::string& field) {
-  rd.OnlyKeys(node, {"amplitude", "ferguson", "sagittal_ferguson", "endplate_midpoints"}, field, "field");
+  rd.OnlyKeys(node, {"amplitude", "ferguson", "sagittal_ferguson", "endplate_midpoints"}, field,
+              "field");
   BendingMeasurement m;
   const double amplitude_deg = rd.Number(rd.Child(node, "amplitude", field), field + ".amplitude");
   if (std::abs(amplitude_deg) > 90.0) {
@@ -161,7 +165,8 @@ BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::st
     auto& target = std::string(key) == "ferguson" ? m.ferguson_rad : m.sagittal_ferguson_rad;
     const json& f = node[key];
     std::set<std::string> names;
-    for (int k = 0; k < kNumSegmentKinds; ++k) names.insert(SegmentName(static_cast<SegmentKind>(k)));
+    for (int k = 0; k < kNumSegmentKinds; ++k)
+      names.insert(SegmentName(static_cast<SegmentKind>(k)));
     rd.OnlyKeys(f, names, field + "." + key, "segment");
     for (const auto& item : f.items()) {
       const std::string sub = field + "." + key + "." + item.key();
@@ -180,8 +185,10 @@ BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::st
       const std::string vf = sub + "." + item.key();
       rd.OnlyKeys(item.value(), {"superior", "inferior"}, vf, "field");
       FrontalEndplateMidpoints p;
-      p.superior = units::MmToM(1.0) * rd.Vector<2>(rd.Child(item.value(), "superior", vf), vf + ".superior");
-      p.inferior = units::MmToM(1.0) * rd.Vector<2>(rd.Child(item.value(), "inferior", vf), vf + ".inferior");
+      p.superior = units::MmToM(1.0) *
+                   rd.Vector<2>(rd.Child(item.value(), "superior", vf), vf + ".superior");
+      p.inferior = units::MmToM(1.0) *
+                   rd.Vector<2>(rd.Child(item.value(), "inferior", vf), vf + ".inferior");
       m.endplate_midpoints[*level] = p;
     }
   }
@@ -205,8 +212,8 @@ void CheckScale(const Reader& rd, const Patient& patient) {
                   " mm between the endplate centres (expected 5..60 mm; are the units mm?)");
     }
   }
-  const Eigen::Vector3d top =
-      0.5 * (patient.vertebrae[0].superior_endplate_centre + patient.vertebrae[0].inferior_endplate_centre);
+  const Eigen::Vector3d top = 0.5 * (patient.vertebrae[0].superior_endplate_centre +
+                                     patient.vertebrae[0].inferior_endplate_centre);
   const VertebraLandmarks& l5 = patient.vertebrae[kNumVertebrae - 1];
   const Eigen::Vector3d bottom = 0.5 * (l5.superior_endplate_centre + l5.inferior_endplate_centre);
   const double span_mm = units::MToMm((top - bottom).norm());
@@ -290,16 +297,21 @@ void ReadBendingReconstruction(const std::filesystem::path& file, const Patient&
     const int r = static_cast<int>(row);
     const std::string where = "line " + std::to_string(t.line_numbers[r]) + ", column 'vertebra'";
     const std::optional<Level> v = ParseLevel(t.rows[r][name]);
-    if (!v) throw InputError(t.path, where, "unknown vertebra '" + t.rows[r][name] + "' (expected T1..T12, L1..L5)");
-    if (m->reconstruction_X_G_V[*v]) throw InputError(t.path, where, "vertebra " + LevelName(*v) + " given twice");
+    if (!v)
+      throw InputError(t.path, where,
+                       "unknown vertebra '" + t.rows[r][name] + "' (expected T1..T12, L1..L5)");
+    if (m->reconstruction_X_G_V[*v])
+      throw InputError(t.path, where, "vertebra " + LevelName(*v) + " given twice");
     Eigen::Vector3d p_mm, a_deg;
     for (int i = 0; i < 3; ++i) {
       p_mm[i] = t.Number(r, cols[i]);
       a_deg[i] = t.Number(r, cols[3 + i]);
     }
     const VertebraLandmarks& lm = patient.vertebrae[*v];
-    const Eigen::Vector3d standing_mm = units::MToMm(0.5) * (lm.superior_endplate_centre + lm.inferior_endplate_centre);
-    CheckNearStanding(t.path, "line " + std::to_string(t.line_numbers[r]), LevelName(*v), p_mm, standing_mm);
+    const Eigen::Vector3d standing_mm =
+        units::MToMm(0.5) * (lm.superior_endplate_centre + lm.inferior_endplate_centre);
+    CheckNearStanding(t.path, "line " + std::to_string(t.line_numbers[r]), LevelName(*v), p_mm,
+                      standing_mm);
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
     X.translation() = units::MmToM(1.0) * p_mm;
@@ -318,15 +330,18 @@ void ReadStandingMarkers(const std::filesystem::path& file, Patient* patient) {
   for (size_t i = 0; i < markers.size(); ++i) {
     const std::string field = "markers[" + std::to_string(i) + "]";
     const std::string name = rd.String(rd.Child(markers[i], "name", field), field + ".name");
-    if (patient->standing_markers_G_m.count(name)) rd.Fail(field + ".name", "duplicate marker \"" + name + "\"");
+    if (patient->standing_markers_G_m.count(name))
+      rd.Fail(field + ".name", "duplicate marker \"" + name + "\"");
     patient->standing_markers_G_m[name] =
-        units::MmToM(1.0) * rd.Vector<3>(rd.Child(markers[i], "xray_G_mm", field), field + ".xray_G_mm");
+        units::MmToM(1.0) *
+        rd.Vector<3>(rd.Child(markers[i], "xray_G_mm", field), field + ".xray_G_mm");
   }
 }
 
 // PATIENT_DIR/bending/<side>_xray_markers.csv (marker, x_mm, y_mm, z_mm;
 // three empty cells for a marker not seen), if the file exists.
-void ReadBendingMarkers(const std::filesystem::path& file, const Patient& patient, BendingMeasurement* m) {
+void ReadBendingMarkers(const std::filesystem::path& file, const Patient& patient,
+                        BendingMeasurement* m) {
   if (!std::filesystem::exists(file)) return;
   const CsvTable t = ReadCsv(file.string());
   const int name = t.Column("marker");
@@ -335,7 +350,8 @@ void ReadBendingMarkers(const std::filesystem::path& file, const Patient& patien
     const int r = static_cast<int>(row);
     const std::string& marker = t.rows[r][name];
     const std::string where = "line " + std::to_string(t.line_numbers[r]);
-    if (m->markers_G_m.count(marker)) throw InputError(t.path, where, "marker '" + marker + "' given twice");
+    if (m->markers_G_m.count(marker))
+      throw InputError(t.path, where, "marker '" + marker + "' given twice");
     int empty = 0;
     for (int c : cols) empty += t.rows[r][c].empty();
     if (empty == 3) continue;  // not seen on this radiograph
@@ -343,7 +359,8 @@ void ReadBendingMarkers(const std::filesystem::path& file, const Patient& patien
     for (int i = 0; i < 3; ++i) p_mm[i] = t.Number(r, cols[i]);
     const auto standing = patient.standing_markers_G_m.find(marker);
     if (standing != patient.standing_markers_G_m.end()) {
-      CheckNearStanding(t.path, where, "marker " + marker, p_mm, units::MToMm(1.0) * standing->second);
+      CheckNearStanding(t.path, where, "marker " + marker, p_mm,
+                        units::MToMm(1.0) * standing->second);
     }
     m->markers_G_m[marker] = units::MmToM(1.0) * p_mm;
   }
@@ -357,8 +374,9 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
   const std::string file = path.string();
   const Reader rd(file);
   const json doc = ParseJsonFile(path);
-  rd.OnlyKeys(doc, {"format", "format_version", "patient_id", "units", "frame", "vertebrae",
-                    "pelvis", "segments", "bending", "standing", "comment"},
+  rd.OnlyKeys(doc,
+              {"format", "format_version", "patient_id", "units", "frame", "vertebrae", "pelvis",
+               "segments", "bending", "standing", "comment"},
               "", "top-level field");
   if (rd.String(rd.Child(doc, "format", ""), "format") != kPatientFormatName) {
     rd.Fail("format", "expected \"libspine-patient\", got " + Reader::Show(doc["format"]));
@@ -401,7 +419,8 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
       const std::string sub = field + ".superior_endplate_depth";
       const double depth_mm = rd.Number(node["superior_endplate_depth"], sub);
       if (depth_mm < 5.0 || depth_mm > 80.0) {
-        rd.Fail(sub, "implausible endplate depth " + Reader::Show(depth_mm) + " mm (expected 5..80)");
+        rd.Fail(sub,
+                "implausible endplate depth " + Reader::Show(depth_mm) + " mm (expected 5..80)");
       }
       patient.overrides[v].superior_endplate_depth_m = units::MmToM(depth_mm);
     }
@@ -411,22 +430,25 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
               "pelvis", "landmark");
   for (int i = 0; i < 5; ++i) {
     *PelvisPoint(patient.pelvis, i) =
-        units::MmToM(1.0) *
-        rd.Vector<3>(rd.Child(pelvis, kPelvisNames[i], "pelvis"), std::string("pelvis.") + kPelvisNames[i]);
+        units::MmToM(1.0) * rd.Vector<3>(rd.Child(pelvis, kPelvisNames[i], "pelvis"),
+                                         std::string("pelvis.") + kPelvisNames[i]);
   }
   CheckScale(rd, patient);
   if (doc.contains("segments")) patient.segments = ReadSegments(rd, doc["segments"]);
   if (doc.contains("bending")) {
     const json& bending = doc["bending"];
     rd.OnlyKeys(bending, {"left", "right"}, "bending", "side (expected left, right)");
-    if (bending.contains("left")) patient.left_bending = ReadBending(rd, bending["left"], "bending.left");
-    if (bending.contains("right")) patient.right_bending = ReadBending(rd, bending["right"], "bending.right");
+    if (bending.contains("left"))
+      patient.left_bending = ReadBending(rd, bending["left"], "bending.left");
+    if (bending.contains("right"))
+      patient.right_bending = ReadBending(rd, bending["right"], "bending.right");
   }
   // Measurements kept beside patient.json (docs/formats.md).
   ReadStandingMarkers(path.parent_path() / "scan" / "markers.json", &patient);
   const std::filesystem::path bending_dir = path.parent_path() / "bending";
   for (Side side : {Side::kLeft, Side::kRight}) {
-    std::optional<BendingMeasurement>& m = side == Side::kLeft ? patient.left_bending : patient.right_bending;
+    std::optional<BendingMeasurement>& m =
+        side == Side::kLeft ? patient.left_bending : patient.right_bending;
     if (!m) continue;
     ReadBendingReconstruction(bending_dir / (SideName(side) + "_reconstruction.csv"), patient, &*m);
     ReadBendingMarkers(bending_dir / (SideName(side) + "_xray_markers.csv"), patient, &*m);
@@ -488,9 +510,8 @@ std::string PatientToJson(const Patient& patient) {
     for (Level v = 0; v < kNumVertebrae; ++v) {
       const auto& p = m->endplate_midpoints[v];
       if (!p) continue;
-      mids[LevelName(v)] = {
-          {"superior", {RoundMm(p->superior.x()), RoundMm(p->superior.y())}},
-          {"inferior", {RoundMm(p->inferior.x()), RoundMm(p->inferior.y())}}};
+      mids[LevelName(v)] = {{"superior", {RoundMm(p->superior.x()), RoundMm(p->superior.y())}},
+                            {"inferior", {RoundMm(p->inferior.x()), RoundMm(p->inferior.y())}}};
     }
     if (!mids.empty()) node["endplate_midpoints"] = mids;
     bending[SideName(side)] = node;

@@ -18,8 +18,11 @@ json Value(const std::optional<double>& v) { return v ? json(*v) : json(nullptr)
 double Deg2(double rad2) { return rad2 * units::RadToDeg(1.0) * units::RadToDeg(1.0); }
 
 json Moments(const Table3Moments& m) {
-  return {{"lt_apex", Value(m.lt_apex)}, {"t_limit", Value(m.t_limit)}, {"rt_apex", Value(m.rt_apex)},
-          {"tl_limit", Value(m.tl_limit)}, {"ll_apex", Value(m.ll_apex)}};
+  return {{"lt_apex", Value(m.lt_apex)},
+          {"t_limit", Value(m.t_limit)},
+          {"rt_apex", Value(m.rt_apex)},
+          {"tl_limit", Value(m.tl_limit)},
+          {"ll_apex", Value(m.ll_apex)}};
 }
 }  // namespace
 
@@ -71,15 +74,16 @@ std::string PersonalisationResultToJson(const SpineModel& model, const Personali
             {"after_deg", Deg(side->sagittal_after_rad[k])}};
       }
     }
-    sides[SideName(side->side)] = {{"amplitude_deg", units::RadToDeg(side->amplitude_rad)},
-                                   {"cost_before_deg2", Deg2(side->cost_before_rad2)},
-                                   {"cost_after_deg2", Deg2(side->cost_after_rad2)},
-                                   {"sagittal_cost_before_deg2", Deg2(side->sagittal_cost_before_rad2)},
-                                   {"sagittal_cost_after_deg2", Deg2(side->sagittal_cost_after_rad2)},
-                                   {"ferguson", ferguson},
-                                   {"frontal_moments_before_Nm", Moments(side->moments_before_Nm)},
-                                   {"frontal_moments_after_Nm", Moments(side->moments_after_Nm)},
-                                   {"equilibrium_after", side->bending_after.message}};
+    sides[SideName(side->side)] = {
+        {"amplitude_deg", units::RadToDeg(side->amplitude_rad)},
+        {"cost_before_deg2", Deg2(side->cost_before_rad2)},
+        {"cost_after_deg2", Deg2(side->cost_after_rad2)},
+        {"sagittal_cost_before_deg2", Deg2(side->sagittal_cost_before_rad2)},
+        {"sagittal_cost_after_deg2", Deg2(side->sagittal_cost_after_rad2)},
+        {"ferguson", ferguson},
+        {"frontal_moments_before_Nm", Moments(side->moments_before_Nm)},
+        {"frontal_moments_after_Nm", Moments(side->moments_after_Nm)},
+        {"equilibrium_after", side->bending_after.message}};
   }
   doc["sides"] = sides;
   return doc.dump(2) + "\n";
@@ -90,8 +94,9 @@ std::string PersonalisationSegmentsCsv(const PersonalisationResult& r) {
   out << std::setprecision(8);
   out << "segment,fitted,alpha,alpha_sd,log_alpha_sd,well_determined,classification\n";
   for (const SegmentFit& s : r.segments) {
-    out << SegmentName(s.kind) << ',' << (s.fitted ? 1 : 0) << ',' << s.alpha << ',' << s.alpha_sd << ','
-        << s.log_sd << ',' << (s.well_determined ? 1 : 0) << ',' << FlexibilityName(s.flexibility) << '\n';
+    out << SegmentName(s.kind) << ',' << (s.fitted ? 1 : 0) << ',' << s.alpha << ',' << s.alpha_sd
+        << ',' << s.log_sd << ',' << (s.well_determined ? 1 : 0) << ','
+        << FlexibilityName(s.flexibility) << '\n';
   }
   return out.str();
 }
@@ -111,8 +116,8 @@ std::string PersonalisationFergusonCsv(const PersonalisationResult& r) {
     for (int k = 0; k < kNumSegmentKinds; ++k) {
       if (!side->ferguson_before_rad[k]) continue;
       out << SideName(side->side) << ',' << SegmentName(static_cast<SegmentKind>(k)) << ','
-          << cell(side->measured_ferguson_rad[k]) << ',' << cell(side->ferguson_before_rad[k]) << ','
-          << cell(side->ferguson_after_rad[k]) << '\n';
+          << cell(side->measured_ferguson_rad[k]) << ',' << cell(side->ferguson_before_rad[k])
+          << ',' << cell(side->ferguson_after_rad[k]) << '\n';
     }
   }
   return out.str();

@@ -9,7 +9,8 @@
 
 namespace spine {
 
-std::string PersonalisationResultToJson(const SpineModel& model, const PersonalisationResult& result,
+std::string PersonalisationResultToJson(const SpineModel& model,
+                                        const PersonalisationResult& result,
                                         const std::string& program_version);
 
 /// segments.csv: segment, fitted, alpha, alpha_sd, log_sd, well_determined, class.

@@ -14,7 +14,9 @@
 namespace spine {
 namespace {
 using nlohmann::json;
-json OptDeg(const std::optional<double>& rad) { return rad ? json(units::RadToDeg(*rad)) : json(nullptr); }
+json OptDeg(const std::optional<double>& rad) {
+  return rad ? json(units::RadToDeg(*rad)) : json(nullptr);
+}
 }  // namespace
 
 std::string PhantomTruthToJson(const PhantomTruth& t, const std::string& program_version) {
@@ -28,7 +30,8 @@ std::string PhantomTruthToJson(const PhantomTruth& t, const std::string& program
   for (HiddenEffect e : t.effects) effects.push_back(HiddenEffectName(e));
   doc["hidden_effects"] = effects;
   json alpha = json::object();
-  for (int k = 0; k < kNumSegmentKinds; ++k) alpha[SegmentName(static_cast<SegmentKind>(k))] = t.alpha[k];
+  for (int k = 0; k < kNumSegmentKinds; ++k)
+    alpha[SegmentName(static_cast<SegmentKind>(k))] = t.alpha[k];
   doc["alpha"] = alpha;
   doc["beta"] = t.beta;
   doc["spring_stiffening_per_rad2"] = t.spring_stiffening_per_rad2;
@@ -78,7 +81,8 @@ std::string PhantomTruthToJson(const PhantomTruth& t, const std::string& program
   return doc.dump(2) + "\n";
 }
 
-void WritePhantom(const Phantom& phantom, const std::string& patient_dir, const std::string& program_version,
+void WritePhantom(const Phantom& phantom, const std::string& patient_dir,
+                  const std::string& program_version,
                   const std::function<void(const std::string& staging_dir)>& extra) {
   OutputDirectory out(patient_dir);
   out.WriteFile("patient.json", PatientToJson(phantom.patient));
@@ -93,10 +97,11 @@ void WritePhantom(const Phantom& phantom, const std::string& patient_dir, const 
       const Eigen::Isometry3d& X = phantom.reconstructed_bent_X_G_V[s][v];
       const Eigen::Vector3d p = units::MToMm(1.0) * X.translation();
       const Eigen::Vector3d a = units::RadToDeg(1.0) * CardanXYZ(X.linear());
-      csv << LevelName(v) << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << a.x() << ',' << a.y() << ','
-          << a.z() << '\n';
+      csv << LevelName(v) << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << a.x() << ','
+          << a.y() << ',' << a.z() << '\n';
     }
-    out.WriteFile(std::string("bending/") + (s == 0 ? "left" : "right") + "_reconstruction.csv", csv.str());
+    out.WriteFile(std::string("bending/") + (s == 0 ? "left" : "right") + "_reconstruction.csv",
+                  csv.str());
   }
   if (extra) extra(out.PathOf(""));
   out.Commit();

@@ -15,7 +15,8 @@ std::string PhantomTruthToJson(const PhantomTruth& truth, const std::string& pro
 /// exact_patient.json} whole or not at all. `extra`, if set, is called with
 /// the staging folder before it is renamed into place, to add more files
 /// (the scan and the marker trials) under the same guarantee.
-void WritePhantom(const Phantom& phantom, const std::string& patient_dir, const std::string& program_version,
+void WritePhantom(const Phantom& phantom, const std::string& patient_dir,
+                  const std::string& program_version,
                   const std::function<void(const std::string& staging_dir)>& extra = nullptr);
 
 }  // namespace spine

@@ -78,7 +78,8 @@ std::string PhantomScanTruthToJson(const PhantomScan& scan, const std::string& p
                        {"level", LevelName(m.level)},
                        {"on_scapula", m.on_scapula},
                        {"placement_offset_mm",
-                        {units::MToMm(scan.placement_offset_m[i].x()), units::MToMm(scan.placement_offset_m[i].y())}},
+                        {units::MToMm(scan.placement_offset_m[i].x()),
+                         units::MToMm(scan.placement_offset_m[i].y())}},
                        {"exact_G_mm", Mm(scan.p_G_exact_m[i])},
                        {"pose_displacement_G_mm", Mm(scan.pose_displacement_G_m[i])},
                        {"pose_displacement_mm", units::MToMm(scan.pose_displacement_G_m[i].norm())},
@@ -95,7 +96,7 @@ std::string PhantomScanTruthToJson(const PhantomScan& scan, const std::string& p
                       {"rib_hump_mm", units::MToMm(scan.skin.rib_hump_m[v])},
                       {"rib_hump_side", scan.skin.rib_hump_side[v] > 0   ? "left"
                                         : scan.skin.rib_hump_side[v] < 0 ? "right"
-                                                                          : "none"}});
+                                                                         : "none"}});
   }
   doc["skin"] = {{"mesh", "truth/skin_G.ply (X-ray pose, frame G, mm)"},
                  {"vertices", scan.skin.mesh_G.NumVertices()},
@@ -105,7 +106,8 @@ std::string PhantomScanTruthToJson(const PhantomScan& scan, const std::string& p
 }
 
 std::string TrialPosesToCsv(const PhantomMarkerTrial& trial) {
-  std::string s = "frame,time_s,vertebra,x_G_mm,y_G_mm,z_G_mm,cardan_x_deg,cardan_y_deg,cardan_z_deg\n";
+  std::string s =
+      "frame,time_s,vertebra,x_G_mm,y_G_mm,z_G_mm,cardan_x_deg,cardan_y_deg,cardan_z_deg\n";
   for (size_t f = 0; f < trial.X_G_V.size(); ++f) {
     for (Level v = 0; v < kNumVertebrae; ++v) {
       const Eigen::Isometry3d& X = trial.X_G_V[f][v];
@@ -127,8 +129,8 @@ void WritePhantomScan(const PhantomScan& scan, const PhantomMarkerTrial& trial,
   std::filesystem::create_directories(dir / "trials");
   std::filesystem::create_directories(dir / "truth");
   constexpr double kMillimetre_m = 1e-3;
-  WriteMesh(scan.scan_mesh_S, (dir / "scan" / "back_surface_S.ply").string(), MeshFileFormat::kPlyAscii,
-            kMillimetre_m);
+  WriteMesh(scan.scan_mesh_S, (dir / "scan" / "back_surface_S.ply").string(),
+            MeshFileFormat::kPlyAscii, kMillimetre_m);
   WriteText(dir / "scan" / "markers.json", PhantomMarkersToJson(scan, patient_id));
   WriteTrc((dir / "trials" / "lateral_bending.trc").string(), trial.trial, TrcUnits::kMillimetres);
   WriteMesh(scan.skin.mesh_G, (dir / "truth" / "skin_G.ply").string(), MeshFileFormat::kPlyAscii,
@@ -165,7 +167,8 @@ void WritePhantomScan(const PhantomScan& scan, const PhantomMarkerTrial& trial,
       const Eigen::Vector3d& p = trial.trial.p_m[peak][m];
       csv << trial.trial.marker_names[m];
       if (p.allFinite()) {
-        csv << ',' << units::MToMm(p.x()) << ',' << units::MToMm(p.y()) << ',' << units::MToMm(p.z()) << '\n';
+        csv << ',' << units::MToMm(p.x()) << ',' << units::MToMm(p.y()) << ','
+            << units::MToMm(p.z()) << '\n';
       } else {
         csv << ",,,\n";
       }

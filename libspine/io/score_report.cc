@@ -22,7 +22,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-
 json ParseFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open file for reading");
@@ -53,7 +52,8 @@ SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std
   const std::string& file = truth_json_path;
   const json doc = ParseFile(file);
   if (!doc.is_object()) throw InputError(file, "", "expected a JSON object");
-  if (side != "left" && side != "right") throw InputError(file, "bending", "side must be left or right, got '" + side + "'");
+  if (side != "left" && side != "right")
+    throw InputError(file, "bending", "side must be left or right, got '" + side + "'");
   const std::string base = "bending." + side;
   if (!doc.contains("bending") || !doc["bending"].is_object() || !doc["bending"].contains(side) ||
       !doc["bending"][side].is_object()) {
@@ -65,7 +65,8 @@ SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std
   }
   if (doc.contains("units") && doc["units"].is_object() && doc["units"].contains("length") &&
       doc["units"]["length"] != "mm") {
-    throw InputError(file, "units.length", "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
+    throw InputError(file, "units.length",
+                     "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
   }
   const json& list = side_node["vertebra_poses"];
   SpinePose pose;
@@ -77,14 +78,16 @@ SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std
     if (!node.contains("centre_G_mm")) throw InputError(file, at + ".centre_G_mm", "missing");
     if (!node.contains("cardan_xyz_deg")) throw InputError(file, at + ".cardan_xyz_deg", "missing");
     const Eigen::Vector3d p_mm = ReadJsonVector3(node["centre_G_mm"], file, at + ".centre_G_mm");
-    const Eigen::Vector3d a_deg = ReadJsonVector3(node["cardan_xyz_deg"], file, at + ".cardan_xyz_deg");
+    const Eigen::Vector3d a_deg =
+        ReadJsonVector3(node["cardan_xyz_deg"], file, at + ".cardan_xyz_deg");
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
     X.translation() = units::MmToM(1.0) * p_mm;
     pose.X_G_V[level] = X;
   }
   for (Level v = 0; v < kNumVertebrae; ++v) {
-    if (!seen[v]) throw InputError(file, base + ".vertebra_poses", "vertebra " + LevelName(v) + " missing");
+    if (!seen[v])
+      throw InputError(file, base + ".vertebra_poses", "vertebra " + LevelName(v) + " missing");
   }
   return pose;
 }
@@ -95,14 +98,16 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
   if (!fs::exists(p)) throw InputError(path, "", "no such file or folder");
   fs::path file;
   if (fs::is_directory(p)) {
-    for (const fs::path& candidate : {p / "result.json", p / "truth" / "truth.json", p / "truth.json"}) {
+    for (const fs::path& candidate :
+         {p / "result.json", p / "truth" / "truth.json", p / "truth.json"}) {
       if (fs::is_regular_file(candidate)) {
         file = candidate;
         break;
       }
     }
     if (file.empty()) {
-      throw InputError(path, "", "holds neither result.json (spine-bend) nor truth/truth.json (phantom)");
+      throw InputError(path, "",
+                       "holds neither result.json (spine-bend) nor truth/truth.json (phantom)");
     }
   } else {
     file = p;
@@ -110,10 +115,12 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
   out.path = file.string();
   const json doc = ParseFile(out.path);
   if (!doc.is_object()) throw InputError(out.path, "", "expected a JSON object");
-  const bool is_truth = doc.contains("bending") && doc["bending"].is_object() &&
-                        (doc.contains("hidden_effects") || doc.contains("joints") || doc.contains("alpha"));
+  const bool is_truth =
+      doc.contains("bending") && doc["bending"].is_object() &&
+      (doc.contains("hidden_effects") || doc.contains("joints") || doc.contains("alpha"));
   if (is_truth) {
-    if (side.empty()) throw InputError(out.path, "bending", "a phantom truth needs --side left|right");
+    if (side.empty())
+      throw InputError(out.path, "bending", "a phantom truth needs --side left|right");
     out.kind = "phantom-truth";
     out.side = side;
     out.pose = ReadPhantomTruthBentPose(out.path, side);
@@ -122,7 +129,8 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
     if (fs::is_regular_file(patient_json)) {
       try {
         const json patient = ParseFile(patient_json.string());
-        if (patient.is_object() && patient.contains("patient_id") && patient["patient_id"].is_string())
+        if (patient.is_object() && patient.contains("patient_id") &&
+            patient["patient_id"].is_string())
           out.patient_id = patient["patient_id"];
       } catch (const InputError&) {
         // The id is informative only.
@@ -141,8 +149,8 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
   return out;
 }
 
-std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction, const ScorePoses& reference,
-                        const std::string& program_version) {
+std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction,
+                        const ScorePoses& reference, const std::string& program_version) {
   json doc;
   doc["format"] = "libspine-score";
   doc["format_version"] = 1;
@@ -161,7 +169,8 @@ std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction, c
     v["vertebra"] = LevelName(e.level);
     v["com_pred_G_mm"] = {Mm(e.com_pred_G_m.x()), Mm(e.com_pred_G_m.y()), Mm(e.com_pred_G_m.z())};
     v["com_ref_G_mm"] = {Mm(e.com_ref_G_m.x()), Mm(e.com_ref_G_m.y()), Mm(e.com_ref_G_m.z())};
-    v["com_error_G_mm"] = {Mm(e.com_error_G_m.x()), Mm(e.com_error_G_m.y()), Mm(e.com_error_G_m.z())};
+    v["com_error_G_mm"] = {Mm(e.com_error_G_m.x()), Mm(e.com_error_G_m.y()),
+                           Mm(e.com_error_G_m.z())};
     v["com_distance_mm"] = Mm(e.com_distance_m);
     v["isb_relative_deg"] = {{"coronal", Deg(e.isb_relative.coronal_rad)},
                              {"sagittal", Deg(e.isb_relative.sagittal_rad)},
@@ -174,8 +183,11 @@ std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction, c
                             {"axial", OptDeg(e.plane_angles.axial_rad)}};
     if (e.point_to_surface) {
       const DistanceStats& d = *e.point_to_surface;
-      v["point_to_surface_mm"] = {{"count", d.count}, {"mean", Mm(d.mean_m)}, {"sd", Mm(d.sd_m)},
-                                  {"p95", Mm(d.p95_m)}, {"max", Mm(d.max_m)}};
+      v["point_to_surface_mm"] = {{"count", d.count},
+                                  {"mean", Mm(d.mean_m)},
+                                  {"sd", Mm(d.sd_m)},
+                                  {"p95", Mm(d.p95_m)},
+                                  {"max", Mm(d.max_m)}};
     }
     vertebrae.push_back(v);
   }
@@ -198,8 +210,10 @@ std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction, c
   }
   doc["table"] = table;
   if (score.markers) {
-    doc["markers_mm"] = {{"count", score.markers->count}, {"mean", Mm(score.markers->mean_m)},
-                         {"sd", Mm(score.markers->sd_m)}, {"p95", Mm(score.markers->p95_m)}};
+    doc["markers_mm"] = {{"count", score.markers->count},
+                         {"mean", Mm(score.markers->mean_m)},
+                         {"sd", Mm(score.markers->sd_m)},
+                         {"p95", Mm(score.markers->p95_m)}};
   }
   return doc.dump(2) + "\n";
 }
@@ -217,10 +231,10 @@ std::string ScoreToCsv(const SpineScore& score) {
   };
   for (const VertebraError& e : score.vertebrae) {
     s << LevelName(e.level) << "," << Mm(e.com_distance_m) << "," << Mm(e.com_error_G_m.x()) << ","
-      << Mm(e.com_error_G_m.y()) << "," << Mm(e.com_error_G_m.z()) << "," << Deg(e.isb_relative.coronal_rad)
-      << "," << Deg(e.isb_relative.sagittal_rad) << "," << Deg(e.isb_relative.axial_rad) << ","
-      << Deg(e.isb_difference.coronal_rad) << "," << Deg(e.isb_difference.sagittal_rad) << ","
-      << Deg(e.isb_difference.axial_rad) << ",";
+      << Mm(e.com_error_G_m.y()) << "," << Mm(e.com_error_G_m.z()) << ","
+      << Deg(e.isb_relative.coronal_rad) << "," << Deg(e.isb_relative.sagittal_rad) << ","
+      << Deg(e.isb_relative.axial_rad) << "," << Deg(e.isb_difference.coronal_rad) << ","
+      << Deg(e.isb_difference.sagittal_rad) << "," << Deg(e.isb_difference.axial_rad) << ",";
     opt(e.plane_angles.coronal_rad);
     s << ",";
     opt(e.plane_angles.sagittal_rad);
@@ -238,12 +252,16 @@ std::string ScoreToCsv(const SpineScore& score) {
   return s.str();
 }
 
-std::string ScoreToMarkdown(const SpineScore& score, const ScorePoses& prediction, const ScorePoses& reference) {
+std::string ScoreToMarkdown(const SpineScore& score, const ScorePoses& prediction,
+                            const ScorePoses& reference) {
   std::ostringstream s;
   s << "# spine-score\n\n";
-  s << "Prediction: `" << prediction.path << "` (" << prediction.kind << ", " << prediction.side << ")  \n";
-  s << "Reference: `" << reference.path << "` (" << reference.kind << ", " << reference.side << ")  \n";
-  s << "Status: " << (score.status == ScoreStatus::kOk ? "ok" : "failed") << ": " << score.message << "\n\n";
+  s << "Prediction: `" << prediction.path << "` (" << prediction.kind << ", " << prediction.side
+    << ")  \n";
+  s << "Reference: `" << reference.path << "` (" << reference.kind << ", " << reference.side
+    << ")  \n";
+  s << "Status: " << (score.status == ScoreStatus::kOk ? "ok" : "failed") << ": " << score.message
+    << "\n\n";
   s << "Mean absolute error (SD) per vertebra, as Tables 2 and 3 of the 2023 multimodal paper. "
        "Orientations: ISB X-Y'-Z'' angles of the predicted frame in the reference frame. "
        "Positions: centre of mass of the vertebra mesh.\n\n";
@@ -266,21 +284,26 @@ std::string ScoreToMarkdown(const SpineScore& score, const ScorePoses& predictio
   using P = PaperReference;
   s << "| Paper, Table 3 (bending) All | " << Fixed(P::kTable3Distance3dMm, 2) << " ("
     << Fixed(P::kTable3Distance3dSdMm, 2) << ")";
-  for (int k = 0; k < 3; ++k) s << " | " << Fixed(P::kTable3PositionMm[k], 2) << " (" << Fixed(P::kTable3PositionSdMm[k], 2) << ")";
+  for (int k = 0; k < 3; ++k)
+    s << " | " << Fixed(P::kTable3PositionMm[k], 2) << " (" << Fixed(P::kTable3PositionSdMm[k], 2)
+      << ")";
   for (int k = 0; k < 3; ++k) {
-    s << " | " << Fixed(P::kTable3OrientationDeg[k], 2) << " (" << Fixed(P::kTable3OrientationSdDeg[k], 2) << ")";
+    s << " | " << Fixed(P::kTable3OrientationDeg[k], 2) << " ("
+      << Fixed(P::kTable3OrientationSdDeg[k], 2) << ")";
   }
   s << " | – |\n";
   s << "| Paper, Table 2 (standing) All";
   for (int k = 0; k < 4; ++k) s << " | " << Fixed(P::kTable2PositionMm[k], 2);
   for (int k = 0; k < 3; ++k) s << " | " << Fixed(P::kTable2OrientationDeg[k], 2);
   s << " | " << Fixed(P::kTable2PointToSurfaceMm, 2) << " |\n\n";
-  s << "The paper's rows are its published means (SD) over its subjects: Table 3 scores marker-driven "
-       "predictions of bending radiographs (3D distance 1.07 cm, SD 0.42 cm, in its text), Table 2 the "
+  s << "The paper's rows are its published means (SD) over its subjects: Table 3 scores "
+       "marker-driven "
+       "predictions of bending radiographs (3D distance 1.07 cm, SD 0.42 cm, in its text), Table 2 "
+       "the "
        "standing model against the EOS reconstruction.\n";
   if (score.markers) {
-    s << "\nMarkers: mean " << Fixed(Mm(score.markers->mean_m), 2) << " mm (SD " << Fixed(Mm(score.markers->sd_m), 2)
-      << " mm) over " << score.markers->count << " markers.\n";
+    s << "\nMarkers: mean " << Fixed(Mm(score.markers->mean_m), 2) << " mm (SD "
+      << Fixed(Mm(score.markers->sd_m), 2) << " mm) over " << score.markers->count << " markers.\n";
   }
   return s.str();
 }

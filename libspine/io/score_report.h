@@ -50,11 +50,12 @@ struct PaperReference {
 };
 
 /// OUT/score.json: inputs, units, status, per-vertebra errors, table.
-std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction, const ScorePoses& reference,
-                        const std::string& program_version);
+std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction,
+                        const ScorePoses& reference, const std::string& program_version);
 /// OUT/vertebrae.csv: one row per vertebra, mm and degrees.
 std::string ScoreToCsv(const SpineScore& score);
 /// OUT/table.md: the Table 2/3 layout, MAE (SD), with the paper's values.
-std::string ScoreToMarkdown(const SpineScore& score, const ScorePoses& prediction, const ScorePoses& reference);
+std::string ScoreToMarkdown(const SpineScore& score, const ScorePoses& prediction,
+                            const ScorePoses& reference);
 
 }  // namespace spine

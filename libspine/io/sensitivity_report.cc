@@ -9,7 +9,9 @@ namespace {
 using nlohmann::json;
 json SpreadJson(const std::optional<Spread>& s, double scale) {
   if (!s) return nullptr;
-  return {{"mean", s->mean * scale}, {"sd", s->sd * scale}, {"max_deviation", s->max_deviation * scale},
+  return {{"mean", s->mean * scale},
+          {"sd", s->sd * scale},
+          {"max_deviation", s->max_deviation * scale},
           {"runs", s->count}};
 }
 }  // namespace
@@ -24,11 +26,12 @@ std::string SensitivityResultToJson(const SensitivityResult& r, const Sensitivit
   doc["seed"] = options.seed;
   doc["pooled_ferguson_sd_before_deg"] = r.pooled_sd_before_rad * deg;
   doc["pooled_ferguson_sd_after_deg"] = r.pooled_sd_after_rad * deg;
-  doc["paper"] = {{"pooled_ferguson_sd_before_deg", 0.13},
-                  {"pooled_ferguson_sd_after_deg", 0.33},
-                  {"max_ferguson_deviation_deg", 1.1},
-                  {"alpha_sd", {{"left_thoracic", 0.02}, {"right_thoracic", 0.03}, {"left_lumbar", 0.01}}},
-                  {"max_alpha_deviation", 0.05}};
+  doc["paper"] = {
+      {"pooled_ferguson_sd_before_deg", 0.13},
+      {"pooled_ferguson_sd_after_deg", 0.33},
+      {"max_ferguson_deviation_deg", 1.1},
+      {"alpha_sd", {{"left_thoracic", 0.02}, {"right_thoracic", 0.03}, {"left_lumbar", 0.01}}},
+      {"max_alpha_deviation", 0.05}};
   json sides = json::object();
   for (int s = 0; s < 2; ++s) {
     json segs = json::object();

@@ -46,7 +46,8 @@ StiffnessTable LoadStiffnessTable(const std::string& path) {
     const std::string where = "line " + std::to_string(csv.line_numbers[row]);
     const auto joint = ParseJoint(name);
     if (!joint) throw InputError(path, where + ", functional_unit", "unknown unit '" + name + "'");
-    if (seen[*joint]) throw InputError(path, where + ", functional_unit", "duplicate '" + name + "'");
+    if (seen[*joint])
+      throw InputError(path, where + ", functional_unit", "duplicate '" + name + "'");
     seen[*joint] = true;
     StiffnessCoefficients& k = table[*joint];
     const int r = static_cast<int>(row);
@@ -57,8 +58,8 @@ StiffnessTable LoadStiffnessTable(const std::string& path) {
     k.Kzx = csv.Number(r, cols[4]);
     for (double principal : {k.Kxx, k.Kyy, k.Kzz}) {
       if (!(principal > 0.0)) {
-        throw InputError(path, where, "principal stiffness must be positive, got " +
-                                          std::to_string(principal));
+        throw InputError(path, where,
+                         "principal stiffness must be positive, got " + std::to_string(principal));
       }
     }
   }
@@ -71,7 +72,7 @@ StiffnessTable LoadStiffnessTable(const std::string& path) {
 MorphometryTable LoadMorphometryTable(const std::string& path) {
   const CsvTable csv = ReadCsv(path);
   const int level_col = csv.Column("level");
-  const char* names[6] = {"body_height_mm",    "endplate_depth_mm", "endplate_width_mm",
+  const char* names[6] = {"body_height_mm",       "endplate_depth_mm",  "endplate_width_mm",
                           "disc_height_below_mm", "pedicle_spacing_mm", "pedicle_height_mm"};
   int cols[6];
   for (int i = 0; i < 6; ++i) cols[i] = csv.Column(names[i]);

@@ -40,7 +40,8 @@ double CalcSagittalFergusonAngle(const SpinePose& pose, const CurveSegment& segm
     const Eigen::Vector3d p = pose.X_G_V[v].translation();
     return Eigen::Vector2d(p.x(), p.z());
   };
-  return CalcChordAngle2D(sagittal(segment.upper_end), sagittal(segment.apex), sagittal(segment.lower_end), -1);
+  return CalcChordAngle2D(sagittal(segment.upper_end), sagittal(segment.apex),
+                          sagittal(segment.lower_end), -1);
 }
 
 double CalcFergusonAngle(const SpinePose& pose, const CurveSegment& segment) {

@@ -32,7 +32,8 @@ IsbAngles CalcIsbRelativeAngles(const Eigen::Matrix3d& R_G_Vpred, const Eigen::M
 /// Difference of the absolute X-Y'-Z'' angles in G, predicted minus
 /// reference, each wrapped to (-pi, pi] (the "difference of Euler angles"
 /// reading of Table 3).
-IsbAngles CalcIsbAngleDifferences(const Eigen::Matrix3d& R_G_Vpred, const Eigen::Matrix3d& R_G_Vref);
+IsbAngles CalcIsbAngleDifferences(const Eigen::Matrix3d& R_G_Vpred,
+                                  const Eigen::Matrix3d& R_G_Vref);
 
 /// An anatomical plane of G, by its normal.
 enum class AnatomicalPlane {
@@ -49,8 +50,8 @@ inline constexpr double kMinProjectedLength = 1e-3;
 /// projection of u_pred_G on `plane`, right-handed about the plane normal
 /// (+X, +Y or +Z of G). nullopt if either projection is shorter than
 /// kMinProjectedLength times the vector's length.
-std::optional<double> CalcProjectedAngle(const Eigen::Vector3d& u_pred_G, const Eigen::Vector3d& u_ref_G,
-                                         AnatomicalPlane plane);
+std::optional<double> CalcProjectedAngle(const Eigen::Vector3d& u_pred_G,
+                                         const Eigen::Vector3d& u_ref_G, AnatomicalPlane plane);
 
 /// The vertebral axis projected for each plane (docs/scoring.md): Y (left)
 /// for the coronal plane (lateral tilt), Z (cephalad) for the sagittal

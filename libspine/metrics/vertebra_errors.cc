@@ -25,26 +25,36 @@ MeanSd Summarize(const std::vector<double>& values) {
 
 std::string ScoreColumnTitle(ScoreColumn column) {
   switch (column) {
-    case ScoreColumn::k3dDistance: return "3D Distance";
-    case ScoreColumn::kAnteroPosterior: return "Anteropos.";
-    case ScoreColumn::kMedioLateral: return "Mediolat.";
-    case ScoreColumn::kInferoSuperior: return "Inferosup.";
-    case ScoreColumn::kCoronal: return "Coronal";
-    case ScoreColumn::kSagittal: return "Sagittal";
-    case ScoreColumn::kAxial: return "Axial";
-    case ScoreColumn::kPointToSurface: return "PtS. Distance";
+    case ScoreColumn::k3dDistance:
+      return "3D Distance";
+    case ScoreColumn::kAnteroPosterior:
+      return "Anteropos.";
+    case ScoreColumn::kMedioLateral:
+      return "Mediolat.";
+    case ScoreColumn::kInferoSuperior:
+      return "Inferosup.";
+    case ScoreColumn::kCoronal:
+      return "Coronal";
+    case ScoreColumn::kSagittal:
+      return "Sagittal";
+    case ScoreColumn::kAxial:
+      return "Axial";
+    case ScoreColumn::kPointToSurface:
+      return "PtS. Distance";
   }
   return "";
 }
 
 bool IsAngleColumn(ScoreColumn column) {
-  return column == ScoreColumn::kCoronal || column == ScoreColumn::kSagittal || column == ScoreColumn::kAxial;
+  return column == ScoreColumn::kCoronal || column == ScoreColumn::kSagittal ||
+         column == ScoreColumn::kAxial;
 }
 
 Eigen::Vector3d CalcMeshCentreOfMass_V(const TriangleMesh& mesh_V) {
   std::string error;
   if (!mesh_V.IsValid(&error)) throw std::invalid_argument("vertebra mesh: " + error);
-  if (!CalcMeshTopology(mesh_V).IsClosedOrientedManifold() || !(std::abs(CalcEnclosedVolume(mesh_V)) > 0.0)) {
+  if (!CalcMeshTopology(mesh_V).IsClosedOrientedManifold() ||
+      !(std::abs(CalcEnclosedVolume(mesh_V)) > 0.0)) {
     throw std::invalid_argument("vertebra mesh: not a closed oriented solid, no centre of mass");
   }
   return CalcSolidCentroid(mesh_V);
@@ -70,10 +80,12 @@ VertebraError CalcVertebraError(Level level, const Eigen::Isometry3d& X_G_Vpred,
   return e;
 }
 
-DistanceStats CalcMarkerErrors(const Eigen::Matrix3Xd& predicted_G_m, const Eigen::Matrix3Xd& reference_G_m) {
+DistanceStats CalcMarkerErrors(const Eigen::Matrix3Xd& predicted_G_m,
+                               const Eigen::Matrix3Xd& reference_G_m) {
   if (predicted_G_m.cols() != reference_G_m.cols() || predicted_G_m.cols() == 0) {
     throw std::invalid_argument("CalcMarkerErrors: " + std::to_string(predicted_G_m.cols()) +
-                                " predicted vs " + std::to_string(reference_G_m.cols()) + " reference markers");
+                                " predicted vs " + std::to_string(reference_G_m.cols()) +
+                                " reference markers");
   }
   return SummarizeDistances((predicted_G_m - reference_G_m).colwise().norm().transpose());
 }
@@ -88,13 +100,13 @@ SpineScore ScoreSpinePose(const SpinePose& predicted, const SpinePose& reference
     std::array<std::vector<double>, kNumScoreColumns> all;
     for (Level v = 0; v < kNumVertebrae; ++v) {
       const Eigen::Vector3d com_V = CalcMeshCentreOfMass_V(meshes_V[v]);
-      const VertebraError e = CalcVertebraError(v, predicted.X_G_V[v], reference.X_G_V[v], meshes_V[v], com_V,
-                                                options.point_to_surface);
+      const VertebraError e = CalcVertebraError(v, predicted.X_G_V[v], reference.X_G_V[v],
+                                                meshes_V[v], com_V, options.point_to_surface);
       score.vertebrae.push_back(e);
       ScoreTableRow row;
       row.name = LevelName(v);
-      const std::array<double, 7> values = {e.com_distance_m,         e.com_error_G_m.x(),
-                                            e.com_error_G_m.y(),      e.com_error_G_m.z(),
+      const std::array<double, 7> values = {e.com_distance_m,           e.com_error_G_m.x(),
+                                            e.com_error_G_m.y(),        e.com_error_G_m.z(),
                                             e.isb_relative.coronal_rad, e.isb_relative.sagittal_rad,
                                             e.isb_relative.axial_rad};
       for (int c = 0; c < 7; ++c) {
@@ -104,7 +116,8 @@ SpineScore ScoreSpinePose(const SpinePose& predicted, const SpinePose& reference
       if (e.point_to_surface) {
         const int pts = static_cast<int>(ScoreColumn::kPointToSurface);
         // Distances are non-negative: MAE is their mean, SD theirs.
-        row.cells[pts] = {e.point_to_surface->count, e.point_to_surface->mean_m, e.point_to_surface->sd_m};
+        row.cells[pts] = {e.point_to_surface->count, e.point_to_surface->mean_m,
+                          e.point_to_surface->sd_m};
         all[pts].push_back(e.point_to_surface->mean_m);
       }
       score.table.push_back(row);
@@ -113,7 +126,8 @@ SpineScore ScoreSpinePose(const SpinePose& predicted, const SpinePose& reference
     total.name = "All";
     for (int c = 0; c < kNumScoreColumns; ++c) total.cells[c] = Summarize(all[c]);
     score.table.push_back(total);
-    if (markers_pred_G_m && markers_ref_G_m) score.markers = CalcMarkerErrors(*markers_pred_G_m, *markers_ref_G_m);
+    if (markers_pred_G_m && markers_ref_G_m)
+      score.markers = CalcMarkerErrors(*markers_pred_G_m, *markers_ref_G_m);
     score.status = ScoreStatus::kOk;
     score.message = "scored " + std::to_string(kNumVertebrae) + " vertebrae";
   } catch (const std::invalid_argument& e) {

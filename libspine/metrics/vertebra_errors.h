@@ -28,18 +28,24 @@ struct VertebraError {
   Eigen::Vector3d com_ref_G_m = Eigen::Vector3d::Zero();   ///< centre of mass, reference pose
   /// com_pred - com_ref: x = antero-posterior, y = medio-lateral, z = infero-superior.
   Eigen::Vector3d com_error_G_m = Eigen::Vector3d::Zero();
-  double com_distance_m = 0.0;         ///< |com_error|
-  IsbAngles isb_relative;              ///< X-Y'-Z'' of R_Vref_Vpred
-  IsbAngles isb_difference;            ///< absolute angles, predicted minus reference
-  PlaneAngles plane_angles;            ///< section 2.4 projections
+  double com_distance_m = 0.0;  ///< |com_error|
+  IsbAngles isb_relative;       ///< X-Y'-Z'' of R_Vref_Vpred
+  IsbAngles isb_difference;     ///< absolute angles, predicted minus reference
+  PlaneAngles plane_angles;     ///< section 2.4 projections
   /// Vertices of the predicted-pose mesh to the reference-pose surface.
   std::optional<DistanceStats> point_to_surface;
 };
 
 /// Columns of the Table 2/3 layout.
 enum class ScoreColumn {
-  k3dDistance, kAnteroPosterior, kMedioLateral, kInferoSuperior,
-  kCoronal, kSagittal, kAxial, kPointToSurface,
+  k3dDistance,
+  kAnteroPosterior,
+  kMedioLateral,
+  kInferoSuperior,
+  kCoronal,
+  kSagittal,
+  kAxial,
+  kPointToSurface,
 };
 inline constexpr int kNumScoreColumns = 8;
 /// "3D distance", "Anteropos.", ... as in the paper.
@@ -87,7 +93,8 @@ VertebraError CalcVertebraError(Level level, const Eigen::Isometry3d& X_G_Vpred,
 
 /// Distances between corresponding markers (columns, G, m).
 /// @throws std::invalid_argument if the sizes differ or are empty.
-DistanceStats CalcMarkerErrors(const Eigen::Matrix3Xd& predicted_G_m, const Eigen::Matrix3Xd& reference_G_m);
+DistanceStats CalcMarkerErrors(const Eigen::Matrix3Xd& predicted_G_m,
+                               const Eigen::Matrix3Xd& reference_G_m);
 
 /// Scores every vertebra and builds the table. meshes_V[v] is the mesh of
 /// vertebra v in its frame V (templates or reconstructions).

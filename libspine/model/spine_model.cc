@@ -31,7 +31,8 @@ bool ModelOptions::IsValid(std::string* error) const {
 }
 
 namespace {
-std::optional<SegmentKind> SegmentOfJoint(const CurveSegments& segments, int joint, bool extend_ends) {
+std::optional<SegmentKind> SegmentOfJoint(const CurveSegments& segments, int joint,
+                                          bool extend_ends) {
   const CurveSegment* top = nullptr;
   const CurveSegment* bottom = nullptr;
   for (const auto& segment : segments) {

@@ -22,17 +22,17 @@ using SegmentFactors = std::array<ModulationFactors, kNumSegmentKinds>;
 
 /// One functional unit: a ball joint with a torsion spring.
 struct JointModel {
-  int index = 0;        ///< 0 = T1-T2 .. 15 = L4-L5
-  Level superior = 0;   ///< child body
-  Level inferior = 1;   ///< parent body
+  int index = 0;       ///< 0 = T1-T2 .. 15 = L4-L5
+  Level superior = 0;  ///< child body
+  Level inferior = 1;  ///< parent body
   /// Joint centre in the reference (standing) pose, global frame, m: the
   /// posterior extremity of the superior endplate of the inferior vertebra.
   Eigen::Vector3d p_G_J_m = Eigen::Vector3d::Zero();
   /// Orientation of the unit's frame F (= the inferior vertebra's frame) in
   /// the reference pose. The spring law is expressed in F.
   Eigen::Matrix3d R_G_F = Eigen::Matrix3d::Identity();
-  StiffnessCoefficients coefficients;   ///< Table 1 row, N*m/rad
-  std::optional<SegmentKind> segment;   ///< segment whose factors apply
+  StiffnessCoefficients coefficients;             ///< Table 1 row, N*m/rad
+  std::optional<SegmentKind> segment;             ///< segment whose factors apply
   Eigen::Matrix3d K_F = Eigen::Matrix3d::Zero();  ///< equation (1) with factors, N*m/rad
 };
 

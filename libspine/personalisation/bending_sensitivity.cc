@@ -108,7 +108,9 @@ FergusonSensitivity CalcFergusonSensitivity(const SpineModel& model,
     // sagittal (x, z), positive for a posterior apex.
     for (int plane = 0; plane < 2; ++plane) {
       const int lateral = plane == 0 ? 1 : 0;
-      auto project = [&](Level v) { return Eigen::Vector2d(kin.p_G_V[v][lateral], kin.p_G_V[v].z()); };
+      auto project = [&](Level v) {
+        return Eigen::Vector2d(kin.p_G_V[v][lateral], kin.p_G_V[v].z());
+      };
       Eigen::Vector2d du, da, dl;
       CalcChordAngleGradient2D(project(seg.upper_end), project(seg.apex), project(seg.lower_end),
                                plane == 0 ? ConvexSide(seg.kind) : -1, &du, &da, &dl);

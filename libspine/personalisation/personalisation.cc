@@ -20,7 +20,8 @@ struct Observation {
   Side side = Side::kLeft;
   BendingOptions options;
   std::array<std::optional<double>, kNumSegmentKinds> measured_rad;
-  std::array<std::optional<double>, kNumSegmentKinds> measured_sagittal_rad;  ///< empty unless fitting beta
+  std::array<std::optional<double>, kNumSegmentKinds>
+      measured_sagittal_rad;  ///< empty unless fitting beta
 };
 
 // Residuals r = Fs - Fb (rad) of every measured segment of every observation
@@ -246,9 +247,11 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     ls.objective_scale = kDegPerRad * kDegPerRad;  // cost in deg^2
     ls.max_iterations = options.max_iterations;
     ls.tolerance = options.tolerance;
-    const LeastSquaresSummary fit = SolveBoundedLeastSquares(
-        [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) { return residuals.Evaluate(u, r, J); },
-        u0, Eigen::VectorXd::Constant(u0.size(), lower), Eigen::VectorXd::Constant(u0.size(), upper), ls);
+    const LeastSquaresSummary fit =
+        SolveBoundedLeastSquares([&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                     Eigen::MatrixXd* J) { return residuals.Evaluate(u, r, J); },
+                                 u0, Eigen::VectorXd::Constant(u0.size(), lower),
+                                 Eigen::VectorXd::Constant(u0.size(), upper), ls);
     result.ipopt_status.push_back(fit.ipopt_status);
     result.ipopt_iterations += fit.iterations;
     Eigen::VectorXd u = fit.u;
@@ -316,7 +319,8 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     bo.side = side;
     bo.target_amplitude_rad = fit.amplitude_rad;
     for (int pass = 0; pass < 2; ++pass) {
-      simulator.SetJointStiffness(CalcJointStiffness(model, pass == 0 ? SegmentFactors{} : factors));
+      simulator.SetJointStiffness(
+          CalcJointStiffness(model, pass == 0 ? SegmentFactors{} : factors));
       ++result.equilibrium_solves;
       const BendingSummary b = simulator.Solve(bo);
       double cost = 0.0, sagittal_cost = 0.0;
@@ -327,7 +331,8 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
         (pass == 0 ? fit.ferguson_before_rad : fit.ferguson_after_rad)[k] = f;
         (pass == 0 ? fit.sagittal_before_rad : fit.sagittal_after_rad)[k] = g;
         if (fit.measured_ferguson_rad[k]) cost += std::pow(f - *fit.measured_ferguson_rad[k], 2);
-        if (fit.measured_sagittal_rad[k]) sagittal_cost += std::pow(g - *fit.measured_sagittal_rad[k], 2);
+        if (fit.measured_sagittal_rad[k])
+          sagittal_cost += std::pow(g - *fit.measured_sagittal_rad[k], 2);
       }
       (pass == 0 ? fit.cost_before_rad2 : fit.cost_after_rad2) = cost;
       (pass == 0 ? fit.sagittal_cost_before_rad2 : fit.sagittal_cost_after_rad2) = sagittal_cost;
@@ -338,9 +343,11 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     result.total_cost_after_rad2 += fit.cost_after_rad2;
     result.sides[side == Side::kLeft ? 0 : 1] = fit;
   }
-  result.status = all_ok ? PersonalisationStatus::kConverged : PersonalisationStatus::kOptimizerFailed;
-  message << ProtocolName(options.protocol) << " personalisation: cost " << result.total_cost_before_rad2 * kDegPerRad * kDegPerRad
-          << " -> " << result.total_cost_after_rad2 * kDegPerRad * kDegPerRad << " deg^2 in "
+  result.status =
+      all_ok ? PersonalisationStatus::kConverged : PersonalisationStatus::kOptimizerFailed;
+  message << ProtocolName(options.protocol) << " personalisation: cost "
+          << result.total_cost_before_rad2 * kDegPerRad * kDegPerRad << " -> "
+          << result.total_cost_after_rad2 * kDegPerRad * kDegPerRad << " deg^2 in "
           << result.ipopt_iterations << " Ipopt iterations, " << result.equilibrium_solves
           << " equilibrium solves";
   result.message = message.str();

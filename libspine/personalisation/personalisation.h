@@ -58,7 +58,7 @@ struct PersonalisationOptions {
 /// segment defining the level is absent.
 struct Table3Moments {
   std::optional<double> lt_apex;
-  std::optional<double> t_limit;   ///< RT upper end (LT-RT junction)
+  std::optional<double> t_limit;  ///< RT upper end (LT-RT junction)
   std::optional<double> rt_apex;
   std::optional<double> tl_limit;  ///< RT lower end (RT-LL junction)
   std::optional<double> ll_apex;
@@ -84,12 +84,12 @@ struct SideFit {
 
 struct SegmentFit {
   SegmentKind kind = SegmentKind::kRightThoracic;
-  bool fitted = false;      ///< false: kept at its start value (no data)
+  bool fitted = false;  ///< false: kept at its start value (no data)
   double alpha = 1.0;
   /// SD of alpha from the curvature of the cost and the Ferguson noise:
   /// Cov(u) = sigma^2 (J^T J)^-1 on u = ln alpha; alpha_sd = alpha SD(u).
   double alpha_sd = 0.0;
-  double log_sd = 0.0;      ///< SD(ln alpha)
+  double log_sd = 0.0;  ///< SD(ln alpha)
   bool well_determined = false;
   Flexibility flexibility = Flexibility::kNominal;
   /// Sagittal factor, fitted when sagittal Ferguson angles were measured.

@@ -85,7 +85,8 @@ SensitivityResult RunSensitivityStudy(const Patient& patient, const StiffnessTab
     for (int s = 0; s < 2; ++s) {
       if (!r.sides[s]) continue;
       for (int k = 0; k < kNumSegmentKinds; ++k) {
-        if (r.sides[s]->ferguson_before_rad[k]) before[s][k].Add(*r.sides[s]->ferguson_before_rad[k]);
+        if (r.sides[s]->ferguson_before_rad[k])
+          before[s][k].Add(*r.sides[s]->ferguson_before_rad[k]);
         if (r.sides[s]->ferguson_after_rad[k]) after[s][k].Add(*r.sides[s]->ferguson_after_rad[k]);
       }
     }

@@ -14,7 +14,8 @@ namespace spine {
 /// by scaling each curve's Cobb magnitude (a few fixed-point iterations; the
 /// map is close to linear). Returns the patient; spec.curves[k].cobb_rad is
 /// updated to the magnitudes used.
-Patient GenerateSpineWithFerguson(ParametricSpineSpec* spec, const std::vector<double>& ferguson_rad,
+Patient GenerateSpineWithFerguson(ParametricSpineSpec* spec,
+                                  const std::vector<double>& ferguson_rad,
                                   const MorphometryTable& morphometry);
 
 /// The example patient "example01".

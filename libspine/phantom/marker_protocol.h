@@ -68,7 +68,8 @@ struct MarkerProtocolOptions {
 /// w rising smoothly (smoothstep) from 0 at z_start to 1 at z_full.
 struct ScanPoseChange {
   Eigen::Vector3d pivot_G_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d rotation_G_rad = Eigen::Vector3d::Zero();  ///< rotation vector (lean x, 0, twist z)
+  Eigen::Vector3d rotation_G_rad =
+      Eigen::Vector3d::Zero();  ///< rotation vector (lean x, 0, twist z)
   double z_start_m = 0.0;
   double z_full_m = 0.0;
   /// The point p_G (X-ray pose) in the scan pose, frame G.
@@ -76,17 +77,18 @@ struct ScanPoseChange {
 };
 
 struct PhantomScan {
-  SkinSurface skin;            ///< the skin in the X-ray pose, frame G
-  TriangleMesh scan_mesh_S;    ///< the scanned skin: scan pose, frame S
+  SkinSurface skin;          ///< the skin in the X-ray pose, frame G
+  TriangleMesh scan_mesh_S;  ///< the scanned skin: scan pose, frame S
   Eigen::Isometry3d X_SG = Eigen::Isometry3d::Identity();
   ScanPoseChange pose_change;
   std::vector<MarkerSpec> layout;
   std::vector<Eigen::Vector2d> placement_offset_m;  ///< (lateral, cranial) from nominal
-  std::vector<Eigen::Vector3d> p_G_exact_m;   ///< on the skin, X-ray pose (truth)
-  std::vector<Eigen::Vector3d> p_G_xray_m;    ///< located in the radiographs (noisy)
-  std::vector<Eigen::Vector3d> p_S_scan_m;    ///< located on the scan (pose change, noise), on scan_mesh_S
+  std::vector<Eigen::Vector3d> p_G_exact_m;         ///< on the skin, X-ray pose (truth)
+  std::vector<Eigen::Vector3d> p_G_xray_m;          ///< located in the radiographs (noisy)
+  std::vector<Eigen::Vector3d>
+      p_S_scan_m;  ///< located on the scan (pose change, noise), on scan_mesh_S
   std::vector<Eigen::Vector3d> pose_displacement_G_m;  ///< scan pose - X-ray pose, G
-  std::vector<bool> moved;  ///< |pose displacement| > moved_threshold_m
+  std::vector<bool> moved;                             ///< |pose displacement| > moved_threshold_m
 };
 
 /// The skin, the markers and the scan of a phantom (deterministic for the

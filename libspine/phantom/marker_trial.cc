@@ -23,15 +23,18 @@ bool MarkerTrialOptions::IsValid(std::string* error) const {
     return fail("duration_s must be positive (at most 1e6 frames)");
   }
   for (double x : {noise_sd_m, sta_sd_m, scapular_slide_m, gap_duration_s}) {
-    if (!(x >= 0.0) || !std::isfinite(x)) return fail("noise, artefact, slide and gap must be >= 0");
+    if (!(x >= 0.0) || !std::isfinite(x))
+      return fail("noise, artefact, slide and gap must be >= 0");
   }
   if (cycles < 1) return fail("cycles must be at least 1, got " + std::to_string(cycles));
   if (gap_duration_s >= duration_s) return fail("gap_duration_s must be shorter than the trial");
-  if (!(missing_fraction >= 0.0 && missing_fraction < 0.5)) return fail("missing_fraction must be in [0, 0.5)");
+  if (!(missing_fraction >= 0.0 && missing_fraction < 0.5))
+    return fail("missing_fraction must be in [0, 0.5)");
   return true;
 }
 
-Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& X0, const Eigen::Isometry3d& X1, double f) {
+Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& X0, const Eigen::Isometry3d& X1,
+                                  double f) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   const Eigen::Matrix3d R0 = X0.linear();
   X.linear() = R0 * ExpSO3(f * LogSO3(R0.transpose() * X1.linear()));
@@ -48,8 +51,8 @@ PhantomMarkerTrial MakeLateralBendingTrial(const Phantom& phantom, const Phantom
   const int num_markers = static_cast<int>(scan.layout.size());
   const int num_frames = static_cast<int>(std::lround(o.duration_s * o.rate_Hz)) + 1;
   const auto& effects = phantom.truth.effects;
-  out.scapular_sliding =
-      std::find(effects.begin(), effects.end(), HiddenEffect::kScapularMarkerSliding) != effects.end();
+  out.scapular_sliding = std::find(effects.begin(), effects.end(),
+                                   HiddenEffect::kScapularMarkerSliding) != effects.end();
 
   // Per-marker artefact directions and skin influences.
   std::vector<Eigen::Vector3d> sta_signed, sta_abs;
@@ -123,11 +126,14 @@ int PeakBendingFrame(const PhantomMarkerTrial& trial, Side side) {
   return peak;
 }
 
-void AddRadiographMarkers(const PhantomScan& scan, const PhantomMarkerTrial& trial, Patient* patient) {
+void AddRadiographMarkers(const PhantomScan& scan, const PhantomMarkerTrial& trial,
+                          Patient* patient) {
   patient->standing_markers_G_m.clear();
-  for (size_t i = 0; i < scan.layout.size(); ++i) patient->standing_markers_G_m[scan.layout[i].name] = scan.p_G_xray_m[i];
+  for (size_t i = 0; i < scan.layout.size(); ++i)
+    patient->standing_markers_G_m[scan.layout[i].name] = scan.p_G_xray_m[i];
   for (Side side : {Side::kLeft, Side::kRight}) {
-    std::optional<BendingMeasurement>& m = side == Side::kLeft ? patient->left_bending : patient->right_bending;
+    std::optional<BendingMeasurement>& m =
+        side == Side::kLeft ? patient->left_bending : patient->right_bending;
     if (!m) continue;
     m->markers_G_m.clear();
     const int peak = PeakBendingFrame(trial, side);

@@ -19,7 +19,7 @@ namespace spine {
 
 struct MarkerTrialOptions {
   double rate_Hz = 100.0;
-  double duration_s = 4.0;   ///< the trial, T (s)
+  double duration_s = 4.0;  ///< the trial, T (s)
   /// Full bending cycles in T, each neutral -> left -> neutral -> right ->
   /// neutral (one cycle: left at T/4, right at 3T/4).
   int cycles = 1;
@@ -39,7 +39,7 @@ struct MarkerTrialOptions {
 };
 
 struct PhantomMarkerTrial {
-  MarkerTrial trial;  ///< as written to the TRC file (frame G, m; NaN = missing)
+  MarkerTrial trial;                     ///< as written to the TRC file (frame G, m; NaN = missing)
   std::vector<double> bending_fraction;  ///< per frame, + = left, -1..1
   /// True vertebra poses per frame, G.
   std::vector<std::array<Eigen::Isometry3d, kNumVertebrae>> X_G_V;
@@ -55,7 +55,8 @@ struct PhantomMarkerTrial {
 
 /// Pose of a vertebra a fraction f in [0, 1] of the way from X0 to X1
 /// (position linear, rotation along the geodesic).
-Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& X0, const Eigen::Isometry3d& X1, double f);
+Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& X0, const Eigen::Isometry3d& X1,
+                                  double f);
 
 /// The lateral-bending trial of `scan`'s markers (deterministic for the
 /// phantom's seed and options.seed_salt). Markers follow the skin (linear
@@ -72,7 +73,8 @@ int PeakBendingFrame(const PhantomMarkerTrial& trial, Side side);
 /// side present from the trial's sample at that side's peak, with its skin
 /// artefact and noise (BendingMeasurement::markers_G_m; missing samples
 /// absent).
-void AddRadiographMarkers(const PhantomScan& scan, const PhantomMarkerTrial& trial, Patient* patient);
+void AddRadiographMarkers(const PhantomScan& scan, const PhantomMarkerTrial& trial,
+                          Patient* patient);
 
 /// The same for a phantom with its default scan and lateral-bending trial
 /// (those spine-phantom writes), into phantom->patient.

@@ -99,9 +99,11 @@ bool PhantomOptions::IsValid(std::string* error) const {
   };
   for (double sd : {ferguson_noise_sd_rad, amplitude_noise_sd_rad, landmark_noise_sd_m,
                     radiograph_noise_sd_m, joint_offset_sd_m, level_jitter_log_sd}) {
-    if (!(sd >= 0.0 && std::isfinite(sd))) return fail("noise and perturbation SDs must be finite and >= 0");
+    if (!(sd >= 0.0 && std::isfinite(sd)))
+      return fail("noise and perturbation SDs must be finite and >= 0");
   }
-  if (!(apex_flexibility > 0.0 && apex_flexibility <= 1.0)) return fail("apex_flexibility must be in (0, 1]");
+  if (!(apex_flexibility > 0.0 && apex_flexibility <= 1.0))
+    return fail("apex_flexibility must be in (0, 1]");
   if (!(pelvic_tilt_per_amplitude >= 0.0 && pelvic_tilt_per_amplitude < 0.9)) {
     return fail("pelvic_tilt_per_amplitude must be in [0, 0.9)");
   }
@@ -174,8 +176,8 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
 
   // 2. Truth structure beyond the nominal model.
   for (int j = 0; j < kNumJoints; ++j) {
-    truth.joint_offset_G_m[j] = options.joint_offset_sd_m *
-                                Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal());
+    truth.joint_offset_G_m[j] =
+        options.joint_offset_sd_m * Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal());
     truth.level_factor[j] = std::exp(options.level_jitter_log_sd * rng.Normal());
   }
   const std::vector<HiddenEffect>& fx = options.effects;
@@ -199,8 +201,9 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
     truth.amplitude_rad[s] =
         options.amplitude_rad ? (*options.amplitude_rad)[s] : Sample(kAmplitude[s], rng.Normal());
     for (int k = 0; k < kNumSegmentKinds; ++k) {
-      const double z = kStandingBendingCorrelation * z_standing[k] +
-                       std::sqrt(1.0 - kStandingBendingCorrelation * kStandingBendingCorrelation) * rng.Normal();
+      const double z =
+          kStandingBendingCorrelation * z_standing[k] +
+          std::sqrt(1.0 - kStandingBendingCorrelation * kStandingBendingCorrelation) * rng.Normal();
       truth.target_ferguson_rad[s][k] = Sample(s == 0 ? kLeftBending[k] : kRightBending[k], z);
     }
   }

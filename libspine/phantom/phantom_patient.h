@@ -22,12 +22,12 @@ namespace spine {
 
 /// Effects the fitting models leave out, switchable in the truth.
 enum class HiddenEffect {
-  kPreloadStiffening,   ///< gravity / axial preload: stiffness grows caudally
-  kApexConcentration,   ///< stiffness reduction concentrated at apex +-1 (Perdriolle)
-  kSagittalStiffness,   ///< beta != 1 in the truth
-  kMobilePelvis,        ///< the pelvis tilts with the bending (the radiograph's reference moves)
+  kPreloadStiffening,      ///< gravity / axial preload: stiffness grows caudally
+  kApexConcentration,      ///< stiffness reduction concentrated at apex +-1 (Perdriolle)
+  kSagittalStiffness,      ///< beta != 1 in the truth
+  kMobilePelvis,           ///< the pelvis tilts with the bending (the radiograph's reference moves)
   kScapularMarkerSliding,  ///< T4 lateral markers ride on the scapula (marker trials)
-  kNonlinearSpring,     ///< M = (1 + c |r|^2) K r in the truth
+  kNonlinearSpring,        ///< M = (1 + c |r|^2) K r in the truth
 };
 inline constexpr int kNumHiddenEffects = 6;
 std::string HiddenEffectName(HiddenEffect effect);
@@ -39,8 +39,8 @@ struct PhantomOptions {
   /// Measurement noise (SDs); set all to zero for noise-free data.
   double ferguson_noise_sd_rad = 1.8 * 3.14159265358979323846 / 180.0;  ///< Stokes 1993
   double amplitude_noise_sd_rad = 0.5 * 3.14159265358979323846 / 180.0;
-  double landmark_noise_sd_m = 0.5e-3;   ///< 3D reconstruction landmarks
-  double radiograph_noise_sd_m = 1.0e-3; ///< endplate midpoints on bending radiographs
+  double landmark_noise_sd_m = 0.5e-3;    ///< 3D reconstruction landmarks
+  double radiograph_noise_sd_m = 1.0e-3;  ///< endplate midpoints on bending radiographs
   /// 3D reconstruction of the bending radiographs: per-vertebra position and
   /// orientation noise (bending reconstructions are harder than standing
   /// ones: overlapping bones on the lateral view, the 2023 paper section 2.5).
@@ -50,10 +50,10 @@ struct PhantomOptions {
   /// bending radiograph, not routine in clinics).
   bool sagittal_measurements = false;
   /// Truth-model departures from the nominal model (not noise: structure).
-  double joint_offset_sd_m = 3.0e-3;     ///< joint centres vs the nominal rule
-  double level_jitter_log_sd = 0.10;     ///< per-level stiffness within a segment
+  double joint_offset_sd_m = 3.0e-3;  ///< joint centres vs the nominal rule
+  double level_jitter_log_sd = 0.10;  ///< per-level stiffness within a segment
   /// Sizes of the hidden effects, when switched on (clinically plausible).
-  double preload_stiffening = 0.8;       ///< K *= 1 + s * (share of trunk weight above)
+  double preload_stiffening = 0.8;  ///< K *= 1 + s * (share of trunk weight above)
   /// K of the units at apex +-1 over K of the segment's other units, the
   /// segment's series compliance kept (Perdriolle: about 63% of a
   /// six-unit segment's compliance at its apex at 0.45).
@@ -73,10 +73,10 @@ struct PhantomOptions {
 struct PhantomTruth {
   uint64_t seed = 0;
   std::vector<HiddenEffect> effects;
-  ParametricSpineSpec spec;           ///< the generating spine
+  ParametricSpineSpec spec;  ///< the generating spine
   /// Standing Ferguson angles requested of the generator, per spec curve, rad.
   std::vector<double> requested_standing_ferguson_rad;
-  std::array<double, kNumSegmentKinds> alpha{};  ///< truth segment factors (1 if absent)
+  std::array<double, kNumSegmentKinds> alpha{};   ///< truth segment factors (1 if absent)
   std::array<double, kNumJoints> level_factor{};  ///< per-level multiplier of all principal terms
   std::array<Eigen::Vector3d, kNumJoints> joint_offset_G_m;
   double spring_stiffening_per_rad2 = 0.0;
@@ -89,7 +89,7 @@ struct PhantomTruth {
   std::array<std::array<std::optional<double>, kNumSegmentKinds>, 2> ferguson_rad;
   std::array<std::array<std::optional<double>, kNumSegmentKinds>, 2> sagittal_ferguson_rad;
   std::array<std::array<Eigen::Isometry3d, kNumVertebrae>, 2> bent_X_G_V;
-  Patient exact_patient;              ///< landmarks without noise
+  Patient exact_patient;  ///< landmarks without noise
 };
 
 struct Phantom {

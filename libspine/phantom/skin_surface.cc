@@ -71,8 +71,10 @@ bool SkinSurfaceOptions::IsValid(std::string* error) const {
   if (lateral_falloff_m + std::max(thoracic_groove_m, lumbar_groove_m) >= slab_thickness_m) {
     return fail("slab_thickness_m must exceed the lateral falloff plus the groove");
   }
-  if (lateral_samples < 5 || lateral_samples % 2 == 0) return fail("lateral_samples must be odd and >= 5");
-  if (rings_per_interval < 1 || rings_per_interval > 20) return fail("rings_per_interval must be in 1..20");
+  if (lateral_samples < 5 || lateral_samples % 2 == 0)
+    return fail("lateral_samples must be odd and >= 5");
+  if (rings_per_interval < 1 || rings_per_interval > 20)
+    return fail("rings_per_interval must be in 1..20");
   return true;
 }
 
@@ -83,7 +85,8 @@ Eigen::Vector3d SpinousTip_V(Level level, const VertebraDimensions& d) {
   const double a = 0.5 * d.endplate_depth_m, h = d.body_height_m;
   const double x_midline = -a - shape.canal_depth_m - 0.5 * shape.lamina_thickness_m;
   const double z_midline = 0.1 * h - 0.15 * h;
-  return Eigen::Vector3d(x_midline - shape.spinous_length_m * std::cos(shape.spinous_angle_rad), 0.0,
+  return Eigen::Vector3d(x_midline - shape.spinous_length_m * std::cos(shape.spinous_angle_rad),
+                         0.0,
                          z_midline - shape.spinous_length_m * std::sin(shape.spinous_angle_rad));
 }
 
@@ -139,7 +142,8 @@ SkinSurface GenerateSkinSurface(const std::array<Eigen::Isometry3d, kNumVertebra
   key[0].hump_side = 0;
   for (int k = kNumVertebrae + 1; k < kNumKeySections; ++k) {
     key[k] = key[k - 1];
-    key[k].centre_G_m = key[k - 1].centre_G_m + (key[kNumVertebrae].centre_G_m - key[kNumVertebrae - 1].centre_G_m);
+    key[k].centre_G_m =
+        key[k - 1].centre_G_m + (key[kNumVertebrae].centre_G_m - key[kNumVertebrae - 1].centre_G_m);
   }
   std::vector<Eigen::Matrix3Xd> key_rings;
   for (const KeySection& s : key) key_rings.push_back(Ring(s, o));
@@ -154,8 +158,9 @@ SkinSurface GenerateSkinSurface(const std::array<Eigen::Isometry3d, kNumVertebra
     const Eigen::Matrix3Xd& P3 = key_rings[std::min(k + 2, kNumKeySections - 1)];
     for (int r = 0; r < o.rings_per_interval; ++r) {
       const double t = static_cast<double>(r) / o.rings_per_interval;
-      rings.push_back(0.5 * (2.0 * P1 + (P2 - P0) * t + (2.0 * P0 - 5.0 * P1 + 4.0 * P2 - P3) * (t * t) +
-                             (3.0 * P1 - P0 - 3.0 * P2 + P3) * (t * t * t)));
+      rings.push_back(0.5 *
+                      (2.0 * P1 + (P2 - P0) * t + (2.0 * P0 - 5.0 * P1 + 4.0 * P2 - P3) * (t * t) +
+                       (3.0 * P1 - P0 - 3.0 * P2 + P3) * (t * t * t)));
     }
   }
   rings.push_back(key_rings.back());
@@ -220,7 +225,8 @@ std::vector<SkinInfluence> SkinInfluences(const SkinSurface& skin, const Eigen::
   return influences;
 }
 
-Eigen::Vector3d SkinPointInPose(const SkinSurface& skin, const std::vector<SkinInfluence>& influences,
+Eigen::Vector3d SkinPointInPose(const SkinSurface& skin,
+                                const std::vector<SkinInfluence>& influences,
                                 const Eigen::Vector3d& p_G_m,
                                 const std::array<Eigen::Isometry3d, kNumVertebrae>& X_G_V_posed) {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();

@@ -92,7 +92,8 @@ std::vector<SkinInfluence> SkinInfluences(const SkinSurface& skin, const Eigen::
 
 /// The skin point p_G (standing) carried by the vertebrae to the frames
 /// X_G_V_posed: sum_v w_v X_posed,v X_standing,v^-1 p.
-Eigen::Vector3d SkinPointInPose(const SkinSurface& skin, const std::vector<SkinInfluence>& influences,
+Eigen::Vector3d SkinPointInPose(const SkinSurface& skin,
+                                const std::vector<SkinInfluence>& influences,
                                 const Eigen::Vector3d& p_G_m,
                                 const std::array<Eigen::Isometry3d, kNumVertebrae>& X_G_V_posed);
 

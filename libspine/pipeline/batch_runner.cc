@@ -84,14 +84,16 @@ std::optional<PatientOutcome> ReadStatus(const std::string& dir) {
 
 // Runs every step of one patient into its output folder (in a child
 // process). Returns the outcome; never throws.
-PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o, const std::string& hash,
-                              const std::string& stiffness_path, const std::string& morphometry_path) {
+PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o,
+                              const std::string& hash, const std::string& stiffness_path,
+                              const std::string& morphometry_path) {
   const auto t0 = Clock::now();
   PatientOutcome outcome;
   outcome.patient_id = e.patient_id;
   outcome.hash = hash;
   std::ostringstream log;
-  log << "patient " << e.patient_id << ": steps " << JoinSteps(o.steps) << ", libspine " << Version() << "\n";
+  log << "patient " << e.patient_id << ": steps " << JoinSteps(o.steps) << ", libspine "
+      << Version() << "\n";
   try {
     OutputDirectory out(PatientOutputDir(o, e.patient_id));
     std::string step = "read";
@@ -105,13 +107,15 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o, con
         if (s == "bend") {
           for (Side side : {Side::kLeft, Side::kRight}) {
             if (!inputs.patient.bending(side)) continue;
-            const BendingReport r =
-                RunBendStep(inputs, side, std::nullopt, out.PathOf("bend-" + SideName(side)), render);
+            const BendingReport r = RunBendStep(inputs, side, std::nullopt,
+                                                out.PathOf("bend-" + SideName(side)), render);
             log << "bend " << SideName(side) << ": " << r.summary.message << "\n";
-            if (!r.summary.IsSolutionUsable()) throw std::runtime_error("bending did not converge: " + r.summary.message);
+            if (!r.summary.IsSolutionUsable())
+              throw std::runtime_error("bending did not converge: " + r.summary.message);
           }
         } else if (s == "personalize") {
-          const PersonalisationResult r = RunPersonalizeStep(inputs, {}, 0, 0, out.PathOf("personalize"), render);
+          const PersonalisationResult r =
+              RunPersonalizeStep(inputs, {}, 0, 0, out.PathOf("personalize"), render);
           log << "personalize: " << r.message << "\n";
           if (r.status == PersonalisationStatus::kNoData) throw std::runtime_error(r.message);
         } else if (s == "discover") {
@@ -133,9 +137,12 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o, con
     }
     outcome.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     out.WriteFile("log.txt", log.str());
-    const json status = {{"patient_id", outcome.patient_id}, {"status", outcome.status},
-                         {"failed_step", outcome.failed_step}, {"error", outcome.error},
-                         {"hash", outcome.hash}, {"program_version", Version()}};
+    const json status = {{"patient_id", outcome.patient_id},
+                         {"status", outcome.status},
+                         {"failed_step", outcome.failed_step},
+                         {"error", outcome.error},
+                         {"hash", outcome.hash},
+                         {"program_version", Version()}};
     out.WriteFile(kStatusFile, status.dump(2) + "\n");
     out.Commit();
   } catch (const std::exception& ex) {
@@ -185,13 +192,15 @@ bool BatchOptions::IsValid(std::string* error) const {
 }
 
 int BatchSummary::Count(const std::string& status) const {
-  return static_cast<int>(std::count_if(patients.begin(), patients.end(),
-                                        [&](const PatientOutcome& p) { return p.status == status; }));
+  return static_cast<int>(
+      std::count_if(patients.begin(), patients.end(),
+                    [&](const PatientOutcome& p) { return p.status == status; }));
 }
 
 std::string SummaryFileStem(const BatchOptions& o) {
   if (o.shard_count == 1) return "summary";
-  return "summary-shard-" + std::to_string(o.shard_index + 1) + "-of-" + std::to_string(o.shard_count);
+  return "summary-shard-" + std::to_string(o.shard_index + 1) + "-of-" +
+         std::to_string(o.shard_count);
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
@@ -208,8 +217,10 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
 BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
   std::string error;
   if (!o.IsValid(&error)) throw std::invalid_argument("BatchOptions: " + error);
-  const std::string stiffness = o.stiffness_path.empty() ? DefaultStiffnessTablePath() : o.stiffness_path;
-  const std::string morphometry = o.morphometry_path.empty() ? DefaultMorphometryPath() : o.morphometry_path;
+  const std::string stiffness =
+      o.stiffness_path.empty() ? DefaultStiffnessTablePath() : o.stiffness_path;
+  const std::string morphometry =
+      o.morphometry_path.empty() ? DefaultMorphometryPath() : o.morphometry_path;
   const std::vector<ManifestEntry> entries = ShardEntries(manifest, o.shard_index, o.shard_count);
   const std::string patients_dir = (fs::path(o.out_dir) / "patients").string();
   fs::create_directories(patients_dir);
@@ -237,8 +248,10 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
     if (!o.progress) return;
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
     const int remaining = total - finished;
-    std::fprintf(stderr, "spine-batch: %d done, %d failed, %d remaining", finished - failed, failed, remaining);
-    if (finished > 0 && remaining > 0) std::fprintf(stderr, ", ETA %.0f s", elapsed / finished * remaining);
+    std::fprintf(stderr, "spine-batch: %d done, %d failed, %d remaining", finished - failed, failed,
+                 remaining);
+    if (finished > 0 && remaining > 0)
+      std::fprintf(stderr, ", ETA %.0f s", elapsed / finished * remaining);
     std::fprintf(stderr, " (%zu unchanged, skipped)\n", entries.size() - todo.size());
   };
   auto reap = [&]() {
@@ -256,7 +269,8 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
       outcome.hash = hashes[i];
       outcome.status = "failed";
       outcome.failed_step = "process";
-      outcome.error = WIFSIGNALED(status) ? "the patient's process died of signal " + std::to_string(WTERMSIG(status))
+      outcome.error = WIFSIGNALED(status) ? "the patient's process died of signal " +
+                                                std::to_string(WTERMSIG(status))
                                           : "the patient's process wrote no status";
     }
     summary.patients[i] = outcome;
@@ -295,7 +309,8 @@ std::string BatchSummaryToCsv(const BatchSummary& s) {
   std::ostringstream out;
   out << "patient_id,status,failed_step,error,hash\n";
   for (const auto& p : s.patients) {
-    out << p.patient_id << ',' << p.status << ',' << p.failed_step << ',' << quote(p.error) << ',' << p.hash << '\n';
+    out << p.patient_id << ',' << p.status << ',' << p.failed_step << ',' << quote(p.error) << ','
+        << p.hash << '\n';
   }
   return out.str();
 }
@@ -303,14 +318,19 @@ std::string BatchSummaryToCsv(const BatchSummary& s) {
 std::string BatchSummaryToJson(const BatchSummary& s) {
   json patients = json::array();
   for (const auto& p : s.patients) {
-    patients.push_back({{"patient_id", p.patient_id}, {"status", p.status}, {"failed_step", p.failed_step},
-                        {"error", p.error}, {"hash", p.hash}});
+    patients.push_back({{"patient_id", p.patient_id},
+                        {"status", p.status},
+                        {"failed_step", p.failed_step},
+                        {"error", p.error},
+                        {"hash", p.hash}});
   }
-  const json doc = {{"format", "libspine-batch-summary"},
-                    {"format_version", 1},
-                    {"program_version", Version()},
-                    {"counts", {{"done", s.Count("done")}, {"skipped", s.Count("skipped")}, {"failed", s.Count("failed")}}},
-                    {"patients", patients}};
+  const json doc = {
+      {"format", "libspine-batch-summary"},
+      {"format_version", 1},
+      {"program_version", Version()},
+      {"counts",
+       {{"done", s.Count("done")}, {"skipped", s.Count("skipped")}, {"failed", s.Count("failed")}}},
+      {"patients", patients}};
   return doc.dump(2) + "\n";
 }
 
@@ -320,9 +340,11 @@ BatchSummary ReadBatchSummaryJson(const std::string& path) {
   BatchSummary s;
   try {
     const json doc = json::parse(in);
-    if (doc.at("format") != "libspine-batch-summary") throw InputError(path, "format", "not a batch summary");
+    if (doc.at("format") != "libspine-batch-summary")
+      throw InputError(path, "format", "not a batch summary");
     for (const auto& p : doc.at("patients")) {
-      s.patients.push_back({p.at("patient_id"), p.at("status"), p.at("failed_step"), p.at("error"), p.at("hash"), 0.0});
+      s.patients.push_back({p.at("patient_id"), p.at("status"), p.at("failed_step"), p.at("error"),
+                            p.at("hash"), 0.0});
     }
   } catch (const json::exception& e) {
     throw InputError(path, "", std::string("not a valid batch summary: ") + e.what());
@@ -336,13 +358,15 @@ BatchSummary MergeBatchSummaries(const std::vector<BatchSummary>& shards) {
   for (const auto& shard : shards) {
     for (const auto& p : shard.patients) {
       if (!seen.insert(p.patient_id).second) {
-        throw InputError("summary", "patients", "patient '" + p.patient_id + "' appears in two shards");
+        throw InputError("summary", "patients",
+                         "patient '" + p.patient_id + "' appears in two shards");
       }
       merged.patients.push_back(p);
     }
   }
-  std::sort(merged.patients.begin(), merged.patients.end(),
-            [](const PatientOutcome& a, const PatientOutcome& b) { return a.patient_id < b.patient_id; });
+  std::sort(
+      merged.patients.begin(), merged.patients.end(),
+      [](const PatientOutcome& a, const PatientOutcome& b) { return a.patient_id < b.patient_id; });
   return merged;
 }
 

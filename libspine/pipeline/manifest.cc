@@ -41,9 +41,10 @@ Manifest ReadManifest(const std::string& path) {
     e.line = csv.line_numbers[r];
     e.patient_id = csv.rows[r][id_col];
     if (!IsSafePatientId(e.patient_id)) {
-      throw InputError(path, where + ", patient_id",
-                       "unsafe patient id '" + e.patient_id +
-                           "' (allowed: 1-64 of A-Z a-z 0-9 _ . -, starting with a letter or digit, no '..')");
+      throw InputError(
+          path, where + ", patient_id",
+          "unsafe patient id '" + e.patient_id +
+              "' (allowed: 1-64 of A-Z a-z 0-9 _ . -, starting with a letter or digit, no '..')");
     }
     if (!seen.insert(e.patient_id).second) {
       throw InputError(path, where + ", patient_id", "duplicate patient id '" + e.patient_id + "'");

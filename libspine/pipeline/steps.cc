@@ -1,12 +1,12 @@
 #include "pipeline/steps.h"
 
 #include "io/bending_report_json.h"
-#include "io/patient_json.h"
-#include "io/tables.h"
 #include "io/discovery_report.h"
 #include "io/output_dir.h"
+#include "io/patient_json.h"
 #include "io/personalisation_report.h"
 #include "io/sensitivity_report.h"
+#include "io/tables.h"
 #include "personalisation/sensitivity_study.h"
 #include "rendering/snapshots.h"
 #include "version.h"
@@ -16,7 +16,8 @@ namespace spine {
 StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path) {
   StepInputs inputs;
   inputs.patient = ReadPatient(patient_dir);
-  inputs.stiffness = LoadStiffnessTable(stiffness_path.empty() ? DefaultStiffnessTablePath() : stiffness_path);
+  inputs.stiffness =
+      LoadStiffnessTable(stiffness_path.empty() ? DefaultStiffnessTablePath() : stiffness_path);
   inputs.morphometry = LoadMorphometryTable(DefaultMorphometryPath());
   return inputs;
 }
@@ -31,13 +32,15 @@ BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double>
   out.WriteFile("result.json", BendingReportToJson(model, report, Version()));
   out.WriteFile("poses.csv", BendingPosesToCsv(model, report));
   if (snapshot) {
-    for (const NamedPng& png : RenderBendSnapshots(model, report, in.morphometry)) out.WriteFile(png.file_name, png.png);
+    for (const NamedPng& png : RenderBendSnapshots(model, report, in.morphometry))
+      out.WriteFile(png.file_name, png.png);
   }
   out.Commit();
   return report;
 }
 
-PersonalisationResult RunPersonalizeStep(const StepInputs& in, const PersonalisationOptions& options,
+PersonalisationResult RunPersonalizeStep(const StepInputs& in,
+                                         const PersonalisationOptions& options,
                                          int sensitivity_runs, uint64_t sensitivity_seed,
                                          const std::string& out_dir, bool snapshot) {
   const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
@@ -51,20 +54,26 @@ PersonalisationResult RunPersonalizeStep(const StepInputs& in, const Personalisa
     so.runs = sensitivity_runs;
     so.seed = sensitivity_seed;
     so.personalisation = options;
-    const SensitivityResult sensitivity = RunSensitivityStudy(in.patient, in.stiffness, in.morphometry, so);
+    const SensitivityResult sensitivity =
+        RunSensitivityStudy(in.patient, in.stiffness, in.morphometry, so);
     out.WriteFile("sensitivity.json", SensitivityResultToJson(sensitivity, so));
   }
   if (snapshot) {
-    for (const NamedPng& png : RenderPersonalisationPlots(result)) out.WriteFile(png.file_name, png.png);
+    for (const NamedPng& png : RenderPersonalisationPlots(result))
+      out.WriteFile(png.file_name, png.png);
   }
   out.Commit();
   return result;
 }
 
-DiscoveryResult RunDiscoverStep(const StepInputs& in, const DiscoveryOptions& options, const std::string& out_dir,
-                                bool snapshot) {
+DiscoveryResult RunDiscoverStep(const StepInputs& in, const DiscoveryOptions& options,
+                                const std::string& out_dir, bool snapshot) {
   const DiscoveryResult result = DiscoverMissingEffects(
-      in.patient, [&](const Patient& p, const ModelOptions& mo) { return BuildSpineModel(p, in.stiffness, in.morphometry, mo); }, options);
+      in.patient,
+      [&](const Patient& p, const ModelOptions& mo) {
+        return BuildSpineModel(p, in.stiffness, in.morphometry, mo);
+      },
+      options);
   OutputDirectory out(out_dir);
   out.WriteFile("result.json", DiscoveryResultToJson(in.patient.id, result, Version()));
   out.WriteFile("residuals.csv", DiscoveryResidualsCsv(result));

@@ -37,7 +37,8 @@ BendingReport RunBendStep(const StepInputs& inputs, Side side, std::optional<dou
 /// Personalises and writes OUT/result.json, segments.csv, ferguson.csv (and
 /// sensitivity.json when sensitivity_runs > 0; ferguson.png and moments.png
 /// with `snapshot`).
-PersonalisationResult RunPersonalizeStep(const StepInputs& inputs, const PersonalisationOptions& options,
+PersonalisationResult RunPersonalizeStep(const StepInputs& inputs,
+                                         const PersonalisationOptions& options,
                                          int sensitivity_runs, uint64_t sensitivity_seed,
                                          const std::string& out_dir, bool snapshot = false);
 

@@ -94,7 +94,8 @@ bool IsCollinear(const Eigen::Matrix3Xd& p_m) {
 
 Eigen::Matrix3Xd Columns(const Eigen::Matrix3Xd& p, const std::vector<int>& indices) {
   Eigen::Matrix3Xd out(3, static_cast<Eigen::Index>(indices.size()));
-  for (std::size_t k = 0; k < indices.size(); ++k) out.col(static_cast<Eigen::Index>(k)) = p.col(indices[k]);
+  for (std::size_t k = 0; k < indices.size(); ++k)
+    out.col(static_cast<Eigen::Index>(k)) = p.col(indices[k]);
   return out;
 }
 
@@ -127,7 +128,8 @@ std::vector<int> Classify(const Correspondences& c, double threshold_m,
       result->outlier_names.push_back(name);
     }
   }
-  result->inlier_rms_m = inliers.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(inliers.size()));
+  result->inlier_rms_m =
+      inliers.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(inliers.size()));
   return inliers;
 }
 
@@ -247,8 +249,8 @@ MarkerRegistrationResult RegisterMarkersRansac(const NamedMarkerPositions& p_S_m
   const int n_in = static_cast<int>(result.inlier_names.size());
   if (n_in < options.min_inliers) {
     result.status = MarkerRegistrationStatus::kTooFewInliers;
-    result.message = std::to_string(n_in) + " inliers, fewer than min_inliers = " +
-                     std::to_string(options.min_inliers);
+    result.message = std::to_string(n_in) +
+                     " inliers, fewer than min_inliers = " + std::to_string(options.min_inliers);
     return result;
   }
   result.status = MarkerRegistrationStatus::kConverged;

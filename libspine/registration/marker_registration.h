@@ -67,17 +67,15 @@ struct MarkerRegistrationResult {
 /// with the refitted transform and refitted again until the set is stable.
 /// Every name must be in both sets (else kInvalidInput naming the markers).
 /// Deterministic for given input and options.seed.
-MarkerRegistrationResult RegisterMarkersRansac(const NamedMarkerPositions& p_S_m,
-                                               const NamedMarkerPositions& p_G_m,
-                                               const MarkerRegistrationOptions& options =
-                                                   MarkerRegistrationOptions());
+MarkerRegistrationResult RegisterMarkersRansac(
+    const NamedMarkerPositions& p_S_m, const NamedMarkerPositions& p_G_m,
+    const MarkerRegistrationOptions& options = MarkerRegistrationOptions());
 
 /// The plain least-squares rigid fit of all markers (no rejection): the
 /// baseline RANSAC improves on. Inliers/outliers by options.inlier_threshold_m
 /// (reported only, not used by the fit).
-MarkerRegistrationResult RegisterMarkersLeastSquares(const NamedMarkerPositions& p_S_m,
-                                                     const NamedMarkerPositions& p_G_m,
-                                                     const MarkerRegistrationOptions& options =
-                                                         MarkerRegistrationOptions());
+MarkerRegistrationResult RegisterMarkersLeastSquares(
+    const NamedMarkerPositions& p_S_m, const NamedMarkerPositions& p_G_m,
+    const MarkerRegistrationOptions& options = MarkerRegistrationOptions());
 
 }  // namespace spine

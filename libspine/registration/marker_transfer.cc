@@ -172,13 +172,14 @@ MarkerTransferResult TransferMarkersToMesh(const NamedMarkerPositions& p_markers
   }
   if (!too_far.empty()) {
     result.status = MarkerTransferStatus::kTooFar;
-    result.message = "farther than " + std::to_string(options.max_distance_m * 1e3) +
-                     " mm from the mesh:";
+    result.message =
+        "farther than " + std::to_string(options.max_distance_m * 1e3) + " mm from the mesh:";
     for (const std::string& name : too_far) result.message += " '" + name + "'";
     return result;
   }
   result.status = MarkerTransferStatus::kTransferred;
-  result.message = std::to_string(result.markers.size()) + " markers transferred, largest distance " +
+  result.message = std::to_string(result.markers.size()) +
+                   " markers transferred, largest distance " +
                    std::to_string(result.max_distance_m * 1e3) + " mm";
   return result;
 }

@@ -62,10 +62,9 @@ Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
 /// Transfers every marker (same frame as the mesh) to its closest face.
 /// kInvalidInput on invalid options or mesh (or no faces) or a non-finite
 /// marker; kTooFar if a marker is farther than max_distance_m (named).
-MarkerTransferResult TransferMarkersToMesh(const NamedMarkerPositions& p_markers_m,
-                                           const TriangleMesh& mesh,
-                                           const MarkerTransferOptions& options =
-                                               MarkerTransferOptions());
+MarkerTransferResult TransferMarkersToMesh(
+    const NamedMarkerPositions& p_markers_m, const TriangleMesh& mesh,
+    const MarkerTransferOptions& options = MarkerTransferOptions());
 
 /// The marker on a copy of the mesh with moved vertices (same faces).
 /// @throws std::invalid_argument if the face or its vertices are out of range.

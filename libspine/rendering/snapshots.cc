@@ -1,9 +1,9 @@
 #include "rendering/snapshots.h"
 
 #include <array>
-#include <map>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 #include "io/units.h"
@@ -74,10 +74,12 @@ std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& re
     if (!side) continue;
     const Table3Moments* m[2] = {&side->moments_before_Nm, &side->moments_after_Nm};
     for (int level = 0; level < 5; ++level) {
-      moments.categories.push_back(std::string(side->side == Side::kLeft ? "L " : "R ") + names[level]);
+      moments.categories.push_back(std::string(side->side == Side::kLeft ? "L " : "R ") +
+                                   names[level]);
       for (int pass = 0; pass < 2; ++pass) {
-        const std::optional<double>* v[5] = {&m[pass]->lt_apex, &m[pass]->t_limit, &m[pass]->rt_apex,
-                                             &m[pass]->tl_limit, &m[pass]->ll_apex};
+        const std::optional<double>* v[5] = {&m[pass]->lt_apex, &m[pass]->t_limit,
+                                             &m[pass]->rt_apex, &m[pass]->tl_limit,
+                                             &m[pass]->ll_apex};
         (pass == 0 ? m_before : m_after).values.push_back(*v[level] ? **v[level] : kNaN);
       }
     }
@@ -92,7 +94,8 @@ std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& re
 }
 
 std::vector<NamedPng> RenderPositionPlots(const SpinePose& predicted, const SpinePose& reference,
-                                          const std::string& predicted_name, const std::string& reference_name) {
+                                          const std::string& predicted_name,
+                                          const std::string& reference_name) {
   LevelProfileChart chart;
   chart.title = "VERTEBRAL BODY CENTRES";
   LevelSeries p{predicted_name, {}, colours::kSeries[0]};

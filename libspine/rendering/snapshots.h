@@ -32,7 +32,8 @@ std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& re
 /// positions.png: predicted vs reference vertebral body centres on the
 /// coronal and sagittal planes (the 2023 paper's Figure 4 layout).
 std::vector<NamedPng> RenderPositionPlots(const SpinePose& predicted, const SpinePose& reference,
-                                          const std::string& predicted_name, const std::string& reference_name);
+                                          const std::string& predicted_name,
+                                          const std::string& reference_name);
 
 /// residuals.png: held-out endplate-midpoint residual RMS per vertebra
 /// (both sides), before and after the named effects.

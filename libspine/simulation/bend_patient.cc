@@ -7,7 +7,9 @@ namespace spine {
 
 double MeasuredAmplitude(const Patient& patient, Side side) {
   const auto& m = patient.bending(side);
-  if (!m) throw InputError("patient", "bending." + SideName(side), "missing: no measurement for this side");
+  if (!m)
+    throw InputError("patient", "bending." + SideName(side),
+                     "missing: no measurement for this side");
   return m->amplitude_rad;
 }
 

@@ -14,8 +14,8 @@ namespace spine {
 /// Measures of one curve segment on a pose, rad.
 struct SegmentMeasures {
   SegmentKind kind = SegmentKind::kRightThoracic;
-  double ferguson_rad = 0.0;  ///< signed (+ = convex toward its named side)
-  double cobb_rad = 0.0;      ///< signed, same convention
+  double ferguson_rad = 0.0;                    ///< signed (+ = convex toward its named side)
+  double cobb_rad = 0.0;                        ///< signed, same convention
   std::optional<double> measured_ferguson_rad;  ///< from the bending radiograph
 };
 

@@ -115,13 +115,16 @@ bool BendingOptions::IsValid(std::string* error) const {
   if (!(amplitude_tolerance_rad > 0.0)) return fail("amplitude_tolerance_rad must be positive");
   if (!(continuation_step_rad > 0.0)) return fail("continuation_step_rad must be positive");
   if (!(max_rotation_step_rad > 0.0)) return fail("max_rotation_step_rad must be positive");
-  if (max_newton_iterations_per_step < 1) return fail("max_newton_iterations_per_step must be >= 1");
+  if (max_newton_iterations_per_step < 1)
+    return fail("max_newton_iterations_per_step must be >= 1");
   return true;
 }
 
 bool SpringLaw::IsValid(std::string* error) const {
   if (!std::isfinite(stiffening_per_rad2) || stiffening_per_rad2 < 0.0) {
-    if (error) *error = "stiffening_per_rad2 must be finite and >= 0, got " + std::to_string(stiffening_per_rad2);
+    if (error)
+      *error =
+          "stiffening_per_rad2 must be finite and >= 0, got " + std::to_string(stiffening_per_rad2);
     return false;
   }
   return true;
@@ -142,7 +145,8 @@ std::string SolveStatusName(SolveStatus status) {
 }
 
 struct LateralBendingSimulator::Impl {
-  explicit Impl(const SpineModel& m) : model(m), matter(system), forces(system), loads(forces, matter) {
+  explicit Impl(const SpineModel& m)
+      : model(m), matter(system), forces(system), loads(forces, matter) {
     std::array<SimTK::MobilizedBodyIndex, kNumJoints> child;
     // Body mass properties do not enter a static solve; plausible values keep
     // Simbody's mass matrix well conditioned.
@@ -180,8 +184,9 @@ struct LateralBendingSimulator::Impl {
     for (int j = 0; j < kNumJoints; ++j) {
       Child(j).setQToFitRotation(state, ToSimTKRotation(ExpSO3(x.r_F_rad[j])));
     }
-    loads.setOneBodyForce(state, Body(0),
-                          SimTK::SpatialVec(ToSimTK(x.t1_torque_G_Nm), SimTK::Vec3(0, x.lateral_force_N, 0)));
+    loads.setOneBodyForce(
+        state, Body(0),
+        SimTK::SpatialVec(ToSimTK(x.t1_torque_G_Nm), SimTK::Vec3(0, x.lateral_force_N, 0)));
   }
 
   // Joint frame F in ground and T1 centre at the current (realized) state.
@@ -212,7 +217,8 @@ LateralBendingSimulator::LateralBendingSimulator(const SpineModel& model)
 
 LateralBendingSimulator::~LateralBendingSimulator() = default;
 
-void LateralBendingSimulator::SetJointStiffness(const std::array<Eigen::Matrix3d, kNumJoints>& K_F) {
+void LateralBendingSimulator::SetJointStiffness(
+    const std::array<Eigen::Matrix3d, kNumJoints>& K_F) {
   impl_->springs->SetStiffness(K_F);
   impl_->state.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
 }
@@ -265,7 +271,8 @@ SpinePose LateralBendingSimulator::CalcPose(const EquilibriumPoint& x) {
   return pose;
 }
 
-Eigen::VectorXd LateralBendingSimulator::CalcGeneralizedForcesClosedForm(const EquilibriumPoint& x) {
+Eigen::VectorXd LateralBendingSimulator::CalcGeneralizedForcesClosedForm(
+    const EquilibriumPoint& x) {
   Impl& im = *impl_;
   im.SetPoint(x);
   im.system.realize(im.state, SimTK::Stage::Position);
@@ -375,12 +382,13 @@ BendingSummary LateralBendingSimulator::Solve(const BendingOptions& options,
   const T1Boundary boundary = options.t1_boundary;
   CalcResidual(point, final_target, &res, nullptr, boundary);
   const double start_amplitude = res[kAmplitudeRow] + final_target;
-  const int steps = std::max(
-      1, static_cast<int>(std::ceil(std::abs(final_target - start_amplitude) /
-                                    options.continuation_step_rad)));
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil(std::abs(final_target - start_amplitude) /
+                                             options.continuation_step_rad)));
   // The last three rows are orientation errors (rad) when T1 is restrained,
   // torques (N*m) otherwise.
-  const double tail_weight = boundary == T1Boundary::kRotationRestrained ? kAmplitudeWeight_Nm_per_rad : 1.0;
+  const double tail_weight =
+      boundary == T1Boundary::kRotationRestrained ? kAmplitudeWeight_Nm_per_rad : 1.0;
   const double tail_tolerance = boundary == T1Boundary::kRotationRestrained
                                     ? options.amplitude_tolerance_rad
                                     : options.moment_tolerance_Nm;

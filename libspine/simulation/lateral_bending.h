@@ -77,10 +77,10 @@ struct BendingSummary {
   std::string message;
   int newton_iterations = 0;
   int continuation_steps = 0;
-  double residual_moment_Nm = 0.0;  ///< max |generalized force| at the solution
-  double amplitude_rad = 0.0;       ///< reached, toward options.side
-  double amplitude_error_rad = 0.0; ///< reached minus target
-  double lateral_force_N = 0.0;     ///< on T1, along global +Y
+  double residual_moment_Nm = 0.0;         ///< max |generalized force| at the solution
+  double amplitude_rad = 0.0;              ///< reached, toward options.side
+  double amplitude_error_rad = 0.0;        ///< reached minus target
+  double lateral_force_N = 0.0;            ///< on T1, along global +Y
   double t1_lateral_displacement_m = 0.0;  ///< of T1's centre from the reference pose, along +Y
   EquilibriumPoint solution;
   SpinePose pose;
@@ -141,9 +141,8 @@ class LateralBendingSimulator {
   /// Log(R_GT1 R_GT1_ref^T) (rad) when restrained, else the torque itself
   /// (N*m, forcing it to zero). If jacobian is not null it receives
   /// d(residual)/d(x) (analytic, see docs/model.md).
-  void CalcResidual(const EquilibriumPoint& x, double signed_target_rad,
-                    Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian,
-                    T1Boundary boundary = T1Boundary::kFree);
+  void CalcResidual(const EquilibriumPoint& x, double signed_target_rad, Eigen::VectorXd* residual,
+                    Eigen::MatrixXd* jacobian, T1Boundary boundary = T1Boundary::kFree);
 
   /// The same 48 generalized forces from the closed form
   /// g_j = -M_j(r_j) + R_GFj^T ((p_T1 - o_j) x F e_Y + tau), using Simbody only for

@@ -16,11 +16,13 @@ class ApexConcentration : public Effect {
  public:
   std::string Name() const override { return "apex_concentration"; }
   std::string Sentence() const override {
-    return "The curves bend mostly at their apex: the three units around each apex are more flexible "
+    return "The curves bend mostly at their apex: the three units around each apex are more "
+           "flexible "
            "than the rest of the curve.";
   }
   std::string Signature() const override {
-    return "residual kinks of the endplate midpoints at the apices with a correct overall Ferguson angle";
+    return "residual kinks of the endplate midpoints at the apices with a correct overall Ferguson "
+           "angle";
   }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 4.967, largest
@@ -57,6 +59,8 @@ class ApexConcentration : public Effect {
 
 }  // namespace
 
-std::unique_ptr<Effect> MakeApexConcentrationEffect() { return std::make_unique<ApexConcentration>(); }
+std::unique_ptr<Effect> MakeApexConcentrationEffect() {
+  return std::make_unique<ApexConcentration>();
+}
 
 }  // namespace spine

@@ -14,7 +14,8 @@ class MobilePelvis : public Effect {
            "radiograph's amplitude says.";
   }
   std::string Signature() const override {
-    return "every Ferguson change and midpoint displacement under-predicted by a common factor on both sides";
+    return "every Ferguson change and midpoint displacement under-predicted by a common factor on "
+           "both sides";
   }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 4.853, largest
@@ -23,7 +24,8 @@ class MobilePelvis : public Effect {
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(-0.3); }
   Eigen::VectorXd Upper() const override { return OneParameter(0.6); }
-  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset, VariantInputs* in) const override {
+  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset,
+             VariantInputs* in) const override {
     const double k = theta[offset];
     const double s = 1.0 / (1.0 - k);
     in->damplitude_scale = in->damplitude_scale * s;

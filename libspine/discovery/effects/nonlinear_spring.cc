@@ -9,7 +9,8 @@ class NonlinearSpring : public Effect {
  public:
   std::string Name() const override { return "nonlinear_spring"; }
   std::string Sentence() const override {
-    return "The discs stiffen as they bend: the more a level is already bent, the harder it resists, "
+    return "The discs stiffen as they bend: the more a level is already bent, the harder it "
+           "resists, "
            "so large bends spread over more levels.";
   }
   std::string Signature() const override {
@@ -22,7 +23,8 @@ class NonlinearSpring : public Effect {
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(0.0); }
   Eigen::VectorXd Upper() const override { return OneParameter(400.0); }
-  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset, VariantInputs* in) const override {
+  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset,
+             VariantInputs* in) const override {
     in->stiffening_per_rad2 += theta[offset];
     in->dstiffening[offset] += 1.0;
   }

@@ -10,11 +10,13 @@ class PreloadStiffening : public Effect {
  public:
   std::string Name() const override { return "preload_stiffening"; }
   std::string Sentence() const override {
-    return "The lower spine is stiffer than cadaver data say, as if loaded by body weight and muscles: "
+    return "The lower spine is stiffer than cadaver data say, as if loaded by body weight and "
+           "muscles: "
            "bending happens higher up than the standard model predicts.";
   }
   std::string Signature() const override {
-    return "lumbar over-bending and thoracic under-bending in both sides: midpoint residuals that grow "
+    return "lumbar over-bending and thoracic under-bending in both sides: midpoint residuals that "
+           "grow "
            "caudally with opposite signs on left and right";
   }
   int NumParameters() const override { return 1; }
@@ -24,7 +26,8 @@ class PreloadStiffening : public Effect {
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(-0.5); }
   Eigen::VectorXd Upper() const override { return OneParameter(3.0); }
-  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset, VariantInputs* in) const override {
+  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset,
+             VariantInputs* in) const override {
     for (int j = 0; j < kNumJoints; ++j) {
       const double w = (j + 1.0) / kNumVertebrae;
       const double f = 1.0 + theta[offset] * w;
@@ -37,6 +40,8 @@ class PreloadStiffening : public Effect {
 
 }  // namespace
 
-std::unique_ptr<Effect> MakePreloadStiffeningEffect() { return std::make_unique<PreloadStiffening>(); }
+std::unique_ptr<Effect> MakePreloadStiffeningEffect() {
+  return std::make_unique<PreloadStiffening>();
+}
 
 }  // namespace spine

@@ -12,7 +12,8 @@ class SagittalStiffness : public Effect {
  public:
   std::string Name() const override { return "sagittal_stiffness"; }
   std::string Sentence() const override {
-    return "The spine's stiffness in flexion-extension differs from the standard values, which changes "
+    return "The spine's stiffness in flexion-extension differs from the standard values, which "
+           "changes "
            "how the sagittal curves let the spine bend sideways.";
   }
   std::string Signature() const override {
@@ -25,7 +26,8 @@ class SagittalStiffness : public Effect {
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }  // ln(beta)
   Eigen::VectorXd Lower() const override { return OneParameter(std::log(0.2)); }
   Eigen::VectorXd Upper() const override { return OneParameter(std::log(10.0)); }
-  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset, VariantInputs* in) const override {
+  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset,
+             VariantInputs* in) const override {
     const double b = std::exp(theta[offset]);
     in->dbeta = in->dbeta * b;
     in->dbeta[offset] += in->beta * b;
@@ -35,6 +37,8 @@ class SagittalStiffness : public Effect {
 
 }  // namespace
 
-std::unique_ptr<Effect> MakeSagittalStiffnessEffect() { return std::make_unique<SagittalStiffness>(); }
+std::unique_ptr<Effect> MakeSagittalStiffnessEffect() {
+  return std::make_unique<SagittalStiffness>();
+}
 
 }  // namespace spine

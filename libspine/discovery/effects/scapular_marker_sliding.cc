@@ -15,11 +15,13 @@ class ScapularMarkerSliding : public Effect {
  public:
   std::string Name() const override { return "scapular_marker_sliding"; }
   std::string Sentence() const override {
-    return "The skin markers near T4 ride on the shoulder blades and slide when the patient bends, so "
+    return "The skin markers near T4 ride on the shoulder blades and slide when the patient bends, "
+           "so "
            "they do not follow the spine.";
   }
   std::string Signature() const override {
-    return "residuals of the two lateral T4 markers, mirrored left and right, reversing with the bending side";
+    return "residuals of the two lateral T4 markers, mirrored left and right, reversing with the "
+           "bending side";
   }
   int NumParameters() const override { return 2; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 1.426, largest
@@ -33,12 +35,14 @@ class ScapularMarkerSliding : public Effect {
     for (const auto* m : {&patient.left_bending, &patient.right_bending}) {
       if (!*m) continue;
       for (const auto& [name, p] : (*m)->markers_G_m) {
-        if (ScapulaBorneMarkerSide(name) != 0 && patient.standing_markers_G_m.count(name)) return true;
+        if (ScapulaBorneMarkerSide(name) != 0 && patient.standing_markers_G_m.count(name))
+          return true;
       }
     }
     return false;
   }
-  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset, VariantInputs* in) const override {
+  void Apply(const SpineModel&, const Eigen::VectorXd& theta, int offset,
+             VariantInputs* in) const override {
     in->scapular_slide_m_per_rad.y() += theta[offset];
     in->scapular_slide_m_per_rad.z() += theta[offset + 1];
     in->dscapular_slide(1, offset) += 1.0;
@@ -48,6 +52,8 @@ class ScapularMarkerSliding : public Effect {
 
 }  // namespace
 
-std::unique_ptr<Effect> MakeScapularMarkerSlidingEffect() { return std::make_unique<ScapularMarkerSliding>(); }
+std::unique_ptr<Effect> MakeScapularMarkerSlidingEffect() {
+  return std::make_unique<ScapularMarkerSliding>();
+}
 
 }  // namespace spine
