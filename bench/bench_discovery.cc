@@ -212,12 +212,10 @@ int main(int argc, char** argv) {
       spine::MarkerTrialOptions trial;
       trial.scapular_slide_m *= scale;
       if (noise != "measured") {
-        o.ferguson_noise_sd_rad = o.amplitude_noise_sd_rad = 0.0;
-        o.landmark_noise_sd_m = o.radiograph_noise_sd_m = 0.0;
-        o.reconstruction_position_sd_m = o.reconstruction_angle_sd_rad = 0.0;
+        o = spine::WithoutMeasurementNoise(o);
         trial.noise_sd_m = trial.sta_sd_m = 0.0;
       }
-      if (noise == "ideal") o.joint_offset_sd_m = o.level_jitter_log_sd = 0.0;
+      if (noise == "ideal") o = spine::IdealPhantomOptions(o);
       spine::MarkerProtocolOptions protocol;
       if (noise != "measured") protocol.xray_noise_sd_m = protocol.scan_noise_sd_m = 0.0;
       spine::Phantom ph = spine::MakePhantom(o, K, M);

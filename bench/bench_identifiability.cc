@@ -36,6 +36,7 @@ namespace {
 double BestChi2(const spine::SpineModel& model, const std::vector<const spine::Patient*>& patients,
                 const std::vector<const spine::Effect*>& effects) {
   const spine::VariantFit fit = spine::FitVariantModel(model, patients, effects);
+  if (!fit.succeeded) std::fprintf(stderr, "fit failed: %s\n", fit.message.c_str());
   return fit.succeeded ? fit.chi2 : std::nan("");
 }
 
@@ -105,10 +106,7 @@ int main(int argc, char** argv) {
       o.apex_flexibility = std::pow(o.apex_flexibility, scale);
       o.sagittal_beta = std::pow(o.sagittal_beta, scale);
       o.nonlinear_stiffening_per_rad2 *= scale;
-      o.ferguson_noise_sd_rad = o.amplitude_noise_sd_rad = 0.0;
-      o.landmark_noise_sd_m = o.radiograph_noise_sd_m = 0.0;
-      o.reconstruction_position_sd_m = o.reconstruction_angle_sd_rad = 0.0;
-      o.joint_offset_sd_m = o.level_jitter_log_sd = 0.0;
+      o = spine::IdealPhantomOptions(o);
       const spine::Phantom full = spine::MakePhantom(o, K, M);
       std::vector<spine::Phantom> partial;
       for (double f : fractions) {

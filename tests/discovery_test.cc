@@ -120,10 +120,7 @@ TEST(Discovery, StiffnessCandidatesRecoverTheirHiddenSizeOnIdealPhantoms) {
   };
   PhantomOptions o;
   o.seed = 200;
-  o.ferguson_noise_sd_rad = o.amplitude_noise_sd_rad = 0.0;
-  o.landmark_noise_sd_m = o.radiograph_noise_sd_m = 0.0;
-  o.reconstruction_position_sd_m = o.reconstruction_angle_sd_rad = 0.0;
-  o.joint_offset_sd_m = o.level_jitter_log_sd = 0.0;
+  o = IdealPhantomOptions(o);
   const Case cases[] = {{HiddenEffect::kPreloadStiffening, o.preload_stiffening},
                         {HiddenEffect::kApexConcentration, std::log(o.apex_flexibility)},
                         {HiddenEffect::kSagittalStiffness, std::log(o.sagittal_beta)},

@@ -92,6 +92,19 @@ std::optional<HiddenEffect> ParseHiddenEffect(const std::string& name) {
   return std::nullopt;
 }
 
+PhantomOptions WithoutMeasurementNoise(PhantomOptions options) {
+  options.ferguson_noise_sd_rad = options.amplitude_noise_sd_rad = 0.0;
+  options.landmark_noise_sd_m = options.radiograph_noise_sd_m = 0.0;
+  options.reconstruction_position_sd_m = options.reconstruction_angle_sd_rad = 0.0;
+  return options;
+}
+
+PhantomOptions IdealPhantomOptions(PhantomOptions options) {
+  options = WithoutMeasurementNoise(options);
+  options.joint_offset_sd_m = options.level_jitter_log_sd = 0.0;
+  return options;
+}
+
 bool PhantomOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& what) {
     if (error) *error = what;

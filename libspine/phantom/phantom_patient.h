@@ -69,6 +69,17 @@ struct PhantomOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// `options` with every measurement noise of the patient's data set to zero
+/// (Ferguson angles, amplitudes, landmarks, radiograph midpoints, bending
+/// reconstructions); the truth's structure (joint offsets, per-level
+/// jitter) kept. For identifiability analyses (docs/discovery.md).
+PhantomOptions WithoutMeasurementNoise(PhantomOptions options);
+
+/// WithoutMeasurementNoise, and without the truth's structural departures
+/// from the fitting model (joint offsets, per-level stiffness jitter): the
+/// truth is the model plus its hidden effects.
+PhantomOptions IdealPhantomOptions(PhantomOptions options);
+
 /// The hidden truth of a phantom patient (never read by fitting tools).
 struct PhantomTruth {
   uint64_t seed = 0;
