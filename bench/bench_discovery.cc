@@ -287,8 +287,11 @@ int main(int argc, char** argv) {
     if (!hidden_gains.empty()) {
       std::sort(hidden_gains.begin(), hidden_gains.end());
       char buf[96];
-      std::snprintf(buf, sizeof buf, "%.1f / %.1f / %.1f", hidden_gains.front(),
-                    hidden_gains[hidden_gains.size() / 2], hidden_gains.back());
+      const size_t m = hidden_gains.size() / 2;
+      const double median =
+          hidden_gains.size() % 2 ? hidden_gains[m] : 0.5 * (hidden_gains[m - 1] + hidden_gains[m]);
+      std::snprintf(buf, sizeof buf, "%.1f / %.1f / %.1f", hidden_gains.front(), median,
+                    hidden_gains.back());
       gains = buf;
     }
     char line[320];

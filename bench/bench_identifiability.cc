@@ -156,7 +156,9 @@ int main(int argc, char** argv) {
       if (x.empty()) return std::string("(every fit failed)");
       std::sort(x.begin(), x.end());
       char buf[128];
-      std::snprintf(buf, sizeof buf, "%.1f / %.1f / %.1f", x.front(), x[x.size() / 2], x.back());
+      const size_t m = x.size() / 2;
+      const double median = x.size() % 2 ? x[m] : 0.5 * (x[m - 1] + x[m]);
+      std::snprintf(buf, sizeof buf, "%.1f / %.1f / %.1f", x.front(), median, x.back());
       std::string out = buf;
       if (x.size() < all) out += " (" + std::to_string(all - x.size()) + " fit failed)";
       return out;

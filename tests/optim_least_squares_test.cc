@@ -4,7 +4,6 @@
 
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -62,7 +61,10 @@ TEST(LeastSquares, AStrayIpoptOptFileInTheWorkingDirectoryIsIgnored) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("libspine_ipopt_opt_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
-  { std::ofstream(dir / "ipopt.opt") << "max_iter 0\n"; }
+  // An option the solver does not set, with a value Ipopt refuses: read on
+  // any Ipopt version (3.14 no longer lets a file override options set in
+  // code), it makes Initialize fail.
+  { std::ofstream(dir / "ipopt.opt") << "mu_init -1\n"; }
   const std::filesystem::path cwd = std::filesystem::current_path();
   std::filesystem::current_path(dir);
   Eigen::MatrixXd A(3, 2);

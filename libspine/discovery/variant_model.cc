@@ -313,7 +313,7 @@ bool VariantModel::Evaluate(Side side, const Eigen::VectorXd& theta, Eigen::Vect
 
 VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Patient*>& patients,
                            const std::vector<const Effect*>& effects,
-                           const ObservationNoise& noise) {
+                           const VariantFitOptions& options) {
   VariantFit result;
   if (patients.empty()) {
     result.message = "no patient";
@@ -325,7 +325,7 @@ VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Pati
       result.message = "patient " + p->id + " lacks a bending side";
       return result;
     }
-    variants.push_back(std::make_unique<VariantModel>(model, *p, effects, noise));
+    variants.push_back(std::make_unique<VariantModel>(model, *p, effects, options.noise));
   }
   const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
     std::vector<Eigen::VectorXd> rs;
@@ -350,8 +350,10 @@ VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Pati
     return true;
   };
   const VariantModel& first = *variants.front();
-  const LeastSquaresSummary fit = SolveBoundedLeastSquares(f, first.Initial(), first.Lower(),
-                                                           first.Upper(), LeastSquaresOptions{});
+  LeastSquaresOptions ls;
+  ls.max_iterations = options.max_iterations;
+  const LeastSquaresSummary fit =
+      SolveBoundedLeastSquares(f, first.Initial(), first.Lower(), first.Upper(), ls);
   result.message = fit.ipopt_status;
   Eigen::VectorXd r;
   if (!fit.succeeded || !f(fit.u, &r, nullptr)) return result;

@@ -109,6 +109,15 @@ class VariantModel {
   std::array<std::optional<EquilibriumPoint>, 2> warm_;
 };
 
+/// Options of FitVariantModel.
+struct VariantFitOptions {
+  ObservationNoise noise;
+  /// Ipopt's iteration limit. Fits over several bending positions take up
+  /// to about 180 iterations (measured on the ideal phantoms of
+  /// bench_identifiability), more than the held-out folds' 60.
+  int max_iterations = 300;
+};
+
 /// An in-sample fit of a variant model (FitVariantModel).
 struct VariantFit {
   bool succeeded = false;
@@ -127,6 +136,6 @@ struct VariantFit {
 /// both bending sides; `effects` outlive the call.
 VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Patient*>& patients,
                            const std::vector<const Effect*>& effects,
-                           const ObservationNoise& noise = {});
+                           const VariantFitOptions& options = {});
 
 }  // namespace spine

@@ -54,9 +54,10 @@ struct PhantomOptions {
   double level_jitter_log_sd = 0.10;  ///< per-level stiffness within a segment
   /// Sizes of the hidden effects, when switched on (clinically plausible).
   double preload_stiffening = 0.8;  ///< K *= 1 + s * (share of trunk weight above)
-  /// K of the units at apex +-1 over K of the segment's other units, the
-  /// segment's series compliance kept (Perdriolle: about 63% of a
-  /// six-unit segment's compliance at its apex at 0.45).
+  /// K of the (up to four) units touching the vertebrae apex-1..apex+1 over
+  /// K of the segment's other units, the segment's series compliance kept.
+  /// At 0.45 the apex units hold 75-90% of a five- to seven-unit segment's
+  /// compliance (Perdriolle: the apex carries most of a curve's bending).
   double apex_flexibility = 0.45;
   double sagittal_beta = 3.0;
   double pelvic_tilt_per_amplitude = 0.2;
@@ -69,10 +70,12 @@ struct PhantomOptions {
   bool IsValid(std::string* error) const;
 };
 
-/// `options` with every measurement noise of the patient's data set to zero
+/// `options` with every measurement noise PhantomOptions holds set to zero
 /// (Ferguson angles, amplitudes, landmarks, radiograph midpoints, bending
 /// reconstructions); the truth's structure (joint offsets, per-level
-/// jitter) kept. For identifiability analyses (docs/discovery.md).
+/// jitter) kept. The markers' noise is set elsewhere
+/// (MarkerProtocolOptions, MarkerTrialOptions). For identifiability
+/// analyses (docs/discovery.md).
 PhantomOptions WithoutMeasurementNoise(PhantomOptions options);
 
 /// WithoutMeasurementNoise, and without the truth's structural departures

@@ -6,8 +6,9 @@
 namespace spine {
 namespace {
 
-// Compliance concentrated at the apex: the units at apex +-1 of every
-// segment rho times as stiff as the segment's other units, the segment's
+// Compliance concentrated at the apex: the (up to four) units touching the
+// vertebrae apex-1..apex+1 of every segment (|j + 1/2 - apex| <= 3/2) rho
+// times as stiff as the segment's other units, the segment's
 // series compliance sum_j 1/k_j unchanged (Perdriolle 1979), so the
 // parameter moves compliance within a segment and never changes its total:
 // f_apex = (n_apex + n_rest rho) / n, f_rest = (n_apex / rho + n_rest) / n,
@@ -16,9 +17,8 @@ class ApexConcentration : public Effect {
  public:
   std::string Name() const override { return "apex_concentration"; }
   std::string Sentence() const override {
-    return "The curves bend mostly at their apex: the three units around each apex are more "
-           "flexible "
-           "than the rest of the curve.";
+    return "The curves bend mostly at their apex: the intervertebral units next to the apex "
+           "are more flexible than the rest of the curve.";
   }
   std::string Signature() const override {
     return "residual kinks of the endplate midpoints at the apices with a correct overall Ferguson "
@@ -30,7 +30,9 @@ class ApexConcentration : public Effect {
   std::optional<double> CalibratedPenalty() const override { return 23.6; }
   // Parameter: ln(rho).
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
-  Eigen::VectorXd Lower() const override { return OneParameter(std::log(0.2)); }
+  // The profile is smooth for every rho > 0; 0.05 leaves room below the
+  // power analysis' 0.45^2 = 0.2 (the old bound, 0.2, pinned such fits).
+  Eigen::VectorXd Lower() const override { return OneParameter(std::log(0.05)); }
   Eigen::VectorXd Upper() const override { return OneParameter(std::log(2.0)); }
   void Apply(const SpineModel& model, const Eigen::VectorXd& theta, int offset,
              VariantInputs* in) const override {
