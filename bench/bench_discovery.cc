@@ -5,7 +5,7 @@
 //
 //   bench_discovery [SEEDS=10] [CASE] [--scale S] [--noise measured|free|ideal]
 //                   [--first-seed F] [--sagittal] [--gains] [--exact-model]
-//   bench_discovery --calibrate [SEEDS=30] [--first-seed 300]
+//   bench_discovery --calibrate [SEEDS=30] [--first-seed 300] [EFFECT]
 //
 // CASE picks one row group by name ("none", an effect name,
 // "mobile_pelvis+scapular_marker_sliding", "unknown:mobile_pelvis").
@@ -32,12 +32,16 @@
 // the seeds of max_c gain_c / s_c; penalty_c = max(T s_c, the candidate's
 // largest gain), rounded up to 0.1. So no calibration phantom would get a
 // false name, and T lifts the penalty of a candidate whose largest gain is
-// below T s_c.
+// below T s_c. --calibrate EFFECT hides EFFECT in the phantoms and reports
+// the second round's gains on those whose first round named it (the null
+// of the greedy second round), with the penalty in use and how many
+// phantoms exceed it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,23 +88,38 @@ double ScapularMarkerRms(const spine::DiscoveryResult& r, bool after) {
   return n ? std::sqrt(sum / n) : 0.0;
 }
 
-// The penalty calibration (see the header comment).
+// The penalty calibration (see the header comment). With `first` set, the
+// phantoms hide that effect and the gains are the second round's, on the
+// phantoms whose first round named it: the null of the greedy second round.
 int Calibrate(int seeds, int first_seed, const spine::StiffnessTable& K,
-              const spine::MorphometryTable& M, const spine::ModelBuilder& build) {
+              const spine::MorphometryTable& M, const spine::ModelBuilder& build,
+              std::optional<spine::HiddenEffect> first) {
   std::map<std::string, std::vector<double>> gains;
   std::vector<std::map<std::string, double>> per_seed;
+  std::map<std::string, double> penalty_used;
   for (int s = 0; s < seeds; ++s) {
     spine::PhantomOptions o;
     o.seed = first_seed + s;
+    if (first) o.effects = {*first};
     spine::Phantom ph = spine::MakePhantom(o, K, M);
     spine::AddRadiographMarkers(M, &ph);
     const spine::DiscoveryResult r = spine::DiscoverMissingEffects(ph.patient, build, {});
-    if (r.rounds.empty()) continue;
+    const size_t round = first ? 1 : 0;
+    if (r.rounds.size() <= round) {
+      std::printf("seed %d: no round %zu\n", first_seed + s, round + 1);
+      continue;
+    }
+    if (first && r.named_effects.front().name != spine::HiddenEffectName(*first)) {
+      std::printf("seed %d: round 1 named %s\n", first_seed + s,
+                  r.named_effects.front().name.c_str());
+      continue;
+    }
     per_seed.emplace_back();
-    for (const auto& c : r.rounds.front()) {
+    for (const auto& c : r.rounds[round]) {
       if (!c.applicable || !c.fitted) continue;
       // In the units the selection compares with the penalty: gain / c_hat.
       gains[c.name].push_back(c.gain / c.dispersion);
+      penalty_used[c.name] = c.penalty;
       per_seed.back()[c.name] = c.gain / c.dispersion;
     }
     std::printf("seed %d done\n", first_seed + s);
@@ -130,13 +149,15 @@ int Calibrate(int seeds, int first_seed, const spine::StiffnessTable& K,
               studentized.back());
   std::printf(
       "| candidate | phantoms | s_c (RMS of the gains' positive parts) | largest gain | T s_c | "
-      "penalty (rounded up to 0.1) |\n");
-  std::printf("|---|---|---|---|---|---|\n");
+      "penalty (rounded up to 0.1) | penalty in use | phantoms above it |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const auto& [name, g] : gains) {
     const double largest = *std::max_element(g.begin(), g.end());
     const double penalty = std::ceil(10.0 * std::max(T * scale[name], largest)) / 10.0;
-    std::printf("| %s | %zu | %.3f | %.3f | %.3f | %.1f |\n", name.c_str(), g.size(), scale[name],
-                largest, T * scale[name], penalty);
+    const long above =
+        std::count_if(g.begin(), g.end(), [&, n = name](double x) { return x > penalty_used[n]; });
+    std::printf("| %s | %zu | %.3f | %.3f | %.3f | %.1f | %.1f | %ld |\n", name.c_str(), g.size(),
+                scale[name], largest, T * scale[name], penalty, penalty_used[name], above);
   }
   return 0;
 }
@@ -184,8 +205,18 @@ int main(int argc, char** argv) {
   const spine::ModelBuilder build = [&](const spine::Patient& p, const spine::ModelOptions& mo) {
     return spine::BuildSpineModel(p, K, M, mo);
   };
-  if (calibrate)
-    return Calibrate(seeds_given ? seeds : 30, first_seed_given ? first_seed : 300, K, M, build);
+  if (calibrate) {
+    std::optional<spine::HiddenEffect> first;
+    if (!only.empty()) {
+      first = spine::ParseHiddenEffect(only);
+      if (!first) {
+        std::fprintf(stderr, "bench_discovery: --calibrate: unknown effect '%s'\n", only.c_str());
+        return 2;
+      }
+    }
+    return Calibrate(seeds_given ? seeds : 30, first_seed_given ? first_seed : 300, K, M, build,
+                     first);
+  }
   std::printf("Hidden-effect sizes x %.2f, noise: %s.\n\n", scale, noise.c_str());
   std::printf(
       "| hidden effect | seed | named (in order, fitted parameters) | held-out chi2 / n before -> "
