@@ -4,12 +4,14 @@
 //
 // Held-out protocol: three folds across observables (default) or fitting one
 // bending side and predicting the other, so that a better fit cannot pass
-// for a better model. Each candidate effect of the library is added in turn; its score
-// is the held-out improvement of chi^2 (with the covariance of the
-// measurements and of the model's own geometry and amplitude), divided by
-// the current model's overdispersion, minus a penalty per extra parameter. The best candidate
-// is named if its score is positive and it removes at least a minimum share
-// of the held-out chi^2; the search repeats greedily for a second effect.
+// for a better model. Each candidate effect of the library is added in
+// turn; its score is the held-out improvement of chi^2 (with the covariance
+// of the measurements and of the model's own geometry and amplitude),
+// divided by the current model's overdispersion, minus the candidate's
+// penalty (calibrated on phantoms without a hidden effect, or a penalty per
+// parameter). The best candidate is named if its score is positive (and,
+// when DiscoveryOptions::min_relative_gain is set, it removes that share of
+// the held-out chi^2); the search repeats greedily for a second effect.
 
 #include <cstdint>
 #include <functional>
