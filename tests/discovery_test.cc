@@ -170,6 +170,20 @@ TEST(Discovery, MobilePelvisIsNamedAndTheGapShrinks) {
     EXPECT_LT(r.gap_after.midpoint_rms_mm, 0.5 * r.gap_before.midpoint_rms_mm) << r.message;
     // The fitted tilt share is near the truth's 0.2.
     EXPECT_NEAR(r.named_effects.front().parameters[0], 0.2, 0.05) << r.message;
+    // The second round charges the second-round penalties (the null of a
+    // global stiffness change is heavier once the pelvis is fitted).
+    ASSERT_GE(r.rounds.size(), 2u) << r.message;
+    int checked = 0;
+    for (const auto& effect : CandidateEffects()) {
+      for (const CandidateScore& c : r.rounds[1]) {
+        if (c.name != effect->Name() || !c.fitted) continue;
+        ASSERT_TRUE(effect->CalibratedSecondRoundPenalty().has_value()) << c.name;
+        EXPECT_DOUBLE_EQ(c.penalty, *effect->CalibratedSecondRoundPenalty()) << c.name;
+        EXPECT_GE(c.penalty, *effect->CalibratedPenalty()) << c.name;
+        ++checked;
+      }
+    }
+    EXPECT_EQ(checked, 5) << "every candidate but the named pelvis";
   }
 }
 

@@ -401,7 +401,9 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
         if (e.ok) {
           c.heldout_chi2 = e.gap.chi2;
           c.gain = current.gap.chi2 - e.gap.chi2;
-          const std::optional<double> calibrated = effect->CalibratedPenalty();
+          const std::optional<double> second =
+              round > 0 ? effect->CalibratedSecondRoundPenalty() : std::nullopt;
+          const std::optional<double> calibrated = second ? second : effect->CalibratedPenalty();
           c.penalty = options.calibrated_penalties && calibrated
                           ? *calibrated
                           : options.penalty_per_parameter * effect->NumParameters();

@@ -49,12 +49,13 @@ struct DiscoveryOptions {
   /// 30.6 (preload, spring) and 23.5 (apex): at 25 some of the 30 would be
   /// given a name.
   double penalty_per_parameter = 25.0;
-  /// Use each candidate's own calibrated penalty (Effect::CalibratedPenalty)
-  /// where it has one, instead of penalty_per_parameter times its
-  /// parameters. A candidate's penalty then holds its own null distribution:
-  /// a global stiffness change can absorb model errors spread over every
-  /// observable (null gains up to 31 on the calibration phantoms), the two
-  /// scapular markers' slide only those of two markers (up to 4.3).
+  /// Use each candidate's own calibrated penalty (Effect::CalibratedPenalty,
+  /// and Effect::CalibratedSecondRoundPenalty in the second round) where it
+  /// has one, instead of penalty_per_parameter times its parameters. A
+  /// candidate's penalty then holds its own null distribution: a global
+  /// stiffness change can absorb model errors spread over every observable
+  /// (null gains up to 31 on the calibration phantoms), the two scapular
+  /// markers' slide only those of two markers (up to 4.3).
   bool calibrated_penalties = true;
   /// A named effect must also remove at least this share of the held-out
   /// chi^2 that remains. Off (0) by default: with the model's geometry and

@@ -61,6 +61,12 @@ class Effect {
   /// docs/discovery.md "Selection"); none (the default) for an effect not
   /// calibrated yet: then DiscoveryOptions::penalty_per_parameter applies.
   virtual std::optional<double> CalibratedPenalty() const { return std::nullopt; }
+  /// The penalty in the greedy second round, after another effect was
+  /// named: the largest of CalibratedPenalty and the same rule applied to
+  /// its second-round gains on calibration phantoms whose first round named
+  /// the mobile pelvis or the scapular slide (`bench_discovery --calibrate
+  /// EFFECT`); none: CalibratedPenalty applies.
+  virtual std::optional<double> CalibratedSecondRoundPenalty() const { return std::nullopt; }
   /// False when the patient's data cannot inform it (e.g. marker effects
   /// without marker trials).
   virtual bool Applicable(const Patient&) const { return true; }

@@ -28,6 +28,10 @@ class ApexConcentration : public Effect {
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 4.967, largest
   // gain 23.536, T s_c = 23.536 (T = 4.74); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 23.6; }
+  // Second round: the largest of 23.6 and the same rule on second-round gains, after the mobile
+  // pelvis 13.0 and after the scapular slide 24.4 (bench_discovery --calibrate EFFECT, phantoms
+  // 300-329).
+  std::optional<double> CalibratedSecondRoundPenalty() const override { return 24.4; }
   // Parameter: ln(rho).
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   // The profile is smooth for every rho > 0; 0.05 leaves room below the

@@ -21,6 +21,9 @@ class MobilePelvis : public Effect {
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 4.853, largest
   // gain 15.206, T s_c = 22.999 (T = 4.74); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 23.0; }
+  // Second round: the largest of 23.0 and the same rule on second-round gains, after the scapular
+  // slide 24.5 (bench_discovery --calibrate EFFECT, phantoms 300-329).
+  std::optional<double> CalibratedSecondRoundPenalty() const override { return 24.5; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(-0.3); }
   Eigen::VectorXd Upper() const override { return OneParameter(0.6); }

@@ -20,6 +20,10 @@ class NonlinearSpring : public Effect {
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 5.587, largest
   // gain 30.521, T s_c = 26.476 (T = 4.74); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 30.6; }
+  // Second round: the largest of 30.6 and the same rule on second-round gains, after the mobile
+  // pelvis 54.8 and after the scapular slide 31.9 (bench_discovery --calibrate EFFECT, phantoms
+  // 300-329).
+  std::optional<double> CalibratedSecondRoundPenalty() const override { return 54.8; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(0.0); }
   Eigen::VectorXd Upper() const override { return OneParameter(400.0); }

@@ -23,6 +23,10 @@ class PreloadStiffening : public Effect {
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 6.891, largest
   // gain 30.599, T s_c = 32.653 (T = 4.74); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 32.7; }
+  // Second round: the largest of 32.7 and the same rule on second-round gains, after the mobile
+  // pelvis 52.9 and after the scapular slide 34.3 (bench_discovery --calibrate EFFECT, phantoms
+  // 300-329).
+  std::optional<double> CalibratedSecondRoundPenalty() const override { return 52.9; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }
   Eigen::VectorXd Lower() const override { return OneParameter(-0.5); }
   Eigen::VectorXd Upper() const override { return OneParameter(3.0); }

@@ -23,6 +23,10 @@ class SagittalStiffness : public Effect {
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 3.766, largest
   // gain 10.671, T s_c = 17.846 (T = 4.74); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 17.9; }
+  // Second round: the largest of 17.9 and the same rule on second-round gains, after the mobile
+  // pelvis 17.6 and after the scapular slide 18.6 (bench_discovery --calibrate EFFECT, phantoms
+  // 300-329).
+  std::optional<double> CalibratedSecondRoundPenalty() const override { return 18.6; }
   Eigen::VectorXd Initial() const override { return OneParameter(0.0); }  // ln(beta)
   Eigen::VectorXd Lower() const override { return OneParameter(std::log(0.2)); }
   Eigen::VectorXd Upper() const override { return OneParameter(std::log(10.0)); }

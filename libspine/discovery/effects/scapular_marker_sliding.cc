@@ -27,6 +27,9 @@ class ScapularMarkerSliding : public Effect {
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 1.426, largest
   // gain 4.300, T s_c = 6.757 (T = 4.74); max of the two, rounded up to 0.1.
   std::optional<double> CalibratedPenalty() const override { return 6.8; }
+  // Second round: the largest of 6.8 and the same rule on second-round gains, after the mobile
+  // pelvis 5.0 (bench_discovery --calibrate EFFECT, phantoms 300-329).
+  std::optional<double> CalibratedSecondRoundPenalty() const override { return 6.8; }
   Eigen::VectorXd Initial() const override { return Eigen::VectorXd::Zero(2); }
   // 0.2 m/rad: 70 mm at 20 deg of bending, beyond any scapular glide.
   Eigen::VectorXd Lower() const override { return Eigen::VectorXd::Constant(2, -0.2); }
