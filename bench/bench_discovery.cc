@@ -49,6 +49,7 @@
 #include "io/tables.h"
 #include "phantom/marker_trial.h"
 #include "phantom/phantom_patient.h"
+#include "summary_stats.h"
 
 namespace {
 
@@ -235,11 +236,7 @@ int main(int argc, char** argv) {
       o.seed = first_seed + s;
       o.sagittal_measurements = sagittal;
       o.effects = c.hidden;
-      o.preload_stiffening *= scale;
-      o.apex_flexibility = std::pow(o.apex_flexibility, scale);
-      o.sagittal_beta = std::pow(o.sagittal_beta, scale);
-      o.pelvic_tilt_per_amplitude *= scale;
-      o.nonlinear_stiffening_per_rad2 *= scale;
+      o = spine::ScaleHiddenEffectSizes(o, scale);
       spine::MarkerTrialOptions trial;
       trial.scapular_slide_m *= scale;
       if (noise != "measured") {
@@ -315,16 +312,7 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
     std::string gains;
-    if (!hidden_gains.empty()) {
-      std::sort(hidden_gains.begin(), hidden_gains.end());
-      char buf[96];
-      const size_t m = hidden_gains.size() / 2;
-      const double median =
-          hidden_gains.size() % 2 ? hidden_gains[m] : 0.5 * (hidden_gains[m - 1] + hidden_gains[m]);
-      std::snprintf(buf, sizeof buf, "%.1f / %.1f / %.1f", hidden_gains.front(), median,
-                    hidden_gains.back());
-      gains = buf;
-    }
+    if (!hidden_gains.empty()) gains = spine::bench::MinMedianMax(hidden_gains);
     char line[320];
     std::snprintf(line, sizeof line, "| %s | %d of %d | %s | %.0f%% | %d of %d | %s |",
                   c.name.c_str(), correct, seeds,

@@ -25,8 +25,10 @@
 #include "discovery/effect.h"
 #include "discovery/variant_model.h"
 #include "io/tables.h"
+#include "io/units.h"
 #include "model/spine_model.h"
 #include "phantom/phantom_patient.h"
+#include "summary_stats.h"
 
 namespace {
 
@@ -89,10 +91,7 @@ int main(int argc, char** argv) {
        {spine::HiddenEffect::kPreloadStiffening, spine::HiddenEffect::kApexConcentration,
         spine::HiddenEffect::kSagittalStiffness, spine::HiddenEffect::kNonlinearSpring}) {
     const std::string name = spine::HiddenEffectName(e);
-    const spine::Effect* candidate = nullptr;
-    for (const auto& c : library) {
-      if (c->Name() == name) candidate = c.get();
-    }
+    const spine::Effect* candidate = spine::FindCandidate(library, name);
     if (!candidate) {
       std::fprintf(stderr, "bench_identifiability: no candidate named %s\n", name.c_str());
       return 1;
@@ -102,20 +101,21 @@ int main(int argc, char** argv) {
       spine::PhantomOptions o;
       o.seed = first_seed + s;
       o.effects = {e};
-      o.preload_stiffening *= scale;
-      o.apex_flexibility = std::pow(o.apex_flexibility, scale);
-      o.sagittal_beta = std::pow(o.sagittal_beta, scale);
-      o.nonlinear_stiffening_per_rad2 *= scale;
-      o = spine::IdealPhantomOptions(o);
+      o = spine::IdealPhantomOptions(spine::ScaleHiddenEffectSizes(o, scale));
       const spine::Phantom full = spine::MakePhantom(o, K, M);
-      std::vector<spine::Phantom> partial;
-      for (double f : fractions) {
+      // The same truth (its alphas, clamped to the option's bounds against
+      // rounding) bent to `fraction` of its amplitudes, with `effects`.
+      const auto same_truth = [&](double fraction, std::vector<spine::HiddenEffect> effects) {
         spine::PhantomOptions po = o;
+        po.effects = std::move(effects);
         po.alpha = full.truth.alpha;
-        for (double& a : *po.alpha) a = std::clamp(a, 0.1, 10.0);  // the fit's bounds, rounding
-        po.amplitude_rad = {f * full.truth.amplitude_rad[0], f * full.truth.amplitude_rad[1]};
-        partial.push_back(spine::MakePhantom(po, K, M));
-      }
+        for (double& a : *po.alpha) a = std::clamp(a, 0.1, 10.0);
+        po.amplitude_rad = {fraction * full.truth.amplitude_rad[0],
+                            fraction * full.truth.amplitude_rad[1]};
+        return spine::MakePhantom(po, K, M);
+      };
+      std::vector<spine::Phantom> partial;
+      for (double f : fractions) partial.push_back(same_truth(f, o.effects));
       std::vector<const spine::Patient*> all = {&full.patient};
       for (const auto& p : partial) all.push_back(&p.patient);
       const spine::SpineModel model = spine::BuildSpineModel(full.patient, K, M, {});
@@ -123,12 +123,7 @@ int main(int argc, char** argv) {
           BestChi2(model, {&full.patient}, {}) - BestChi2(model, {&full.patient}, {candidate});
       const double g2 = BestChi2(model, all, {}) - BestChi2(model, all, {candidate});
       // The effect's raw size: the same truth (same alpha) without it.
-      spine::PhantomOptions without = o;
-      without.effects.clear();
-      without.alpha = full.truth.alpha;
-      for (double& a : *without.alpha) a = std::clamp(a, 0.1, 10.0);
-      without.amplitude_rad = full.truth.amplitude_rad;
-      const spine::Phantom plain = spine::MakePhantom(without, K, M);
+      const spine::Phantom plain = same_truth(1.0, {});
       double dferguson = 0.0, dposition = 0.0;
       for (int side = 0; side < 2; ++side) {
         for (int k = 0; k < spine::kNumSegmentKinds; ++k) {
@@ -141,30 +136,18 @@ int main(int argc, char** argv) {
                                            plain.truth.bent_X_G_V[side][v].translation())
                                               .norm());
       }
-      raw_ferguson.push_back(dferguson * 180.0 / M_PI);
-      raw_position.push_back(dposition * 1e3);
+      raw_ferguson.push_back(spine::units::RadToDeg(dferguson));
+      raw_position.push_back(spine::units::MToMm(dposition));
       one.push_back(g1);
       two.push_back(g2);
       std::printf("| %s | %d | %.1f | %.1f | %.2f | %.2f |\n", name.c_str(), first_seed + s, g1, g2,
                   raw_ferguson.back(), raw_position.back());
       std::fflush(stdout);
     }
-    // min / median / max over the seeds whose fits succeeded.
-    const auto stats = [](std::vector<double> x) {
-      const size_t all = x.size();
-      x.erase(std::remove_if(x.begin(), x.end(), [](double v) { return std::isnan(v); }), x.end());
-      if (x.empty()) return std::string("(every fit failed)");
-      std::sort(x.begin(), x.end());
-      char buf[128];
-      const size_t m = x.size() / 2;
-      const double median = x.size() % 2 ? x[m] : 0.5 * (x[m - 1] + x[m]);
-      std::snprintf(buf, sizeof buf, "%.1f / %.1f / %.1f", x.front(), median, x.back());
-      std::string out = buf;
-      if (x.size() < all) out += " (" + std::to_string(all - x.size()) + " fit failed)";
-      return out;
-    };
-    const std::string line = "| " + name + " | " + stats(one) + " | " + stats(two) + " | " +
-                             stats(raw_ferguson) + " | " + stats(raw_position) + " |";
+    using spine::bench::MinMedianMax;
+    const std::string line = "| " + name + " | " + MinMedianMax(one) + " | " + MinMedianMax(two) +
+                             " | " + MinMedianMax(raw_ferguson) + " | " +
+                             MinMedianMax(raw_position) + " |";
     summary.push_back(line);
   }
   std::printf(

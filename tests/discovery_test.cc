@@ -78,10 +78,7 @@ TEST(Discovery, ApexProfileKeepsEachSegmentsSeriesCompliance) {
   const Phantom ph = MakePhantom(o, testing::Table1(), testing::Morphometry());
   const SpineModel model = BuildSpineModel(ph.patient, testing::Table1(), testing::Morphometry());
   const auto library = CandidateEffects();
-  const Effect* apex = nullptr;
-  for (const auto& e : library) {
-    if (e->Name() == "apex_concentration") apex = e.get();
-  }
+  const Effect* apex = FindCandidate(library, "apex_concentration");
   ASSERT_NE(apex, nullptr);
   for (double rho : {0.2, 0.45, 1.0, 2.0}) {
     VariantInputs in = VariantInputs::Identity(1);
@@ -128,10 +125,7 @@ TEST(Discovery, StiffnessCandidatesRecoverTheirHiddenSizeOnIdealPhantoms) {
   const auto library = CandidateEffects();
   for (const Case& c : cases) {
     const std::string name = HiddenEffectName(c.effect);
-    const Effect* candidate = nullptr;
-    for (const auto& e : library) {
-      if (e->Name() == name) candidate = e.get();
-    }
+    const Effect* candidate = FindCandidate(library, name);
     ASSERT_NE(candidate, nullptr) << name;
     PhantomOptions po = o;
     po.effects = {c.effect};

@@ -88,4 +88,8 @@ inline Eigen::VectorXd OneParameter(double value) { return Eigen::VectorXd::Cons
 /// The library of candidates, in a fixed order.
 std::vector<std::unique_ptr<Effect>> CandidateEffects();
 
+/// The candidate of `library` named `name`, or null.
+const Effect* FindCandidate(const std::vector<std::unique_ptr<Effect>>& library,
+                            const std::string& name);
+
 }  // namespace spine

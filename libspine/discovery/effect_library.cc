@@ -37,4 +37,12 @@ std::vector<std::unique_ptr<Effect>> CandidateEffects() {
   return effects;
 }
 
+const Effect* FindCandidate(const std::vector<std::unique_ptr<Effect>>& library,
+                            const std::string& name) {
+  for (const auto& e : library) {
+    if (e->Name() == name) return e.get();
+  }
+  return nullptr;
+}
+
 }  // namespace spine

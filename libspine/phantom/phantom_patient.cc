@@ -105,6 +105,15 @@ PhantomOptions IdealPhantomOptions(PhantomOptions options) {
   return options;
 }
 
+PhantomOptions ScaleHiddenEffectSizes(PhantomOptions options, double scale) {
+  options.preload_stiffening *= scale;
+  options.apex_flexibility = std::pow(options.apex_flexibility, scale);
+  options.sagittal_beta = std::pow(options.sagittal_beta, scale);
+  options.pelvic_tilt_per_amplitude *= scale;
+  options.nonlinear_stiffening_per_rad2 *= scale;
+  return options;
+}
+
 bool PhantomOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& what) {
     if (error) *error = what;

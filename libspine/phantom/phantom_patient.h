@@ -83,6 +83,12 @@ PhantomOptions WithoutMeasurementNoise(PhantomOptions options);
 /// truth is the model plus its hidden effects.
 PhantomOptions IdealPhantomOptions(PhantomOptions options);
 
+/// `options` with every hidden effect's size scaled by `scale` (the power
+/// analysis of docs/discovery.md): additive sizes (preload, pelvic tilt,
+/// spring) times scale, stiffness ratios (apex, beta) to the power scale,
+/// so 2 squares a factor. The markers' slide is MarkerTrialOptions'.
+PhantomOptions ScaleHiddenEffectSizes(PhantomOptions options, double scale);
+
 /// The hidden truth of a phantom patient (never read by fitting tools).
 struct PhantomTruth {
   uint64_t seed = 0;
