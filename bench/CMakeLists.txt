@@ -1,8 +1,15 @@
-add_executable(bench_bending bench_bending.cc)
-target_link_libraries(bench_bending PRIVATE libspine libspine_warnings)
-add_executable(bench_personalise bench_personalise.cc)
-target_link_libraries(bench_personalise PRIVATE libspine libspine_warnings)
-add_executable(bench_discovery bench_discovery.cc)
-target_link_libraries(bench_discovery PRIVATE libspine libspine_warnings)
-add_executable(bench_identifiability bench_identifiability.cc)
-target_link_libraries(bench_identifiability PRIVATE libspine libspine_warnings)
+# Benchmarks (never run as timed tests; each reports a ratio against a peer
+# or yardstick run in the same process, see the docs of each domain).
+foreach(bench bench_bending bench_personalise bench_discovery bench_identifiability bench_render)
+  add_executable(${bench} ${bench}.cc)
+  target_link_libraries(${bench} PRIVATE libspine libspine_warnings)
+endforeach()
+# The Ipopt IK against its Simbody Assembler peer on a phantom trial.
+add_executable(bench_ik bench_ik.cc)
+target_link_libraries(bench_ik PRIVATE libspine_testing libspine_warnings)
+
+if(LIBSPINE_BUILD_TESTS)
+  # Smoke run only (30 frames: it runs and prints its table; never timed).
+  # The 6000-frame run is `bench_ik` without arguments (docs/ik.md).
+  add_test(NAME bench_ik_smoke COMMAND bench_ik --frames 30 --peer-accuracy 1e-3)
+endif()

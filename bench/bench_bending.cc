@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <vector>
 
+#include "core/units.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
-#include "io/units.h"
 #include "simulation/lateral_bending.h"
 
 namespace {

@@ -22,10 +22,10 @@
 #include <string>
 #include <vector>
 
+#include "core/units.h"
 #include "discovery/effect.h"
 #include "discovery/variant_model.h"
 #include "io/tables.h"
-#include "io/units.h"
 #include "model/spine_model.h"
 #include "phantom/phantom_patient.h"
 #include "summary_stats.h"

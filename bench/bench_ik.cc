@@ -26,7 +26,6 @@
 #include <string>
 #include <vector>
 
-#include "ik/assembler_ik.h"
 #include "ik/avatar_builder.h"
 #include "ik/avatar_stiffness.h"
 #include "ik/marker_ik.h"
@@ -34,6 +33,7 @@
 #include "phantom/marker_protocol.h"
 #include "phantom/marker_trial.h"
 #include "phantom/phantom_patient.h"
+#include "testing/assembler_ik.h"
 
 namespace {
 

@@ -10,6 +10,7 @@
 
 #include "anatomy/parametric_spine.h"
 #include "anatomy/vertebral_frame.h"
+#include "core/units.h"
 #include "io/tables.h"
 #include "rendering/mesh_primitives.h"
 #include "rendering/offscreen_renderer.h"
@@ -20,7 +21,7 @@ namespace {
 
 constexpr int kRuns = 15;
 constexpr double kTarget_s = 0.3;
-constexpr double kPi = 3.14159265358979323846;
+using spine::units::kPi;
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

@@ -1,17 +1,20 @@
 # The libspine library, split by domain; dependencies run one way. Simbody is
 # private to simulation/ (its translation units include
-# simulation/simbody_guard.h first); other third-party libraries stay behind
-# the domain that needs them.
+# simulation/internal/simbody_guard.h first); other third-party libraries
+# stay behind the domain that needs them, in headers under internal/ that are
+# not installed.
 configure_file(libspine_paths.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/libspine_paths.h" @ONLY)
 
-add_library(libspine version.cc)
-# Each domain lists its own sources (one concept per file pair). Order
-# follows the dependency direction:
-#   core <- anatomy <- mesh <- model <- metrics <- simulation
-#   <- optim (Ipopt) <- personalisation <- discovery, ik <- phantom
-#   <- rendering <- io <- pipeline
-foreach(domain core anatomy mesh model metrics simulation optim personalisation discovery ik registration phantom rendering io pipeline)
-  add_subdirectory(${domain})
+add_library(libspine)
+# The layers of libspine, lowest first: a folder includes only folders
+# before it in this list (docs/architecture.md; tests/libspine_layering_test.cc
+# reads this list and fails on an include that climbs it). Each folder lists
+# its own sources in its own CMakeLists.txt.
+set(LIBSPINE_LAYERS core anatomy mesh model metrics simulation optim personalisation discovery
+    registration ik phantom rendering io pipeline
+    CACHE INTERNAL "libspine's folders, lowest layer first")
+foreach(layer IN LISTS LIBSPINE_LAYERS)
+  add_subdirectory(${layer})
 endforeach()
 add_library(libspine::libspine ALIAS libspine)
 set_target_properties(libspine PROPERTIES OUTPUT_NAME spine EXPORT_NAME libspine)
@@ -28,6 +31,16 @@ target_include_directories(libspine SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 install(TARGETS libspine EXPORT libspineTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# Public headers only: internal/ folders (Ipopt, nlohmann, Simbody) and the
+# test-only testing/ folder stay in the source tree.
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/libspine
-        FILES_MATCHING PATTERN "*.h")
+        FILES_MATCHING PATTERN "*.h"
+        PATTERN "internal" EXCLUDE
+        PATTERN "testing" EXCLUDE)
+
+# Test-only code: the Simbody Assembler peer of the marker IK and synthetic
+# avatar motion, linked by tests and benches, never installed.
+if(LIBSPINE_BUILD_TESTS OR LIBSPINE_BUILD_BENCH)
+  add_subdirectory(testing)
+endif()

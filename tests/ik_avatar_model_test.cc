@@ -5,9 +5,9 @@
 #include "anatomy/vertebral_frame.h"
 #include "core/rotation.h"
 #include "ik/avatar_marker_sets.h"
-#include "ik/synthetic_motion.h"
 #include "io/patient_json.h"
 #include "test_support.h"
+#include "testing/synthetic_motion.h"
 
 namespace spine {
 namespace {

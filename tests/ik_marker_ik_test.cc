@@ -12,11 +12,11 @@
 #include "core/rotation.h"
 #include "ik/avatar_marker_sets.h"
 #include "ik/marker_ik_objective.h"
-#include "ik/synthetic_motion.h"
 #include "io/avatar_file.h"
 #include "io/patient_json.h"
-#include "optim/ipopt_dense_solver.h"
+#include "optim/internal/ipopt_dense_solver.h"
 #include "test_support.h"
+#include "testing/synthetic_motion.h"
 
 namespace spine {
 namespace {

@@ -9,6 +9,34 @@ trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
 test -x "$work/prefix/bin/spine-bend"
 test -f "$work/prefix/share/libspine/stiffness/petit2004_table1.csv"
+# Every installed header compiles on its own with only the standard library
+# and Eigen: nothing it includes, directly or not, comes from a private
+# dependency (Ipopt, Simbody, nlohmann/json, PCL, CGAL, assimp, OSMesa,
+# libpng, Boost, VTK), and no internal/ or testing/ header was installed.
+include_dir="$work/prefix/include/libspine"
+if find "$include_dir" -path '*/internal/*' -o -path '*/testing/*' | grep -q .; then
+  echo "install test: internal or test-only headers installed:" >&2
+  find "$include_dir" -path '*/internal/*' -o -path '*/testing/*' >&2
+  exit 1
+fi
+mkdir -p "$work/headers"
+count=0
+while IFS= read -r header; do
+  rel=${header#"$include_dir/"}
+  dep="$work/headers/$(echo "$rel" | tr '/' '_').d"
+  if ! echo "#include \"$rel\"" | "${CXX:-c++}" -std=c++17 -fsyntax-only -x c++ - \
+      -I"$include_dir" -isystem /usr/include/eigen3 -MD -MF "$dep" -MT x 2> "$dep.log"; then
+    echo "install test: $rel does not compile on its own:" >&2
+    cat "$dep.log" >&2
+    exit 1
+  fi
+  if tr ' \\' '\n\n' < "$dep" | grep -E '/(nlohmann|coin|coin-or|simbody|pcl-[0-9.]+|CGAL|assimp|GL|boost|vtk-[0-9.]+)/|/(png|pngconf|zlib)\.h$'; then
+    echo "install test: $rel needs a private dependency (above)" >&2
+    exit 1
+  fi
+  count=$((count + 1))
+done < <(find "$include_dir" -name '*.h' | sort)
+echo "install test: $count installed headers compile alone with the standard library and Eigen"
 cmake -S "$source_dir/tests/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" \
   -DCMAKE_BUILD_TYPE=Debug > "$work/configure.log"
 cmake --build "$work/consumer" > "$work/build.log"

@@ -4,10 +4,12 @@
 
 #include <cmath>
 
+#include "core/units.h"
+
 namespace spine {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using spine::units::kPi;
 
 TEST(MeshImplicitSurface, SphereIsClosedOrientedAndAccurate) {
   const double r = 0.010;

@@ -6,6 +6,7 @@
 #include <random>
 #include <string>
 
+#include "core/units.h"
 #include "mesh/mesh_io.h"
 #include "mesh/point_to_surface.h"
 #include "mesh/vertebra_template.h"
@@ -14,7 +15,7 @@
 namespace spine {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using spine::units::kPi;
 
 // The real CT vertebrae of ../shared/data (third-party, not in the repo).
 std::string Verse004Dir() { return std::string(LIBSPINE_SOURCE_DIR) + "/../shared/data/verse004"; }

@@ -1,4 +1,4 @@
-#include "optim/ipopt_dense_solver.h"
+#include "optim/internal/ipopt_dense_solver.h"
 
 #include <random>
 #include <vector>

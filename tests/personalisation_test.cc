@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/units.h"
 #include "io/patient_json.h"
-#include "io/units.h"
 #include "phantom/phantom_patient.h"
 #include "test_support.h"
 

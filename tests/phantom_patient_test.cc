@@ -7,9 +7,9 @@
 #include <fstream>
 
 #include "anatomy/vertebral_frame.h"
+#include "core/units.h"
 #include "io/patient_json.h"
 #include "io/phantom_json.h"
-#include "io/units.h"
 #include "metrics/curve_angles.h"
 #include "phantom/example_patient.h"
 #include "test_support.h"

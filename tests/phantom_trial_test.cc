@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/csv.h"
+#include "core/csv.h"
 #include "io/phantom_json.h"
 #include "io/phantom_scan_json.h"
 #include "io/trc.h"

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "core/rotation.h"
+#include "core/units.h"
 #include "mesh/similarity_transform.h"
 
 namespace spine {
@@ -16,7 +17,7 @@ namespace {
 
 // The bounds of the brief: 0.5 mm (at the markers' centroid) and 0.2 deg.
 constexpr double kMaxPositionError_m = 0.5e-3;
-constexpr double kMaxRotationError_rad = 0.2 * M_PI / 180.0;
+constexpr double kMaxRotationError_rad = 0.2 * spine::units::kPi / 180.0;
 constexpr double kNoiseRms_m = 1e-3;  // isotropic, RMS of the 3D error per marker
 
 struct Case {
@@ -100,13 +101,14 @@ TEST(MarkerRegistration, RansacRecoversTheTransformAndRejectsTheDisplacedMarkers
     best_ls_rad = std::min(best_ls_rad, ls_rad);
     if (seed == 1) {
       std::cout << "[ seed 1  ] RANSAC: " << r.message << "; error " << e_m * 1e3 << " mm, "
-                << e_rad * 180.0 / M_PI << " deg; least squares: " << ls_m * 1e3 << " mm, "
-                << ls_rad * 180.0 / M_PI << " deg, inlier RMS " << ls.inlier_rms_m * 1e3 << " mm\n";
+                << e_rad * 180.0 / spine::units::kPi << " deg; least squares: " << ls_m * 1e3
+                << " mm, " << ls_rad * 180.0 / spine::units::kPi << " deg, inlier RMS "
+                << ls.inlier_rms_m * 1e3 << " mm\n";
     }
   }
   std::cout << "[ 10 cases] RANSAC worst " << worst_ransac_m * 1e3 << " mm, "
-            << worst_ransac_rad * 180.0 / M_PI << " deg; least squares best " << best_ls_m * 1e3
-            << " mm, " << best_ls_rad * 180.0 / M_PI << " deg\n";
+            << worst_ransac_rad * 180.0 / spine::units::kPi << " deg; least squares best "
+            << best_ls_m * 1e3 << " mm, " << best_ls_rad * 180.0 / spine::units::kPi << " deg\n";
 }
 
 TEST(MarkerRegistration, IsDeterministic) {

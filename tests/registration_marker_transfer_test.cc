@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "core/rotation.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {
@@ -26,7 +27,8 @@ TriangleMesh BackPatch(int n_theta = 30, int n_z = 40) {
   mesh.vertices_m.resize(3, (n_theta + 1) * (n_z + 1));
   for (int j = 0; j <= n_z; ++j) {
     for (int i = 0; i <= n_theta; ++i) {
-      const double theta = M_PI / 2 + M_PI * i / n_theta;  // from +Y through -X to -Y
+      const double theta =
+          spine::units::kPi / 2 + spine::units::kPi * i / n_theta;  // from +Y through -X to -Y
       const double z = 0.5 * j / n_z;
       const double r = 0.15 + 0.003 * std::sin(7.0 * theta) * std::cos(20.0 * z);
       mesh.vertices_m.col(j * (n_theta + 1) + i) =

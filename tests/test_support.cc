@@ -4,9 +4,9 @@
 #include <random>
 
 #include "core/rotation.h"
-#include "ik/synthetic_motion.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
+#include "testing/synthetic_motion.h"
 
 namespace spine::testing {
 

@@ -11,10 +11,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/units.h"
 #include "ik/avatar_builder.h"
 #include "ik/avatar_stiffness.h"
 #include "ik/ik_trial.h"
-#include "io/units.h"
 #include "metrics/isb_angles.h"
 #include "phantom/marker_protocol.h"
 #include "phantom/marker_trial.h"

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "anatomy/vertebral_frame.h"
-#include "io/units.h"
+#include "core/units.h"
 #include "metrics/curve_angles.h"
 #include "personalisation/personalisation.h"
 #include "phantom/phantom_patient.h"

@@ -13,19 +13,19 @@
 
 #include "anatomy/vertebral_frame.h"
 #include "core/error.h"
+#include "core/output_dir.h"
+#include "core/units.h"
+#include "core/version.h"
 #include "ik/avatar_builder.h"
 #include "ik/shape_fit.h"
 #include "io/avatar_file.h"
 #include "io/ik_report.h"
-#include "io/output_dir.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
-#include "io/units.h"
 #include "mesh/mesh_io.h"
 #include "rendering/plot.h"
 #include "rendering/png_writer.h"
 #include "tool_common.h"
-#include "version.h"
 
 namespace {
 

@@ -11,9 +11,9 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/version.h"
 #include "pipeline/batch_runner.h"
 #include "tool_common.h"
-#include "version.h"
 
 namespace {
 

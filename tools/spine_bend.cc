@@ -5,12 +5,12 @@
 #include <iostream>
 #include <optional>
 
+#include "core/units.h"
+#include "core/version.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
-#include "io/units.h"
 #include "pipeline/steps.h"
 #include "tool_common.h"
-#include "version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{

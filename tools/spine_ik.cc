@@ -10,16 +10,16 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/output_dir.h"
+#include "core/units.h"
+#include "core/version.h"
 #include "ik/ik_trial.h"
 #include "io/avatar_file.h"
 #include "io/ik_report.h"
-#include "io/output_dir.h"
 #include "io/trc.h"
-#include "io/units.h"
 #include "rendering/plot.h"
 #include "rendering/png_writer.h"
 #include "tool_common.h"
-#include "version.h"
 
 namespace {
 

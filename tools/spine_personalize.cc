@@ -5,11 +5,11 @@
 
 #include <iostream>
 
+#include "core/version.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
 #include "pipeline/steps.h"
 #include "tool_common.h"
-#include "version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{

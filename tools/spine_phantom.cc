@@ -10,12 +10,13 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "io/output_dir.h"
+#include "core/output_dir.h"
+#include "core/units.h"
+#include "core/version.h"
 #include "io/patient_json.h"
 #include "io/phantom_json.h"
 #include "io/phantom_scan_json.h"
 #include "io/tables.h"
-#include "io/units.h"
 #include "mesh/mesh_io.h"
 #include "mesh/vertebra_template.h"
 #include "phantom/example_patient.h"
@@ -23,7 +24,6 @@
 #include "phantom/marker_trial.h"
 #include "phantom/phantom_patient.h"
 #include "tool_common.h"
-#include "version.h"
 
 namespace {
 

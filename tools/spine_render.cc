@@ -5,13 +5,13 @@
 
 #include <iostream>
 
+#include "core/version.h"
 #include "io/bend_result_poses.h"
 #include "io/tables.h"
 #include "rendering/offscreen_renderer.h"
 #include "rendering/png_writer.h"
 #include "rendering/spine_scene.h"
 #include "tool_common.h"
-#include "version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{

@@ -7,15 +7,15 @@
 #include <iostream>
 
 #include "core/error.h"
-#include "io/output_dir.h"
+#include "core/output_dir.h"
+#include "core/units.h"
+#include "core/version.h"
 #include "io/score_report.h"
 #include "io/tables.h"
-#include "io/units.h"
 #include "mesh/vertebra_template.h"
 #include "metrics/vertebra_errors.h"
 #include "rendering/snapshots.h"
 #include "tool_common.h"
-#include "version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{

@@ -1,8 +1,10 @@
-# libspine/anatomy: sources of the anatomy domain.
+# libspine/anatomy: levels, landmarks, curve segments, the patient and its
+# measurements (including marker trials), vertebral frames.
 target_sources(libspine PRIVATE
   level.cc
   curve_segment.cc
   patient.cc
   vertebral_frame.cc
   parametric_spine.cc
+  marker_trial.cc
 )

@@ -2,6 +2,7 @@
 // Scoliotic curve segments (Petit 2004, section 2.2).
 
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -36,6 +37,19 @@ struct CurveSegment {
 
   /// True if functional unit j (vertebrae j and j + 1) lies within the curve.
   bool ContainsJoint(int joint) const { return joint >= upper_end && joint + 1 <= lower_end; }
+
+  /// True if unit j touches the vertebrae apex-1..apex+1 (|j + 1/2 - apex|
+  /// <= 3/2): the up to four units an apex-concentrated stiffness profile
+  /// singles out (the phantom's hidden effect and the discovery candidate).
+  bool IsApexUnit(int joint) const { return std::abs(joint + 0.5 - apex) <= 1.5; }
+  /// Units of the curve (upper_end .. lower_end - 1).
+  int NumUnits() const { return lower_end - upper_end; }
+  /// Units of the curve for which IsApexUnit holds.
+  int NumApexUnits() const {
+    int n = 0;
+    for (int j = upper_end; j < lower_end; ++j) n += IsApexUnit(j);
+    return n;
+  }
 };
 
 /// Up to one segment of each kind; absent curves are nullopt.

@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "anatomy/patient.h"
+#include "core/units.h"
 #include "discovery/variant_model.h"
 #include "model/spine_model.h"
 
@@ -82,7 +83,7 @@ struct DiscoveryOptions {
   /// SD of the bending amplitude read on the radiograph, rad (0.5 deg):
   /// the simulation is driven by it, so its error is propagated to every
   /// prediction too (0 = exact amplitudes).
-  double amplitude_sd_rad = 0.5 * 3.14159265358979323846 / 180.0;
+  double amplitude_sd_rad = 0.5 * units::kPi / 180.0;
   uint64_t seed = 20261214;  ///< of the landmark perturbations
   /// Candidates left out of the library, by name (e.g. to ask what the
   /// search says when the true effect is not among its candidates).

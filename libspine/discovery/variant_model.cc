@@ -7,7 +7,7 @@
 #include <Eigen/LU>
 
 #include "core/rotation.h"
-#include "io/units.h"
+#include "core/units.h"
 #include "metrics/curve_angles.h"
 #include "optim/least_squares_nlp.h"
 #include "personalisation/bending_sensitivity.h"

@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 
 #include "anatomy/patient.h"
+#include "core/units.h"
 #include "discovery/effect.h"
 #include "model/spine_model.h"
 #include "simulation/lateral_bending.h"
@@ -31,7 +32,7 @@
 namespace spine {
 
 struct ObservationNoise {
-  double ferguson_sd_rad = 1.8 * 3.14159265358979323846 / 180.0;
+  double ferguson_sd_rad = 1.8 * units::kPi / 180.0;
   double midpoint_sd_m = 1.0e-3;
   /// SD of each rotation-vector component of a vertebra's orientation in
   /// the bending 3D reconstruction (BendingMeasurement::reconstruction_X_G_V):
@@ -40,7 +41,7 @@ struct ObservationNoise {
   /// carries, which 0.5 mm landmark noise tilts by 2-3 deg (measured on
   /// phantoms). spine-discover compares left-minus-right differences, in
   /// which the standing-frame part cancels (discover.h).
-  double reconstruction_angle_sd_rad = 2.0 * 3.14159265358979323846 / 180.0;
+  double reconstruction_angle_sd_rad = 2.0 * units::kPi / 180.0;
   /// SD per axis of a skin marker located on a bending radiograph against
   /// the model's prediction (the marker carried rigidly by its vertebra from
   /// its standing position): 1 mm localisation and ~2-3 mm of skin motion

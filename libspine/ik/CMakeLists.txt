@@ -1,17 +1,18 @@
-# libspine/ik: the kinematic avatar of the 2023 paper and regularised marker
-# inverse kinematics (Ipopt's C++ TNLP API only), its Simbody Assembler peer,
-# and the TRC marker-file reader (io/trc.cc, listed here).
+# libspine/ik: the kinematic avatar of the 2023 paper (built from the
+# patient, the scan and the registered markers; its skin rig) and
+# regularised marker inverse kinematics over trials (Ipopt's C++ TNLP API
+# only, through optim/).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 target_sources(libspine PRIVATE
   avatar_stiffness.cc
   avatar_model.cc
   avatar_marker_sets.cc
-  synthetic_motion.cc
+  skin_rig.cc
+  avatar_builder.cc
   marker_ik_objective.cc
   marker_ik.cc
-  assembler_ik.cc
+  ik_trial.cc
   shape_fit.cc
-  ${PROJECT_SOURCE_DIR}/libspine/io/trc.cc
 )
 target_link_libraries(libspine PRIVATE PkgConfig::IPOPT)

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <utility>
 
-#include "io/units.h"
+#include "core/units.h"
 
 namespace spine {
 

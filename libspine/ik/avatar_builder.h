@@ -18,10 +18,10 @@
 #include "ik/avatar_model.h"
 #include "ik/avatar_stiffness.h"
 #include "ik/marker_ik.h"
+#include "ik/skin_rig.h"
 #include "mesh/triangle_mesh.h"
 #include "registration/marker_registration.h"
 #include "registration/marker_transfer.h"
-#include "registration/skin_rig.h"
 
 namespace spine {
 

@@ -1,8 +1,8 @@
 #include "ik/avatar_stiffness.h"
 
+#include "core/csv.h"
 #include "core/error.h"
-#include "io/csv.h"
-#include "io/tables.h"
+#include "core/share_directory.h"
 
 namespace spine {
 namespace {

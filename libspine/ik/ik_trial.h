@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "anatomy/marker_trial.h"
 #include "ik/avatar_model.h"
 #include "ik/marker_ik.h"
-#include "io/trc.h"
 
 namespace spine {
 

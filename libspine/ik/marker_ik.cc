@@ -12,8 +12,8 @@
 
 #include "core/rotation.h"
 #include "ik/marker_ik_objective.h"
-#include "optim/dense_tnlp.h"
-#include "optim/ipopt_dense_solver.h"
+#include "optim/internal/dense_tnlp.h"
+#include "optim/internal/ipopt_dense_solver.h"
 
 namespace spine {
 namespace {

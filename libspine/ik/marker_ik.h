@@ -17,8 +17,8 @@
 
 #include <Eigen/Core>
 
+#include "anatomy/marker_trial.h"
 #include "ik/avatar_model.h"
-#include "io/trc.h"
 
 namespace spine {
 

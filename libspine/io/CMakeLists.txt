@@ -1,15 +1,19 @@
-# libspine/io: sources of the io domain.
+# libspine/io: the top boundary of the library: readers of outside data
+# (patient folders, TRC trials, data tables, avatar files) and the writers of
+# every domain's results (JSON, CSV, Markdown). Includes every domain below.
 target_sources(libspine PRIVATE
-  csv.cc
+  internal/json_fields.cc
   tables.cc
+  trc.cc
   patient_json.cc
   bending_report_json.cc
-  output_dir.cc
   personalisation_report.cc
   sensitivity_report.cc
   phantom_json.cc
   phantom_scan_json.cc
   bend_result_poses.cc
-  json_fields.cc
   discovery_report.cc
+  avatar_file.cc
+  ik_report.cc
+  score_report.cc
 )

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/units.h"
 #include "io/patient_json.h"
-#include "io/units.h"
 
 namespace spine {
 namespace {

@@ -8,12 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/json_fields.h"
+#include "io/internal/json_fields.h"
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/rotation.h"
-#include "io/csv.h"
-#include "io/units.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/rotation.h"
-#include "io/units.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "anatomy/level.h"
 #include "core/rotation.h"
-#include "io/units.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {

@@ -9,10 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/rotation.h"
-#include "io/csv.h"
-#include "io/units.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {

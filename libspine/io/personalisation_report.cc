@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/units.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {

@@ -6,10 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/output_dir.h"
 #include "core/rotation.h"
-#include "io/output_dir.h"
+#include "core/units.h"
 #include "io/patient_json.h"
-#include "io/units.h"
 
 namespace spine {
 namespace {

@@ -10,8 +10,8 @@
 
 #include "core/error.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "io/trc.h"
-#include "io/units.h"
 #include "mesh/mesh_io.h"
 
 namespace spine {

@@ -9,12 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/json_fields.h"
+#include "io/internal/json_fields.h"
 
 #include "core/error.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "io/bend_result_poses.h"
-#include "io/units.h"
 
 namespace spine {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/units.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {

@@ -4,15 +4,10 @@
 #include <string>
 
 #include "anatomy/morphometry.h"
+#include "core/share_directory.h"
 #include "model/stiffness_matrix.h"
 
 namespace spine {
-
-/// The directory holding libspine's data: $LIBSPINE_SHARE_DIR if set, else
-/// EXE_DIR/../share/libspine for an installed program, else the source
-/// tree's share/ (running from a build tree), else the configured
-/// PREFIX/share/libspine.
-std::string ShareDirectory();
 
 /// share/stiffness/petit2004_table1.csv: Table 1 of Petit et al. 2004.
 std::string DefaultStiffnessTablePath();

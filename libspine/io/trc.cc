@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
-#include "io/units.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {
@@ -93,13 +93,6 @@ double MetresPerUnit(const std::string& units) {
 }
 
 }  // namespace
-
-std::optional<int> MarkerTrial::FindMarker(const std::string& name) const {
-  for (int i = 0; i < num_markers(); ++i) {
-    if (marker_names[i] == name) return i;
-  }
-  return std::nullopt;
-}
 
 MarkerTrial ReadTrc(const std::string& path) {
   std::ifstream in(path);

@@ -4,34 +4,11 @@
 // row, an X1/Y1/Z1 row, then one row per frame (Frame#, Time, x y z per
 // marker). Positions are converted to metres here. See docs/ik.md.
 
-#include <map>
-#include <optional>
 #include <string>
-#include <vector>
 
-#include <Eigen/Core>
+#include "anatomy/marker_trial.h"
 
 namespace spine {
-
-/// A marker trial: positions of every marker in every frame, laboratory
-/// frame of the file, m. A missing marker (empty or NaN cell) is NaN.
-struct MarkerTrial {
-  std::string source;  ///< file it was read from, if any
-  double data_rate_Hz = 0.0;
-  double camera_rate_Hz = 0.0;
-  std::string file_units = "m";  ///< units of the file ("mm", "cm" or "m")
-  /// Every header key and value as written (DataRate, OrigDataStartFrame, ...).
-  std::map<std::string, std::string> header;
-  std::vector<std::string> marker_names;
-  std::vector<int> frame_numbers;
-  std::vector<double> times_s;
-  /// p_m[frame][marker], m; NaN when missing.
-  std::vector<std::vector<Eigen::Vector3d>> p_m;
-
-  int num_frames() const { return static_cast<int>(p_m.size()); }
-  int num_markers() const { return static_cast<int>(marker_names.size()); }
-  std::optional<int> FindMarker(const std::string& name) const;
-};
 
 /// Reads a TRC file. Requires the header keys DataRate, NumFrames,
 /// NumMarkers and Units (mm, cm or m); NumMarkers names, NumFrames data rows

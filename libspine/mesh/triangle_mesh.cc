@@ -7,10 +7,12 @@
 #include <tuple>
 #include <vector>
 
+#include "core/units.h"
+
 namespace spine {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 
 Eigen::Vector3d Vertex(const TriangleMesh& m, int f, int k) {
   return m.vertices_m.col(m.faces(k, f));

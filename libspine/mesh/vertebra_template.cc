@@ -7,12 +7,13 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/units.h"
 #include "mesh/implicit_surface.h"
 
 namespace spine {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 constexpr double kMm = 1e-3;
 double Deg(double deg) { return deg * kPi / 180.0; }
 

@@ -3,11 +3,12 @@
 #include <cmath>
 
 #include "core/rotation.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 
 double WrapToPi(double angle_rad) {
   double a = std::remainder(angle_rad, 2.0 * kPi);  // [-pi, pi]

@@ -5,8 +5,8 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 target_sources(libspine PRIVATE
-  dense_tnlp.cc
+  internal/dense_tnlp.cc
   least_squares_nlp.cc
-  ipopt_dense_solver.cc
+  internal/ipopt_dense_solver.cc
 )
 target_link_libraries(libspine PRIVATE PkgConfig::IPOPT)

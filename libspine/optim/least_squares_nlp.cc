@@ -4,7 +4,7 @@
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 
-#include "optim/dense_tnlp.h"
+#include "optim/internal/dense_tnlp.h"
 
 namespace spine {
 namespace {

@@ -6,13 +6,14 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "core/units.h"
 #include "metrics/curve_angles.h"
 #include "optim/least_squares_nlp.h"
 
 namespace spine {
 namespace {
 
-constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+constexpr double kDegPerRad = 180.0 / units::kPi;
 
 // One bending observation: a side simulated to its measured amplitude and the
 // Ferguson angles measured on it.

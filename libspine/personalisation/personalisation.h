@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "anatomy/patient.h"
+#include "core/units.h"
 #include "model/spine_model.h"
 #include "personalisation/bending_sensitivity.h"
 #include "personalisation/flexibility.h"
@@ -36,7 +37,7 @@ struct PersonalisationOptions {
   double max_factor = 10.0;
   /// Measurement noise of a Ferguson angle (inter-observer SD, Stokes et al.
   /// 1993, quoted by Petit 2004): 1.8 degrees.
-  double ferguson_noise_sd_rad = 1.8 * 3.14159265358979323846 / 180.0;
+  double ferguson_noise_sd_rad = 1.8 * units::kPi / 180.0;
   /// A factor is flagged as poorly determined when the SD of ln(alpha) from
   /// the cost curvature exceeds this (0.4: alpha known only within a factor
   /// of 1.5, which can straddle the flexible / nominal / rigid classes).

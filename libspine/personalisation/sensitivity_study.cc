@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/random.h"
+
 namespace spine {
 namespace {
 
@@ -60,13 +62,8 @@ SensitivityResult RunSensitivityStudy(const Patient& patient, const StiffnessTab
                                       const SensitivityOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("SensitivityOptions: " + error);
-  std::mt19937_64 rng(options.seed);
-  // Box-Muller on the fully specified engine: the same seed, the same study.
-  auto normal = [&rng]() {
-    const double u1 = 1.0 - static_cast<double>(rng() >> 11) * 0x1.0p-53;
-    const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
-  };
+  SeededRandom rng(options.seed);  // the same seed, the same study
+  auto normal = [&rng]() { return rng.Normal(); };
   std::array<std::array<Accumulator, kNumSegmentKinds>, 2> before, after;
   std::array<Accumulator, kNumSegmentKinds> alpha;
   SensitivityResult result;

@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "anatomy/vertebral_frame.h"
-#include "io/units.h"
+#include "core/units.h"
 #include "metrics/curve_angles.h"
 
 namespace spine {

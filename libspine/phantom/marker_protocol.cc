@@ -5,9 +5,9 @@
 #include <stdexcept>
 
 #include "anatomy/vertebral_frame.h"
+#include "core/random.h"
 #include "core/rotation.h"
 #include "mesh/point_to_surface.h"
-#include "phantom/random.h"
 
 namespace spine {
 
@@ -60,7 +60,7 @@ PhantomScan MakePhantomScan(const Phantom& phantom, const MorphometryTable& morp
                             const MarkerProtocolOptions& o) {
   std::string error;
   if (!o.IsValid(&error)) throw std::invalid_argument(error);
-  PhantomRandom rng(phantom.truth.seed ^ o.seed_salt);
+  SeededRandom rng(phantom.truth.seed ^ o.seed_salt);
   PhantomScan scan;
   scan.skin = GenerateSkinSurface(StandingFrames(phantom), morphometry,
                                   phantom.truth.spec.size_scale, o.skin);

@@ -13,6 +13,7 @@
 
 #include "anatomy/level.h"
 #include "anatomy/morphometry.h"
+#include "core/units.h"
 #include "mesh/triangle_mesh.h"
 #include "phantom/phantom_patient.h"
 #include "phantom/skin_surface.h"
@@ -47,12 +48,12 @@ struct MarkerProtocolOptions {
   double scan_noise_sd_m = 1.0e-3;
   /// X_SG: translation N(0, sd) per axis, rotation vector N(0, sd) per axis.
   double scan_translation_sd_m = 0.03;
-  double scan_rotation_sd_rad = 3.0 * 3.14159265358979323846 / 180.0;
+  double scan_rotation_sd_rad = 3.0 * units::kPi / 180.0;
   /// Pose change of the scan: the upper trunk leans (about G's X) and twists
   /// (about G's Z) about the body centre of `pivot_level`, the rotation
   /// growing smoothly from 0 at the pivot to full `ramp_levels` above.
-  double lean_sd_rad = 2.0 * 3.14159265358979323846 / 180.0;
-  double twist_sd_rad = 2.0 * 3.14159265358979323846 / 180.0;
+  double lean_sd_rad = 2.0 * units::kPi / 180.0;
+  double twist_sd_rad = 2.0 * units::kPi / 180.0;
   Level pivot_level = 7;  ///< T8
   int ramp_levels = 3;    ///< full rotation from T5 up
   /// A marker "moved" when the pose change displaced it by more than this

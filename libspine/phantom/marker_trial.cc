@@ -5,12 +5,13 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/random.h"
 #include "core/rotation.h"
-#include "phantom/random.h"
+#include "core/units.h"
 
 namespace spine {
 namespace {
-constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * units::kPi;
 }  // namespace
 
 bool MarkerTrialOptions::IsValid(std::string* error) const {
@@ -46,7 +47,7 @@ PhantomMarkerTrial MakeLateralBendingTrial(const Phantom& phantom, const Phantom
                                            const MarkerTrialOptions& o) {
   std::string error;
   if (!o.IsValid(&error)) throw std::invalid_argument(error);
-  PhantomRandom rng(phantom.truth.seed ^ o.seed_salt);
+  SeededRandom rng(phantom.truth.seed ^ o.seed_salt);
   PhantomMarkerTrial out;
   const int num_markers = static_cast<int>(scan.layout.size());
   const int num_frames = static_cast<int>(std::lround(o.duration_s * o.rate_Hz)) + 1;

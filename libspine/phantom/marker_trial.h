@@ -11,7 +11,7 @@
 
 #include <Eigen/Geometry>
 
-#include "io/trc.h"
+#include "anatomy/marker_trial.h"
 #include "phantom/marker_protocol.h"
 #include "phantom/phantom_patient.h"
 

@@ -5,12 +5,12 @@
 #include <stdexcept>
 
 #include "anatomy/vertebral_frame.h"
+#include "core/random.h"
 #include "core/rotation.h"
-#include "io/units.h"
+#include "core/units.h"
 #include "metrics/curve_angles.h"
 #include "personalisation/personalisation.h"
 #include "phantom/example_patient.h"
-#include "phantom/random.h"
 #include "simulation/lateral_bending.h"
 
 namespace spine {
@@ -45,16 +45,12 @@ std::array<double, kNumJoints> ApexConcentration(const CurveSegments& segments, 
   f.fill(1.0);
   for (const auto& s : segments) {
     if (!s) continue;
-    int n = 0, n_apex = 0;
-    for (int j = s->upper_end; j < s->lower_end; ++j) {
-      ++n;
-      n_apex += std::abs(j + 0.5 - s->apex) <= 1.5;
-    }
+    const int n = s->NumUnits(), n_apex = s->NumApexUnits();
     const int n_rest = n - n_apex;
     if (n_apex == 0 || n_rest == 0) continue;
     const double compliance = n_apex / apex_ratio + n_rest;  // relative to one rest unit
     for (int j = s->upper_end; j < s->lower_end; ++j) {
-      const bool apex = std::abs(j + 0.5 - s->apex) <= 1.5;
+      const bool apex = s->IsApexUnit(j);
       f[j] = compliance / n * (apex ? apex_ratio : 1.0);
     }
   }
@@ -166,7 +162,7 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
                     const MorphometryTable& morphometry) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("PhantomOptions: " + error);
-  PhantomRandom rng(options.seed);
+  SeededRandom rng(options.seed);
   PhantomTruth truth;
   truth.seed = options.seed;
   truth.effects = options.effects;

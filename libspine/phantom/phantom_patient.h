@@ -16,6 +16,7 @@
 #include "anatomy/morphometry.h"
 #include "anatomy/parametric_spine.h"
 #include "anatomy/patient.h"
+#include "core/units.h"
 #include "model/spine_model.h"
 
 namespace spine {
@@ -37,15 +38,15 @@ struct PhantomOptions {
   uint64_t seed = 1;
   std::vector<HiddenEffect> effects;
   /// Measurement noise (SDs); set all to zero for noise-free data.
-  double ferguson_noise_sd_rad = 1.8 * 3.14159265358979323846 / 180.0;  ///< Stokes 1993
-  double amplitude_noise_sd_rad = 0.5 * 3.14159265358979323846 / 180.0;
+  double ferguson_noise_sd_rad = 1.8 * units::kPi / 180.0;  ///< Stokes 1993
+  double amplitude_noise_sd_rad = 0.5 * units::kPi / 180.0;
   double landmark_noise_sd_m = 0.5e-3;    ///< 3D reconstruction landmarks
   double radiograph_noise_sd_m = 1.0e-3;  ///< endplate midpoints on bending radiographs
   /// 3D reconstruction of the bending radiographs: per-vertebra position and
   /// orientation noise (bending reconstructions are harder than standing
   /// ones: overlapping bones on the lateral view, the 2023 paper section 2.5).
   double reconstruction_position_sd_m = 1.0e-3;
-  double reconstruction_angle_sd_rad = 1.0 * 3.14159265358979323846 / 180.0;
+  double reconstruction_angle_sd_rad = 1.0 * units::kPi / 180.0;
   /// Also "measure" sagittal Ferguson angles on the bending (a lateral
   /// bending radiograph, not routine in clinics).
   bool sagittal_measurements = false;

@@ -17,13 +17,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
-#include "io/output_dir.h"
+#include "core/output_dir.h"
+#include "core/version.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
 #include "pipeline/content_hash.h"
 #include "pipeline/steps.h"
-#include "version.h"
 
 namespace spine {
 namespace {
@@ -201,17 +202,6 @@ std::string SummaryFileStem(const BatchOptions& o) {
   if (o.shard_count == 1) return "summary";
   return "summary-shard-" + std::to_string(o.shard_index + 1) + "-of-" +
          std::to_string(o.shard_count);
-}
-
-void WriteFileAtomically(const std::string& path, const std::string& contents) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << contents;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
 }
 
 BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {

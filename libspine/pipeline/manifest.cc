@@ -4,8 +4,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/csv.h"
 #include "core/error.h"
-#include "io/csv.h"
 
 namespace spine {
 

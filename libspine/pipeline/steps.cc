@@ -1,15 +1,15 @@
 #include "pipeline/steps.h"
 
+#include "core/output_dir.h"
+#include "core/version.h"
 #include "io/bending_report_json.h"
 #include "io/discovery_report.h"
-#include "io/output_dir.h"
 #include "io/patient_json.h"
 #include "io/personalisation_report.h"
 #include "io/sensitivity_report.h"
 #include "io/tables.h"
 #include "personalisation/sensitivity_study.h"
 #include "rendering/snapshots.h"
-#include "version.h"
 
 namespace spine {
 

@@ -1,6 +1,6 @@
 # libspine/registration: rigid registration of corresponding marker sets
-# (RANSAC), nearest-face transfer of markers onto a skin mesh, and the linear
-# blend skinning rig of the skin to the avatar's bodies. See docs/registration.md.
+# (RANSAC) and nearest-face transfer of markers onto a skin mesh. See
+# docs/registration.md.
 #
 # PCL (RANSAC: sample_consensus; kd-tree: kdtree) is private to the .cc files
 # of this folder: no public header includes it. Its headers are included as
@@ -10,7 +10,6 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search sample_consensus)
 target_sources(libspine PRIVATE
   marker_registration.cc
   marker_transfer.cc
-  skin_rig.cc
 )
 target_include_directories(libspine SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(libspine PRIVATE ${PCL_DEFINITIONS})

@@ -5,10 +5,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/units.h"
+
 namespace spine {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 // Scenes smaller than this (m) are framed as if they had this size, so a
 // single point still gets a finite camera.
 constexpr double kMinFramedSize_m = 1e-3;

@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/units.h"
+
 namespace spine {
 
 enum class ViewKind {
@@ -49,7 +51,7 @@ struct ViewOptions {
   /// Replaces the automatic framing when set.
   std::optional<ViewExtent> extent;
   /// Perspective only: vertical field of view, rad (30 degrees).
-  double vertical_fov_rad = 30.0 * 3.14159265358979323846 / 180.0;
+  double vertical_fov_rad = 30.0 * units::kPi / 180.0;
 
   /// False (and *error set) if a size is outside [16, 8192] px, the margin
   /// outside [0, 0.45), the extent height not positive or the field of view

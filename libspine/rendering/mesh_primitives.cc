@@ -4,10 +4,12 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/units.h"
+
 namespace spine {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 
 // Builds a mesh from vertex and triangle lists.
 class MeshBuilder {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace spine {
@@ -79,31 +80,7 @@ std::string EncodePng(const RgbaImage& image) {
 }
 
 void WritePng(const RgbaImage& image, const std::string& path) {
-  namespace fs = std::filesystem;
-  const std::string bytes = EncodePng(image);
-  const fs::path target(path);
-  if (target.filename().empty()) throw InputError(path, "", "not a file name");
-  const fs::path temp = target.parent_path() / ("." + target.filename().string() + ".partial-" +
-                                                std::to_string(static_cast<long>(::getpid())));
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw InputError(path, "", std::string("cannot create file: ") + std::strerror(errno));
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(temp, ignored);
-      throw InputError(path, "", "cannot write file");
-    }
-  }
-  std::error_code ec;
-  fs::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(temp, ignored);
-    throw InputError(path, "", "cannot rename the finished file into place: " + ec.message());
-  }
+  WriteFileAtomically(path, EncodePng(image));
 }
 
 }  // namespace spine

@@ -6,7 +6,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "io/units.h"
+#include "core/units.h"
 #include "rendering/offscreen_renderer.h"
 #include "rendering/plot.h"
 #include "rendering/png_writer.h"

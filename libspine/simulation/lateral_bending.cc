@@ -1,10 +1,10 @@
-#include "simulation/simbody_guard.h"
+#include "simulation/internal/simbody_guard.h"
 // (the guard must come first)
 #include "simulation/lateral_bending.h"
 
 #include <Simbody.h>
 
-#include "simulation/simbody_conversions.h"
+#include "simulation/internal/simbody_conversions.h"
 
 #include <algorithm>
 #include <cmath>

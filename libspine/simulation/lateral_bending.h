@@ -12,6 +12,7 @@
 
 #include "anatomy/patient.h"
 #include "anatomy/spine_pose.h"
+#include "core/units.h"
 #include "model/spine_model.h"
 
 namespace spine {
@@ -59,7 +60,7 @@ struct BendingOptions {
   double amplitude_tolerance_rad = 1e-9;
   /// Largest amplitude change per continuation step, rad (5 degrees keeps
   /// Newton in its quadratic basin even at 40 degrees of bending).
-  double continuation_step_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  double continuation_step_rad = 5.0 * units::kPi / 180.0;
   /// Largest change of any joint rotation component per Newton step, rad.
   double max_rotation_step_rad = 0.2;
   int max_newton_iterations_per_step = 30;

@@ -1,9 +1,9 @@
 // Builds the example patient's model from the installed data and bends it.
 #include <cstdio>
 
+#include "core/units.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
-#include "io/units.h"
 #include "simulation/lateral_bending.h"
 
 int main(int argc, char** argv) {

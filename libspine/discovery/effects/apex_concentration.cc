@@ -43,15 +43,11 @@ class ApexConcentration : public Effect {
     const double rho = std::exp(theta[offset]);
     for (const auto& s : model.segments) {
       if (!s) continue;
-      int n = 0, n_apex = 0;
-      for (int j = s->upper_end; j < s->lower_end; ++j) {
-        ++n;
-        n_apex += std::abs(j + 0.5 - s->apex) <= 1.5;
-      }
+      const int n = s->NumUnits(), n_apex = s->NumApexUnits();
       const int n_rest = n - n_apex;
       if (n_apex == 0 || n_rest == 0) continue;
       for (int j = s->upper_end; j < s->lower_end; ++j) {
-        const bool apex = std::abs(j + 0.5 - s->apex) <= 1.5;
+        const bool apex = s->IsApexUnit(j);
         // Apex: f = (n_apex + n_rest rho) / n; rest: f = (n_apex / rho + n_rest) / n.
         const double f = apex ? (n_apex + n_rest * rho) / n : (n_apex / rho + n_rest) / n;
         const double df_du = apex ? n_rest * rho / n : -n_apex / (rho * n);

@@ -1,0 +1,236 @@
+// spine-avatar and spine-ik end to end on the bundled phantom
+// share/examples/phantom01 (scan, markers, lateral-bending trial, truth).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/units.h"
+#include "io/trc.h"
+#include "test_support.h"
+
+namespace spine {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// Frames of the trial the IK tests solve (the first ones: keeps them fast).
+constexpr int kTrialFrames = 100;
+
+struct ToolRun {
+  int exit_code;
+  std::string stderr_text;
+};
+
+ToolRun RunTool(const std::string& tool, const std::string& args, const std::string& err_file) {
+  const std::string cmd = tool + " " + args + " 2> " + err_file + " > /dev/null";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err_file);
+  return {WEXITSTATUS(status), std::string(std::istreambuf_iterator<char>(in), {})};
+}
+
+json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> SplitCells(const std::string& line, char sep) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  for (std::string c; std::getline(ss, c, sep);) cells.push_back(c);
+  return cells;
+}
+
+std::string Phantom01() { return testing::SourceDir() + "/share/examples/phantom01"; }
+
+class AvatarTools : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = testing::MakeTempDir("avatar_tools");
+    avatar_run_ =
+        RunTool(LIBSPINE_SPINE_AVATAR, Phantom01() + " --out " + dir_ + "/avatar --snapshot",
+                dir_ + "/avatar_stderr.txt");
+    // The first kTrialFrames frames of the trial.
+    MarkerTrial trial = ReadTrc(Phantom01() + "/trials/lateral_bending.trc");
+    trial.p_m.resize(kTrialFrames);
+    trial.frame_numbers.resize(kTrialFrames);
+    trial.times_s.resize(kTrialFrames);
+    trial.header["NumFrames"] = std::to_string(kTrialFrames);
+    trial.header["OrigNumFrames"] = std::to_string(kTrialFrames);
+    WriteTrc(dir_ + "/short.trc", trial);
+    ik_run_ =
+        RunTool(LIBSPINE_SPINE_IK,
+                dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out " + dir_ + "/ik",
+                dir_ + "/ik_stderr.txt");
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static std::string dir_;
+  static ToolRun avatar_run_;
+  static ToolRun ik_run_;
+};
+std::string AvatarTools::dir_;
+ToolRun AvatarTools::avatar_run_;
+ToolRun AvatarTools::ik_run_;
+
+TEST_F(AvatarTools, SpineAvatarBuildsPhantom01AndCorrectionLowersMarkerError) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  for (const char* f :
+       {"avatar.json", "result.json", "markers.csv", "skin_G.ply", "marker_errors.png"}) {
+    EXPECT_TRUE(fs::exists(dir_ + "/avatar/" + f)) << f;
+  }
+  const json r = ReadJson(dir_ + "/avatar/result.json");
+  EXPECT_EQ(r["status"], "ok");
+  const double before = r["marker_error_mm"]["mean_before"].get<double>();
+  const double after = r["marker_error_mm"]["mean_after"].get<double>();
+  const double final_mm = r["marker_error_mm"]["mean_final"].get<double>();
+  std::cerr << "phantom01: inliers " << r["registration"]["inliers"].size() << " of "
+            << r["markers"].size() << ", inlier RMS "
+            << r["registration"]["inlier_rms_mm"].get<double>() << " mm; marker error " << before
+            << " -> " << after << " mm (final " << final_mm << ")\n";
+  EXPECT_LT(after, before);
+  // The avatar's markers at the reference pose lie on the corrected skin.
+  constexpr double kRebindTolerance_mm = 1e-6;
+  for (const json& m : r["markers"]) {
+    EXPECT_NEAR(m["final_mm"].get<double>(), m["after_mm"].get<double>(), kRebindTolerance_mm)
+        << m["name"];
+  }
+  EXPECT_GE(r["registration"]["inliers"].size(), 3u);
+  EXPECT_EQ(ReadLines(dir_ + "/avatar/markers.csv").size(), r["markers"].size() + 1);
+  const json a = ReadJson(dir_ + "/avatar/avatar.json");
+  EXPECT_EQ(a["format"], "libspine-avatar");
+  EXPECT_EQ(a["format_version"], 1);
+  EXPECT_EQ(a["markers"].size(), 18u);
+}
+
+TEST_F(AvatarTools, SpineIkSolvesEveryFrameAndWritesTables) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  ASSERT_EQ(ik_run_.exit_code, 0) << ik_run_.stderr_text;
+  const json r = ReadJson(dir_ + "/ik/result.json");
+  EXPECT_EQ(r["frames"], kTrialFrames);
+  EXPECT_EQ(r["frames_converged"].get<int>() + r["frames_not_solved"].get<int>() +
+                r["frames_failed"].get<int>(),
+            kTrialFrames);
+  std::cerr << "spine-ik: " << r["message"].get<std::string>() << ", mean RMS "
+            << r["mean_rms_mm"].get<double>() << " mm, " << r["frames_per_second"].get<double>()
+            << " frames/s\n";
+
+  const std::vector<std::string> sto = ReadLines(dir_ + "/ik/poses.sto");
+  int end = -1;
+  bool rows = false, cols = false, deg = false;
+  for (int i = 0; i < static_cast<int>(sto.size()); ++i) {
+    if (sto[i] == "nRows=" + std::to_string(kTrialFrames)) rows = true;
+    if (sto[i] == "nColumns=" + std::to_string(1 + 6 * 18)) cols = true;
+    if (sto[i] == "inDegrees=yes") deg = true;
+    if (sto[i] == "endheader") {
+      end = i;
+      break;
+    }
+  }
+  ASSERT_GE(end, 0);
+  EXPECT_TRUE(rows && cols && deg);
+  ASSERT_EQ(static_cast<int>(sto.size()), end + 2 + kTrialFrames);  // column labels + rows
+  const std::vector<std::string> labels = SplitCells(sto[end + 1], '\t');
+  EXPECT_EQ(labels.size(), 1u + 6 * 18);
+  EXPECT_EQ(labels[0], "time");
+  EXPECT_EQ(labels[1], "T1_x");
+  EXPECT_EQ(SplitCells(sto.back(), '\t').size(), labels.size());
+
+  EXPECT_EQ(static_cast<int>(ReadLines(dir_ + "/ik/poses.csv").size()), 1 + 17 * kTrialFrames);
+  EXPECT_EQ(static_cast<int>(ReadLines(dir_ + "/ik/marker_errors.csv").size()), 1 + kTrialFrames);
+}
+
+TEST_F(AvatarTools, SpineIkVertebralErrorAgainstTruthIsReported) {
+  ASSERT_EQ(ik_run_.exit_code, 0) << ik_run_.stderr_text;
+  // truth: frame,time_s,vertebra,x,y,z,...; IK: the same first columns.
+  std::map<std::pair<int, std::string>, Eigen::Vector3d> truth;
+  const std::vector<std::string> t = ReadLines(Phantom01() + "/truth/lateral_bending_poses.csv");
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const auto c = SplitCells(t[i], ',');
+    truth[{std::stoi(c[0]), c[2]}] = {std::stod(c[3]), std::stod(c[4]), std::stod(c[5])};
+  }
+  const std::vector<std::string> p = ReadLines(dir_ + "/ik/poses.csv");
+  double sum = 0.0, max = 0.0;
+  int n = 0;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const auto c = SplitCells(p[i], ',');
+    if (c.back() != "converged") continue;
+    const auto it = truth.find({std::stoi(c[0]), c[2]});
+    ASSERT_NE(it, truth.end()) << p[i];
+    const double e =
+        (Eigen::Vector3d(std::stod(c[3]), std::stod(c[4]), std::stod(c[5])) - it->second).norm();
+    sum += e;
+    max = std::max(max, e);
+    ++n;
+  }
+  ASSERT_GT(n, 0);
+  std::cerr << "vertebral position error vs truth over " << n / 17 << " frames: mean " << sum / n
+            << " mm, max " << max << " mm\n";
+  RecordProperty("vertebra_error_mean_mm", std::to_string(sum / n));
+  // Loose bound, above what was measured (docs/avatar.md).
+  constexpr double kMeanVertebraErrorBound_mm = 15.0;
+  EXPECT_LT(sum / n, kMeanVertebraErrorBound_mm);
+}
+
+TEST_F(AvatarTools, TrialMarkerUnknownToAvatarIsIgnoredWithWarning) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  MarkerTrial trial = ReadTrc(dir_ + "/short.trc");
+  constexpr int kShort = 10;
+  trial.p_m.resize(kShort);
+  trial.frame_numbers.resize(kShort);
+  trial.times_s.resize(kShort);
+  trial.header["NumFrames"] = std::to_string(kShort);
+  const std::string renamed = trial.marker_names[0];
+  trial.marker_names[0] = "EXTRA_marker";
+  WriteTrc(dir_ + "/extra.trc", trial);
+  const ToolRun run = RunTool(
+      LIBSPINE_SPINE_IK,
+      dir_ + "/avatar/avatar.json --markers " + dir_ + "/extra.trc --out " + dir_ + "/ik_extra",
+      dir_ + "/extra_stderr.txt");
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("warning: trial markers not on the avatar, ignored: EXTRA_marker"),
+            std::string::npos)
+      << run.stderr_text;
+  const json r = ReadJson(dir_ + "/ik_extra/result.json");
+  EXPECT_EQ(r["trial_markers_ignored"], json::array({"EXTRA_marker"}));
+  EXPECT_EQ(r["avatar_markers_absent_from_trial"], json::array({renamed}));
+  EXPECT_EQ(r["frames"], kShort);
+}
+
+TEST_F(AvatarTools, SpineIkRefusesUnknownExcludedMarker) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  const ToolRun run = RunTool(LIBSPINE_SPINE_IK,
+                              dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out " +
+                                  dir_ + "/ik_bad --exclude NOPE",
+                              dir_ + "/bad_stderr.txt");
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("NOPE"), std::string::npos) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir_ + "/ik_bad"));
+}
+
+TEST_F(AvatarTools, SpineAvatarMissingPatientIsBadInput) {
+  const ToolRun run =
+      RunTool(LIBSPINE_SPINE_AVATAR, dir_ + "/no_such_patient --out " + dir_ + "/avatar_bad",
+              dir_ + "/missing_stderr.txt");
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir_ + "/avatar_bad"));
+}
+
+}  // namespace
+}  // namespace spine
