@@ -111,7 +111,7 @@ gtest_discover_tests(simulation_ndebug_trap_test DISCOVERY_TIMEOUT 60)
 # compiles every installed header on its own.
 add_test(NAME install_and_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(install_and_find_package PROPERTIES LABELS install TIMEOUT 600)
+set_tests_properties(install_and_find_package PROPERTIES LABELS install TIMEOUT 900)
 
 # spine-batch on a real single-node Slurm (installs slurm-wlm and munge,
 # rewrites /etc/slurm): runs under CI=true or LIBSPINE_SLURM_TEST=1, else

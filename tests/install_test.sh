@@ -20,23 +20,24 @@ if find "$include_dir" -path '*/internal/*' -o -path '*/testing/*' | grep -q .; 
   exit 1
 fi
 mkdir -p "$work/headers"
-count=0
-while IFS= read -r header; do
-  rel=${header#"$include_dir/"}
-  dep="$work/headers/$(echo "$rel" | tr '/' '_').d"
-  if ! echo "#include \"$rel\"" | "${CXX:-c++}" -std=c++17 -fsyntax-only -x c++ - \
+check_header() {  # $1: header path relative to $include_dir
+  local dep="$work/headers/$(echo "$1" | tr '/' '_').d"
+  if ! echo "#include \"$1\"" | "${CXX:-c++}" -std=c++17 -fsyntax-only -x c++ - \
       -I"$include_dir" -isystem /usr/include/eigen3 -MD -MF "$dep" -MT x 2> "$dep.log"; then
-    echo "install test: $rel does not compile on its own:" >&2
+    echo "install test: $1 does not compile on its own:" >&2
     cat "$dep.log" >&2
-    exit 1
+    return 1
   fi
-  if tr ' \\' '\n\n' < "$dep" | grep -E '/(nlohmann|coin|coin-or|simbody|pcl-[0-9.]+|CGAL|assimp|GL|boost|vtk-[0-9.]+)/|/(png|pngconf|zlib)\.h$'; then
-    echo "install test: $rel needs a private dependency (above)" >&2
-    exit 1
+  if tr ' \\' '\n\n' < "$dep" | grep -E '/(nlohmann|coin|coin-or|simbody|pcl-[0-9.]+|CGAL|assimp|GL|boost|vtk-[0-9.]+)/|/(png|pngconf|zlib)\.h$' >&2; then
+    echo "install test: $1 needs a private dependency (above)" >&2
+    return 1
   fi
-  count=$((count + 1))
-done < <(find "$include_dir" -name '*.h' | sort)
-echo "install test: $count installed headers compile alone with the standard library and Eigen"
+}
+export -f check_header
+export work include_dir
+(cd "$include_dir" && find . -name '*.h' | sed 's|^\./||' | sort) > "$work/headers.txt"
+xargs -P "$(nproc)" -I{} bash -c 'check_header "$@"' _ {} < "$work/headers.txt"
+echo "install test: $(wc -l < "$work/headers.txt") installed headers compile alone with the standard library and Eigen"
 cmake -S "$source_dir/tests/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" \
   -DCMAKE_BUILD_TYPE=Debug > "$work/configure.log"
 cmake --build "$work/consumer" > "$work/build.log"

@@ -6,9 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include <filesystem>
 #include <iostream>
-#include <sstream>
 
 #include "core/error.h"
 #include "core/version.h"
@@ -25,12 +23,7 @@ int Merge(int argc, char** argv) {
   app.add_option("summaries", inputs, "Shard summary JSON files")->required();
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-batch merge", [&]() {
-    std::vector<spine::BatchSummary> shards;
-    for (const auto& path : inputs) shards.push_back(spine::ReadBatchSummaryJson(path));
-    const spine::BatchSummary merged = spine::MergeBatchSummaries(shards);
-    std::filesystem::create_directories(out_dir);
-    spine::WriteFileAtomically(out_dir + "/summary.csv", spine::BatchSummaryToCsv(merged));
-    spine::WriteFileAtomically(out_dir + "/summary.json", spine::BatchSummaryToJson(merged));
+    const spine::BatchSummary merged = spine::RunBatchMerge(inputs, out_dir);
     std::cerr << "spine-batch merge: " << merged.patients.size() << " patients, "
               << merged.Count("failed") << " failed\n";
     return merged.AllSucceeded() ? spine::tools::kExitOk : spine::tools::kExitFailure;
@@ -40,8 +33,7 @@ int Merge(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Patient data: outputs are group-readable only, never world-readable.
-  ::umask(027);
+  ::umask(027);  // patient data: outputs are group-readable only, never world-readable
   if (argc > 1 && std::string(argv[1]) == "merge") return Merge(argc - 1, argv + 1);
   CLI::App app{
       "Run every patient of a manifest through the libspine pipeline (see docs/batch.md). "
@@ -53,35 +45,21 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--out", options.out_dir, "Output folder")->required();
   app.add_option("--jobs", options.jobs, "Patients processed at once")->check(CLI::Range(1, 256));
-  app.add_option(
-      "--steps", steps,
-      "Comma-separated steps, in order (available: bend, personalize, discover; render = "
-      "every step also writes its pictures)");
+  app.add_option("--steps", steps,
+                 "Comma-separated steps, in order (available: bend, personalize, discover; render "
+                 "= every step also writes its pictures)");
   app.add_option("--shard", shard,
                  "Process shard i of n (1-based, e.g. 2/8): patients k with k mod n = i-1");
   app.add_flag(
       "--quiet", [&](int64_t) { options.progress = false; }, "No progress lines");
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-batch", [&]() {
-    options.steps.clear();
-    std::stringstream list(steps);
-    for (std::string s; std::getline(list, s, ',');) {
-      if (!s.empty()) options.steps.push_back(s);
-    }
-    if (!shard.empty()) {
-      const auto slash = shard.find('/');
-      try {
-        if (slash == std::string::npos) throw std::invalid_argument(shard);
-        options.shard_index = std::stoi(shard.substr(0, slash)) - 1;
-        options.shard_count = std::stoi(shard.substr(slash + 1));
-      } catch (const std::exception&) {
-        throw spine::InputError("--shard", "", "expected i/n, got '" + shard + "'");
-      }
-    }
+    options.steps = spine::ParseStepList(steps);
+    if (!shard.empty()) spine::ParseShard(shard, &options);
     std::string error;
     if (!options.IsValid(&error)) throw spine::InputError("options", "", error);
-    const spine::Manifest manifest = spine::ReadManifest(manifest_path);
-    const spine::BatchSummary summary = spine::RunBatch(manifest, options);
+    const spine::BatchSummary summary =
+        spine::RunBatch(spine::ReadManifest(manifest_path), options);
     std::cerr << "spine-batch: " << summary.Count("done") << " done, " << summary.Count("skipped")
               << " skipped (unchanged), " << summary.Count("failed") << " failed; summary in "
               << options.out_dir << "/" << spine::SummaryFileStem(options) << ".csv\n";

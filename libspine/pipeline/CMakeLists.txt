@@ -1,6 +1,9 @@
 # libspine/pipeline: the steps as library calls and the batch runner.
 target_sources(libspine PRIVATE
   steps.cc
+  avatar_step.cc
+  score_step.cc
+  phantom_step.cc
   manifest.cc
   content_hash.cc
   batch_runner.cc

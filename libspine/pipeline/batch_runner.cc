@@ -360,4 +360,35 @@ BatchSummary MergeBatchSummaries(const std::vector<BatchSummary>& shards) {
   return merged;
 }
 
+BatchSummary RunBatchMerge(const std::vector<std::string>& summary_paths,
+                           const std::string& out_dir) {
+  std::vector<BatchSummary> shards;
+  for (const auto& path : summary_paths) shards.push_back(ReadBatchSummaryJson(path));
+  const BatchSummary merged = MergeBatchSummaries(shards);
+  fs::create_directories(out_dir);
+  WriteFileAtomically(out_dir + "/summary.csv", BatchSummaryToCsv(merged));
+  WriteFileAtomically(out_dir + "/summary.json", BatchSummaryToJson(merged));
+  return merged;
+}
+
+std::vector<std::string> ParseStepList(const std::string& text) {
+  std::vector<std::string> steps;
+  std::stringstream list(text);
+  for (std::string s; std::getline(list, s, ',');) {
+    if (!s.empty()) steps.push_back(s);
+  }
+  return steps;
+}
+
+void ParseShard(const std::string& text, BatchOptions* options) {
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    options->shard_index = std::stoi(text.substr(0, slash)) - 1;
+    options->shard_count = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw InputError("--shard", "", "expected i/n, got '" + text + "'");
+  }
+}
+
 }  // namespace spine

@@ -5,6 +5,7 @@
 // See docs/batch.md.
 
 #include <string>
+
 #include <vector>
 
 #include "pipeline/manifest.h"
@@ -57,7 +58,18 @@ BatchSummary ReadBatchSummaryJson(const std::string& path);
 /// patient present in two shards.
 BatchSummary MergeBatchSummaries(const std::vector<BatchSummary>& shards);
 
-/// Writes `contents` to `path` through a temporary file and a rename.
-void WriteFileAtomically(const std::string& path, const std::string& contents);
+/// Reads the shard summaries at `summary_paths`, merges them and writes
+/// OUT/summary.csv and OUT/summary.json (each whole or not at all).
+/// @throws InputError for an unreadable or malformed summary.
+BatchSummary RunBatchMerge(const std::vector<std::string>& summary_paths,
+                           const std::string& out_dir);
+
+/// The steps of a comma-separated list ("bend,personalize"), empty items
+/// dropped; the names are checked by BatchOptions::IsValid.
+std::vector<std::string> ParseStepList(const std::string& text);
+
+/// Sets options->shard_index and shard_count from "i/n" (1-based i).
+/// @throws InputError (field --shard) if `text` is not of that form.
+void ParseShard(const std::string& text, BatchOptions* options);
 
 }  // namespace spine

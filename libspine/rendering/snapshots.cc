@@ -168,4 +168,40 @@ std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result) {
   return pngs;
 }
 
+std::vector<NamedPng> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
+                                             const std::string& patient_id) {
+  GroupedBarChart chart;
+  chart.title = "MARKER DISTANCE ERROR, " + patient_id;
+  chart.y_label = "mm";
+  BarSeries before{"RIGID (RANSAC)", {}, colours::kSeries[0]};
+  BarSeries after{"POSE CORRECTED", {}, colours::kSeries[1]};
+  for (const AvatarMarkerError& e : result.markers) {
+    chart.categories.push_back(e.name);
+    before.values.push_back(units::MToMm(e.before_m));
+    after.values.push_back(units::MToMm(e.after_m));
+  }
+  chart.series = {before, after};
+  PlotOptions plot;
+  plot.width_px = 1400;
+  const PlotResult png = PlotGroupedBars(chart, plot);
+  if (!png.ok()) throw std::runtime_error("marker error plot: " + png.message);
+  return {{"marker_errors.png", EncodePng(png.image)}};
+}
+
+std::vector<NamedPng> RenderIkMarkerRmsPlot(const IkTrialResult& result,
+                                            const std::vector<int>& frame_numbers) {
+  ItemBarChart chart;
+  chart.title = "MARKER RMS PER FRAME";
+  chart.y_label = "mm";
+  for (std::size_t f = 0; f < result.frames.size(); ++f) {
+    chart.items.push_back(std::to_string(frame_numbers[f]));
+    chart.values.push_back(result.frames[f].IsSolutionUsable()
+                               ? units::MToMm(result.frames[f].marker_rms_m)
+                               : std::nan(""));
+  }
+  const PlotResult png = PlotItemBars(chart);
+  if (!png.ok()) throw std::runtime_error("marker RMS plot: " + png.message);
+  return {{"marker_rms.png", EncodePng(png.image)}};
+}
+
 }  // namespace spine

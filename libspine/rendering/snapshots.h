@@ -7,6 +7,8 @@
 
 #include "anatomy/morphometry.h"
 #include "discovery/discover.h"
+#include "ik/avatar_builder.h"
+#include "ik/ik_trial.h"
 #include "model/spine_model.h"
 #include "personalisation/personalisation.h"
 #include "simulation/bend_patient.h"
@@ -38,5 +40,15 @@ std::vector<NamedPng> RenderPositionPlots(const SpinePose& predicted, const Spin
 /// residuals.png: held-out endplate-midpoint residual RMS per vertebra
 /// (both sides), before and after the named effects.
 std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result);
+
+/// marker_errors.png: each radio-opaque marker's distance error after the
+/// rigid (RANSAC) registration and after pose correction, 1400 px wide.
+std::vector<NamedPng> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
+                                             const std::string& patient_id);
+
+/// marker_rms.png: the IK's marker RMS per frame (`frame_numbers[f]` names
+/// frame f; frames without a usable solution are gaps).
+std::vector<NamedPng> RenderIkMarkerRmsPlot(const IkTrialResult& result,
+                                            const std::vector<int>& frame_numbers);
 
 }  // namespace spine
