@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -53,6 +54,41 @@ TEST(LeastSquares, ActiveBoundOfASeparableProblemIsTheClampedSolution) {
   EXPECT_NEAR(s.u[0], 1.0, kSolutionTol);
   EXPECT_NEAR(s.u[1], -1.0, kSolutionTol);
   EXPECT_NEAR(s.u[2], 0.5, kSolutionTol);
+}
+
+// The independent optimality check: r = u - b with b outside the box has its
+// constrained optimum at the bound, where the gradient pushes outward only
+// (nothing left to gain: max_decrease 0); a point stopped short inside the
+// box can still lose sum_i |g_i| d_i, the closed form.
+TEST(LeastSquares, MaxDecreaseIsZeroAtABoundOptimumAndTheFirstOrderBoundInside) {
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(2, 2);
+  Eigen::VectorXd b(2);
+  b << 3.0, -0.5;  // the first beyond the upper bound 1, the second inside
+  const Eigen::VectorXd lower = Eigen::VectorXd::Constant(2, -1.0);
+  const Eigen::VectorXd upper = Eigen::VectorXd::Constant(2, 1.0);
+  const LeastSquaresSummary s = SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(2),
+                                                         lower, upper, LeastSquaresOptions{});
+  ASSERT_TRUE(s.succeeded) << s.ipopt_status;
+  EXPECT_TRUE(s.stationary);
+  EXPECT_EQ(s.at_bound[0], 1);
+  EXPECT_EQ(s.at_bound[1], 0);
+  EXPECT_LT(s.max_decrease, 1e-6);
+  EXPECT_NEAR(s.cost, 4.0, 1e-6);  // (1 - 3)^2
+
+  LeastSquaresOptions one_step;
+  one_step.max_iterations = 1;
+  one_step.negligible_decrease = 0.0;
+  const LeastSquaresSummary t =
+      SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(2), lower, upper, one_step);
+  ASSERT_EQ(t.ipopt_status, "Maximum_Iterations_Exceeded");
+  EXPECT_FALSE(t.succeeded);
+  // g = 2 (u - b); descent moves u_0 up to 1 and u_1 toward the bound on
+  // the side of -g_1.
+  const Eigen::VectorXd g = 2.0 * (t.u - b);
+  double expected = 0.0;
+  for (int i = 0; i < 2; ++i) expected += std::abs(g[i]) * (g[i] > 0 ? t.u[i] + 1.0 : 1.0 - t.u[i]);
+  EXPECT_NEAR(t.max_decrease, expected, 1e-12);
+  EXPECT_GT(t.max_decrease, 0.0);
 }
 
 TEST(LeastSquares, AStrayIpoptOptFileInTheWorkingDirectoryIsIgnored) {

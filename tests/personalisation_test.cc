@@ -88,6 +88,33 @@ TEST(Personalisation, IpoptFailureIsAStatusNotACrash) {
   EXPECT_LE(r.total_cost_after_rad2, r.total_cost_before_rad2 * (1 + 1e-12));
 }
 
+// Phantom seed 4501: the sequential protocol's left stage reaches Ipopt's
+// iteration limit in a flat valley near alpha = 10. Its point is as good as
+// the optimum (300 iterations lower the cost by 0.0033 deg^2): converged,
+// with Ipopt's own status kept, not a failure.
+TEST(Personalisation, IterationLimitInAFlatValleyAtTheOptimumIsConverged) {
+  PhantomOptions o;
+  o.seed = 4501;
+  const Phantom phantom = MakePhantom(o, testing::Table1(), testing::Morphometry());
+  const SpineModel model =
+      BuildSpineModel(phantom.patient, testing::Table1(), testing::Morphometry());
+  const PersonalisationResult r = PersonaliseStiffness(model, phantom.patient);
+  ASSERT_EQ(r.ipopt_status.front(), "Maximum_Iterations_Exceeded") << r.message;
+  EXPECT_EQ(r.status, PersonalisationStatus::kConverged) << r.message;
+  EXPECT_NE(r.message.find("could fall by at most"), std::string::npos) << r.message;
+  PersonalisationOptions longer;
+  longer.max_iterations = 300;
+  const PersonalisationResult reference = PersonaliseStiffness(model, phantom.patient, longer);
+  ASSERT_EQ(reference.status, PersonalisationStatus::kConverged) << reference.message;
+  const double deg2 = units::RadToDeg(1.0) * units::RadToDeg(1.0);
+  // Within the 0.01 deg^2 the result may still lose (kNegligibleCostDecrease).
+  EXPECT_NEAR(r.total_cost_after_rad2 * deg2, reference.total_cost_after_rad2 * deg2, 1e-2);
+  for (int k = 0; k < kNumSegmentKinds; ++k) {
+    if (!r.segments[k].fitted) continue;
+    EXPECT_NEAR(std::log(r.segments[k].alpha), std::log(reference.segments[k].alpha), 1e-3) << k;
+  }
+}
+
 TEST(Personalisation, NoDataIsReported) {
   Patient patient = ReadPatient(testing::ExamplePatientDir());
   patient.left_bending.reset();

@@ -4,6 +4,10 @@
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "optim/internal/dense_tnlp.h"
 
 namespace spine {
@@ -56,6 +60,34 @@ bool IpoptSucceeded(Ipopt::ApplicationReturnStatus s) {
          s == Ipopt::Search_Direction_Becomes_Too_Small;
 }
 
+// Fills the stationarity fields of `s` at s->u (see LeastSquaresSummary).
+void CheckStationarity(const ResidualFunction& residuals, const Eigen::VectorXd& lower,
+                       const Eigen::VectorXd& upper, const LeastSquaresOptions& options,
+                       LeastSquaresSummary* s) {
+  const Eigen::Index n = s->u.size();
+  s->at_bound = Eigen::VectorXi::Zero(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (s->u[i] <= lower[i] + kBoundTolerance) s->at_bound[i] = -1;
+    if (s->u[i] >= upper[i] - kBoundTolerance) s->at_bound[i] = 1;
+  }
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  if (!residuals(s->u, &r, &J) || !r.allFinite() || !J.allFinite()) {
+    s->stationary = false;
+    s->max_decrease = s->cost = std::numeric_limits<double>::infinity();
+    return;
+  }
+  s->cost = options.objective_scale * r.squaredNorm();
+  const Eigen::VectorXd g = 2.0 * options.objective_scale * J.transpose() * r;
+  s->max_decrease = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    // Descent moves u_i along -g_i, at most to the bound on that side.
+    const double room = g[i] > 0.0 ? s->u[i] - lower[i] : upper[i] - s->u[i];
+    s->max_decrease += std::abs(g[i]) * std::max(room, 0.0);
+  }
+  s->stationary = s->max_decrease <= options.negligible_decrease;
+}
+
 }  // namespace
 
 LeastSquaresSummary SolveBoundedLeastSquares(const ResidualFunction& residuals,
@@ -78,11 +110,13 @@ LeastSquaresSummary SolveBoundedLeastSquares(const ResidualFunction& residuals,
     status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
   LeastSquaresSummary summary;
   summary.ipopt_status = IpoptStatusName(status);
-  summary.succeeded = IpoptSucceeded(status);
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); IsValid(stats)) {
     summary.iterations = stats->IterationCount();
   }
   summary.u = nlp->x_final();
+  if (summary.u.size() != u0.size()) summary.u = u0;  // Ipopt never reached finalize_solution
+  CheckStationarity(residuals, lower, upper, options, &summary);
+  summary.succeeded = IpoptSucceeded(status) || summary.stationary;
   return summary;
 }
 

@@ -20,14 +20,38 @@ struct LeastSquaresOptions {
   double objective_scale = 1.0;  ///< e.g. (180/pi)^2 for a cost in deg^2
   int max_iterations = 60;
   double tolerance = 1e-9;  ///< Ipopt's tol on the scaled NLP error
+  /// A final point whose cost could fall by at most this much (objective
+  /// units, see LeastSquaresSummary::max_decrease) counts as converged even
+  /// when Ipopt stopped short of its tolerance (e.g. at max_iterations in a
+  /// flat valley).
+  double negligible_decrease = 1e-6;
 };
 
 struct LeastSquaresSummary {
   Eigen::VectorXd u;         ///< Ipopt's final point
   std::string ipopt_status;  ///< e.g. "Solve_Succeeded"
-  bool succeeded = false;    ///< converged (or to an acceptable level)
+  /// Ipopt converged (or to an acceptable level), or it stopped (iteration
+  /// limit, restoration failure) at a point that is stationary all the
+  /// same: see `stationary`.
+  bool succeeded = false;
   int iterations = 0;
+  /// The final point is as good as optimal, checked independently of Ipopt:
+  /// inside the bounds, the cost cannot fall by more than
+  /// options.negligible_decrease to first order (max_decrease below).
+  bool stationary = false;
+  /// Upper bound, to first order, on what the cost could still lose inside
+  /// the bounds: sum_i |g_i| d_i with g = 2 scale J^T r and d_i the distance
+  /// from u_i to the bound that descent along -g_i moves it toward.
+  double max_decrease = 0.0;
+  double cost = 0.0;  ///< scale |r(u)|^2 at u
+  /// Per variable: -1 at its lower bound, +1 at its upper bound, 0 inside
+  /// (within kBoundTolerance of the bound's value).
+  Eigen::VectorXi at_bound;
 };
+
+/// A variable within this distance of a bound is at the bound (Ipopt's
+/// interior point stops short of bounds and approaches them as mu -> 0).
+inline constexpr double kBoundTolerance = 1e-3;
 
 LeastSquaresSummary SolveBoundedLeastSquares(const ResidualFunction& residuals,
                                              const Eigen::VectorXd& u0,

@@ -13,6 +13,14 @@
 namespace spine {
 namespace {
 
+// A fit that could lower its cost by at most this much (to first order,
+// inside the bounds) is converged: 1/300 of the variance of one Ferguson
+// angle read on a film (1.8 deg SD, Stokes 1993), below anything the data
+// can tell apart. Phantom seed 4501 stops at Ipopt's 60 iterations in a flat
+// valley with a bound of 0.0037 deg^2; 300 iterations (1,900 more
+// equilibrium solves) lower its cost by 0.0033 deg^2 and move alpha by 3e-5.
+constexpr double kNegligibleCostDecrease_deg2 = 1e-2;
+
 constexpr double kDegPerRad = 180.0 / units::kPi;
 
 // One bending observation: a side simulated to its measured amplitude and the
@@ -248,6 +256,7 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     ls.objective_scale = kDegPerRad * kDegPerRad;  // cost in deg^2
     ls.max_iterations = options.max_iterations;
     ls.tolerance = options.tolerance;
+    ls.negligible_decrease = kNegligibleCostDecrease_deg2;
     const LeastSquaresSummary fit =
         SolveBoundedLeastSquares([&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
                                      Eigen::MatrixXd* J) { return residuals.Evaluate(u, r, J); },
@@ -260,6 +269,13 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     Eigen::MatrixXd J;
     const bool evaluated = residuals.Evaluate(u, &r, &J);
     bool stage_ok = fit.succeeded && evaluated;
+    if (fit.succeeded && fit.ipopt_status != "Solve_Succeeded" &&
+        fit.ipopt_status != "Solved_To_Acceptable_Level") {
+      // Ipopt stopped short (e.g. at its iteration limit in a flat valley
+      // near a bound) at a point that is as good as optimal all the same.
+      message << "stage " << result.ipopt_status.size() << ": Ipopt stopped (" << fit.ipopt_status
+              << ") where the cost could fall by at most " << fit.max_decrease << " deg^2; ";
+    }
     if (!evaluated || r.squaredNorm() > cost0) {
       // Never end above the start: keep it and say so.
       u = u0;
