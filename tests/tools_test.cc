@@ -56,6 +56,22 @@ TEST(SpineBend, ExampleProducesResultAndPoses) {
   fs::remove_all(dir);
 }
 
+// An amplitude beyond the one limit (68.75 degrees) is a bad flag: exit 2,
+// the message in degrees, nothing written. It used to run, fail to converge
+// and exit 1 with a result full of zeros.
+TEST(SpineBend, AmplitudeBeyondTheLimitIsABadFlag) {
+  const std::string dir = testing::MakeTempDir("bend");
+  const ToolRun run = RunCommand(
+      testing::ExamplePatientDir() + " --side left --amplitude 200 --out " + dir + "/out", dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("--amplitude"), std::string::npos) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("200 degrees"), std::string::npos) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("68.75"), std::string::npos) << run.stderr_text;
+  EXPECT_EQ(run.stderr_text.find("_rad"), std::string::npos) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+  fs::remove_all(dir);
+}
+
 TEST(SpineBend, SnapshotWritesPngs) {
   const std::string dir = testing::MakeTempDir("bend");
   const ToolRun run = RunCommand(

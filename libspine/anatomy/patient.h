@@ -29,6 +29,13 @@ struct FrontalEndplateMidpoints {
   Eigen::Vector2d inferior;
 };
 
+/// The largest lateral-bending amplitude libspine accepts, rad (68.75 deg):
+/// the one limit for a film's measured amplitude (patient readers), a
+/// simulation target (BendingOptions, --amplitude) and the phantoms.
+/// Supine side-bending films of scoliotic patients stay far below it; the
+/// bending continuation is exercised up to it.
+inline constexpr double kMaxBendingAmplitude_rad = 1.2;
+
 /// What was measured on one supine bending radiograph.
 struct BendingMeasurement {
   /// Bending amplitude toward this side, rad: the angle between the T1-L5

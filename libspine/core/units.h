@@ -5,6 +5,9 @@
 // writers, in the tools' flags and messages, and where a domain states a
 // published constant in the units it was published in.
 
+#include <cstdio>
+#include <string>
+
 namespace spine::units {
 
 inline constexpr double kPi = 3.14159265358979323846;
@@ -15,5 +18,13 @@ inline constexpr double MmToM(double mm) { return mm * kMetresPerMillimetre; }
 inline constexpr double MToMm(double m) { return m / kMetresPerMillimetre; }
 inline constexpr double DegToRad(double deg) { return deg * kRadiansPerDegree; }
 inline constexpr double RadToDeg(double rad) { return rad / kRadiansPerDegree; }
+
+/// An angle in radians as degrees for messages, 4 significant digits
+/// ("68.75"): messages speak the user's units, files' degrees.
+inline std::string FormatDegrees(double rad) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", RadToDeg(rad));
+  return text;
+}
 
 }  // namespace spine::units

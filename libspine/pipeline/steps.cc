@@ -1,6 +1,10 @@
 #include "pipeline/steps.h"
 
+#include <cmath>
+
+#include "core/error.h"
 #include "core/output_dir.h"
+#include "core/units.h"
 #include "core/version.h"
 #include "io/bending_report_json.h"
 #include "io/discovery_report.h"
@@ -24,6 +28,11 @@ StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& sti
 
 BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double> amplitude_rad,
                           const std::string& out_dir, bool snapshot) {
+  if (amplitude_rad && !(std::abs(*amplitude_rad) <= kMaxBendingAmplitude_rad)) {
+    throw InputError(
+        "--amplitude", units::FormatDegrees(*amplitude_rad) + " degrees",
+        "must be within +-" + units::FormatDegrees(kMaxBendingAmplitude_rad) + " degrees");
+  }
   const double target = amplitude_rad ? *amplitude_rad : MeasuredAmplitude(in.patient, side);
   const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
   LateralBendingSimulator simulator(model);

@@ -13,7 +13,9 @@
 
 #include <Eigen/LU>
 
+#include "anatomy/patient.h"
 #include "core/rotation.h"
+#include "core/units.h"
 #include "metrics/curve_angles.h"
 
 namespace spine {
@@ -107,9 +109,11 @@ bool BendingOptions::IsValid(std::string* error) const {
     if (error) *error = what;
     return false;
   };
-  if (!std::isfinite(target_amplitude_rad) || std::abs(target_amplitude_rad) > 1.2) {
-    return fail("target_amplitude_rad must be finite with |value| <= 1.2 rad, got " +
-                std::to_string(target_amplitude_rad));
+  if (!std::isfinite(target_amplitude_rad) ||
+      std::abs(target_amplitude_rad) > kMaxBendingAmplitude_rad) {
+    return fail("the bending amplitude must be within +-" +
+                units::FormatDegrees(kMaxBendingAmplitude_rad) + " degrees, got " +
+                units::FormatDegrees(target_amplitude_rad) + " degrees");
   }
   if (!(moment_tolerance_Nm > 0.0)) return fail("moment_tolerance_Nm must be positive");
   if (!(amplitude_tolerance_rad > 0.0)) return fail("amplitude_tolerance_rad must be positive");
