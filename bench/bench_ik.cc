@@ -28,7 +28,9 @@
 
 #include "ik/avatar_builder.h"
 #include "ik/avatar_stiffness.h"
+#include "ik/ik_frame.h"
 #include "ik/marker_ik.h"
+#include "ik/marker_matching.h"
 #include "io/tables.h"
 #include "phantom/marker_protocol.h"
 #include "phantom/marker_trial.h"
@@ -229,7 +231,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const spine::AvatarModel model(phantom.patient, stiffness, avatar.avatar_markers);
-  const std::vector<spine::MarkerFrame> measured = spine::MatchTrialMarkers(model, trial.trial);
+  const std::vector<spine::MarkerFrame> measured =
+      spine::TrialMarkerFrames(trial.trial, spine::MatchTrialMarkers(model, trial.trial));
   char temporal_text[96] = "off";
   if (options.temporal_sd_per_sqrt_s > 0.0) {
     std::snprintf(temporal_text, sizeof temporal_text, "%.3g mm (mrad) per sqrt(s), %.3g per frame",

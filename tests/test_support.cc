@@ -34,6 +34,24 @@ const AvatarStiffnessTable& AvatarTable() {
   return table;
 }
 
+MarkerFrame MarkersAt(const AvatarModel& model, const AvatarPose& pose, double noise_sd_m,
+                      unsigned seed) {
+  MarkerFrame frame = model.CalcMarkerPositions(model.CalcBodyFrames(pose));
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_sd_m > 0.0 ? noise_sd_m : 1.0);
+  if (noise_sd_m > 0.0) {
+    for (auto& p : frame) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  }
+  return frame;
+}
+
+double MaxVertebraPositionError(const AvatarBodyFrames& a, const AvatarBodyFrames& b) {
+  double worst = 0.0;
+  for (int v = 0; v < kNumVertebrae; ++v)
+    worst = std::max(worst, (a[v].translation() - b[v].translation()).norm());
+  return worst;
+}
+
 AvatarPose KnownAvatarPose(const AvatarModel& model) {
   AvatarPose pose = LateralBendingPose(model, 0.26);
   for (int j = 0; j < kNumAvatarJoints; ++j) {

@@ -9,6 +9,7 @@
 #include "anatomy/patient.h"
 #include "ik/avatar_model.h"
 #include "ik/avatar_stiffness.h"
+#include "ik/ik_frame.h"
 #include "model/stiffness_matrix.h"
 
 namespace spine::testing {
@@ -26,6 +27,12 @@ const AvatarStiffnessTable& AvatarTable();
 /// degrees) and translated (up to ~0.5 mm), a 15-degree left bend, the
 /// pelvis moved.
 AvatarPose KnownAvatarPose(const AvatarModel& model);
+/// The model's markers at `pose` (m, G), plus Gaussian noise of SD
+/// noise_sd_m per axis when positive (seeded, reproducible).
+MarkerFrame MarkersAt(const AvatarModel& model, const AvatarPose& pose, double noise_sd_m = 0.0,
+                      unsigned seed = 7);
+/// The largest distance between the vertebral body origins of a and b, m.
+double MaxVertebraPositionError(const AvatarBodyFrames& a, const AvatarBodyFrames& b);
 /// A straight, symmetric spine (no curves, no sagittal profile).
 Patient StraightSpine();
 /// Count, mean and sample SD of a stream of values (cohort statistics).

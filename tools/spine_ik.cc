@@ -14,6 +14,7 @@
 #include "core/units.h"
 #include "core/version.h"
 #include "ik/ik_trial.h"
+#include "ik/marker_matching.h"
 #include "io/avatar_file.h"
 #include "io/ik_report.h"
 #include "io/trc.h"
@@ -51,14 +52,9 @@ int main(int argc, char** argv) {
 
     spine::IkTrialRunOptions options;
     options.ik = avatar.ik_options;
-    for (const std::string& name : excluded) {
-      if (!model.FindMarker(name)) {
-        throw spine::InputError("--exclude", name,
-                                "no such avatar marker (avatar has " +
-                                    std::to_string(model.num_markers()) + " markers)");
-      }
-      options.ik.excluded_markers.push_back(name);
-    }
+    spine::MatchTrialMarkers(model, trial, excluded);  // refuses an unknown --exclude name
+    options.ik.excluded_markers.insert(options.ik.excluded_markers.end(), excluded.begin(),
+                                       excluded.end());
     spine::IkTrialRun run;
     try {
       run = spine::RunIkTrial(model, trial, options);

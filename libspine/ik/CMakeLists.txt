@@ -11,6 +11,9 @@ target_sources(libspine PRIVATE
   skin_rig.cc
   avatar_builder.cc
   marker_ik_objective.cc
+  ik_frame.cc
+  warm_start.cc
+  marker_matching.cc
   marker_ik.cc
   ik_trial.cc
   shape_fit.cc

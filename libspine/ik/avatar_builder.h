@@ -17,6 +17,7 @@
 
 #include "ik/avatar_model.h"
 #include "ik/avatar_stiffness.h"
+#include "ik/ik_frame.h"
 #include "ik/marker_ik.h"
 #include "ik/skin_rig.h"
 #include "mesh/triangle_mesh.h"

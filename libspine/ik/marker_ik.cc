@@ -1,8 +1,6 @@
 #include "ik/marker_ik.h"
 
-#include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -10,15 +8,14 @@
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 
-#include "core/rotation.h"
 #include "ik/marker_ik_objective.h"
+#include "ik/warm_start.h"
 #include "optim/internal/dense_tnlp.h"
 #include "optim/internal/ipopt_dense_solver.h"
 
 namespace spine {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Ipopt works on the scaled problem: objective in mm^2 (f in m^2 times 1e6),
 // translations in mm and rotations in mrad (x times 1e3), so that gradient
 // and Hessian entries are O(1) for O(1 mm) errors and tol is meaningful.
@@ -127,22 +124,6 @@ bool MarkerIkOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::string IkFrameStatusName(IkFrameStatus status) {
-  switch (status) {
-    case IkFrameStatus::kConverged:
-      return "converged";
-    case IkFrameStatus::kMaxIterations:
-      return "max_iterations";
-    case IkFrameStatus::kSolverFailed:
-      return "solver_failed";
-    case IkFrameStatus::kTooFewMarkers:
-      return "too_few_markers";
-    case IkFrameStatus::kInvalidInput:
-      return "invalid_input";
-  }
-  return "unknown";
-}
-
 std::vector<double> ResolveMarkerWeights(const AvatarModel& model, const MarkerIkOptions& options) {
   std::vector<double> weights(model.num_markers(), 1.0);
   for (const auto& [name, weight] : options.marker_weights) {
@@ -162,130 +143,11 @@ std::vector<double> ResolveMarkerWeights(const AvatarModel& model, const MarkerI
   return weights;
 }
 
-std::vector<MarkerFrame> MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& trial,
-                                           IkTrialResult* result) {
-  std::vector<int> column(model.num_markers(), -1);
-  for (int i = 0; i < model.num_markers(); ++i) {
-    const auto c = trial.FindMarker(model.markers()[i].name);
-    if (c) {
-      column[i] = *c;
-    } else if (result) {
-      result->model_markers_absent.push_back(model.markers()[i].name);
-    }
-  }
-  if (result) {
-    for (const std::string& name : trial.marker_names) {
-      if (!model.FindMarker(name)) result->trial_markers_unused.push_back(name);
-    }
-  }
-  std::vector<MarkerFrame> frames(
-      trial.num_frames(), MarkerFrame(model.num_markers(), Eigen::Vector3d::Constant(kNaN)));
-  for (int f = 0; f < trial.num_frames(); ++f) {
-    for (int i = 0; i < model.num_markers(); ++i) {
-      if (column[i] >= 0) frames[f][i] = trial.p_m[f][column[i]];
-    }
-  }
-  return frames;
-}
-
-bool CheckFrameSize(const AvatarModel& model, const MarkerFrame& measured, IkFrameResult* result) {
-  if (static_cast<int>(measured.size()) == model.num_markers()) return true;
-  result->status = IkFrameStatus::kInvalidInput;
-  result->message = "frame has " + std::to_string(measured.size()) + " markers, the avatar " +
-                    std::to_string(model.num_markers());
-  return false;
-}
-
-void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
-                     const std::vector<double>& weights, double lambda_m2_per_J,
-                     IkFrameResult* result) {
-  result->pose = pose;
-  result->X_G_B = model.CalcBodyFrames(pose);
-  result->marker_error_m.assign(model.num_markers(), kNaN);
-  result->model_energy_J = model.CalcEnergy(pose);
-  result->marker_cost_m2 = 0.0;
-  result->marker_max_m = 0.0;
-  result->markers_used = 0;
-  double sum_sq = 0.0;
-  for (int i = 0; i < model.num_markers(); ++i) {
-    if (!(weights[i] > 0.0) || !measured[i].allFinite()) continue;
-    const double e = (model.CalcMarkerPosition(i, result->X_G_B) - measured[i]).norm();
-    result->marker_error_m[i] = e;
-    result->marker_cost_m2 += weights[i] * e * e;
-    result->marker_max_m = std::max(result->marker_max_m, e);
-    sum_sq += e * e;
-    ++result->markers_used;
-  }
-  result->marker_rms_m = result->markers_used ? std::sqrt(sum_sq / result->markers_used) : 0.0;
-  result->objective_m2 = result->marker_cost_m2 + lambda_m2_per_J * result->model_energy_J;
-}
-
-double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose,
-                       const MarkerFrame& measured, const std::vector<double>& weights,
-                       double lambda_m2_per_J) {
-  const AvatarBodyFrames X_G_B = model.CalcBodyFrames(pose);
-  double f = lambda_m2_per_J * model.CalcEnergy(pose);
-  for (int i = 0; i < model.num_markers(); ++i) {
-    if (!(weights[i] > 0.0) || !measured[i].allFinite()) continue;
-    f += weights[i] * (model.CalcMarkerPosition(i, X_G_B) - measured[i]).squaredNorm();
-  }
-  return f;
-}
-
-double TemporalPriorWeight(double sd_per_sqrt_s, double rate_Hz, int frames_elapsed) {
-  if (!(sd_per_sqrt_s > 0.0) || !(rate_Hz > 0.0) || frames_elapsed < 1) return 0.0;
-  // sigma in mm or mrad; T = (1 mm)^2 sum (1e3 dx / sigma)^2 = sum dx^2 / sigma^2 (m^2).
-  const double sigma = sd_per_sqrt_s * std::sqrt(frames_elapsed / rate_Hz);
-  return 1.0 / (sigma * sigma);
-}
-
-double CalcTemporalPriorCost(const AvatarPose& pose, const AvatarPose& prior, double weight) {
-  if (!(weight > 0.0)) return 0.0;
-  double sum = 0.0;
-  for (int j = 0; j < kNumAvatarJoints; ++j) {
-    sum += (pose.r_F_rad[j] - prior.r_F_rad[j]).squaredNorm() +
-           (pose.d_F_m[j] - prior.d_F_m[j]).squaredNorm();
-  }
-  sum += LogSO3(pose.X_G_P.linear() * prior.X_G_P.linear().transpose()).squaredNorm() +
-         (pose.X_G_P.translation() - prior.X_G_P.translation()).squaredNorm();
-  return weight * sum;
-}
-
 double TrialFrameRate(const MarkerTrial& trial) {
   if (trial.data_rate_Hz > 0.0) return trial.data_rate_Hz;
   if (trial.times_s.size() >= 2 && trial.times_s[1] > trial.times_s[0])
     return 1.0 / (trial.times_s[1] - trial.times_s[0]);
   return 0.0;
-}
-
-AvatarPose ExtrapolatePose(const AvatarPose& a, const AvatarPose& b) {
-  AvatarPose pose;
-  for (int j = 0; j < kNumAvatarJoints; ++j) {
-    pose.r_F_rad[j] = 2.0 * b.r_F_rad[j] - a.r_F_rad[j];
-    pose.d_F_m[j] = 2.0 * b.d_F_m[j] - a.d_F_m[j];
-  }
-  const Eigen::Matrix3d R_b = b.X_G_P.linear();
-  // Re-orthonormalised: the product of three rotations drifts by rounding.
-  pose.X_G_P.linear() = ExpSO3(LogSO3(R_b * a.X_G_P.linear().transpose() * R_b));
-  pose.X_G_P.translation() = 2.0 * b.X_G_P.translation() - a.X_G_P.translation();
-  return pose;
-}
-
-AvatarPose IkWarmStart::Start(const AvatarModel& model, const MarkerFrame& measured,
-                              const std::vector<double>& weights, double lambda_m2_per_J,
-                              bool predict, bool* predicted, double temporal_weight) const {
-  if (predicted) *predicted = false;
-  if (!predict || !has_velocity_) return last_;
-  AvatarPose extrapolated = ExtrapolatePose(before_last_, last_);
-  // The prior's term is 0 at last_ itself.
-  const double f_extrapolated =
-      CalcIkObjective(model, extrapolated, measured, weights, lambda_m2_per_J) +
-      CalcTemporalPriorCost(extrapolated, last_, temporal_weight);
-  if (!(f_extrapolated < CalcIkObjective(model, last_, measured, weights, lambda_m2_per_J))) {
-    return last_;
-  }
-  if (predicted) *predicted = true;
-  return extrapolated;
 }
 
 struct AvatarIkSolver::Impl {
@@ -464,10 +326,14 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
 }
 
 IkTrialResult AvatarIkSolver::SolveTrial(const MarkerTrial& trial) {
+  return SolveTrial(trial, MatchTrialMarkers(impl_->model, trial));
+}
+
+IkTrialResult AvatarIkSolver::SolveTrial(const MarkerTrial& trial, const TrialMarkerMatch& match) {
   impl_->rate_Hz = TrialFrameRate(trial);
   if (impl_->options.temporal_sd_per_sqrt_s > 0.0 && !(impl_->rate_Hz > 0.0))
     throw std::invalid_argument("the temporal prior needs the trial's frame rate (DataRate)");
-  return SolveMarkerTrial(impl_->model, trial,
+  return SolveMarkerTrial(trial, match,
                           [this](const MarkerFrame& frame) { return SolveFrame(frame); });
 }
 

@@ -6,25 +6,24 @@
 //
 // over the pose of all 18 bodies (MarkerIkObjective documents the
 // variables), optionally plus a temporal prior toward the previous frame's
-// solution (MarkerIkOptions::temporal_sd_per_sqrt_s). Warm-started from the
-// previous frame; missing markers are skipped; a frame that cannot be solved is reported and the
-// trial goes on. See docs/ik.md.
+// solution (MarkerIkOptions::temporal_sd_per_sqrt_s). The solver and its
+// options; the frame results are in ik_frame.h, the warm start and the
+// temporal prior in warm_start.h, the matching of a trial's markers in
+// marker_matching.h. Warm-started from the previous frame; missing markers
+// are skipped; a frame that cannot be solved is reported and the trial goes
+// on. See docs/ik.md.
 
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "anatomy/marker_trial.h"
 #include "ik/avatar_model.h"
+#include "ik/ik_frame.h"
+#include "ik/marker_matching.h"
 
 namespace spine {
-
-/// Measured position of every model marker in one frame (m, global frame,
-/// model marker order); a non-finite entry is a missing marker.
-using MarkerFrame = std::vector<Eigen::Vector3d>;
 
 /// The linear solver of Ipopt's Newton steps (docs/ik.md, "Linear solver").
 enum class IkLinearSolver {
@@ -97,149 +96,9 @@ struct MarkerIkOptions {
   bool IsValid(std::string* error) const;
 };
 
-enum class IkFrameStatus {
-  kConverged,
-  kMaxIterations,  ///< the iteration limit was hit; the pose is the last iterate
-  kSolverFailed,   ///< the optimizer stopped without converging
-  kTooFewMarkers,  ///< not solved; the pose is the warm start
-  kInvalidInput,   ///< options or frame size wrong; not solved
-};
-std::string IkFrameStatusName(IkFrameStatus status);
-
-/// The result of one frame (Ceres' Summary style).
-struct IkFrameResult {
-  IkFrameStatus status = IkFrameStatus::kInvalidInput;
-  std::string message;
-  int iterations = 0;  ///< optimizer iterations (Ipopt) or gradient evaluations (peer)
-  int markers_used = 0;
-  double objective_m2 = 0.0;    ///< sum w_i e_i^2 + lambda E (+ T) at the pose
-  double marker_cost_m2 = 0.0;  ///< sum w_i e_i^2
-  double model_energy_J = 0.0;  ///< E_model
-  /// The temporal prior T at the pose (0 when off), included in objective_m2.
-  double temporal_cost_m2 = 0.0;
-  double marker_rms_m = 0.0;  ///< RMS distance of the used markers (unweighted)
-  double marker_max_m = 0.0;  ///< largest distance of a used marker
-  /// Distance per model marker, m; NaN for markers not used in this frame.
-  std::vector<double> marker_error_m;
-  AvatarPose pose;
-  AvatarBodyFrames X_G_B;
-
-  bool IsSolutionUsable() const { return status == IkFrameStatus::kConverged; }
-};
-
-struct IkTrialResult {
-  std::vector<IkFrameResult> frames;
-  int num_converged = 0;
-  int num_not_solved = 0;  ///< too few markers or invalid input
-  int num_failed = 0;      ///< max iterations or solver failure
-  /// Model markers the trial does not have (missing in every frame).
-  std::vector<std::string> model_markers_absent;
-  /// Trial markers the model does not have (ignored).
-  std::vector<std::string> trial_markers_unused;
-  std::string message;
-};
-
 /// w_i per model marker from the options (0 for excluded markers).
 /// @throws std::invalid_argument naming an options marker the model lacks.
 std::vector<double> ResolveMarkerWeights(const AvatarModel& model, const MarkerIkOptions& options);
-
-/// The trial's frames in model marker order (absent markers NaN); fills the
-/// two name lists of `result` if not null.
-std::vector<MarkerFrame> MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& trial,
-                                           IkTrialResult* result = nullptr);
-
-/// False (with `result` set to kInvalidInput and a message) unless the frame
-/// holds one entry per model marker; shared by both IK solvers.
-bool CheckFrameSize(const AvatarModel& model, const MarkerFrame& measured, IkFrameResult* result);
-
-/// Fills the numbers of `result` (objective, energy, errors, frames) for
-/// `pose` against `measured` with weights w and lambda; status untouched.
-void EvaluateIkFrame(const AvatarModel& model, const AvatarPose& pose, const MarkerFrame& measured,
-                     const std::vector<double>& weights, double lambda_m2_per_J,
-                     IkFrameResult* result);
-
-/// f(pose) = sum_i w_i |m_i(pose) - m_i^meas|^2 + lambda E_model(pose), m^2,
-/// over the markers with a positive weight and a finite measurement.
-double CalcIkObjective(const AvatarModel& model, const AvatarPose& pose,
-                       const MarkerFrame& measured, const std::vector<double>& weights,
-                       double lambda_m2_per_J);
-
-/// Weight c of the temporal prior for a frame n = frames_elapsed frames after
-/// the prior's pose at rate_Hz: c = 1 / sigma^2 with sigma =
-/// sd_per_sqrt_s sqrt(n / rate_Hz) in mm or mrad, so that T = c |dx|^2 in m^2
-/// for dx in m and rad. 0 when sd_per_sqrt_s is 0.
-double TemporalPriorWeight(double sd_per_sqrt_s, double rate_Hz, int frames_elapsed);
-
-/// T = weight (sum_j |r_j - r'_j|^2 + |d_j - d'_j|^2 + |Log(R_GP R'_GP^T)|^2
-/// + |p_GP - p'_GP|^2), m^2: the temporal prior of `pose` toward `prior`.
-double CalcTemporalPriorCost(const AvatarPose& pose, const AvatarPose& prior, double weight);
-
-/// The constant-velocity extrapolation of two consecutive poses a (earlier)
-/// and b (later): joint coordinates 2 b - a, pelvis R_b R_a^T R_b and
-/// 2 p_b - p_a.
-AvatarPose ExtrapolatePose(const AvatarPose& a, const AvatarPose& b);
-
-/// The start of each frame, shared by both IK solvers so that they get the
-/// same rule (docs/ik.md, "Warm start"): the last solved frame, or, when
-/// predicting and the last two frames were both solved, their
-/// constant-velocity extrapolation if the new frame's objective is lower
-/// there (measurement noise makes the extrapolation worse on slow motion:
-/// it doubles the previous step's noise).
-class IkWarmStart {
- public:
-  explicit IkWarmStart(const AvatarPose& pose) { Reset(pose); }
-  /// Restart from `pose`, forgetting the velocity (and the temporal prior).
-  void Reset(const AvatarPose& pose) {
-    last_ = pose;
-    has_velocity_ = has_last_solved_ = has_solution_ = false;
-    frames_since_solution_ = 0;
-  }
-  /// Restart from `pose` as if the previous frame had been solved to it (no
-  /// velocity yet; the temporal prior pulls the next frame toward it).
-  void ResetToSolution(const AvatarPose& pose) {
-    Reset(pose);
-    has_last_solved_ = has_solution_ = true;
-    frames_since_solution_ = 1;
-  }
-  /// A frame solved to `pose`: the next start.
-  void Solved(const AvatarPose& pose) {
-    before_last_ = last_;
-    last_ = pose;
-    has_velocity_ = has_last_solved_;
-    has_last_solved_ = has_solution_ = true;
-    frames_since_solution_ = 1;
-  }
-  /// A frame not solved: the start stays, the velocity is forgotten.
-  void NotSolved() {
-    has_velocity_ = has_last_solved_ = false;
-    if (has_solution_) ++frames_since_solution_;
-  }
-
-  const AvatarPose& last() const { return last_; }
-  /// last() is a solution (Solved or ResetToSolution since the last Reset).
-  bool has_solution() const { return has_solution_; }
-  /// Frames from that solution to the next frame (1 = the previous frame).
-  int frames_since_solution() const { return frames_since_solution_; }
-  /// The temporal prior's weight for the next frame (TemporalPriorWeight;
-  /// 0 when off or without a solution).
-  double TemporalWeight(double sd_per_sqrt_s, double rate_Hz) const {
-    return has_solution_ ? TemporalPriorWeight(sd_per_sqrt_s, rate_Hz, frames_since_solution_)
-                         : 0.0;
-  }
-  /// The start for `measured`; *predicted (if not null) tells whether it is
-  /// the extrapolation. With temporal_weight > 0 the comparison includes the
-  /// temporal prior toward last() (the same objective the solvers minimise).
-  AvatarPose Start(const AvatarModel& model, const MarkerFrame& measured,
-                   const std::vector<double>& weights, double lambda_m2_per_J, bool predict,
-                   bool* predicted = nullptr, double temporal_weight = 0.0) const;
-
- private:
-  AvatarPose last_, before_last_;
-  bool has_last_solved_ = false;  ///< last_ is the previous frame's solution
-  bool has_velocity_ = false;     ///< before_last_ and last_ are consecutive solutions
-  bool has_solution_ = false;     ///< last_ is a solution (kept over unsolved frames)
-  int frames_since_solution_ = 0;
-};
 
 /// Workspace of the Ipopt IK on one model: keeps the Ipopt application and
 /// the warm start between frames. Not thread-safe; the model must outlive it.
@@ -257,10 +116,15 @@ class AvatarIkSolver {
   /// previous solution and no positive frame rate (SetFrameRate):
   /// kInvalidInput (a first frame needs no rate).
   IkFrameResult SolveFrame(const MarkerFrame& measured);
-  /// Solves every frame of a trial in order (markers matched by name), at
-  /// the trial's rate (TrialFrameRate).
+  /// Solves every frame of a trial in order (markers matched by name,
+  /// MatchTrialMarkers without exclusions), at the trial's rate
+  /// (TrialFrameRate).
   /// @throws std::invalid_argument with the temporal prior on and no rate.
   IkTrialResult SolveTrial(const MarkerTrial& trial);
+  /// SolveTrial with the trial's markers fed as `match` says.
+  /// Precondition: `match` is MatchTrialMarkers of this model and `trial`.
+  /// @throws std::invalid_argument with the temporal prior on and no rate.
+  IkTrialResult SolveTrial(const MarkerTrial& trial, const TrialMarkerMatch& match);
 
   /// The pose the next frame starts from.
   const AvatarPose& warm_start() const;
@@ -285,12 +149,16 @@ class AvatarIkSolver {
 /// else 0.
 double TrialFrameRate(const MarkerTrial& trial);
 
-/// Solves every frame with `solve_frame` and fills the trial counters.
+/// Solves every frame of `trial`, fed as `match` says (TrialMarkerFrames),
+/// with `solve_frame`, and fills the trial counters and the match's name
+/// lists; shared by both IK solvers.
 template <typename SolveFrame>
-IkTrialResult SolveMarkerTrial(const AvatarModel& model, const MarkerTrial& trial,
+IkTrialResult SolveMarkerTrial(const MarkerTrial& trial, const TrialMarkerMatch& match,
                                SolveFrame solve_frame) {
   IkTrialResult result;
-  for (const MarkerFrame& frame : MatchTrialMarkers(model, trial, &result)) {
+  result.model_markers_absent = match.model_markers_absent;
+  result.trial_markers_unused = match.trial_markers_unused;
+  for (const MarkerFrame& frame : TrialMarkerFrames(trial, match)) {
     result.frames.push_back(solve_frame(frame));
     switch (result.frames.back().status) {
       case IkFrameStatus::kConverged:

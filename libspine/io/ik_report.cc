@@ -9,6 +9,7 @@
 #include "anatomy/level.h"
 #include "core/rotation.h"
 #include "core/units.h"
+#include "ik/ik_frame.h"
 
 namespace spine {
 namespace {

@@ -12,6 +12,9 @@
 #include <stdexcept>
 
 #include "core/rotation.h"
+#include "ik/ik_frame.h"
+#include "ik/marker_matching.h"
+#include "ik/warm_start.h"
 
 namespace spine {
 namespace {
@@ -508,7 +511,7 @@ IkTrialResult AssemblerIkSolver::SolveTrial(const MarkerTrial& trial) {
   impl_->rate_Hz = TrialFrameRate(trial);
   if (impl_->temporal && !(impl_->rate_Hz > 0.0))
     throw std::invalid_argument("the temporal prior needs the trial's frame rate (DataRate)");
-  return SolveMarkerTrial(impl_->model, trial,
+  return SolveMarkerTrial(trial, MatchTrialMarkers(impl_->model, trial),
                           [this](const MarkerFrame& frame) { return SolveFrame(frame); });
 }
 

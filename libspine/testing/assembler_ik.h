@@ -8,7 +8,9 @@
 #include <memory>
 #include <string>
 
+#include "anatomy/marker_trial.h"
 #include "ik/avatar_model.h"
+#include "ik/ik_frame.h"
 #include "ik/marker_ik.h"
 
 namespace spine {
