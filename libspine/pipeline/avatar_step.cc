@@ -10,6 +10,7 @@
 #include "core/units.h"
 #include "core/version.h"
 #include "ik/avatar_stiffness.h"
+#include "ik/marker_matching.h"
 #include "ik/shape_fit.h"
 #include "io/avatar_file.h"
 #include "io/ik_report.h"
@@ -102,14 +103,10 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
 
   IkTrialRunOptions run_options;
   run_options.ik = avatar.ik_options;
-  for (const std::string& name : options.excluded_markers) {
-    if (!model.FindMarker(name)) {
-      throw InputError(
-          "--exclude", name,
-          "no such avatar marker (avatar has " + std::to_string(model.num_markers()) + " markers)");
-    }
-    run_options.ik.excluded_markers.push_back(name);
-  }
+  MatchTrialMarkers(model, trial, options.excluded_markers);  // refuses an unknown name
+  run_options.ik.excluded_markers.insert(run_options.ik.excluded_markers.end(),
+                                         options.excluded_markers.begin(),
+                                         options.excluded_markers.end());
   IkStepResult step;
   step.frame_numbers = trial.frame_numbers;
   try {
