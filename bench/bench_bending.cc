@@ -1,6 +1,5 @@
 // Benchmark: one lateral-bending equilibrium solve of the example patient,
 // median over runs, against one realize(Dynamics) of the same system.
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <vector>
@@ -9,13 +8,7 @@
 #include "io/patient_json.h"
 #include "io/tables.h"
 #include "simulation/lateral_bending.h"
-
-namespace {
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-}  // namespace
+#include "summary_stats.h"
 
 int main(int argc, char** argv) {
   const std::string patient_dir =
@@ -44,7 +37,8 @@ int main(int argc, char** argv) {
     simulator.RealizeDynamics(x);
     realize_s.push_back(std::chrono::duration<double>(Clock::now() - t1).count());
   }
-  const double solve = Median(solve_s), realize = Median(realize_s);
+  const double solve = spine::bench::UpperMedian(solve_s),
+               realize = spine::bench::UpperMedian(realize_s);
   std::printf("bending solve (from standing, %d Newton iterations): median %.3f ms over %d runs\n",
               iterations, 1e3 * solve, kRuns);
   std::printf("realize(Dynamics) yardstick: median %.2f us\n", 1e6 * realize);

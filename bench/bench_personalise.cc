@@ -9,6 +9,7 @@
 #include "io/tables.h"
 #include "personalisation/personalisation.h"
 #include "phantom/phantom_patient.h"
+#include "summary_stats.h"
 
 int main(int argc, char** argv) {
   const int patients = argc > 1 ? std::atoi(argv[1]) : 20;
@@ -41,15 +42,14 @@ int main(int argc, char** argv) {
       simulator.Solve(bo);
       bend_s.push_back(std::chrono::duration<double>(Clock::now() - t1).count());
     }
-    std::sort(fit_s.begin(), fit_s.end());
-    std::sort(bend_s.begin(), bend_s.end());
-    std::sort(solves.begin(), solves.end());
-    const double fit = fit_s[fit_s.size() / 2], bend = bend_s[bend_s.size() / 2];
+    using spine::bench::UpperMedian;
+    const double fit = UpperMedian(fit_s), bend = UpperMedian(bend_s);
+    const double fit_max = *std::max_element(fit_s.begin(), fit_s.end());
     std::printf(
         "%s personalisation over %d phantom patients: median %.1f ms per patient (max %.1f ms), "
         "median %d equilibrium solves; one bending solve from standing %.2f ms; ratio %.0f\n",
-        spine::ProtocolName(protocol).c_str(), patients, 1e3 * fit, 1e3 * fit_s.back(),
-        solves[solves.size() / 2], 1e3 * bend, fit / bend);
+        spine::ProtocolName(protocol).c_str(), patients, 1e3 * fit, 1e3 * fit_max,
+        UpperMedian(solves), 1e3 * bend, fit / bend);
     std::printf("  target < 500 ms per patient: %s\n", fit < 0.5 ? "met" : "NOT met");
   }
   return 0;

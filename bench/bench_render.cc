@@ -16,17 +16,13 @@
 #include "rendering/offscreen_renderer.h"
 #include "rendering/png_writer.h"
 #include "rendering/spine_scene.h"
+#include "summary_stats.h"
 
 namespace {
 
 constexpr int kRuns = 15;
 constexpr double kTarget_s = 0.3;
 using spine::units::kPi;
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 }  // namespace
 
@@ -82,7 +78,7 @@ int main(int argc, char** argv) {
     times.push_back(std::chrono::duration<double>(t1 - t0).count());
     png_times.push_back(std::chrono::duration<double>(t2 - t1).count());
   }
-  const double median = Median(times);
+  const double median = spine::bench::UpperMedian(times);
   std::printf("bench_render: %s\n", renderer.gl_renderer().c_str());
   std::printf(
       "  scene: %zu meshes, %d triangles (skin %d, translucent), 1024 x 1024, supersampling %d\n",
@@ -90,7 +86,7 @@ int main(int argc, char** argv) {
   std::printf("  first render (context creation included): %.3f s\n", cold_s);
   std::printf("  render median over %d runs: %.3f s (target < %.1f s) %s\n", kRuns, median,
               kTarget_s, median < kTarget_s ? "OK" : "SLOWER THAN TARGET");
-  std::printf("  PNG encoding median: %.3f s\n", Median(png_times));
+  std::printf("  PNG encoding median: %.3f s\n", spine::bench::UpperMedian(png_times));
   if (argc > 1) {
     spine::WritePng(result.image, argv[1]);
     std::printf("  wrote %s\n", argv[1]);

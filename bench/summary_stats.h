@@ -9,6 +9,14 @@
 
 namespace spine::bench {
 
+/// The middle value after sorting, x[n / 2]: for an even count the upper of
+/// the two middle values (the benches' timing medians). `x` is not empty.
+template <typename T>
+T UpperMedian(std::vector<T> x) {
+  std::sort(x.begin(), x.end());
+  return x[x.size() / 2];
+}
+
 /// "min / median / max" of the values that are not NaN (one decimal); the
 /// median of an even count is the mean of the middle two. NaNs (failed
 /// fits) are counted: " (k fit failed)"; all NaN: "(every fit failed)".

@@ -2,7 +2,8 @@
 # (patient folders, TRC trials, data tables, avatar files) and the writers of
 # every domain's results (JSON, CSV, Markdown). Includes every domain below.
 target_sources(libspine PRIVATE
-  internal/json_fields.cc
+  internal/json_reader.cc
+  internal/result_envelope.cc
   tables.cc
   trc.cc
   patient_json.cc

@@ -1,10 +1,9 @@
 #include "io/avatar_file.h"
 
-#include <cmath>
-#include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+
+#include "io/internal/json_reader.h"
+#include "io/internal/result_envelope.h"
 
 #include "core/error.h"
 #include "core/units.h"
@@ -15,70 +14,10 @@ namespace {
 
 using nlohmann::json;
 
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open file for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  try {
-    return json::parse(ss.str());
-  } catch (const json::parse_error& e) {
-    throw InputError(path, "", std::string("not valid JSON: ") + e.what());
-  }
+// The point `value`, written in millimetres, in metres.
+Eigen::Vector3d ReadPoint_m(const JsonReader& r, const json& value, const std::string& field) {
+  return units::MmToM(1.0) * r.Vector<3>(value, field);
 }
-
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
-    throw InputError(file_, field, problem);
-  }
-  const json& Child(const json& parent, const std::string& key, const std::string& field) const {
-    if (!parent.is_object()) Fail(field, "expected an object");
-    const auto it = parent.find(key);
-    if (it == parent.end()) Fail(field.empty() ? key : field + "." + key, "missing");
-    return *it;
-  }
-  double Number(const json& v, const std::string& field) const {
-    if (!v.is_number()) Fail(field, "expected a number, got " + v.dump());
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) Fail(field, "expected a finite number, got " + v.dump());
-    return x;
-  }
-  int Integer(const json& v, const std::string& field) const {
-    if (!v.is_number_integer()) Fail(field, "expected an integer, got " + v.dump());
-    return v.get<int>();
-  }
-  std::string String(const json& v, const std::string& field) const {
-    if (!v.is_string()) Fail(field, "expected a string, got " + v.dump());
-    return v.get<std::string>();
-  }
-  bool Bool(const json& v, const std::string& field) const {
-    if (!v.is_boolean()) Fail(field, "expected true or false, got " + v.dump());
-    return v.get<bool>();
-  }
-  Eigen::Vector3d Vector_mm(const json& v, const std::string& field) const {
-    if (!v.is_array() || v.size() != 3) Fail(field, "expected 3 numbers, got " + v.dump());
-    Eigen::Vector3d p;
-    for (int k = 0; k < 3; ++k) p[k] = units::MmToM(Number(v[k], field));
-    return p;
-  }
-  const json& Array(const json& v, const std::string& field) const {
-    if (!v.is_array()) Fail(field, "expected an array, got " + v.dump());
-    return v;
-  }
-  void Format(const json& doc, const std::string& name, int version) const {
-    if (String(Child(doc, "format", ""), "format") != name) {
-      Fail("format", "expected \"" + name + "\", got " + doc.at("format").dump());
-    }
-    const int v = Integer(Child(doc, "format_version", ""), "format_version");
-    if (v != version) Fail("format_version", "unsupported version " + std::to_string(v));
-  }
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
 
 json Mm(const Eigen::Vector3d& p_m) {
   return json::array({units::MToMm(p_m.x()), units::MToMm(p_m.y()), units::MToMm(p_m.z())});
@@ -87,11 +26,8 @@ json Mm(const Eigen::Vector3d& p_m) {
 }  // namespace
 
 std::string AvatarFileToJson(const AvatarFile& avatar, const std::string& program_version) {
-  json doc;
-  doc["format"] = kAvatarFormatName;
-  doc["format_version"] = kAvatarFormatVersion;
-  doc["program_version"] = program_version;
-  doc["patient_id"] = avatar.patient_id;
+  json doc =
+      ResultEnvelope(kAvatarFormatName, kAvatarFormatVersion, program_version, avatar.patient_id);
   doc["units"] = {{"length", "mm"}};
   doc["frame"] =
       "body frames of the avatar (docs/ik.md); reference pose = the X-ray reconstruction";
@@ -125,8 +61,8 @@ std::string AvatarFileToJson(const AvatarFile& avatar, const std::string& progra
 }
 
 AvatarFile ReadAvatarFile(const std::string& path) {
-  const Reader r(path);
-  const json doc = ReadJson(path);
+  const JsonReader r(path);
+  const json doc = ParseJsonFile(path);
   r.Format(doc, kAvatarFormatName, kAvatarFormatVersion);
   AvatarFile a;
   a.patient_id = r.String(r.Child(doc, "patient_id", ""), "patient_id");
@@ -160,7 +96,7 @@ AvatarFile ReadAvatarFile(const std::string& path) {
       if (!b) r.Fail(f + ".body", "unknown body \"" + body + "\"");
       inf.body = *b;
       inf.weight = r.Number(r.Child(infl[k], "weight", f), f + ".weight");
-      inf.p_B_m = r.Vector_mm(r.Child(infl[k], "p_B_mm", f), f + ".p_B_mm");
+      inf.p_B_m = ReadPoint_m(r, r.Child(infl[k], "p_B_mm", f), f + ".p_B_mm");
       m.attachment.influences.push_back(inf);
     }
     a.markers.push_back(std::move(m));
@@ -190,8 +126,7 @@ AvatarFile ReadAvatarFile(const std::string& path) {
       }
     }
     if (o.contains("marker_weights")) {
-      if (!o["marker_weights"].is_object()) r.Fail(f + ".marker_weights", "expected an object");
-      for (const auto& item : o["marker_weights"].items()) {
+      for (const auto& item : r.Object(o["marker_weights"], f + ".marker_weights").items()) {
         k.marker_weights[item.key()] = r.Number(item.value(), f + ".marker_weights." + item.key());
       }
     }
@@ -212,13 +147,13 @@ AvatarModel MakeAvatarModel(const AvatarFile& avatar) {
 }
 
 ScanMarkerSet ReadScanMarkers(const std::string& path) {
-  const Reader r(path);
-  const json doc = ReadJson(path);
+  const JsonReader r(path);
+  const json doc = ParseJsonFile(path);
   r.Format(doc, "libspine-markers", 1);
   if (doc.contains("units")) {
     const json& u = doc["units"];
     if (u.contains("length") && r.String(u["length"], "units.length") != "mm") {
-      r.Fail("units.length", "expected \"mm\", got " + u["length"].dump());
+      r.Fail("units.length", "expected \"mm\", got " + ShortJsonText(u["length"]));
     }
   }
   ScanMarkerSet set;
@@ -227,8 +162,8 @@ ScanMarkerSet ReadScanMarkers(const std::string& path) {
     const std::string field = "markers[" + std::to_string(i) + "]";
     const std::string name = r.String(r.Child(markers[i], "name", field), field + ".name");
     if (set.p_G_m.count(name)) r.Fail(field + ".name", "duplicate marker \"" + name + "\"");
-    set.p_G_m[name] = r.Vector_mm(r.Child(markers[i], "xray_G_mm", field), field + ".xray_G_mm");
-    set.p_S_m[name] = r.Vector_mm(r.Child(markers[i], "scan_S_mm", field), field + ".scan_S_mm");
+    set.p_G_m[name] = ReadPoint_m(r, r.Child(markers[i], "xray_G_mm", field), field + ".xray_G_mm");
+    set.p_S_m[name] = ReadPoint_m(r, r.Child(markers[i], "scan_S_mm", field), field + ".scan_S_mm");
   }
   if (set.p_G_m.size() < 3) r.Fail("markers", "fewer than 3 markers");
   return set;

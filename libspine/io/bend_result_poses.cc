@@ -3,12 +3,11 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "io/internal/json_fields.h"
+#include "io/internal/json_reader.h"
 
 #include "core/csv.h"
 #include "core/error.h"
@@ -37,10 +36,10 @@ void CheckComplete(const std::array<bool, kNumVertebrae>& seen, const std::strin
   }
 }
 
-SpinePose ReadStanding(const json& doc, const std::string& file) {
+SpinePose ReadStanding(const JsonReader& rd, const json& doc) {
   if (!doc.contains("model") || !doc["model"].is_object() || !doc["model"].contains("vertebrae") ||
       !doc["model"]["vertebrae"].is_array()) {
-    throw InputError(file, "model.vertebrae", "missing (expected an array of 17 vertebrae)");
+    rd.Fail("model.vertebrae", "missing (expected an array of 17 vertebrae)");
   }
   const json& list = doc["model"]["vertebrae"];
   SpinePose pose;
@@ -48,28 +47,25 @@ SpinePose ReadStanding(const json& doc, const std::string& file) {
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string at = "model.vertebrae[" + std::to_string(i) + "]";
     const json& node = list[i];
-    const Level level = ReadJsonVertebraName(node, file, at, &seen);
+    const Level level = rd.ListedVertebra(node, at, &seen);
     const std::string name = LevelName(level);
     const std::string field = "model.vertebrae." + name;
-    if (!node.contains("centre_G_mm")) throw InputError(file, field + ".centre_G_mm", "missing");
-    if (!node.contains("R_G_V")) throw InputError(file, field + ".R_G_V", "missing");
-    const Eigen::Vector3d centre_mm =
-        ReadJsonVector3(node["centre_G_mm"], file, field + ".centre_G_mm");
+    if (!node.contains("centre_G_mm")) rd.Fail(field + ".centre_G_mm", "missing");
+    if (!node.contains("R_G_V")) rd.Fail(field + ".R_G_V", "missing");
+    const Eigen::Vector3d centre_mm = rd.Vector<3>(node["centre_G_mm"], field + ".centre_G_mm");
     const json& rows = node["R_G_V"];
     if (!rows.is_array() || rows.size() != 3) {
-      throw InputError(file, field + ".R_G_V",
-                       "expected 3 rows of 3 numbers, got " + ShortJsonText(rows));
+      rd.Fail(field + ".R_G_V", "expected 3 rows of 3 numbers, got " + ShortJsonText(rows));
     }
     Eigen::Matrix3d R;
-    for (int r = 0; r < 3; ++r)
-      R.row(r) = ReadJsonVector3(rows[r], file, field + ".R_G_V").transpose();
-    CheckRotation(R, file, field + ".R_G_V");
+    for (int r = 0; r < 3; ++r) R.row(r) = rd.Vector<3>(rows[r], field + ".R_G_V").transpose();
+    CheckRotation(R, rd.file(), field + ".R_G_V");
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = R;
     X.translation() = units::MmToM(1.0) * centre_mm;
     pose.X_G_V[level] = X;
   }
-  CheckComplete(seen, file, "model.vertebrae");
+  CheckComplete(seen, rd.file(), "model.vertebrae");
   return pose;
 }
 
@@ -116,30 +112,21 @@ SpinePose ReadBent(const std::string& path) {
 }  // namespace
 
 BendResultPoses ReadBendResultPoses(const std::string& result_json_path) {
-  std::ifstream in(result_json_path);
-  if (!in) throw InputError(result_json_path, "", "cannot open file for reading");
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(result_json_path, "", std::string("not valid JSON: ") + e.what());
-  }
-  const std::string& file = result_json_path;
-  if (!doc.is_object()) throw InputError(file, "", "expected a JSON object");
+  const JsonReader rd(result_json_path);
+  const json doc = ParseJsonFile(result_json_path);
+  if (!doc.is_object()) rd.Fail("", "expected a JSON object");
   if (doc.contains("format") && doc["format"] != "libspine-bend-result") {
-    throw InputError(file, "format",
-                     "expected \"libspine-bend-result\", got " + ShortJsonText(doc["format"]));
+    rd.Fail("format", "expected \"libspine-bend-result\", got " + ShortJsonText(doc["format"]));
   }
   if (doc.contains("units") && doc["units"].is_object() && doc["units"].contains("length") &&
       doc["units"]["length"] != "mm") {
-    throw InputError(file, "units.length",
-                     "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
+    rd.Fail("units.length", "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
   }
   BendResultPoses out;
   if (doc.contains("patient_id") && doc["patient_id"].is_string())
     out.patient_id = doc["patient_id"];
   if (doc.contains("side") && doc["side"].is_string()) out.side = doc["side"];
-  out.standing = ReadStanding(doc, file);
+  out.standing = ReadStanding(rd, doc);
   out.poses_csv_path =
       (std::filesystem::path(result_json_path).parent_path() / "poses.csv").string();
   out.bent = ReadBent(out.poses_csv_path);

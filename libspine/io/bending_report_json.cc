@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/result_envelope.h"
+
 #include "core/rotation.h"
 #include "core/units.h"
 
@@ -46,13 +48,9 @@ json Segments(const std::array<std::optional<SegmentMeasures>, kNumSegmentKinds>
 std::string BendingReportToJson(const SpineModel& model, const BendingReport& report,
                                 const std::string& program_version) {
   const BendingSummary& s = report.summary;
-  json doc;
-  doc["format"] = "libspine-bend-result";
-  doc["format_version"] = 1;
-  doc["program_version"] = program_version;
-  doc["patient_id"] = model.patient_id;
+  json doc = ResultEnvelope("libspine-bend-result", 1, program_version, model.patient_id,
+                            SolveStatusName(s.status));
   doc["side"] = SideName(report.side);
-  doc["status"] = SolveStatusName(s.status);
   doc["message"] = s.message;
   doc["units"] = {{"length", "mm"},
                   {"angle", "deg"},

@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/result_envelope.h"
+
 namespace spine {
 namespace {
 using nlohmann::json;
@@ -20,12 +22,8 @@ json GapJson(const Gap& g) {
 
 std::string DiscoveryResultToJson(const std::string& patient_id, const DiscoveryResult& r,
                                   const std::string& program_version) {
-  json doc;
-  doc["format"] = "libspine-discover-result";
-  doc["format_version"] = 1;
-  doc["program_version"] = program_version;
-  doc["patient_id"] = patient_id;
-  doc["status"] = DiscoveryStatusName(r.status);
+  json doc = ResultEnvelope("libspine-discover-result", 1, program_version, patient_id,
+                            DiscoveryStatusName(r.status));
   doc["message"] = r.message;
   json named = json::array();
   for (const NamedEffect& e : r.named_effects) {

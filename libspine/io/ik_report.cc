@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/result_envelope.h"
+
 #include "anatomy/level.h"
 #include "core/rotation.h"
 #include "core/units.h"
@@ -45,13 +47,9 @@ json IsometryJson(const Eigen::Isometry3d& X) {
 
 std::string AvatarBuildToJson(const AvatarBuildResult& r, const std::string& patient_id,
                               const std::string& program_version) {
-  json doc;
-  doc["format"] = "libspine-avatar-result";
-  doc["format_version"] = 1;
-  doc["program_version"] = program_version;
-  doc["patient_id"] = patient_id;
+  json doc = ResultEnvelope("libspine-avatar-result", 1, program_version, patient_id,
+                            AvatarBuildStatusName(r.status));
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
-  doc["status"] = AvatarBuildStatusName(r.status);
   doc["message"] = r.message;
   const MarkerRegistrationResult& g = r.registration;
   json residuals = json::object();
@@ -178,19 +176,15 @@ std::string IkMarkerErrorsToCsv(const AvatarModel& model, const MarkerTrial& tri
 std::string IkRunToJson(const AvatarModel& model, const MarkerTrial& trial, const IkTrialRun& run,
                         const std::string& program_version) {
   const IkTrialResult& r = run.result;
-  json doc;
-  doc["format"] = "libspine-ik-result";
-  doc["format_version"] = 1;
-  doc["program_version"] = program_version;
-  doc["patient_id"] = model.patient_id();
+  const std::string status =
+      r.num_converged == trial.num_frames() ? "ok" : (r.num_converged > 0 ? "partial" : "failed");
+  json doc = ResultEnvelope("libspine-ik-result", 1, program_version, model.patient_id(), status);
   doc["trial"] = trial.source;
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
   doc["frames"] = trial.num_frames();
   doc["frames_converged"] = r.num_converged;
   doc["frames_not_solved"] = r.num_not_solved;
   doc["frames_failed"] = r.num_failed;
-  doc["status"] =
-      r.num_converged == trial.num_frames() ? "ok" : (r.num_converged > 0 ? "partial" : "failed");
   doc["message"] = r.message;
   doc["mean_rms_mm"] = MmOrNull(run.mean_rms_m);
   doc["max_marker_error_mm"] = units::MToMm(run.max_error_m);

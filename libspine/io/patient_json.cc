@@ -1,13 +1,13 @@
 #include "io/patient_json.h"
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+
+#include "io/internal/json_reader.h"
 
 #include "core/csv.h"
 #include "core/error.h"
@@ -39,79 +39,7 @@ const Eigen::Vector3d& Landmark(const VertebraLandmarks& v, int i) {
 }
 Eigen::Vector3d* PelvisPoint(PelvisLandmarks& p, int i) { return PelvisPoints(p)[i]; }
 
-// Reads fields of one JSON document, naming the file and the field on error.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
-    throw InputError(file_, field, problem);
-  }
-
-  const json& Child(const json& parent, const std::string& key, const std::string& field) const {
-    if (!parent.is_object()) Fail(field, "expected an object, got " + Show(parent));
-    const auto it = parent.find(key);
-    if (it == parent.end()) Fail(Join(field, key), "missing");
-    return *it;
-  }
-
-  void OnlyKeys(const json& object, const std::set<std::string>& allowed, const std::string& field,
-                const std::string& what) const {
-    if (!object.is_object()) Fail(field, "expected an object, got " + Show(object));
-    for (const auto& item : object.items()) {
-      if (!allowed.count(item.key())) Fail(Join(field, item.key()), "unknown " + what);
-    }
-  }
-
-  double Number(const json& value, const std::string& field) const {
-    if (!value.is_number()) Fail(field, "expected a number, got " + Show(value));
-    const double v = value.get<double>();
-    if (!std::isfinite(v)) Fail(field, "expected a finite number, got " + Show(value));
-    return v;
-  }
-
-  std::string String(const json& value, const std::string& field) const {
-    if (!value.is_string()) Fail(field, "expected a string, got " + Show(value));
-    return value.get<std::string>();
-  }
-
-  template <int N>
-  Eigen::Matrix<double, N, 1> Vector(const json& value, const std::string& field) const {
-    bool ok = value.is_array() && static_cast<int>(value.size()) == N;
-    Eigen::Matrix<double, N, 1> v;
-    for (int i = 0; ok && i < N; ++i) {
-      ok = value[i].is_number() && std::isfinite(value[i].get<double>());
-      if (ok) v[i] = value[i].get<double>();
-    }
-    if (!ok) {
-      Fail(field, "expected " + std::to_string(N) + " finite numbers, got " + Show(value));
-    }
-    return v;
-  }
-
-  Level ParseLevelName(const json& value, const std::string& field) const {
-    const std::string name = String(value, field);
-    const auto level = ParseLevel(name);
-    if (!level) Fail(field, "unknown vertebra '" + name + "' (expected T1..T12, L1..L5)");
-    return *level;
-  }
-
-  static std::string Join(const std::string& a, const std::string& b) {
-    return a.empty() ? b : a + "." + b;
-  }
-
-  static std::string Show(const json& value) {
-    std::string s = value.is_null() ? "null" : value.dump();
-    // NaN is not JSON; nlohmann writes it as null. Keep messages short.
-    if (s.size() > 80) s = s.substr(0, 77) + "...";
-    return s;
-  }
-
- private:
-  std::string file_;
-};
-
-CurveSegments ReadSegments(const Reader& rd, const json& node) {
+CurveSegments ReadSegments(const JsonReader& rd, const json& node) {
   CurveSegments segments;
   std::set<std::string> names;
   for (int k = 0; k < kNumSegmentKinds; ++k) names.insert(SegmentName(static_cast<SegmentKind>(k)));
@@ -122,11 +50,9 @@ CurveSegments ReadSegments(const Reader& rd, const json& node) {
     rd.OnlyKeys(item.value(), {"upper_end", "apex", "lower_end"}, field, "field");
     CurveSegment s;
     s.kind = *ParseSegment(item.key());
-    s.upper_end =
-        rd.ParseLevelName(rd.Child(item.value(), "upper_end", field), field + ".upper_end");
-    s.apex = rd.ParseLevelName(rd.Child(item.value(), "apex", field), field + ".apex");
-    s.lower_end =
-        rd.ParseLevelName(rd.Child(item.value(), "lower_end", field), field + ".lower_end");
+    s.upper_end = rd.Vertebra(rd.Child(item.value(), "upper_end", field), field + ".upper_end");
+    s.apex = rd.Vertebra(rd.Child(item.value(), "apex", field), field + ".apex");
+    s.lower_end = rd.Vertebra(rd.Child(item.value(), "lower_end", field), field + ".lower_end");
     if (!(s.upper_end < s.apex && s.apex < s.lower_end)) {
       rd.Fail(field, "expected upper_end above apex above lower_end, got " +
                          LevelName(s.upper_end) + ", " + LevelName(s.apex) + ", " +
@@ -150,13 +76,13 @@ CurveSegments ReadSegments(const Reader& rd, const json& node) {
   return segments;
 }
 
-BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::string& field) {
+BendingMeasurement ReadBending(const JsonReader& rd, const json& node, const std::string& field) {
   rd.OnlyKeys(node, {"amplitude", "ferguson", "sagittal_ferguson", "endplate_midpoints"}, field,
               "field");
   BendingMeasurement m;
   const double amplitude_deg = rd.Number(rd.Child(node, "amplitude", field), field + ".amplitude");
   if (std::abs(amplitude_deg) > 90.0) {
-    rd.Fail(field + ".amplitude", "implausible bending amplitude " + Reader::Show(amplitude_deg) +
+    rd.Fail(field + ".amplitude", "implausible bending amplitude " + ShortJsonText(amplitude_deg) +
                                       " degrees (expected -90..90)");
   }
   m.amplitude_rad = units::DegToRad(amplitude_deg);
@@ -171,14 +97,14 @@ BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::st
     for (const auto& item : f.items()) {
       const std::string sub = field + "." + key + "." + item.key();
       const double deg = rd.Number(item.value(), sub);
-      if (std::abs(deg) > 180.0) rd.Fail(sub, "implausible Ferguson angle " + Reader::Show(deg));
+      if (std::abs(deg) > 180.0) rd.Fail(sub, "implausible Ferguson angle " + ShortJsonText(deg));
       target[static_cast<int>(*ParseSegment(item.key()))] = units::DegToRad(deg);
     }
   }
   if (node.contains("endplate_midpoints")) {
     const json& mids = node["endplate_midpoints"];
     const std::string sub = field + ".endplate_midpoints";
-    if (!mids.is_object()) rd.Fail(sub, "expected an object, got " + Reader::Show(mids));
+    rd.Object(mids, sub);
     for (const auto& item : mids.items()) {
       const auto level = ParseLevel(item.key());
       if (!level) rd.Fail(sub + "." + item.key(), "unknown vertebra");
@@ -195,7 +121,7 @@ BendingMeasurement ReadBending(const Reader& rd, const json& node, const std::st
   return m;
 }
 
-void CheckScale(const Reader& rd, const Patient& patient) {
+void CheckScale(const JsonReader& rd, const Patient& patient) {
   for (Level v = 0; v < kNumVertebrae; ++v) {
     const VertebraLandmarks& lm = patient.vertebrae[v];
     for (int i = 0; i < 6; ++i) {
@@ -223,25 +149,6 @@ void CheckScale(const Reader& rd, const Patient& patient) {
   }
 }
 
-// "line L, column C: <the offending line>" for a parse error at byte `byte`
-// (1-based), with a hint for NaN and Infinity, which JSON cannot hold.
-std::string DescribeParseError(const std::string& text, size_t byte) {
-  const size_t at = std::min(byte > 0 ? byte - 1 : 0, text.size());
-  const size_t begin = text.rfind('\n', at == 0 ? 0 : at - 1);
-  const size_t line_start = begin == std::string::npos ? 0 : begin + 1;
-  const size_t line_end = std::min(text.find('\n', at), text.size());
-  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + line_start, '\n'));
-  std::string snippet = text.substr(line_start, line_end - line_start);
-  snippet.erase(0, snippet.find_first_not_of(" \t"));
-  std::string message = "line " + std::to_string(line) + ", column " +
-                        std::to_string(at - line_start + 1) + ": '" + snippet + "'";
-  if (snippet.find("NaN") != std::string::npos || snippet.find("nan") != std::string::npos ||
-      snippet.find("Infinity") != std::string::npos) {
-    message += " (NaN and Infinity are not valid values: every coordinate must be a finite number)";
-  }
-  return message;
-}
-
 // Files carry 0.1 micrometre and 1e-6 degree resolution: far below any
 // measurement, and short enough to read.
 double RoundMm(double m) { return std::round(units::MToMm(m) * 1e4) / 1e4; }
@@ -249,19 +156,6 @@ double RoundDeg(double rad) { return std::round(units::RadToDeg(rad) * 1e6) / 1e
 
 json Array(const Eigen::Vector3d& p_m) {
   return json::array({RoundMm(p_m.x()), RoundMm(p_m.y()), RoundMm(p_m.z())});
-}
-
-// The whole file `path` as JSON; InputError naming it if it cannot be read
-// or parsed.
-json ParseJsonFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string(), "", "cannot open file for reading");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(path.string(), "", "not valid JSON: " + DescribeParseError(text, e.byte));
-  }
 }
 
 // Largest plausible distance, mm, between a point read on a bending
@@ -323,10 +217,9 @@ void ReadBendingReconstruction(const std::filesystem::path& file, const Patient&
 // (format libspine-markers, docs/formats.md), if the file exists.
 void ReadStandingMarkers(const std::filesystem::path& file, Patient* patient) {
   if (!std::filesystem::exists(file)) return;
-  const Reader rd(file.string());
-  const json doc = ParseJsonFile(file);
-  const json& markers = rd.Child(doc, "markers", "");
-  if (!markers.is_array()) rd.Fail("markers", "expected an array");
+  const JsonReader rd(file.string());
+  const json doc = ParseJsonFile(file.string());
+  const json& markers = rd.Array(rd.Child(doc, "markers", ""), "markers");
   for (size_t i = 0; i < markers.size(); ++i) {
     const std::string field = "markers[" + std::to_string(i) + "]";
     const std::string name = rd.String(rd.Child(markers[i], "name", field), field + ".name");
@@ -372,33 +265,26 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
   std::filesystem::path path(patient_dir_or_file);
   if (path.extension() != ".json") path /= "patient.json";
   const std::string file = path.string();
-  const Reader rd(file);
-  const json doc = ParseJsonFile(path);
+  const JsonReader rd(file);
+  const json doc = ParseJsonFile(file);
   rd.OnlyKeys(doc,
               {"format", "format_version", "patient_id", "units", "frame", "vertebrae", "pelvis",
                "segments", "bending", "standing", "comment"},
               "", "top-level field");
-  if (rd.String(rd.Child(doc, "format", ""), "format") != kPatientFormatName) {
-    rd.Fail("format", "expected \"libspine-patient\", got " + Reader::Show(doc["format"]));
-  }
-  const json& version = rd.Child(doc, "format_version", "");
-  if (!version.is_number_integer() || version.get<int>() != kPatientFormatVersion) {
-    rd.Fail("format_version", "expected 1, got " + Reader::Show(version));
-  }
+  rd.Format(doc, kPatientFormatName, kPatientFormatVersion);
   const json& unit = rd.Child(doc, "units", "");
   rd.OnlyKeys(unit, {"length", "angle"}, "units", "field");
   if (rd.String(rd.Child(unit, "length", "units"), "units.length") != "mm") {
-    rd.Fail("units.length", "expected \"mm\", got " + Reader::Show(unit["length"]));
+    rd.Fail("units.length", "expected \"mm\", got " + ShortJsonText(unit["length"]));
   }
   if (rd.String(rd.Child(unit, "angle", "units"), "units.angle") != "deg") {
-    rd.Fail("units.angle", "expected \"deg\", got " + Reader::Show(unit["angle"]));
+    rd.Fail("units.angle", "expected \"deg\", got " + ShortJsonText(unit["angle"]));
   }
 
   Patient patient;
   patient.id = rd.String(rd.Child(doc, "patient_id", ""), "patient_id");
 
-  const json& vertebrae = rd.Child(doc, "vertebrae", "");
-  if (!vertebrae.is_object()) rd.Fail("vertebrae", "expected an object");
+  const json& vertebrae = rd.Object(rd.Child(doc, "vertebrae", ""), "vertebrae");
   for (const auto& item : vertebrae.items()) {
     if (!ParseLevel(item.key())) {
       rd.Fail("vertebrae." + item.key(), "unknown vertebra name (expected T1..T12, L1..L5)");
@@ -420,7 +306,7 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
       const double depth_mm = rd.Number(node["superior_endplate_depth"], sub);
       if (depth_mm < 5.0 || depth_mm > 80.0) {
         rd.Fail(sub,
-                "implausible endplate depth " + Reader::Show(depth_mm) + " mm (expected 5..80)");
+                "implausible endplate depth " + ShortJsonText(depth_mm) + " mm (expected 5..80)");
       }
       patient.overrides[v].superior_endplate_depth_m = units::MmToM(depth_mm);
     }

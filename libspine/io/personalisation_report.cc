@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/result_envelope.h"
+
 #include "core/units.h"
 
 namespace spine {
@@ -28,12 +30,8 @@ json Moments(const Table3Moments& m) {
 
 std::string PersonalisationResultToJson(const SpineModel& model, const PersonalisationResult& r,
                                         const std::string& program_version) {
-  json doc;
-  doc["format"] = "libspine-personalize-result";
-  doc["format_version"] = 1;
-  doc["program_version"] = program_version;
-  doc["patient_id"] = model.patient_id;
-  doc["status"] = PersonalisationStatusName(r.status);
+  json doc = ResultEnvelope("libspine-personalize-result", 1, program_version, model.patient_id,
+                            PersonalisationStatusName(r.status));
   doc["message"] = r.message;
   doc["protocol"] = ProtocolName(r.protocol);
   doc["units"] = {{"angle", "deg"}, {"cost", "deg^2"}, {"moment", "N*m"}};

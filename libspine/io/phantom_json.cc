@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/result_envelope.h"
+
 #include "core/output_dir.h"
 #include "core/rotation.h"
 #include "core/units.h"
@@ -20,10 +22,7 @@ json OptDeg(const std::optional<double>& rad) {
 }  // namespace
 
 std::string PhantomTruthToJson(const PhantomTruth& t, const std::string& program_version) {
-  json doc;
-  doc["format"] = "libspine-phantom-truth";
-  doc["format_version"] = 1;
-  doc["program_version"] = program_version;
+  json doc = ResultEnvelope("libspine-phantom-truth", 1, program_version);
   doc["seed"] = t.seed;
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
   json effects = json::array();

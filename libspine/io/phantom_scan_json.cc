@@ -8,6 +8,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "io/internal/result_envelope.h"
+
 #include "core/error.h"
 #include "core/rotation.h"
 #include "core/units.h"
@@ -50,10 +52,7 @@ std::string PhantomMarkersToJson(const PhantomScan& scan, const std::string& pat
 }
 
 std::string PhantomScanTruthToJson(const PhantomScan& scan, const std::string& program_version) {
-  json doc;
-  doc["format"] = "libspine-phantom-scan-truth";
-  doc["format_version"] = 1;
-  doc["program_version"] = program_version;
+  json doc = ResultEnvelope("libspine-phantom-scan-truth", 1, program_version);
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
   json R = json::array();
   for (int r = 0; r < 3; ++r) {
@@ -137,10 +136,7 @@ void WritePhantomScan(const PhantomScan& scan, const PhantomMarkerTrial& trial,
             kMillimetre_m);
   WriteText(dir / "truth" / "scan_truth.json", PhantomScanTruthToJson(scan, program_version));
   WriteText(dir / "truth" / "lateral_bending_poses.csv", TrialPosesToCsv(trial));
-  json t;
-  t["format"] = "libspine-phantom-trial-truth";
-  t["format_version"] = 1;
-  t["program_version"] = program_version;
+  json t = ResultEnvelope("libspine-phantom-trial-truth", 1, program_version);
   t["trial"] = "trials/lateral_bending.trc";
   t["poses"] = "truth/lateral_bending_poses.csv";
   t["units"] = {{"length", "mm"}};

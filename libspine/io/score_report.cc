@@ -3,13 +3,13 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "io/internal/json_fields.h"
+#include "io/internal/json_reader.h"
+#include "io/internal/result_envelope.h"
 
 #include "core/error.h"
 #include "core/rotation.h"
@@ -21,16 +21,6 @@ namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-json ParseFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open file for reading");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, "", std::string("not valid JSON: ") + e.what());
-  }
-}
 
 double Mm(double m) { return units::MToMm(m); }
 double Deg(double rad) { return units::RadToDeg(rad); }
@@ -49,24 +39,23 @@ double FileUnits(ScoreColumn column, double si) { return IsAngleColumn(column) ?
 }  // namespace
 
 SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std::string& side) {
-  const std::string& file = truth_json_path;
-  const json doc = ParseFile(file);
-  if (!doc.is_object()) throw InputError(file, "", "expected a JSON object");
+  const JsonReader rd(truth_json_path);
+  const json doc = ParseJsonFile(truth_json_path);
+  if (!doc.is_object()) rd.Fail("", "expected a JSON object");
   if (side != "left" && side != "right")
-    throw InputError(file, "bending", "side must be left or right, got '" + side + "'");
+    rd.Fail("bending", "side must be left or right, got '" + side + "'");
   const std::string base = "bending." + side;
   if (!doc.contains("bending") || !doc["bending"].is_object() || !doc["bending"].contains(side) ||
       !doc["bending"][side].is_object()) {
-    throw InputError(file, base, "missing (is this a phantom truth.json?)");
+    rd.Fail(base, "missing (is this a phantom truth.json?)");
   }
   const json& side_node = doc["bending"][side];
   if (!side_node.contains("vertebra_poses") || !side_node["vertebra_poses"].is_array()) {
-    throw InputError(file, base + ".vertebra_poses", "missing (expected an array of 17 poses)");
+    rd.Fail(base + ".vertebra_poses", "missing (expected an array of 17 poses)");
   }
   if (doc.contains("units") && doc["units"].is_object() && doc["units"].contains("length") &&
       doc["units"]["length"] != "mm") {
-    throw InputError(file, "units.length",
-                     "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
+    rd.Fail("units.length", "expected \"mm\", got " + ShortJsonText(doc["units"]["length"]));
   }
   const json& list = side_node["vertebra_poses"];
   SpinePose pose;
@@ -74,20 +63,18 @@ SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string at = base + ".vertebra_poses[" + std::to_string(i) + "]";
     const json& node = list[i];
-    const Level level = ReadJsonVertebraName(node, file, at, &seen);
-    if (!node.contains("centre_G_mm")) throw InputError(file, at + ".centre_G_mm", "missing");
-    if (!node.contains("cardan_xyz_deg")) throw InputError(file, at + ".cardan_xyz_deg", "missing");
-    const Eigen::Vector3d p_mm = ReadJsonVector3(node["centre_G_mm"], file, at + ".centre_G_mm");
-    const Eigen::Vector3d a_deg =
-        ReadJsonVector3(node["cardan_xyz_deg"], file, at + ".cardan_xyz_deg");
+    const Level level = rd.ListedVertebra(node, at, &seen);
+    if (!node.contains("centre_G_mm")) rd.Fail(at + ".centre_G_mm", "missing");
+    if (!node.contains("cardan_xyz_deg")) rd.Fail(at + ".cardan_xyz_deg", "missing");
+    const Eigen::Vector3d p_mm = rd.Vector<3>(node["centre_G_mm"], at + ".centre_G_mm");
+    const Eigen::Vector3d a_deg = rd.Vector<3>(node["cardan_xyz_deg"], at + ".cardan_xyz_deg");
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
     X.translation() = units::MmToM(1.0) * p_mm;
     pose.X_G_V[level] = X;
   }
   for (Level v = 0; v < kNumVertebrae; ++v) {
-    if (!seen[v])
-      throw InputError(file, base + ".vertebra_poses", "vertebra " + LevelName(v) + " missing");
+    if (!seen[v]) rd.Fail(base + ".vertebra_poses", "vertebra " + LevelName(v) + " missing");
   }
   return pose;
 }
@@ -113,7 +100,7 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
     file = p;
   }
   out.path = file.string();
-  const json doc = ParseFile(out.path);
+  const json doc = ParseJsonFile(out.path);
   if (!doc.is_object()) throw InputError(out.path, "", "expected a JSON object");
   const bool is_truth =
       doc.contains("bending") && doc["bending"].is_object() &&
@@ -128,7 +115,7 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
     const fs::path patient_json = file.parent_path().parent_path() / "patient.json";
     if (fs::is_regular_file(patient_json)) {
       try {
-        const json patient = ParseFile(patient_json.string());
+        const json patient = ParseJsonFile(patient_json.string());
         if (patient.is_object() && patient.contains("patient_id") &&
             patient["patient_id"].is_string())
           out.patient_id = patient["patient_id"];
@@ -151,12 +138,9 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
 
 std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction,
                         const ScorePoses& reference, const std::string& program_version) {
-  json doc;
-  doc["format"] = "libspine-score";
-  doc["format_version"] = 1;
-  doc["program_version"] = program_version;
+  json doc = ResultEnvelope("libspine-score", 1, program_version, std::nullopt,
+                            score.status == ScoreStatus::kOk ? "ok" : "failed");
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
-  doc["status"] = score.status == ScoreStatus::kOk ? "ok" : "failed";
   doc["message"] = score.message;
   auto input = [](const ScorePoses& s) {
     return json{{"path", s.path}, {"kind", s.kind}, {"side", s.side}, {"patient_id", s.patient_id}};

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <set>
@@ -16,6 +15,9 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
+
+#include "io/internal/json_reader.h"
+#include "io/internal/result_envelope.h"
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -64,19 +66,20 @@ std::string HashOf(const ManifestEntry& e, const BatchOptions& o, const std::str
   return h.Hex();
 }
 
-// The outcome recorded by a previous run, if any.
+// The outcome recorded by a previous run, if any (none if unreadable).
 std::optional<PatientOutcome> ReadStatus(const std::string& dir) {
-  std::ifstream in((fs::path(dir) / kStatusFile).string());
-  if (!in) return std::nullopt;
+  const std::string file = (fs::path(dir) / kStatusFile).string();
   try {
-    const json j = json::parse(in);
+    const json doc = ParseJsonFile(file);
+    const JsonReader rd(file);
+    auto text = [&](const char* key) { return rd.String(rd.Child(doc, key, ""), key); };
     PatientOutcome o;
-    o.patient_id = j.at("patient_id").get<std::string>();
-    o.status = j.at("status").get<std::string>();
-    o.failed_step = j.value("failed_step", "");
-    o.error = j.value("error", "");
-    o.hash = j.at("hash").get<std::string>();
-    o.seconds = j.value("seconds", 0.0);
+    o.patient_id = text("patient_id");
+    o.status = text("status");
+    if (doc.contains("failed_step")) o.failed_step = text("failed_step");
+    if (doc.contains("error")) o.error = text("error");
+    o.hash = text("hash");
+    if (doc.contains("seconds")) o.seconds = rd.Number(doc["seconds"], "seconds");
     return o;
   } catch (const std::exception&) {
     return std::nullopt;
@@ -314,30 +317,27 @@ std::string BatchSummaryToJson(const BatchSummary& s) {
                         {"error", p.error},
                         {"hash", p.hash}});
   }
-  const json doc = {
-      {"format", "libspine-batch-summary"},
-      {"format_version", 1},
-      {"program_version", Version()},
-      {"counts",
-       {{"done", s.Count("done")}, {"skipped", s.Count("skipped")}, {"failed", s.Count("failed")}}},
-      {"patients", patients}};
+  json doc = ResultEnvelope("libspine-batch-summary", 1, Version());
+  doc["counts"] = {
+      {"done", s.Count("done")}, {"skipped", s.Count("skipped")}, {"failed", s.Count("failed")}};
+  doc["patients"] = patients;
   return doc.dump(2) + "\n";
 }
 
 BatchSummary ReadBatchSummaryJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open file for reading");
+  const json doc = ParseJsonFile(path);
+  const JsonReader rd(path);
+  if (rd.Child(doc, "format", "") != "libspine-batch-summary")
+    rd.Fail("format", "not a batch summary");
+  const json& patients = rd.Array(rd.Child(doc, "patients", ""), "patients");
   BatchSummary s;
-  try {
-    const json doc = json::parse(in);
-    if (doc.at("format") != "libspine-batch-summary")
-      throw InputError(path, "format", "not a batch summary");
-    for (const auto& p : doc.at("patients")) {
-      s.patients.push_back({p.at("patient_id"), p.at("status"), p.at("failed_step"), p.at("error"),
-                            p.at("hash"), 0.0});
-    }
-  } catch (const json::exception& e) {
-    throw InputError(path, "", std::string("not a valid batch summary: ") + e.what());
+  for (size_t i = 0; i < patients.size(); ++i) {
+    const std::string at = "patients[" + std::to_string(i) + "]";
+    auto text = [&](const char* key) {
+      return rd.String(rd.Child(patients[i], key, at), at + "." + key);
+    };
+    s.patients.push_back({text("patient_id"), text("status"), text("failed_step"), text("error"),
+                          text("hash"), 0.0});
   }
   return s;
 }
