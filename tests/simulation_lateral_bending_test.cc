@@ -218,7 +218,8 @@ TEST(LateralBending, InvalidOptionsAreAStatus) {
   options.target_amplitude_rad = std::nan("");
   const BendingSummary s = f.simulator.Solve(options);
   EXPECT_EQ(s.status, SolveStatus::kInvalidOptions);
-  EXPECT_NE(s.message.find("target_amplitude_rad"), std::string::npos);
+  EXPECT_NE(s.message.find("bending amplitude"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("nan"), std::string::npos) << s.message;
 }
 
 }  // namespace
