@@ -1,6 +1,7 @@
 // spine-batch as a hospital batch job would use it (docs/batch.md).
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -14,6 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
+#include "core/file_lock.h"
+#include "core/staging.h"
 #include "io/phantom_json.h"
 #include "pipeline/batch_runner.h"
 #include "pipeline/manifest.h"
@@ -61,10 +65,50 @@ int RunTool(const std::string& args) {
   return WEXITSTATUS(std::system(cmd.c_str()));
 }
 
+// Runs the spine-batch tool; returns its exit code and stderr.
+std::pair<int, std::string> RunToolWithMessage(const std::string& args, const std::string& dir) {
+  const std::string err = dir + "/stderr.txt";
+  const std::string cmd = std::string(LIBSPINE_SPINE_BATCH) + " " + args + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  return {WEXITSTATUS(status), Slurp(err)};
+}
+
+// Starts spine-batch with `args` after `delay_ms`, output discarded.
+pid_t SpawnTool(const std::vector<std::string>& args, int delay_ms) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (delay_ms > 0) ::usleep(static_cast<useconds_t>(delay_ms) * 1000);
+    const int null_fd = ::open("/dev/null", O_WRONLY);
+    ::dup2(null_fd, 1);
+    ::dup2(null_fd, 2);
+    std::vector<char*> argv = {const_cast<char*>(LIBSPINE_SPINE_BATCH)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(LIBSPINE_SPINE_BATCH, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// The exit code of `pid` (128 + signal if killed).
+int WaitFor(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+bool IsBookkeeping(const std::string& name) {
+  // Lock files and the output marker name a process or a time.
+  return name.rfind(".libspine-", 0) == 0 ||
+         (name.size() > 5 && name.compare(name.size() - 5, 5, ".lock") == 0);
+}
+
+// Every output file under `root` and its bytes, without the bookkeeping.
 std::map<std::string, std::string> Tree(const fs::path& root) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = Slurp(e.path());
+    if (e.is_regular_file() && !IsBookkeeping(e.path().filename().string()))
+      files[fs::relative(e.path(), root).string()] = Slurp(e.path());
   }
   return files;
 }
@@ -182,6 +226,177 @@ TEST(Batch, ShardsAreDisjointAndCoverTheManifestAndMergeJoinsThem) {
   const BatchSummary merged = ReadBatchSummaryJson(dir + "/merged/summary.json");
   EXPECT_EQ(merged.patients.size(), 5u);
   EXPECT_EQ(merged.Count("done"), 5);
+  fs::remove_all(dir);
+}
+
+// What scripts/slurm/spine_batch_array.sbatch does: the shards of one
+// manifest at once on one output folder. The second shard starts up to half
+// a second after the first, so that across the repetitions its start-up
+// falls before, during and after the first shard's patients.
+TEST(Batch, TwoShardsAtOnceOnOneFolderGiveTheOutputsOfOneUnshardedRun) {
+  constexpr int kRepetitions = 20;
+  constexpr int kDelayStep_ms = 25;
+  const std::string dir = testing::MakeTempDir("batch");
+  const std::string manifest = MakeCohort(dir, 4);
+  ASSERT_EQ(RunTool(manifest + " --out " + dir + "/reference --steps bend --quiet"), 0);
+  const auto reference = Tree(dir + "/reference");
+  ASSERT_EQ(reference.count("patients/phantom-703/bend-left/result.json"), 1u);
+  for (int rep = 0; rep < kRepetitions; ++rep) {
+    const std::string out = dir + "/out-" + std::to_string(rep);
+    const std::vector<std::string> args = {manifest, "--out",   out,      "--steps",
+                                           "bend",   "--quiet", "--shard"};
+    std::vector<std::string> first = args, second = args;
+    first.push_back("1/2");
+    second.push_back("2/2");
+    const pid_t a = SpawnTool(first, 0);
+    const pid_t b = SpawnTool(second, rep * kDelayStep_ms);
+    EXPECT_EQ(WaitFor(a), 0) << "repetition " << rep;
+    EXPECT_EQ(WaitFor(b), 0) << "repetition " << rep;
+    EXPECT_EQ(RunTool("merge --out " + out + " " + out + "/summary-shard-1-of-2.json " + out +
+                      "/summary-shard-2-of-2.json"),
+              0);
+    auto outputs = Tree(out);
+    outputs.erase("summary-shard-1-of-2.csv");
+    outputs.erase("summary-shard-1-of-2.json");
+    outputs.erase("summary-shard-2-of-2.csv");
+    outputs.erase("summary-shard-2-of-2.json");
+    EXPECT_EQ(outputs, reference) << "repetition " << rep;
+    if (outputs != reference) break;
+    fs::remove_all(out);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Batch, ShardIsParsedStrictly) {
+  for (const std::string bad : {"1/2/3", "2/2x", "1.5/2", "0/2", "3/2", " 1/2", "1/2 ", "1/", "/2",
+                                "a/b", "1/0", "-1/2", "+1/2", "01/2", "1/9999999999", ""}) {
+    BatchOptions o;
+    EXPECT_THROW(ParseShard(bad, &o), InputError) << "'" << bad << "'";
+  }
+  BatchOptions o;
+  ParseShard("2/8", &o);
+  EXPECT_EQ(o.shard_index, 1);
+  EXPECT_EQ(o.shard_count, 8);
+  const std::string dir = testing::MakeTempDir("batch");
+  const std::string manifest = dir + "/manifest.csv";  // read after the flags: may be empty
+  std::ofstream(manifest) << "patient_id,patient_dir\n";
+  for (const std::string bad : {"1/2/3", "2/2x", "1.5/2", "0/2", "3/2", " 1/2"}) {
+    const auto [code, message] =
+        RunToolWithMessage(manifest + " --out " + dir + "/out --shard '" + bad + "'", dir);
+    EXPECT_EQ(code, 2) << bad;
+    EXPECT_NE(message.find("--shard"), std::string::npos) << message;
+    EXPECT_NE(message.find("'" + bad + "'"), std::string::npos) << message;
+    EXPECT_FALSE(fs::exists(dir + "/out")) << bad;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Batch, MergeRefusesAnIncompleteOrInconsistentSetOfShards) {
+  const std::string dir = testing::MakeTempDir("batch");
+  const std::string manifest = MakeCohort(dir, 5);
+  const std::string out = dir + "/out";
+  for (const char* shard : {"1/3", "2/3", "3/3", "1/2"}) {
+    ASSERT_EQ(RunTool(manifest + " --out " + out + " --steps bend --quiet --shard " + shard), 0);
+  }
+  auto s = [&](int i, int n) {
+    return " " + out + "/summary-shard-" + std::to_string(i) + "-of-" + std::to_string(n) + ".json";
+  };
+  auto [code, message] = RunToolWithMessage("merge --out " + dir + "/m" + s(1, 3) + s(3, 3), dir);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(message.find("summary-shard-2-of-3.json"), std::string::npos) << message;
+  EXPECT_NE(message.find("--allow-incomplete"), std::string::npos) << message;
+  EXPECT_EQ(RunTool("merge --out " + dir + "/m" + s(1, 3) + s(2, 3) + s(2, 3) + s(3, 3)), 2);
+  EXPECT_EQ(RunTool("merge --out " + dir + "/m" + s(1, 3) + s(2, 3) + s(3, 3) + s(1, 2)), 2);
+  EXPECT_FALSE(fs::exists(dir + "/m"));
+
+  ASSERT_EQ(RunTool("merge --out " + dir + "/m" + s(1, 3) + s(2, 3) + s(3, 3)), 0);
+  EXPECT_EQ(ReadBatchSummaryJson(dir + "/m/summary.json").Count("done"), 5);
+  ASSERT_EQ(RunTool("merge --out " + dir + "/part --allow-incomplete" + s(1, 3) + s(3, 3)), 0);
+  const BatchSummary part = ReadBatchSummaryJson(dir + "/part/summary.json");
+  EXPECT_EQ(part.patients.size(), 3u);  // patients 0, 3 and 2
+  EXPECT_EQ(part.missing_shards, std::vector<int>{2});
+  // An incomplete merge does not pass for a complete one.
+  EXPECT_EQ(RunTool("merge --out " + dir + "/again " + dir + "/part/summary.json"), 2);
+  fs::remove_all(dir);
+}
+
+TEST(Batch, ASecondRunOfTheSameShardOnOneFolderIsRefusedWhileTheFirstRuns) {
+  const std::string dir = testing::MakeTempDir("batch");
+  const std::string manifest = MakeCohort(dir, 4);
+  // The lock held as a running batch holds it.
+  fs::create_directories(dir + "/out");
+  {
+    const FileLock lock = FileLock::Acquire(dir + "/out/.libspine-shard-1-of-1.lock");
+    const auto [code, message] = RunToolWithMessage(manifest + " --out " + dir + "/out", dir);
+    EXPECT_EQ(code, 2) << message;
+    EXPECT_NE(message.find(".libspine-shard-1-of-1.lock"), std::string::npos) << message;
+    EXPECT_NE(message.find("pid " + std::to_string(::getpid()) + " on host " + StagingHostName()),
+              std::string::npos)
+        << message;
+    EXPECT_FALSE(fs::exists(dir + "/out/patients"));
+  }
+  // For real: a second run while the first works on its patients.
+  const pid_t first = SpawnTool({manifest, "--out", dir + "/real", "--quiet"}, 0);
+  const std::string lock = dir + "/real/.libspine-shard-1-of-1.lock";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (Slurp(lock).find("pid " + std::to_string(first)) == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto [second, message] = RunToolWithMessage(manifest + " --out " + dir + "/real", dir);
+  int status = 0;
+  const bool first_still_runs = ::waitpid(first, &status, WNOHANG) == 0;
+  if (first_still_runs) {
+    EXPECT_EQ(second, 2) << message;
+    EXPECT_NE(message.find("pid " + std::to_string(first)), std::string::npos) << message;
+    EXPECT_EQ(WaitFor(first), 0);
+  } else {
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+  }
+  const BatchSummary s = ReadBatchSummaryJson(dir + "/real/summary.json");
+  EXPECT_EQ(s.Count("done") + s.Count("skipped"), 4);
+  fs::remove_all(dir);
+}
+
+TEST(Batch, DeadRunsStagingIsRemovedAnotherHostsIsKept) {
+  const std::string dir = testing::MakeTempDir("batch");
+  const std::string manifest = MakeCohort(dir, 2);
+  ASSERT_EQ(RunTool(manifest + " --out " + dir + "/out --steps bend --quiet"), 0);
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  const std::string patients = dir + "/out/patients/";
+  const std::string dead =
+      ".phantom-700.partial-" + StagingHostName() + "-" + std::to_string(child);
+  const std::string other = ".phantom-700.partial-other_node-" + std::to_string(::getpid());
+  fs::create_directories(patients + dead + "/bend-left");
+  fs::create_directories(patients + other + "/bend-left");
+  ASSERT_EQ(RunTool(manifest + " --out " + dir + "/out --steps bend --quiet"), 0);
+  EXPECT_FALSE(fs::exists(patients + dead));
+  EXPECT_TRUE(fs::exists(patients + other));
+  fs::remove_all(dir);
+}
+
+TEST(Batch, OutputFolderRules) {
+  const std::string dir = testing::MakeTempDir("batch");
+  const std::string manifest = MakeCohort(dir, 2);
+  const auto before = Tree(dir);
+  // The manifest's folder holds the patients: never, even with --overwrite.
+  EXPECT_EQ(RunTool(manifest + " --out " + dir + " --overwrite"), 2);
+  EXPECT_EQ(RunTool(manifest + " --out " + dir + "/cohort --overwrite"), 2);
+  EXPECT_EQ(RunTool(manifest + " --out " + dir + "/cohort/phantom-700/out --overwrite"), 2);
+  EXPECT_EQ(RunTool(manifest + " --out " + manifest + " --overwrite"), 2);
+  EXPECT_EQ(Tree(dir), before);
+  fs::create_directories(dir + "/foreign");
+  std::ofstream(dir + "/foreign/keep.txt") << "keep";
+  EXPECT_EQ(RunTool(manifest + " --out " + dir + "/foreign --steps bend"), 2);
+  EXPECT_FALSE(fs::exists(dir + "/foreign/patients"));
+  // With --overwrite it writes into it, beside what was there.
+  EXPECT_EQ(RunTool(manifest + " --out " + dir + "/foreign --steps bend --overwrite"), 0);
+  EXPECT_EQ(Slurp(dir + "/foreign/keep.txt"), "keep");
+  // Then it is a spine-batch folder: reruns need nothing.
+  EXPECT_EQ(RunTool(manifest + " --out " + dir + "/foreign --steps bend"), 0);
   fs::remove_all(dir);
 }
 

@@ -152,7 +152,12 @@ TEST_F(SpineRender, BadInputExitsTwoNamingTheProblemAndWritesNothing) {
   EXPECT_NE(run.stderr_text.find("no/such/folder/out.png"), std::string::npos) << run.stderr_text;
   EXPECT_FALSE(fs::exists(dir + "/no"));
 
+  // An existing file is replaced only with --overwrite.
   run = Render(dir + "/result/result.json --out " + out, dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("--overwrite"), std::string::npos) << run.stderr_text;
+  EXPECT_EQ(Read(out), "previous");
+  run = Render(dir + "/result/result.json --out " + out + " --overwrite", dir);
   EXPECT_EQ(run.exit_code, 0) << run.stderr_text;
   EXPECT_EQ(Read(out).substr(1, 3), "PNG");
   // Only the finished file: no temporary left beside it.

@@ -53,7 +53,9 @@ void MakePhantomAndBend(const std::string& dir) {
   inputs.patient = phantom.patient;
   inputs.stiffness = testing::Table1();
   inputs.morphometry = testing::Morphometry();
-  RunBendStep(inputs, Side::kLeft, std::nullopt, dir + "/bend");
+  OutputPolicy policy;
+  policy.tool = "spine-bend";
+  RunBendStep(inputs, Side::kLeft, std::nullopt, dir + "/bend", policy);
 }
 
 class ScoreTool : public ::testing::Test {

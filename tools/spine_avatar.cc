@@ -43,12 +43,16 @@ int main(int argc, char** argv) {
   app.add_option("--mesh-spacing", mesh_spacing_mm,
                  "Sampling step of the patient-specific vertebra meshes, mm")
       ->check(CLI::Range(0.5, 5.0));
+  spine::OutputPolicy policy;
+  policy.tool = "spine-avatar";
+  spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-avatar", [&]() {
     options.bind_corrected_skin = !no_correction;
     options.inlier_threshold_m = units::MmToM(inlier_threshold_mm);
     options.mesh_spacing_m = units::MmToM(mesh_spacing_mm);
-    const spine::AvatarStepResult step = spine::RunAvatarStep(patient_dir, options, out_dir);
+    const spine::AvatarStepResult step =
+        spine::RunAvatarStep(patient_dir, options, out_dir, policy);
     const spine::AvatarBuildResult& r = step.build;
     if (!r.ok()) {
       std::cerr << "spine-avatar: failed: " << spine::AvatarBuildStatusName(r.status) << ": "

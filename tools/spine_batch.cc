@@ -1,5 +1,5 @@
 // spine-batch MANIFEST --out DIR [--jobs N] [--steps bend,personalize] [--shard i/n]
-// spine-batch merge --out DIR SUMMARY.json [SUMMARY.json ...]
+// spine-batch merge --out DIR [--allow-incomplete] SUMMARY.json [SUMMARY.json ...]
 // Runs a cohort through the pipeline: one process per patient, resumable,
 // outputs whole or not at all, group-readable only.
 #include <sys/stat.h>
@@ -19,11 +19,16 @@ int Merge(int argc, char** argv) {
   CLI::App app{"Join the summaries of spine-batch shards into one."};
   std::string out_dir;
   std::vector<std::string> inputs;
+  spine::BatchMergeOptions options;
   app.add_option("--out", out_dir, "Folder for summary.csv and summary.json")->required();
-  app.add_option("summaries", inputs, "Shard summary JSON files")->required();
+  app.add_option("summaries", inputs, "Shard summary JSON files: every shard 1..n of n, once")
+      ->required();
+  app.add_flag("--allow-incomplete", options.allow_incomplete,
+               "Merge even when shards are missing (listed in summary.json's missing_shards)");
+  spine::tools::AddOverwriteFlag(app, &options.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-batch merge", [&]() {
-    const spine::BatchSummary merged = spine::RunBatchMerge(inputs, out_dir);
+    const spine::BatchSummary merged = spine::RunBatchMerge(inputs, out_dir, options);
     std::cerr << "spine-batch merge: " << merged.patients.size() << " patients, "
               << merged.Count("failed") << " failed\n";
     return merged.AllSucceeded() ? spine::tools::kExitOk : spine::tools::kExitFailure;
@@ -52,6 +57,7 @@ int main(int argc, char** argv) {
                  "Process shard i of n (1-based, e.g. 2/8): patients k with k mod n = i-1");
   app.add_flag(
       "--quiet", [&](int64_t) { options.progress = false; }, "No progress lines");
+  spine::tools::AddOverwriteFlag(app, &options.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-batch", [&]() {
     options.steps = spine::ParseStepList(steps);

@@ -30,13 +30,17 @@ int main(int argc, char** argv) {
   app.add_option("--stiffness", stiffness_path, "Stiffness table CSV (default: Table 1, 2004)");
   bool snapshot = false;
   app.add_flag("--snapshot", snapshot, "Also write PNG pictures into the output folder (headless)");
+  spine::OutputPolicy policy;
+  policy.tool = "spine-bend";
+  spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-bend", [&]() {
     const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir, stiffness_path);
     const spine::Side side = side_name == "left" ? spine::Side::kLeft : spine::Side::kRight;
     std::optional<double> target;
     if (amplitude_deg) target = spine::units::DegToRad(*amplitude_deg);
-    const spine::BendingReport report = spine::RunBendStep(inputs, side, target, out_dir, snapshot);
+    const spine::BendingReport report =
+        spine::RunBendStep(inputs, side, target, out_dir, policy, snapshot);
     std::cerr << "spine-bend: " << inputs.patient.id << " " << side_name << ": "
               << report.summary.message << "\n";
     return report.summary.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;

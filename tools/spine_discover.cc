@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
                  "Held-out protocol: folds (across observables) or side-swap")
       ->check(CLI::IsMember({"folds", "side-swap"}));
   app.add_flag("--snapshot", snapshot, "Also write residuals.png");
+  spine::OutputPolicy policy;
+  policy.tool = "spine-discover";
+  spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-discover", [&]() {
     const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir);
@@ -31,7 +34,7 @@ int main(int argc, char** argv) {
     options.protocol = protocol == "side-swap" ? spine::HoldOutProtocol::kSideSwap
                                                : spine::HoldOutProtocol::kObservableFolds;
     const spine::DiscoveryResult result =
-        spine::RunDiscoverStep(inputs, options, out_dir, snapshot);
+        spine::RunDiscoverStep(inputs, options, out_dir, policy, snapshot);
     std::cerr << "spine-discover: " << inputs.patient.id << ": " << result.message << "\n";
     return result.status == spine::DiscoveryStatus::kCompleted ? spine::tools::kExitOk
                                                                : spine::tools::kExitFailure;

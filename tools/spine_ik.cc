@@ -34,9 +34,13 @@ int main(int argc, char** argv) {
   app.add_option("--exclude", options.excluded_markers,
                  "Avatar marker never used (repeatable), e.g. T4_LL T4_RR");
   app.add_flag("--snapshot", options.snapshot, "Also write marker_rms.png (marker RMS per frame)");
+  spine::OutputPolicy policy;
+  policy.tool = "spine-ik";
+  spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-ik", [&]() {
-    const spine::IkStepResult step = spine::RunIkStep(avatar_path, trc_path, options, out_dir);
+    const spine::IkStepResult step =
+        spine::RunIkStep(avatar_path, trc_path, options, out_dir, policy);
     const spine::IkTrialResult& r = step.run.result;
     if (!r.trial_markers_unused.empty()) {
       std::cerr << "spine-ik: warning: trial markers not on the avatar, ignored: "

@@ -31,14 +31,17 @@ int main(int argc, char** argv) {
   app.add_option("--stiffness", stiffness_path, "Stiffness table CSV (default: Table 1, 2004)");
   bool snapshot = false;
   app.add_flag("--snapshot", snapshot, "Also write PNG pictures into the output folder (headless)");
+  spine::OutputPolicy policy;
+  policy.tool = "spine-personalize";
+  spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-personalize", [&]() {
     const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir, stiffness_path);
     spine::PersonalisationOptions options;
     options.protocol = protocol == "joint" ? spine::PersonalisationProtocol::kJoint
                                            : spine::PersonalisationProtocol::kSequential;
-    const spine::PersonalisationResult result =
-        spine::RunPersonalizeStep(inputs, options, sensitivity_runs, seed, out_dir, snapshot);
+    const spine::PersonalisationResult result = spine::RunPersonalizeStep(
+        inputs, options, sensitivity_runs, seed, out_dir, policy, snapshot);
     std::cerr << "spine-personalize: " << inputs.patient.id << ": " << result.message << "\n";
     return result.IsSolutionUsable() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   int count = 10;
   double spacing_mm = 2.0;
   std::vector<std::string> effects;
+  bool overwrite = false;
   CLI::App* patient = app.add_subcommand("patient", "One phantom patient");
   patient->add_option("--seed", options.seed, "Random seed (same seed, same bytes)");
   patient->add_option("--effect", effects, "Hidden effect(s) in the truth")
@@ -44,23 +45,31 @@ int main(int argc, char** argv) {
   CLI::App* example =
       app.add_subcommand("example", "The deterministic Table 2 means patient (no truth)");
   example->add_option("--out", out_dir, "Patient folder to write")->required();
+  for (CLI::App* command : {patient, cohort, templates, example})
+    spine::tools::AddOverwriteFlag(*command, &overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-phantom", [&]() {
+    // Each command's output is its own: "spine-phantom patient", ...
+    const CLI::App* command = app.get_subcommands().front();
+    spine::OutputPolicy policy;
+    policy.tool = "spine-phantom " + command->get_name();
+    policy.overwrite = overwrite;
     if (templates->parsed()) {
-      spine::RunTemplateMeshStep(spine::units::MmToM(spacing_mm), out_dir);
+      spine::RunTemplateMeshStep(spine::units::MmToM(spacing_mm), out_dir, policy);
       return spine::tools::kExitOk;
     }
     if (example->parsed()) {
-      spine::RunExamplePatientStep(out_dir);
+      spine::RunExamplePatientStep(out_dir, policy);
       return spine::tools::kExitOk;
     }
     for (const std::string& name : effects)
       options.effects.push_back(*spine::ParseHiddenEffect(name));
     if (patient->parsed()) {
-      spine::RunPhantomPatientStep(options, id, out_dir);
+      spine::RunPhantomPatientStep(options, id, out_dir, policy);
       return spine::tools::kExitOk;
     }
-    const spine::PhantomCohortResult r = spine::RunPhantomCohortStep(options, count, out_dir);
+    const spine::PhantomCohortResult r =
+        spine::RunPhantomCohortStep(options, count, out_dir, policy);
     for (const std::string& line : r.skipped) std::cerr << "spine-phantom: " << line << "\n";
     std::cerr << "spine-phantom: " << r.written << " patients written, " << r.skipped.size()
               << " failed\n";

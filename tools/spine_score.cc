@@ -39,12 +39,15 @@ int main(int argc, char** argv) {
   app.add_flag("--no-shape", no_shape, "Skip the template meshes' point-to-surface distances");
   app.add_flag("--snapshot", options.snapshot,
                "Also write positions.png (predicted vs reference, coronal and sagittal)");
+  spine::OutputPolicy policy;
+  policy.tool = "spine-score";
+  spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-score", [&]() {
     options.mesh_spacing_m = units::MmToM(mesh_spacing_mm);
     options.point_to_surface = !no_shape;
     const spine::ScoreStepResult step =
-        spine::RunScoreStep(prediction_path, reference_path, options, out_dir);
+        spine::RunScoreStep(prediction_path, reference_path, options, out_dir, policy);
     if (step.score.status != spine::ScoreStatus::kOk) {
       std::cerr << "spine-score: failed: " << step.score.message << "\n";
       return spine::tools::kExitFailure;

@@ -15,6 +15,12 @@ std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
   return std::nullopt;
 }
 
+CLI::Option* AddOverwriteFlag(CLI::App& app, bool* overwrite) {
+  return app.add_flag("--overwrite", *overwrite,
+                      "Replace an existing output that this tool did not write (a non-empty "
+                      "folder, an existing file); never an input of the run, never a device");
+}
+
 int RunTool(const std::string& tool, const std::function<int()>& body) {
   try {
     return body();

@@ -17,6 +17,10 @@ inline constexpr int kExitBadInput = 2;  ///< bad flags or bad input data
 /// CLI11's message printed), nullopt when it should go on.
 std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv);
 
+/// Adds --overwrite to `app` (or a subcommand): replace an output that is not
+/// the tool's own; never an input (docs/outputs.md).
+CLI::Option* AddOverwriteFlag(CLI::App& app, bool* overwrite);
+
 /// Runs `body`, mapping InputError and CLI errors to exit 2 with the message
 /// on stderr prefixed by `tool`, other exceptions to exit 1.
 int RunTool(const std::string& tool, const std::function<int()>& body);

@@ -1,12 +1,16 @@
 # libspine/core: errors, rotations, units and pi, seeded random numbers, the
-# CSV reader, where share/ is, atomic files and all-or-nothing output folders,
-# the program version. Depends on nothing else in libspine.
+# CSV reader, where share/ is, atomic files, all-or-nothing output folders and
+# what they may replace, staging names, lock files, the program version.
+# Depends on nothing else in libspine.
 target_sources(libspine PRIVATE
   error.cc
   rotation.cc
   csv.cc
   share_directory.cc
   atomic_file.cc
+  staging.cc
+  output_policy.cc
   output_dir.cc
+  file_lock.cc
   version.cc
 )

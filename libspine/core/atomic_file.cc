@@ -1,22 +1,27 @@
 #include "core/atomic_file.h"
 
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "core/error.h"
+#include "core/staging.h"
 
 namespace spine {
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
+  fs::path target(path);
   if (target.filename().empty()) throw InputError(path, "", "not a file name");
-  const fs::path temp = target.parent_path() / ("." + target.filename().string() + ".partial-" +
-                                                std::to_string(static_cast<long>(::getpid())));
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(target, ec))) target = fs::weakly_canonical(target, ec);
+  const fs::file_status status = fs::status(target, ec);
+  if (fs::exists(status) && !fs::is_regular_file(status))
+    throw InputError(path, "", "exists and is not a regular file: not replaced");
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  CleanDeadStaging(folder.string(), target.filename().string());
+  const fs::path temp = folder / PartialStagingName(target.filename().string());
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out)
@@ -29,7 +34,6 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
       throw InputError(path, "", "cannot write file");
     }
   }
-  std::error_code ec;
   fs::rename(temp, target, ec);
   if (ec) {
     std::error_code ignored;

@@ -83,8 +83,9 @@ std::string PhantomTruthToJson(const PhantomTruth& t, const std::string& program
 
 void WritePhantom(const Phantom& phantom, const std::string& patient_dir,
                   const std::string& program_version,
-                  const std::function<void(const std::string& staging_dir)>& extra) {
-  OutputDirectory out(patient_dir);
+                  const std::function<void(const std::string& staging_dir)>& extra,
+                  const OutputPolicy& policy) {
+  OutputDirectory out(patient_dir, policy);
   out.WriteFile("patient.json", PatientToJson(phantom.patient));
   std::filesystem::create_directory(out.PathOf("truth"));
   out.WriteFile("truth/truth.json", PhantomTruthToJson(phantom.truth, program_version));

@@ -4,6 +4,7 @@
 #include <functional>
 #include <string>
 
+#include "core/output_policy.h"
 #include "phantom/phantom_patient.h"
 
 namespace spine {
@@ -14,9 +15,11 @@ std::string PhantomTruthToJson(const PhantomTruth& truth, const std::string& pro
 /// Writes PATIENT_DIR/patient.json and PATIENT_DIR/truth/{truth.json,
 /// exact_patient.json} whole or not at all. `extra`, if set, is called with
 /// the staging folder before it is renamed into place, to add more files
-/// (the scan and the marker trials) under the same guarantee.
+/// (the scan and the marker trials) under the same guarantee. `policy` says
+/// what PATIENT_DIR may replace (default: only a missing or empty folder).
 void WritePhantom(const Phantom& phantom, const std::string& patient_dir,
                   const std::string& program_version,
-                  const std::function<void(const std::string& staging_dir)>& extra = nullptr);
+                  const std::function<void(const std::string& staging_dir)>& extra = nullptr,
+                  const OutputPolicy& policy = OutputPolicy());
 
 }  // namespace spine

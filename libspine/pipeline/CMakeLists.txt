@@ -4,6 +4,7 @@ target_sources(libspine PRIVATE
   avatar_step.cc
   score_step.cc
   phantom_step.cc
+  render_step.cc
   manifest.cc
   content_hash.cc
   batch_runner.cc

@@ -30,13 +30,15 @@ constexpr double kMeshFileUnit_m = 1e-3;
 }  // namespace
 
 AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepOptions& options,
-                               const std::string& out_dir) {
+                               const std::string& out_dir, const OutputPolicy& policy) {
   namespace fs = std::filesystem;
   fs::path dir(patient_dir);
   if (fs::is_regular_file(dir)) dir = dir.parent_path();
-  const Patient patient = ReadPatient(dir.string());
   const std::string stiffness_path =
       options.stiffness_path.empty() ? DefaultAvatarStiffnessPath() : options.stiffness_path;
+  const std::string morphometry_path = DefaultMorphometryPath();
+  OutputDirectory out(out_dir, policy.WithInputs({dir.string(), stiffness_path, morphometry_path}));
+  const Patient patient = ReadPatient(dir.string());
   const AvatarStiffnessTable stiffness = LoadAvatarStiffnessTable(stiffness_path);
   const std::string scan_path = (dir / "scan" / "back_surface_S.ply").string();
   const TriangleMesh skin_S = ReadMesh(scan_path, kScanLengthUnit_m);
@@ -62,7 +64,6 @@ AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepO
   avatar.ik_options = MarkerIkOptions();
   avatar.ik_options.lambda_m2_per_J = options.lambda_m2_per_J;
 
-  OutputDirectory out(out_dir);
   out.WriteFile("avatar.json", AvatarFileToJson(avatar, Version()));
   out.WriteFile("result.json", AvatarBuildToJson(result, patient.id, Version()));
   out.WriteFile("markers.csv", AvatarMarkerErrorsToCsv(result));
@@ -71,7 +72,7 @@ AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepO
   TemplateMeshOptions mesh_options;
   mesh_options.grid_spacing_m = options.mesh_spacing_m;
   const ShapeFitResult shapes =
-      FitVertebraTemplates(patient, LoadMorphometryTable(DefaultMorphometryPath()), mesh_options);
+      FitVertebraTemplates(patient, LoadMorphometryTable(morphometry_path), mesh_options);
   fs::create_directory(out.PathOf("meshes"));
   std::ostringstream shape_csv;
   shape_csv << "vertebra,scale,landmark_rms_mm\n";
@@ -95,8 +96,11 @@ AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepO
 }
 
 IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_path,
-                       const IkStepOptions& options, const std::string& out_dir) {
+                       const IkStepOptions& options, const std::string& out_dir,
+                       const OutputPolicy& policy) {
   const AvatarFile avatar = ReadAvatarFile(avatar_path);
+  OutputDirectory out(out_dir, policy.WithInputs({avatar_path, trc_path, avatar.patient_path,
+                                                  avatar.stiffness_path}));
   const AvatarModel model = MakeAvatarModel(avatar);
   const MarkerTrial trial = ReadTrc(trc_path);
 
@@ -117,7 +121,6 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   } catch (const std::invalid_argument& e) {
     throw InputError(trc_path, "markers", e.what());
   }
-  OutputDirectory out(out_dir);
   out.WriteFile("poses.csv", IkPosesToCsv(model, trial, step.run));
   out.WriteFile("poses.sto", IkPosesToSto(model, trial, step.run));
   out.WriteFile("marker_errors.csv", IkMarkerErrorsToCsv(model, trial, step.run));

@@ -2,12 +2,14 @@
 // The marker chain's pipeline steps: building a patient's avatar from the
 // X-ray reconstruction, the back-surface scan and its radio-opaque markers,
 // and driving it with a marker trial (regularised marker IK). Each reads its
-// inputs, runs one capability and writes its output folder whole or not at
-// all; spine-avatar, spine-ik and spine-batch call these.
+// inputs, checks its output folder against the policy (its inputs' paths
+// added), runs one capability and writes the folder whole or not at all;
+// spine-avatar, spine-ik and spine-batch call these.
 
 #include <string>
 #include <vector>
 
+#include "core/output_policy.h"
 #include "ik/avatar_builder.h"
 #include "ik/ik_trial.h"
 #include "ik/marker_ik.h"
@@ -37,9 +39,10 @@ struct AvatarStepResult {
 /// scan/markers.json), builds the avatar and, if the build succeeded, writes
 /// OUT/avatar.json, result.json, markers.csv, skin_G.ply, meshes/ (T1..L5
 /// in G, mm, and shape_fit.csv), and marker_errors.png with `snapshot`.
-/// @throws InputError naming the file, field and value of bad input.
+/// @throws InputError naming the file, field and value of bad input, or
+/// why `out_dir` may not be written under `policy`.
 AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepOptions& options,
-                               const std::string& out_dir);
+                               const std::string& out_dir, const OutputPolicy& policy);
 
 struct IkStepOptions {
   std::vector<std::string> excluded_markers;  ///< avatar markers never used
@@ -55,8 +58,11 @@ struct IkStepResult {
 /// solves every frame and writes OUT/poses.csv, poses.sto,
 /// marker_errors.csv, result.json (and marker_rms.png with `snapshot`).
 /// @throws InputError for a bad avatar or trial file, an excluded name that
-/// is not an avatar marker, or too few matching markers.
+/// is not an avatar marker, too few matching markers, or an `out_dir` that
+/// may not be written under `policy` (the avatar's patient folder and
+/// stiffness table are inputs too).
 IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_path,
-                       const IkStepOptions& options, const std::string& out_dir);
+                       const IkStepOptions& options, const std::string& out_dir,
+                       const OutputPolicy& policy);
 
 }  // namespace spine

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -19,7 +21,9 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/file_lock.h"
 #include "core/output_dir.h"
+#include "core/staging.h"
 #include "core/version.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
@@ -34,9 +38,39 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kStatusFile = "status.json";
+/// The tool named in the output folder's marker (the merge is part of it).
+constexpr const char* kBatchTool = "spine-batch";
+/// Exit code of a patient's process that found the patient already done by
+/// another run (with the same content hash) once it held the patient's lock.
+constexpr int kExitSkipped = 3;
+
+std::string PatientsDir(const BatchOptions& o) {
+  return (fs::path(o.out_dir) / "patients").string();
+}
 
 std::string PatientOutputDir(const BatchOptions& o, const std::string& id) {
-  return (fs::path(o.out_dir) / "patients" / id).string();
+  return (fs::path(PatientsDir(o)) / id).string();
+}
+
+// Held by the process working on the patient (patient ids never start with
+// '.', so this never names a patient folder).
+std::string PatientLockPath(const BatchOptions& o, const std::string& id) {
+  return (fs::path(PatientsDir(o)) / ("." + id + ".lock")).string();
+}
+
+std::string ShardLockPath(const BatchOptions& o) {
+  return (fs::path(o.out_dir) /
+          (std::string(kBookkeepingPrefix) + "shard-" + std::to_string(o.shard_index + 1) + "-of-" +
+           std::to_string(o.shard_count) + ".lock"))
+      .string();
+}
+
+// What a patient's steps read.
+std::vector<std::string> PatientInputs(const ManifestEntry& e, const std::string& stiffness,
+                                       const std::string& morphometry) {
+  std::vector<std::string> inputs = {e.patient_dir, stiffness, morphometry};
+  inputs.insert(inputs.end(), e.trials.begin(), e.trials.end());
+  return inputs;
 }
 
 std::string JoinSteps(const std::vector<std::string>& steps) {
@@ -84,7 +118,8 @@ std::optional<PatientOutcome> ReadStatus(const std::string& dir) {
 }
 
 // Runs every step of one patient into its output folder (in a child
-// process). Returns the outcome; never throws.
+// process), holding the patient's lock. Returns the outcome ("skipped" when
+// another run finished the patient meanwhile); never throws.
 PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o,
                               const std::string& hash, const std::string& stiffness_path,
                               const std::string& morphometry_path) {
@@ -96,31 +131,49 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o,
   log << "patient " << e.patient_id << ": steps " << JoinSteps(o.steps) << ", libspine "
       << Version() << "\n";
   try {
-    OutputDirectory out(PatientOutputDir(o, e.patient_id));
+    const FileLock lock = FileLock::Acquire(PatientLockPath(o, e.patient_id));
+    const auto previous = ReadStatus(PatientOutputDir(o, e.patient_id));
+    if (previous && previous->status == "done" && previous->hash == hash) {
+      outcome = *previous;
+      outcome.status = "skipped";
+      return outcome;
+    }
+    // The patient folder lies in the batch's own output folder (checked at
+    // the start): a previous one is replaced. The step folders are nested
+    // in its staging, which is never re-created if it vanishes.
+    OutputPolicy policy;
+    policy.tool = kBatchTool;
+    policy.overwrite = true;
+    policy.inputs = PatientInputs(e, stiffness_path, morphometry_path);
+    policy.marker = false;
+    policy.create_parents = false;
+    OutputDirectory out(PatientOutputDir(o, e.patient_id), policy);
+    const OutputPolicy step_policy = policy.Nested();
     std::string step = "read";
     // The "render" step asks every other step for its pictures.
     const bool render = std::find(o.steps.begin(), o.steps.end(), "render") != o.steps.end();
     try {
-      StepInputs inputs = LoadStepInputs(e.patient_dir, stiffness_path);
-      inputs.morphometry = LoadMorphometryTable(morphometry_path);
+      const StepInputs inputs = LoadStepInputs(e.patient_dir, stiffness_path, morphometry_path);
       for (const std::string& s : o.steps) {
         step = s;
         if (s == "bend") {
           for (Side side : {Side::kLeft, Side::kRight}) {
             if (!inputs.patient.bending(side)) continue;
-            const BendingReport r = RunBendStep(inputs, side, std::nullopt,
-                                                out.PathOf("bend-" + SideName(side)), render);
+            const BendingReport r =
+                RunBendStep(inputs, side, std::nullopt, out.PathOf("bend-" + SideName(side)),
+                            step_policy, render);
             log << "bend " << SideName(side) << ": " << r.summary.message << "\n";
             if (!r.summary.IsSolutionUsable())
               throw std::runtime_error("bending did not converge: " + r.summary.message);
           }
         } else if (s == "personalize") {
           const PersonalisationResult r =
-              RunPersonalizeStep(inputs, {}, 0, 0, out.PathOf("personalize"), render);
+              RunPersonalizeStep(inputs, {}, 0, 0, out.PathOf("personalize"), step_policy, render);
           log << "personalize: " << r.message << "\n";
           if (r.status == PersonalisationStatus::kNoData) throw std::runtime_error(r.message);
         } else if (s == "discover") {
-          const DiscoveryResult r = RunDiscoverStep(inputs, {}, out.PathOf("discover"), render);
+          const DiscoveryResult r =
+              RunDiscoverStep(inputs, {}, out.PathOf("discover"), step_policy, render);
           log << "discover: " << r.message << "\n";
           if (r.status != DiscoveryStatus::kCompleted) throw std::runtime_error(r.message);
         } else if (s == "render") {
@@ -154,17 +207,34 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o,
   return outcome;
 }
 
-// Staging folders of runs that were killed: invisible, but not kept.
-void RemoveStaleStaging(const std::string& dir) {
+// The batch's hold on its output folder: the shard's lock, held for the
+// whole run, then the marker. A refused run writes nothing: the folder and
+// the lock file exist already.
+std::unique_ptr<FileLock> OpenBatchFolder(const BatchOptions& o, const OutputPolicy& policy) {
   std::error_code ec;
-  if (!fs::exists(dir)) return;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.size() > 1 && name[0] == '.' &&
-        (name.find(".partial-") != std::string::npos || name.find(".old-") != std::string::npos)) {
-      fs::remove_all(entry.path(), ec);
-    }
+  fs::create_directories(o.out_dir, ec);
+  if (ec) throw InputError(o.out_dir, policy.flag, "cannot create the folder: " + ec.message());
+  std::string holder;
+  std::unique_ptr<FileLock> lock = FileLock::TryAcquire(ShardLockPath(o), &holder);
+  if (!lock) {
+    throw InputError(ShardLockPath(o), policy.flag,
+                     "another spine-batch run of shard " + std::to_string(o.shard_index + 1) + "/" +
+                         std::to_string(o.shard_count) + " on " + o.out_dir + " holds this lock (" +
+                         holder +
+                         "); it writes the same patients and summary: wait for it to finish, "
+                         "or give another --out");
   }
+  std::optional<OutputMarker> marker;
+  try {
+    marker = ReadOutputMarker(o.out_dir);
+  } catch (const InputError&) {
+    // Accepted by CheckOutputFolder only with --overwrite: replaced below.
+  }
+  if (!marker || marker->tool != kBatchTool) {
+    WriteFileAtomically((fs::path(o.out_dir) / kOutputMarkerFile).string(),
+                        OutputMarkerToJson(MakeOutputMarker(kBatchTool)));
+  }
+  return lock;
 }
 
 }  // namespace
@@ -211,12 +281,31 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
       o.stiffness_path.empty() ? DefaultStiffnessTablePath() : o.stiffness_path;
   const std::string morphometry =
       o.morphometry_path.empty() ? DefaultMorphometryPath() : o.morphometry_path;
+  // The output folder never touches what any patient of the manifest reads.
+  OutputPolicy policy;
+  policy.tool = kBatchTool;
+  policy.overwrite = o.overwrite;
+  policy.whole_folder = false;
+  policy.inputs = {manifest.path, stiffness, morphometry};
+  for (const ManifestEntry& e : manifest.entries) {
+    policy.inputs.push_back(e.patient_dir);
+    policy.inputs.insert(policy.inputs.end(), e.trials.begin(), e.trials.end());
+  }
+  CheckOutputFolder(o.out_dir, policy);
+  const std::string stem = (fs::path(o.out_dir) / SummaryFileStem(o)).string();
+  const std::unique_ptr<FileLock> shard_lock = OpenBatchFolder(o, policy);
+  // Summaries in the batch's own folder are its own earlier output.
+  for (const char* extension : {".csv", ".json"}) CheckOutputFile(stem + extension, policy, true);
   const std::vector<ManifestEntry> entries = ShardEntries(manifest, o.shard_index, o.shard_count);
-  const std::string patients_dir = (fs::path(o.out_dir) / "patients").string();
-  fs::create_directories(patients_dir);
-  RemoveStaleStaging(patients_dir);
+  const std::string patients_dir = PatientsDir(o);
+  std::error_code ec;
+  fs::create_directories(patients_dir, ec);
+  if (ec) throw InputError(patients_dir, "", "cannot create the folder: " + ec.message());
+  CleanDeadStaging(patients_dir);
 
   BatchSummary summary;
+  summary.shard_index = o.shard_index;
+  summary.shard_count = o.shard_count;
   summary.patients.resize(entries.size());
   std::vector<size_t> todo;
   std::vector<std::string> hashes(entries.size());
@@ -254,6 +343,7 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
     const auto recorded = ReadStatus(PatientOutputDir(o, entries[i].patient_id));
     if (WIFEXITED(status) && recorded && recorded->hash == hashes[i]) {
       outcome = *recorded;
+      if (WEXITSTATUS(status) == kExitSkipped) outcome.status = "skipped";
     } else {
       outcome.patient_id = entries[i].patient_id;
       outcome.hash = hashes[i];
@@ -265,7 +355,7 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
     }
     summary.patients[i] = outcome;
     ++finished;
-    failed += outcome.status != "done";
+    failed += outcome.status == "failed";
     report();
   };
   std::fflush(stdout);
@@ -277,15 +367,14 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
     if (pid == 0) {
       const PatientOutcome r = ProcessPatient(entries[i], o, hashes[i], stiffness, morphometry);
       std::fflush(nullptr);
-      ::_exit(r.status == "done" ? 0 : 1);
+      ::_exit(r.status == "done" ? 0 : r.status == "skipped" ? kExitSkipped : 1);
     }
     running[pid] = i;
   }
   while (!running.empty()) reap();
 
-  const std::string stem = (fs::path(o.out_dir) / SummaryFileStem(o)).string();
-  WriteFileAtomically(stem + ".csv", BatchSummaryToCsv(summary));
-  WriteFileAtomically(stem + ".json", BatchSummaryToJson(summary));
+  WriteFileAtomically(CheckOutputFile(stem + ".csv", policy, true), BatchSummaryToCsv(summary));
+  WriteFileAtomically(CheckOutputFile(stem + ".json", policy, true), BatchSummaryToJson(summary));
   return summary;
 }
 
@@ -314,13 +403,18 @@ std::string BatchSummaryToJson(const BatchSummary& s) {
                         {"error", p.error},
                         {"hash", p.hash}});
   }
-  const json doc = {
+  json doc = {
       {"format", "libspine-batch-summary"},
       {"format_version", 1},
       {"program_version", Version()},
       {"counts",
        {{"done", s.Count("done")}, {"skipped", s.Count("skipped")}, {"failed", s.Count("failed")}}},
       {"patients", patients}};
+  if (s.missing_shards.empty()) {
+    doc["shard"] = {{"index", s.shard_index + 1}, {"count", s.shard_count}};
+  } else {
+    doc["missing_shards"] = s.missing_shards;
+  }
   return doc.dump(2) + "\n";
 }
 
@@ -336,6 +430,23 @@ BatchSummary ReadBatchSummaryJson(const std::string& path) {
       s.patients.push_back({p.at("patient_id"), p.at("status"), p.at("failed_step"), p.at("error"),
                             p.at("hash"), 0.0});
     }
+    static const std::regex kShardFileName(R"(summary-shard-([0-9]{1,9})-of-([0-9]{1,9})\.json)");
+    std::smatch m;
+    const std::string file_name = fs::path(path).filename().string();
+    if (doc.contains("shard")) {
+      s.shard_index = doc.at("shard").at("index").get<int>() - 1;
+      s.shard_count = doc.at("shard").at("count").get<int>();
+    } else if (std::regex_match(file_name, m, kShardFileName)) {
+      s.shard_index = std::stoi(m[1].str()) - 1;
+      s.shard_count = std::stoi(m[2].str());
+    }
+    if (s.shard_count < 1 || s.shard_index < 0 || s.shard_index >= s.shard_count) {
+      throw InputError(path, "shard",
+                       "not a shard i of n with 1 <= i <= n: " + std::to_string(s.shard_index + 1) +
+                           " of " + std::to_string(s.shard_count));
+    }
+    if (doc.contains("missing_shards"))
+      s.missing_shards = doc.at("missing_shards").get<std::vector<int>>();
   } catch (const json::exception& e) {
     throw InputError(path, "", std::string("not a valid batch summary: ") + e.what());
   }
@@ -360,14 +471,104 @@ BatchSummary MergeBatchSummaries(const std::vector<BatchSummary>& shards) {
   return merged;
 }
 
+namespace {
+
+/// Shard numbers quoted in a message before "...".
+constexpr size_t kShardsInMessage = 10;
+
+std::string ShardList(const std::vector<int>& shards) {
+  std::string s;
+  for (size_t i = 0; i < shards.size() && i < kShardsInMessage; ++i)
+    s += (i ? ", " : "") + std::to_string(shards[i]);
+  return shards.size() > kShardsInMessage ? s + ", ..." : s;
+}
+
+// The shards missing from `shards` (1-based). @throws InputError for
+// summaries of different splits, a shard given twice, an incomplete merge
+// among them, or (without allow_incomplete) a missing shard.
+std::vector<int> CheckShardSet(const std::vector<std::string>& paths,
+                               const std::vector<BatchSummary>& shards, bool allow_incomplete) {
+  if (shards.empty()) throw InputError("", "summaries", "none given");
+  const int n = shards[0].shard_count;
+  std::map<int, std::string> given;
+  for (size_t k = 0; k < shards.size(); ++k) {
+    const BatchSummary& s = shards[k];
+    const std::string which =
+        "shard " + std::to_string(s.shard_index + 1) + " of " + std::to_string(s.shard_count);
+    if (s.shard_count != n) {
+      throw InputError(paths[k], "shard",
+                       "is " + which + " but " + paths[0] + " is shard " +
+                           std::to_string(shards[0].shard_index + 1) + " of " + std::to_string(n) +
+                           ": every summary must come from the same --shard i/n split");
+    }
+    if (!s.missing_shards.empty() && !allow_incomplete) {
+      throw InputError(paths[k], "missing_shards",
+                       "is a merge without shards " + ShardList(s.missing_shards) +
+                           ": give --allow-incomplete to merge it");
+    }
+    const auto [it, inserted] = given.emplace(s.shard_index + 1, paths[k]);
+    if (!inserted) throw InputError(paths[k], "shard", which + " is also given as " + it->second);
+  }
+  std::vector<int> missing;
+  for (int i = 1; i <= n; ++i) {
+    if (!given.count(i)) missing.push_back(i);
+  }
+  if (!missing.empty() && !allow_incomplete) {
+    throw InputError(
+        "summary-shard-" + std::to_string(missing[0]) + "-of-" + std::to_string(n) + ".json",
+        "shards",
+        "not given: a merge needs every shard 1.." + std::to_string(n) + " of " +
+            std::to_string(n) + " (missing: " + ShardList(missing) +
+            "); give --allow-incomplete to merge only the shards given");
+  }
+  return missing;
+}
+
+}  // namespace
+
 BatchSummary RunBatchMerge(const std::vector<std::string>& summary_paths,
-                           const std::string& out_dir) {
+                           const std::string& out_dir, const BatchMergeOptions& options) {
+  OutputPolicy policy;
+  policy.tool = kBatchTool;
+  policy.overwrite = options.overwrite;
+  policy.whole_folder = false;
+  policy.inputs = summary_paths;
+  // Two files into OUT: a missing OUT is created (and marked as
+  // spine-batch's); an existing one must be a folder. Summary files in a
+  // spine-batch folder are its own earlier output.
+  std::error_code ec;
+  const bool existed = fs::is_directory(out_dir, ec);
+  bool own = false;
+  if (!existed) {
+    CheckOutputFolder(out_dir, policy);
+  } else {
+    try {
+      const auto marker = ReadOutputMarker(out_dir);
+      own = marker && marker->tool == kBatchTool;
+    } catch (const InputError&) {
+      own = false;
+    }
+  }
+  const fs::path csv = fs::path(out_dir) / "summary.csv",
+                 json_path = fs::path(out_dir) / "summary.json";
+  if (existed) {
+    CheckOutputFile(csv.string(), policy, own);
+    CheckOutputFile(json_path.string(), policy, own);
+  }
   std::vector<BatchSummary> shards;
   for (const auto& path : summary_paths) shards.push_back(ReadBatchSummaryJson(path));
-  const BatchSummary merged = MergeBatchSummaries(shards);
-  fs::create_directories(out_dir);
-  WriteFileAtomically(out_dir + "/summary.csv", BatchSummaryToCsv(merged));
-  WriteFileAtomically(out_dir + "/summary.json", BatchSummaryToJson(merged));
+  const std::vector<int> missing = CheckShardSet(summary_paths, shards, options.allow_incomplete);
+  BatchSummary merged = MergeBatchSummaries(shards);
+  merged.missing_shards = missing;
+  if (!existed) {
+    fs::create_directories(out_dir, ec);
+    if (ec) throw InputError(out_dir, policy.flag, "cannot create the folder: " + ec.message());
+    WriteFileAtomically((fs::path(out_dir) / kOutputMarkerFile).string(),
+                        OutputMarkerToJson(MakeOutputMarker(kBatchTool)));
+    own = true;
+  }
+  WriteFileAtomically(CheckOutputFile(csv.string(), policy, own), BatchSummaryToCsv(merged));
+  WriteFileAtomically(CheckOutputFile(json_path.string(), policy, own), BatchSummaryToJson(merged));
   return merged;
 }
 
@@ -381,14 +582,17 @@ std::vector<std::string> ParseStepList(const std::string& text) {
 }
 
 void ParseShard(const std::string& text, BatchOptions* options) {
-  const auto slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(text);
-    options->shard_index = std::stoi(text.substr(0, slash)) - 1;
-    options->shard_count = std::stoi(text.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw InputError("--shard", "", "expected i/n, got '" + text + "'");
+  // At most 9 digits each: no overflow of an int.
+  static const std::regex kShard("([1-9][0-9]{0,8})/([1-9][0-9]{0,8})");
+  std::smatch m;
+  const bool form = std::regex_match(text, m, kShard);
+  if (!form || std::stoi(m[1].str()) > std::stoi(m[2].str())) {
+    throw InputError(
+        "--shard", "",
+        "expected i/n with 1 <= i <= n in decimal digits (e.g. 2/8), got '" + text + "'");
   }
+  options->shard_index = std::stoi(m[1].str()) - 1;
+  options->shard_count = std::stoi(m[2].str());
 }
 
 }  // namespace spine

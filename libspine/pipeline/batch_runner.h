@@ -2,7 +2,9 @@
 // spine-batch: every patient of a manifest through the pipeline steps, each
 // in its own process (a crash or a bad file costs only that patient), up to
 // `jobs` at once, resumable by content hash, outputs whole or not at all.
-// See docs/batch.md.
+// Shards of one manifest may run at once on one output folder, from any
+// number of machines: staging names carry host and process id, a lock per
+// shard and per patient keeps runs from interleaving. See docs/batch.md.
 
 #include <string>
 
@@ -24,6 +26,8 @@ struct BatchOptions {
   std::string stiffness_path;    ///< empty: the default table
   std::string morphometry_path;  ///< empty: the default table
   bool progress = true;          ///< progress lines on stderr
+  /// Also write into an out_dir that is not spine-batch's (docs/outputs.md).
+  bool overwrite = false;
   bool IsValid(std::string* error) const;
 };
 
@@ -38,13 +42,21 @@ struct PatientOutcome {
 
 struct BatchSummary {
   std::vector<PatientOutcome> patients;
+  int shard_index = 0;  ///< 0-based: the summary covers shard shard_index + 1 of shard_count
+  int shard_count = 1;
+  /// A merge of an incomplete set of shards: the shards missing (1-based).
+  std::vector<int> missing_shards;
   int Count(const std::string& status) const;
   bool AllSucceeded() const { return Count("failed") == 0; }
 };
 
 /// Runs the shard of `manifest` selected by options. Writes
 /// OUT/patients/<id>/ per patient and the summary files (see
-/// SummaryFileStem). @throws std::invalid_argument for invalid options.
+/// SummaryFileStem). @throws std::invalid_argument for invalid options;
+/// InputError if OUT may not be written (docs/outputs.md: it holds
+/// anything but a spine-batch output without options.overwrite, or holds,
+/// equals or lies inside an input), or if another run of the same shard
+/// holds OUT's shard lock (naming the lock file and its holder).
 BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options);
 
 /// "summary" or "summary-shard-<i+1>-of-<n>".
@@ -52,24 +64,39 @@ std::string SummaryFileStem(const BatchOptions& options);
 
 std::string BatchSummaryToCsv(const BatchSummary& summary);
 std::string BatchSummaryToJson(const BatchSummary& summary);
-/// Parses BatchSummaryToJson output; throws InputError naming the file.
+/// Parses BatchSummaryToJson output; throws InputError naming the file. A
+/// summary without a "shard" field takes its shard from a file name
+/// summary-shard-I-of-N.json, else is shard 1 of 1.
 BatchSummary ReadBatchSummaryJson(const std::string& path);
 /// Joins shard summaries (sorted by patient id); throws InputError on a
 /// patient present in two shards.
 BatchSummary MergeBatchSummaries(const std::vector<BatchSummary>& shards);
 
-/// Reads the shard summaries at `summary_paths`, merges them and writes
-/// OUT/summary.csv and OUT/summary.json (each whole or not at all).
-/// @throws InputError for an unreadable or malformed summary.
+struct BatchMergeOptions {
+  /// Merge even when some shards of the split are missing (they are listed
+  /// in the merged summary's missing_shards).
+  bool allow_incomplete = false;
+  /// Replace existing summary files in a folder that is not spine-batch's.
+  bool overwrite = false;
+};
+
+/// Reads the shard summaries at `summary_paths`, checks that they are every
+/// shard 1..n of one n, each once (missing ones allowed with
+/// allow_incomplete), merges them and writes OUT/summary.csv and
+/// OUT/summary.json (each whole or not at all; OUT created if missing).
+/// @throws InputError for an unreadable or malformed summary, an
+/// incomplete or inconsistent set of shards, or an output that may not be
+/// written (docs/outputs.md).
 BatchSummary RunBatchMerge(const std::vector<std::string>& summary_paths,
-                           const std::string& out_dir);
+                           const std::string& out_dir, const BatchMergeOptions& options = {});
 
 /// The steps of a comma-separated list ("bend,personalize"), empty items
 /// dropped; the names are checked by BatchOptions::IsValid.
 std::vector<std::string> ParseStepList(const std::string& text);
 
-/// Sets options->shard_index and shard_count from "i/n" (1-based i).
-/// @throws InputError (field --shard) if `text` is not of that form.
+/// Sets options->shard_index and shard_count from "i/n": 1 <= i <= n,
+/// decimal digits only, nothing before, between or after.
+/// @throws InputError (--shard) naming the text otherwise.
 void ParseShard(const std::string& text, BatchOptions* options);
 
 }  // namespace spine

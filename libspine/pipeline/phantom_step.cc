@@ -36,23 +36,30 @@ std::function<void(const std::string&)> WithScan(const Phantom& phantom,
 StiffnessTable DefaultStiffness() { return LoadStiffnessTable(DefaultStiffnessTablePath()); }
 MorphometryTable DefaultMorphometry() { return LoadMorphometryTable(DefaultMorphometryPath()); }
 
+// The policy with the default tables this file reads as inputs.
+OutputPolicy WithTables(const OutputPolicy& policy) {
+  return policy.WithInputs({DefaultStiffnessTablePath(), DefaultMorphometryPath()});
+}
+
 }  // namespace
 
 void RunPhantomPatientStep(const PhantomOptions& options, const std::string& id,
-                           const std::string& patient_dir) {
+                           const std::string& patient_dir, const OutputPolicy& policy) {
+  CheckOutputFolder(patient_dir, WithTables(policy));  // before the phantom is computed
   const StiffnessTable stiffness = DefaultStiffness();
   const MorphometryTable morphometry = DefaultMorphometry();
   Phantom phantom = MakePhantom(options, stiffness, morphometry);
   if (!id.empty()) phantom.patient.id = phantom.truth.exact_patient.id = id;
-  WritePhantom(phantom, patient_dir, Version(), WithScan(phantom, morphometry));
+  WritePhantom(phantom, patient_dir, Version(), WithScan(phantom, morphometry), WithTables(policy));
 }
 
 PhantomCohortResult RunPhantomCohortStep(const PhantomOptions& options, int count,
-                                         const std::string& cohort_dir) {
+                                         const std::string& cohort_dir,
+                                         const OutputPolicy& policy) {
+  OutputDirectory out(cohort_dir, WithTables(policy));
   const StiffnessTable stiffness = DefaultStiffness();
   const MorphometryTable morphometry = DefaultMorphometry();
   PhantomOptions patient_options = options;
-  OutputDirectory out(cohort_dir);
   std::ostringstream manifest;
   manifest << "patient_id,patient_dir,seed\n";
   PhantomCohortResult result;
@@ -61,7 +68,7 @@ PhantomCohortResult RunPhantomCohortStep(const PhantomOptions& options, int coun
     try {
       const Phantom phantom = MakePhantom(patient_options, stiffness, morphometry);
       WritePhantom(phantom, out.PathOf(phantom.patient.id), Version(),
-                   WithScan(phantom, morphometry));
+                   WithScan(phantom, morphometry), WithTables(policy).Nested());
       manifest << phantom.patient.id << ',' << phantom.patient.id << ',' << patient_options.seed
                << '\n';
       ++result.written;
@@ -75,15 +82,15 @@ PhantomCohortResult RunPhantomCohortStep(const PhantomOptions& options, int coun
   return result;
 }
 
-void RunExamplePatientStep(const std::string& patient_dir) {
-  OutputDirectory out(patient_dir);
+void RunExamplePatientStep(const std::string& patient_dir, const OutputPolicy& policy) {
+  OutputDirectory out(patient_dir, WithTables(policy));
   out.WriteFile("patient.json", PatientToJson(MakeExamplePatient(DefaultMorphometry())));
   out.Commit();
 }
 
-void RunTemplateMeshStep(double spacing_m, const std::string& out_dir) {
+void RunTemplateMeshStep(double spacing_m, const std::string& out_dir, const OutputPolicy& policy) {
+  OutputDirectory out(out_dir, WithTables(policy));
   const MorphometryTable morphometry = DefaultMorphometry();
-  OutputDirectory out(out_dir);
   TemplateMeshOptions mesh_options;
   mesh_options.grid_spacing_m = spacing_m;
   for (Level v = 0; v < kNumVertebrae; ++v) {

@@ -11,12 +11,16 @@
 namespace spine {
 
 ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::string& reference_path,
-                             const ScoreStepOptions& options, const std::string& out_dir) {
+                             const ScoreStepOptions& options, const std::string& out_dir,
+                             const OutputPolicy& policy) {
+  const std::string morphometry_path =
+      options.morphometry_path.empty() ? DefaultMorphometryPath() : options.morphometry_path;
+  OutputDirectory out(out_dir,
+                      policy.WithInputs({prediction_path, reference_path, morphometry_path}));
   ScoreStepResult step;
   step.prediction = ReadScorePoses(prediction_path, options.side);
   step.reference = ReadScorePoses(reference_path, step.prediction.side);
-  const MorphometryTable morphometry = LoadMorphometryTable(
-      options.morphometry_path.empty() ? DefaultMorphometryPath() : options.morphometry_path);
+  const MorphometryTable morphometry = LoadMorphometryTable(morphometry_path);
   TemplateMeshOptions mesh_options;
   mesh_options.grid_spacing_m = options.mesh_spacing_m;
   std::array<TriangleMesh, kNumVertebrae> meshes_V;
@@ -27,7 +31,6 @@ ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::stri
   score_options.point_to_surface = options.point_to_surface;
   step.score = ScoreSpinePose(step.prediction.pose, step.reference.pose, meshes_V, score_options);
   if (step.score.status != ScoreStatus::kOk) return step;
-  OutputDirectory out(out_dir);
   out.WriteFile("score.json", ScoreToJson(step.score, step.prediction, step.reference, Version()));
   out.WriteFile("vertebrae.csv", ScoreToCsv(step.score));
   out.WriteFile("table.md", ScoreToMarkdown(step.score, step.prediction, step.reference));

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "core/output_policy.h"
 #include "io/score_report.h"
 #include "metrics/vertebra_errors.h"
 
@@ -29,8 +30,10 @@ struct ScoreStepResult {
 
 /// Reads both poses (see ReadScorePoses), scores them and writes
 /// OUT/score.json, vertebrae.csv, table.md (and positions.png with
-/// `snapshot`). @throws InputError naming the file, field and value.
+/// `snapshot`). @throws InputError naming the file, field and value, or
+/// why `out_dir` may not be written under `policy`.
 ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::string& reference_path,
-                             const ScoreStepOptions& options, const std::string& out_dir);
+                             const ScoreStepOptions& options, const std::string& out_dir,
+                             const OutputPolicy& policy);
 
 }  // namespace spine

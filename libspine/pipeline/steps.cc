@@ -13,22 +13,27 @@
 
 namespace spine {
 
-StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path) {
+StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path,
+                          const std::string& morphometry_path) {
   StepInputs inputs;
+  const std::string stiffness =
+      stiffness_path.empty() ? DefaultStiffnessTablePath() : stiffness_path;
+  const std::string morphometry =
+      morphometry_path.empty() ? DefaultMorphometryPath() : morphometry_path;
   inputs.patient = ReadPatient(patient_dir);
-  inputs.stiffness =
-      LoadStiffnessTable(stiffness_path.empty() ? DefaultStiffnessTablePath() : stiffness_path);
-  inputs.morphometry = LoadMorphometryTable(DefaultMorphometryPath());
+  inputs.stiffness = LoadStiffnessTable(stiffness);
+  inputs.morphometry = LoadMorphometryTable(morphometry);
+  inputs.paths = {patient_dir, stiffness, morphometry};
   return inputs;
 }
 
 BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double> amplitude_rad,
-                          const std::string& out_dir, bool snapshot) {
+                          const std::string& out_dir, const OutputPolicy& policy, bool snapshot) {
+  OutputDirectory out(out_dir, policy.WithInputs(in.paths));
   const double target = amplitude_rad ? *amplitude_rad : MeasuredAmplitude(in.patient, side);
   const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
   LateralBendingSimulator simulator(model);
   const BendingReport report = SimulateBending(model, simulator, in.patient, side, target);
-  OutputDirectory out(out_dir);
   out.WriteFile("result.json", BendingReportToJson(model, report, Version()));
   out.WriteFile("poses.csv", BendingPosesToCsv(model, report));
   if (snapshot) {
@@ -42,10 +47,11 @@ BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double>
 PersonalisationResult RunPersonalizeStep(const StepInputs& in,
                                          const PersonalisationOptions& options,
                                          int sensitivity_runs, uint64_t sensitivity_seed,
-                                         const std::string& out_dir, bool snapshot) {
+                                         const std::string& out_dir, const OutputPolicy& policy,
+                                         bool snapshot) {
+  OutputDirectory out(out_dir, policy.WithInputs(in.paths));
   const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
   const PersonalisationResult result = PersonaliseStiffness(model, in.patient, options);
-  OutputDirectory out(out_dir);
   out.WriteFile("result.json", PersonalisationResultToJson(model, result, Version()));
   out.WriteFile("segments.csv", PersonalisationSegmentsCsv(result));
   out.WriteFile("ferguson.csv", PersonalisationFergusonCsv(result));
@@ -67,14 +73,15 @@ PersonalisationResult RunPersonalizeStep(const StepInputs& in,
 }
 
 DiscoveryResult RunDiscoverStep(const StepInputs& in, const DiscoveryOptions& options,
-                                const std::string& out_dir, bool snapshot) {
+                                const std::string& out_dir, const OutputPolicy& policy,
+                                bool snapshot) {
+  OutputDirectory out(out_dir, policy.WithInputs(in.paths));
   const DiscoveryResult result = DiscoverMissingEffects(
       in.patient,
       [&](const Patient& p, const ModelOptions& mo) {
         return BuildSpineModel(p, in.stiffness, in.morphometry, mo);
       },
       options);
-  OutputDirectory out(out_dir);
   out.WriteFile("result.json", DiscoveryResultToJson(in.patient.id, result, Version()));
   out.WriteFile("residuals.csv", DiscoveryResidualsCsv(result));
   if (snapshot && result.status == DiscoveryStatus::kCompleted) {

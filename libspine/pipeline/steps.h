@@ -1,13 +1,17 @@
 #pragma once
 // The pipeline steps as library functions: each reads a patient, runs one
 // capability and writes its output folder whole or not at all. Tools and
-// spine-batch both call these.
+// spine-batch both call these. Each checks its output folder against the
+// policy (core/output_policy.h, the inputs' paths added) before it
+// computes anything.
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "anatomy/morphometry.h"
 #include "anatomy/patient.h"
+#include "core/output_policy.h"
 #include "discovery/discover.h"
 #include "model/stiffness_matrix.h"
 #include "personalisation/personalisation.h"
@@ -20,19 +24,26 @@ struct StepInputs {
   Patient patient;
   StiffnessTable stiffness;
   MorphometryTable morphometry;
+  /// The files and folders they were read from (an output never touches
+  /// them).
+  std::vector<std::string> paths;
 };
 
 /// Reads PATIENT_DIR/patient.json, the stiffness table at `stiffness_path`
-/// (empty: the default Table 1) and the default morphometry.
+/// (empty: the default Table 1) and the morphometry at `morphometry_path`
+/// (empty: the default).
 /// @throws InputError naming the file, field and value.
-StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path = "");
+StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path = "",
+                          const std::string& morphometry_path = "");
 
 /// Bends `side` to `amplitude_rad` (default: the measured amplitude) and
 /// writes OUT/result.json and OUT/poses.csv, and with `snapshot`
 /// OUT/coronal.png and OUT/sagittal.png. Returns the report.
-/// @throws InputError if the side has no measurement and no amplitude given.
+/// @throws InputError if the side has no measurement and no amplitude given,
+/// or if `out_dir` may not be written under `policy`.
 BendingReport RunBendStep(const StepInputs& inputs, Side side, std::optional<double> amplitude_rad,
-                          const std::string& out_dir, bool snapshot = false);
+                          const std::string& out_dir, const OutputPolicy& policy,
+                          bool snapshot = false);
 
 /// Personalises and writes OUT/result.json, segments.csv, ferguson.csv (and
 /// sensitivity.json when sensitivity_runs > 0; ferguson.png and moments.png
@@ -40,11 +51,13 @@ BendingReport RunBendStep(const StepInputs& inputs, Side side, std::optional<dou
 PersonalisationResult RunPersonalizeStep(const StepInputs& inputs,
                                          const PersonalisationOptions& options,
                                          int sensitivity_runs, uint64_t sensitivity_seed,
-                                         const std::string& out_dir, bool snapshot = false);
+                                         const std::string& out_dir, const OutputPolicy& policy,
+                                         bool snapshot = false);
 
 /// Runs the missing-effect search and writes OUT/result.json,
 /// residuals.csv (and residuals.png with `snapshot`).
 DiscoveryResult RunDiscoverStep(const StepInputs& inputs, const DiscoveryOptions& options,
-                                const std::string& out_dir, bool snapshot = false);
+                                const std::string& out_dir, const OutputPolicy& policy,
+                                bool snapshot = false);
 
 }  // namespace spine
