@@ -31,7 +31,7 @@ std::set<std::string>& LiveStaging() {
 }
 
 bool IsSameFolder(const fs::path& path, dev_t device, ino_t inode) {
-  struct stat s {};
+  struct stat s = {};
   return ::lstat(path.c_str(), &s) == 0 && S_ISDIR(s.st_mode) && s.st_dev == device &&
          s.st_ino == inode;
 }
@@ -86,7 +86,7 @@ OutputDirectory::OutputDirectory(const std::string& target, const OutputPolicy& 
     throw InputError(staging_.string(), policy.flag,
                      "cannot create the staging folder: " + ec.message());
   }
-  struct stat s {};
+  struct stat s = {};
   if (::lstat(staging_.c_str(), &s) == 0) {
     staging_device_ = s.st_dev;
     staging_inode_ = s.st_ino;

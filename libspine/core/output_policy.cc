@@ -84,6 +84,7 @@ bool IsBookkeeping(const std::string& top_level_name) {
 // Entries of `folder` (relative, '/'-separated; all levels when
 // `recursive`), without the top-level bookkeeping files; symbolic links are
 // listed, not followed.
+// @throws InputError if a folder cannot be read: what it holds is unknown.
 std::vector<std::string> Entries(const fs::path& folder, bool recursive) {
   std::vector<std::string> names;
   std::error_code ec;
@@ -93,6 +94,7 @@ std::vector<std::string> Entries(const fs::path& folder, bool recursive) {
     if (it.depth() == 0 && IsBookkeeping(rel.string())) continue;
     names.push_back(rel.generic_string());
   }
+  if (ec) throw InputError(folder.string(), "", "cannot list what it holds: " + ec.message());
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -128,27 +130,19 @@ void CheckRelations(const fs::path& resolved, const std::string& target, const O
 }
 
 // Why the existing folder's contents may not be replaced; empty if they may.
-std::string ContentProblem(const fs::path& folder, const OutputPolicy& p) {
+// @throws InputError if the marker is invalid or a folder cannot be listed.
+std::string KnownContentProblem(const fs::path& folder, const OutputPolicy& p) {
   const std::string tool = p.tool.empty() ? std::string("this run") : p.tool;
-  std::optional<OutputMarker> marker;
-  try {
-    marker = ReadOutputMarker(folder.string());
-  } catch (const InputError& e) {
-    return std::string("its ") + kOutputMarkerFile + " is not a valid marker (" + e.what() + ")";
-  }
+  std::optional<OutputMarker> marker = ReadOutputMarker(folder.string());
   if (!marker) {
     const std::vector<std::string> entries = Entries(folder, false);
     if (entries.empty()) return "";
     // A run starting beside this one writes its marker before anything else.
-    try {
-      marker = ReadOutputMarker(folder.string());
-    } catch (const InputError&) {
+    marker = ReadOutputMarker(folder.string());
+    if (!marker) {
+      return "is not empty (" + Listed(entries) + ") and holds no output of " + tool + " (no " +
+             kOutputMarkerFile + ")";
     }
-  }
-  if (!marker) {
-    const std::vector<std::string> entries = Entries(folder, false);
-    return "is not empty (" + Listed(entries) + ") and holds no output of " + tool + " (no " +
-           kOutputMarkerFile + ")";
   }
   if (p.tool.empty() || marker->tool != p.tool)
     return "holds the output of " + marker->tool + ", not of " + tool;
@@ -162,9 +156,18 @@ std::string ContentProblem(const fs::path& folder, const OutputPolicy& p) {
   return "holds the output of " + tool + " and files it did not write (" + Listed(extra) + ")";
 }
 
+// KnownContentProblem, with an unreadable marker or folder as the problem.
+std::string ContentProblem(const fs::path& folder, const OutputPolicy& p) {
+  try {
+    return KnownContentProblem(folder, p);
+  } catch (const InputError& e) {
+    return std::string("cannot be checked: ") + e.what();
+  }
+}
+
 bool IsMountPoint(const fs::path& folder) {
-  struct stat self {
-  }, parent{};
+  struct stat self = {};
+  struct stat parent = {};
   if (::stat(folder.c_str(), &self) != 0 || ::stat(folder.parent_path().c_str(), &parent) != 0)
     return false;
   return self.st_dev != parent.st_dev;
