@@ -292,10 +292,12 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
     policy.inputs.insert(policy.inputs.end(), e.trials.begin(), e.trials.end());
   }
   CheckOutputFolder(o.out_dir, policy);
-  const std::string stem = (fs::path(o.out_dir) / SummaryFileStem(o)).string();
-  const std::unique_ptr<FileLock> shard_lock = OpenBatchFolder(o, policy);
   // Summaries in the batch's own folder are its own earlier output.
-  for (const char* extension : {".csv", ".json"}) CheckOutputFile(stem + extension, policy, true);
+  const std::string stem = (fs::path(o.out_dir) / SummaryFileStem(o)).string();
+  if (fs::is_directory(o.out_dir)) {
+    for (const char* extension : {".csv", ".json"}) CheckOutputFile(stem + extension, policy, true);
+  }
+  const std::unique_ptr<FileLock> shard_lock = OpenBatchFolder(o, policy);
   const std::vector<ManifestEntry> entries = ShardEntries(manifest, o.shard_index, o.shard_count);
   const std::string patients_dir = PatientsDir(o);
   std::error_code ec;
