@@ -105,7 +105,7 @@ TEST(RenderBendResult, BadFilesNameFileFieldAndValue) {
       {"result.json", "\"T3\"", "\"T2\"", "duplicate vertebra 'T2'"},
       {"result.json", "\"L5\"", "\"L6\"", "unknown vertebra 'L6'"},
       {"result.json", "\"centre_G_mm\": \\[\\s*[-0-9.e]+", "\"centre_G_mm\": [null", "centre_G_mm"},
-      {"poses.csv", "T7,bent,[-0-9.e]+", "T7,bent,abc", "column 'x_mm'"},
+      {"poses.csv", "T7,bent,[-0-9.e]+", "T7,bent,abc", "(x_mm): expected a finite number"},
       {"poses.csv", "L2,bent,", "L2,sideways,", "column 'state'"},
       {"poses.csv", "\nL5,bent,[^\n]*", "", "vertebra L5 missing"},
   };

@@ -1,77 +1,327 @@
 #include "core/csv.h"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
 
 #include "core/error.h"
 
 namespace spine {
 namespace {
-std::string Trim(const std::string& s) {
-  const auto begin = s.find_first_not_of(" \t\r");
-  if (begin == std::string::npos) return "";
-  const auto end = s.find_last_not_of(" \t\r");
-  return s.substr(begin, end - begin + 1);
+
+/// The separators a spreadsheet writes: ',' (English locales), ';' (locales
+/// with a decimal comma) and tab ("text" exports).
+constexpr char kSeparators[] = {',', ';', '\t'};
+constexpr char kQuote = '"';
+/// The UTF-8 encoding of U+FEFF, which Excel puts first in "CSV UTF-8".
+constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+/// UTF-16 byte order marks (little and big endian): Excel's "Unicode text".
+constexpr std::string_view kUtf16LeBom = "\xFF\xFE";
+constexpr std::string_view kUtf16BeBom = "\xFE\xFF";
+
+std::string Where(int line, int column) {
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
 }
 
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream stream(line);
-  std::string cell;
-  while (std::getline(stream, cell, ',')) cells.push_back(Trim(cell));
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
+std::string SeparatorName(char separator) {
+  return separator == '\t' ? std::string("tab") : "'" + std::string(1, separator) + "'";
 }
+
+bool IsLineEnd(char c) { return c == '\n' || c == '\r'; }
+
+/// Blanks trimmed around a cell: spaces, and tabs unless tab separates.
+bool IsBlank(char c, char separator) { return c == ' ' || (c == '\t' && separator != '\t'); }
+
+/// Text of the CSV with a cursor on it: the byte offset and its 1-based line.
+class Parser {
+ public:
+  Parser(const std::string& text, const std::string& path) : text_(text), path_(path) {}
+
+  CsvTable Parse() {
+    if (StartsWith(kUtf16LeBom) || StartsWith(kUtf16BeBom)) {
+      Fail(1, 1, "UTF-16 text (a spreadsheet's \"Unicode text\"): save it as CSV UTF-8");
+    }
+    if (StartsWith(kUtf8Bom)) i_ = kUtf8Bom.size();
+    CsvTable table;
+    table.path = path_;
+    bool have_header = false;
+    std::vector<std::string> cells;
+    while (i_ < text_.size()) {
+      if (SkipBlankOrCommentLine(have_header ? table.separator : '\0')) continue;
+      if (!have_header) table.separator = DetectSeparator();
+      const int row_line = line_;
+      const bool any_quoted = ParseRecord(table.separator, &cells);
+      const bool all_empty =
+          std::all_of(cells.begin(), cells.end(), [](const std::string& c) { return c.empty(); });
+      if (all_empty && !any_quoted) continue;  // a spreadsheet's empty row ",,,"
+      if (!have_header) {
+        CheckHeader(cells, row_line);
+        table.header = std::move(cells);
+        table.header_line = row_line;
+        have_header = true;
+        continue;
+      }
+      if (cells.size() != table.header.size()) {
+        const size_t column = std::min(cells.size(), table.header.size()) + 1;
+        Fail(row_line, static_cast<int>(column),
+             "expected " + std::to_string(table.header.size()) + " cells (as the header on line " +
+                 std::to_string(table.header_line) + ", separator " +
+                 SeparatorName(table.separator) + "), got " + std::to_string(cells.size()));
+      }
+      table.rows.push_back(std::move(cells));
+      table.line_numbers.push_back(row_line);
+      cells = {};
+    }
+    if (!have_header) throw InputError(path_, "", "no header row");
+    return table;
+  }
+
+ private:
+  [[noreturn]] void Fail(int line, int column, const std::string& problem) const {
+    throw InputError(path_, Where(line, column), problem);
+  }
+
+  bool StartsWith(std::string_view prefix) const {
+    return text_.compare(0, prefix.size(), prefix) == 0;
+  }
+
+  /// At a line start: skips a blank or '#' comment line and returns true;
+  /// else leaves i_ where it is. `separator` is '\0' before the header.
+  bool SkipBlankOrCommentLine(char separator) {
+    size_t j = i_;
+    while (j < text_.size() && IsBlank(text_[j], separator == '\0' ? ',' : separator)) ++j;
+    if (j < text_.size() && !IsLineEnd(text_[j]) && text_[j] != '#') return false;
+    while (j < text_.size() && !IsLineEnd(text_[j])) ++j;
+    i_ = j;
+    ConsumeLineEnd();
+    return true;
+  }
+
+  /// Moves past one line end at i_ (LF, CRLF or CR) if there is one.
+  void ConsumeLineEnd() {
+    if (i_ >= text_.size()) return;
+    if (text_[i_] == '\r') {
+      ++i_;
+      if (i_ < text_.size() && text_[i_] == '\n') ++i_;
+    } else if (text_[i_] == '\n') {
+      ++i_;
+    } else {
+      return;
+    }
+    ++line_;
+  }
+
+  /// The separator of the record starting at i_ (the header): the candidate
+  /// that splits it outside quotes into the most cells, ',' if none splits
+  /// it; InputError if two split it into the same largest number.
+  char DetectSeparator() const {
+    size_t counts[std::size(kSeparators)] = {};
+    bool quoted = false;
+    for (size_t j = i_; j < text_.size(); ++j) {
+      const char c = text_[j];
+      if (c == kQuote) quoted = !quoted;
+      if (quoted) continue;
+      if (IsLineEnd(c)) break;
+      for (size_t k = 0; k < std::size(kSeparators); ++k) counts[k] += c == kSeparators[k];
+    }
+    size_t best = 0;
+    for (size_t k = 1; k < std::size(kSeparators); ++k) {
+      if (counts[k] > counts[best]) best = k;
+    }
+    if (counts[best] == 0) return ',';
+    for (size_t k = 0; k < std::size(kSeparators); ++k) {
+      if (k != best && counts[k] == counts[best]) {
+        throw InputError(path_, "line " + std::to_string(line_) + " (header)",
+                         "ambiguous separator: the header splits into " +
+                             std::to_string(counts[best] + 1) + " cells with both " +
+                             SeparatorName(kSeparators[std::min(k, best)]) + " and " +
+                             SeparatorName(kSeparators[std::max(k, best)]) +
+                             " (write it with one separator, or quote the names)");
+      }
+    }
+    return kSeparators[best];
+  }
+
+  /// Reads one record from i_ through its line end into `cells`; returns
+  /// whether any cell was quoted.
+  bool ParseRecord(char separator, std::vector<std::string>* cells) {
+    cells->clear();
+    bool any_quoted = false;
+    while (true) {
+      const int column = static_cast<int>(cells->size()) + 1;
+      while (i_ < text_.size() && IsBlank(text_[i_], separator)) ++i_;
+      std::string cell;
+      if (i_ < text_.size() && text_[i_] == kQuote) {
+        any_quoted = true;
+        ParseQuoted(separator, column, &cell);
+      } else {
+        const size_t begin = i_;
+        while (i_ < text_.size() && text_[i_] != separator && !IsLineEnd(text_[i_])) {
+          if (text_[i_] == kQuote) {
+            Fail(line_, column,
+                 "a '\"' inside an unquoted cell (quote the whole cell and write the quote "
+                 "twice: \"a \"\"b\"\"\")");
+          }
+          if (text_[i_] == '\0') Fail(line_, column, "a NUL byte: not a text file");
+          ++i_;
+        }
+        size_t end = i_;
+        while (end > begin && IsBlank(text_[end - 1], separator)) --end;
+        cell.assign(text_, begin, end - begin);
+      }
+      cells->push_back(std::move(cell));
+      if (i_ < text_.size() && text_[i_] == separator) {
+        ++i_;
+        continue;
+      }
+      ConsumeLineEnd();
+      return any_quoted;
+    }
+  }
+
+  /// Reads a quoted cell from its opening quote at i_ through the blanks
+  /// after its closing quote; line breaks inside it become '\n'.
+  void ParseQuoted(char separator, int column, std::string* cell) {
+    const int open_line = line_;
+    ++i_;
+    while (true) {
+      if (i_ >= text_.size()) {
+        Fail(open_line, column, "the quote opened here is never closed");
+      }
+      const char c = text_[i_];
+      if (c == kQuote) {
+        if (i_ + 1 < text_.size() && text_[i_ + 1] == kQuote) {
+          cell->push_back(kQuote);
+          i_ += 2;
+          continue;
+        }
+        ++i_;
+        break;
+      }
+      if (IsLineEnd(c)) {
+        ConsumeLineEnd();
+        cell->push_back('\n');
+        continue;
+      }
+      if (c == '\0') Fail(line_, column, "a NUL byte: not a text file");
+      cell->push_back(c);
+      ++i_;
+    }
+    while (i_ < text_.size() && IsBlank(text_[i_], separator)) ++i_;
+    if (i_ < text_.size() && text_[i_] != separator && !IsLineEnd(text_[i_])) {
+      Fail(line_, column,
+           "text after the closing quote of a quoted cell (a quote inside a quoted cell is "
+           "written twice: \"\")");
+    }
+  }
+
+  void CheckHeader(const std::vector<std::string>& header, int line) const {
+    for (size_t c = 0; c < header.size(); ++c) {
+      if (header[c].empty()) continue;
+      for (size_t first = 0; first < c; ++first) {
+        if (header[first] == header[c]) {
+          Fail(line, static_cast<int>(c) + 1,
+               "column name '" + header[c] + "' repeated (also column " +
+                   std::to_string(first + 1) + ")");
+        }
+      }
+    }
+  }
+
+  const std::string& text_;
+  const std::string& path_;
+  size_t i_ = 0;
+  int line_ = 1;
+};
+
 }  // namespace
 
 int CsvTable::Column(const std::string& name) const {
   for (size_t i = 0; i < header.size(); ++i) {
     if (header[i] == name) return static_cast<int>(i);
   }
-  throw InputError(path, "header", "missing column '" + name + "'");
+  std::string present;
+  for (const std::string& h : header) present += (present.empty() ? "'" : ", '") + h + "'";
+  throw InputError(path, "line " + std::to_string(header_line) + " (header)",
+                   "missing column '" + name + "' (columns: " + present + ", separator " +
+                       SeparatorName(separator) + ")");
 }
 
 double CsvTable::Number(int row, int column) const {
-  const std::string& cell = rows[row][column];
+  const std::string& cell = rows.at(row).at(column);
   const std::string where =
-      "line " + std::to_string(line_numbers[row]) + ", column '" + header[column] + "'";
-  try {
-    size_t used = 0;
-    const double value = std::stod(cell, &used);
-    if (used != cell.size() || !std::isfinite(value)) throw std::invalid_argument(cell);
-    return value;
-  } catch (const std::exception&) {
+      Where(line_numbers.at(row), column + 1) + " (" + header.at(column) + ")";
+  std::string text = cell;
+  // A decimal comma, as spreadsheets in locales that separate cells by ';'
+  // write numbers: one ',' and no '.'.
+  if (separator == ';' && std::count(text.begin(), text.end(), ',') == 1 &&
+      text.find('.') == std::string::npos) {
+    std::replace(text.begin(), text.end(), ',', '.');
+  }
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (begin != end && *begin == '+') ++begin;
+  double value = 0.0;
+  const std::from_chars_result r = std::from_chars(begin, end, value);
+  if (r.ec == std::errc::result_out_of_range) {
+    throw InputError(path, where, "number out of range, got '" + cell + "'");
+  }
+  if (r.ec != std::errc() || r.ptr != end || begin == end || !std::isfinite(value)) {
     throw InputError(path, where, "expected a finite number, got '" + cell + "'");
   }
+  return value;
+}
+
+CsvTable ParseCsv(const std::string& text, const std::string& path) {
+  return Parser(text, path).Parse();
 }
 
 CsvTable ReadCsv(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open file for reading");
-  CsvTable table;
-  table.path = path;
-  std::string line;
-  int line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    const std::string trimmed = Trim(line);
-    if (trimmed.empty() || trimmed[0] == '#') continue;
-    std::vector<std::string> cells = Split(trimmed);
-    if (table.header.empty()) {
-      table.header = std::move(cells);
-      continue;
-    }
-    if (cells.size() != table.header.size()) {
-      throw InputError(path, "line " + std::to_string(line_number),
-                       "expected " + std::to_string(table.header.size()) + " cells, got " +
-                           std::to_string(cells.size()));
-    }
-    table.rows.push_back(std::move(cells));
-    table.line_numbers.push_back(line_number);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path, "", "cannot read the file");
+  return ParseCsv(text.str(), path);
+}
+
+std::string CsvCell(const std::string& value) {
+  if (value.find('\0') != std::string::npos) {
+    throw std::invalid_argument("CsvCell: a NUL byte cannot be written in a CSV cell");
   }
-  if (table.header.empty()) throw InputError(path, "", "no header row");
-  return table;
+  // Every candidate separator, not only the table's: a header cell holding
+  // another one would change which separator the reader detects.
+  const bool needs_quotes =
+      value.find_first_of(std::string{',', ';', '\t', kQuote, '\n', '\r'}) != std::string::npos ||
+      (!value.empty() && (value.front() == '#' || value.front() == ' ' || value.front() == '\t' ||
+                          value.back() == ' ' || value.back() == '\t'));
+  if (!needs_quotes) return value;
+  std::string out(1, kQuote);
+  for (char c : value) {
+    if (c == kQuote) out.push_back(kQuote);
+    out.push_back(c);
+  }
+  out.push_back(kQuote);
+  return out;
+}
+
+std::string CsvRow(const std::vector<std::string>& cells, char separator) {
+  if (cells.empty()) throw std::invalid_argument("CsvRow: a row has at least one cell");
+  const bool all_empty =
+      std::all_of(cells.begin(), cells.end(), [](const std::string& c) { return c.empty(); });
+  std::string out;
+  for (size_t c = 0; c < cells.size(); ++c) {
+    if (c > 0) out.push_back(separator);
+    out += all_empty && c == 0 ? std::string(2, kQuote) : CsvCell(cells[c]);
+  }
+  out.push_back('\n');
+  return out;
 }
 
 }  // namespace spine

@@ -1,8 +1,10 @@
 #include "pipeline/manifest.h"
 
+#include <cctype>
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/csv.h"
 #include "core/error.h"
@@ -35,27 +37,33 @@ Manifest ReadManifest(const std::string& path) {
   Manifest manifest;
   manifest.path = path;
   std::set<std::string> seen;
+  // "line L, column C (name)" of a cell of row r.
+  auto where = [&](size_t r, int column) {
+    return "line " + std::to_string(csv.line_numbers[r]) + ", column " +
+           std::to_string(column + 1) + " (" + csv.header[column] + ")";
+  };
   for (size_t r = 0; r < csv.rows.size(); ++r) {
-    const std::string where = "line " + std::to_string(csv.line_numbers[r]);
     ManifestEntry e;
     e.line = csv.line_numbers[r];
     e.patient_id = csv.rows[r][id_col];
     if (!IsSafePatientId(e.patient_id)) {
       throw InputError(
-          path, where + ", patient_id",
+          path, where(r, id_col),
           "unsafe patient id '" + e.patient_id +
               "' (allowed: 1-64 of A-Z a-z 0-9 _ . -, starting with a letter or digit, no '..')");
     }
     if (!seen.insert(e.patient_id).second) {
-      throw InputError(path, where + ", patient_id", "duplicate patient id '" + e.patient_id + "'");
+      throw InputError(path, where(r, id_col), "duplicate patient id '" + e.patient_id + "'");
     }
-    if (csv.rows[r][dir_col].empty()) throw InputError(path, where + ", patient_dir", "empty");
+    if (csv.rows[r][dir_col].empty()) throw InputError(path, where(r, dir_col), "empty");
     e.patient_dir = resolve(csv.rows[r][dir_col]);
     if (trials_col >= 0 && !csv.rows[r][trials_col].empty()) {
       std::stringstream list(csv.rows[r][trials_col]);
       std::string trial;
       while (std::getline(list, trial, ';')) {
-        if (!trial.empty()) e.trials.push_back(resolve(trial));
+        const size_t begin = trial.find_first_not_of(' ');
+        if (begin == std::string::npos) continue;
+        e.trials.push_back(resolve(trial.substr(begin, trial.find_last_not_of(' ') - begin + 1)));
       }
     }
     manifest.entries.push_back(std::move(e));
@@ -64,6 +72,10 @@ Manifest ReadManifest(const std::string& path) {
 }
 
 std::vector<ManifestEntry> ShardEntries(const Manifest& manifest, int index, int count) {
+  if (count < 1 || index < 0 || index >= count) {
+    throw std::invalid_argument("ShardEntries: shard " + std::to_string(index) + " of " +
+                                std::to_string(count) + " (need 0 <= index < count)");
+  }
   std::vector<ManifestEntry> out;
   for (size_t k = 0; k < manifest.entries.size(); ++k) {
     if (static_cast<int>(k % count) == index) out.push_back(manifest.entries[k]);
