@@ -28,6 +28,28 @@ endforeach()
 option(LIBSPINE_BUILD_TESTS "Build the ctest suite" ON)
 option(LIBSPINE_BUILD_BENCH "Build the benchmarks" ON)
 option(LIBSPINE_WERROR "Treat warnings as errors" OFF)
+option(LIBSPINE_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang; instruments every target)" OFF)
+set(LIBSPINE_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, compile and link, e.g. address,undefined (empty: none)")
+
+# Instrumentation of every target (docs/reliability.md). Set before any
+# target exists, so that libspine, the tools, the tests and the harnesses
+# are all built the same way; NDEBUG stays stripped above.
+if(LIBSPINE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "LIBSPINE_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ "
+                        "-DCMAKE_C_COMPILER=clang")
+  endif()
+  if(LIBSPINE_SANITIZE)
+    message(FATAL_ERROR "LIBSPINE_FUZZ already builds with address,undefined: leave "
+                        "LIBSPINE_SANITIZE empty")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(LIBSPINE_SANITIZE)
+  add_compile_options(-fsanitize=${LIBSPINE_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${LIBSPINE_SANITIZE})
+endif()
 
 include(GNUInstallDirs)
 
@@ -51,6 +73,11 @@ set(LIBSPINE_SOURCE_SHARE_DIR "${PROJECT_SOURCE_DIR}/share")
 set(LIBSPINE_INSTALL_SHARE_DIR "${CMAKE_INSTALL_FULL_DATADIR}/libspine")
 
 add_subdirectory(libspine)
+if(LIBSPINE_SANITIZE)
+  # An instrumented static library needs the sanitizer runtime in whatever
+  # links it, an installed consumer too.
+  target_link_options(libspine INTERFACE -fsanitize=${LIBSPINE_SANITIZE})
+endif()
 add_subdirectory(tools)
 
 if(LIBSPINE_BUILD_TESTS)
@@ -59,6 +86,10 @@ if(LIBSPINE_BUILD_TESTS)
 endif()
 if(LIBSPINE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(LIBSPINE_FUZZ)
+  enable_testing()  # the harnesses' smoke tests (ctest -L fuzz)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install and exported CMake package -------------------------------------

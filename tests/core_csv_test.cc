@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -181,6 +182,38 @@ TEST(Csv, WrittenCellsReadBackWithEverySeparator) {
   EXPECT_EQ(CsvCell("a,b"), "\"a,b\"");
   EXPECT_EQ(CsvCell("say \"hi\""), "\"say \"\"hi\"\"\"");
   EXPECT_THROW(CsvCell(std::string("a\0b", 3)), std::invalid_argument);
+}
+
+TEST(Csv, RepeatedBomsAreStrippedAndACellStartingWithOneIsQuoted) {
+  const std::string bom = "\xEF\xBB\xBF";
+  const CsvTable t = ParseCsv(bom + bom + "vertebra;x_mm\r\nT1;1\r\n", "t.csv");
+  EXPECT_EQ(t.header, (std::vector<std::string>{"vertebra", "x_mm"}));
+  EXPECT_EQ(CsvCell(bom + "x"), "\"" + bom + "x\"");
+  EXPECT_EQ(ParseCsv(CsvRow({bom + "x", "y"}), "t.csv").header,
+            (std::vector<std::string>{bom + "x", "y"}));
+}
+
+// The inputs the CSV fuzzer (fuzz/fuzz_csv.cc) once failed on: each parses
+// or is refused with InputError, and a table read writes back through CsvRow
+// to the same table.
+TEST(Csv, FuzzRegressionsParseOrAreRefusedAndRoundTrip) {
+  const fs::path dir = fs::path(testing::SourceDir()) / "tests/data/fuzz_regressions/csv";
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    ++files;
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    try {
+      const CsvTable t = ParseCsv(text, entry.path().string());
+      std::string written = CsvRow(t.header, t.separator);
+      for (const auto& row : t.rows) written += CsvRow(row, t.separator);
+      const CsvTable again = ParseCsv(written, "written.csv");
+      EXPECT_EQ(again.header, t.header) << entry.path();
+      EXPECT_EQ(again.rows, t.rows) << entry.path();
+    } catch (const InputError&) {
+    }
+  }
+  EXPECT_GE(files, 1);
 }
 
 TEST(Csv, ReadCsvReadsAFileAndNamesItInErrors) {

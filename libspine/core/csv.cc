@@ -47,7 +47,9 @@ class Parser {
     if (StartsWith(kUtf16LeBom) || StartsWith(kUtf16BeBom)) {
       Fail(1, 1, "UTF-16 text (a spreadsheet's \"Unicode text\"): save it as CSV UTF-8");
     }
-    if (StartsWith(kUtf8Bom)) i_ = kUtf8Bom.size();
+    // Some tools add a BOM to a file that has one: an invisible prefix of
+    // the first column's name otherwise.
+    while (text_.compare(i_, kUtf8Bom.size(), kUtf8Bom) == 0) i_ += kUtf8Bom.size();
     CsvTable table;
     table.path = path_;
     bool have_header = false;
@@ -299,6 +301,7 @@ std::string CsvCell(const std::string& value) {
   // another one would change which separator the reader detects.
   const bool needs_quotes =
       value.find_first_of(std::string{',', ';', '\t', kQuote, '\n', '\r'}) != std::string::npos ||
+      value.compare(0, kUtf8Bom.size(), kUtf8Bom) == 0 ||
       (!value.empty() && (value.front() == '#' || value.front() == ' ' || value.front() == '\t' ||
                           value.back() == ' ' || value.back() == '\t'));
   if (!needs_quotes) return value;

@@ -5,7 +5,8 @@
 // Accepted, as Excel and LibreOffice write it:
 // - RFC 4180 quoting: a cell in double quotes may hold the separator, line
 //   breaks and quotes written twice (`"a ""b"", c"` is `a "b", c`);
-// - a UTF-8 byte order mark at the start; line ends LF, CRLF or CR;
+// - a UTF-8 byte order mark at the start (or several); line ends LF, CRLF
+//   or CR;
 // - the separator `,`, `;` or tab, detected from the header row: the
 //   candidate that splits the header (outside quotes) into the most cells;
 //   `,` when none splits it. Two candidates splitting it into the same

@@ -1,0 +1,11 @@
+// scan/markers.json (io/avatar_file.h ReadScanMarkers) on arbitrary bytes.
+#include "fuzz_support.h"
+#include "io/avatar_file.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::filesystem::path file = spine::fuzz::ScratchDir() / "markers.json";
+  spine::fuzz::WriteInput(file, data, size);
+  spine::fuzz::ExpectOnlyInputError("fuzz_scan_markers",
+                                    [&] { spine::ReadScanMarkers(file.string()); });
+  return 0;
+}
