@@ -164,6 +164,44 @@ TEST_F(MeshIo, ClearErrorsNameTheFile) {
   EXPECT_EQ(ReadMesh(Path("ok.obj"), 1.0).NumFaces(), 1);
 }
 
+// Inputs the mesh fuzzers (fuzz/fuzz_mesh.cc) once crashed on, by format
+// (tests/data/fuzz_regressions/mesh_FORMAT/): each is refused with an
+// InputError naming the file, or read as a valid mesh.
+TEST_F(MeshIo, FuzzRegressionsAreRefusedOrValid) {
+  const std::filesystem::path root =
+      std::filesystem::path(LIBSPINE_SOURCE_DIR) / "tests/data/fuzz_regressions";
+  int files = 0;
+  for (const char* format : {"mesh_ply", "mesh_stl", "mesh_obj"}) {
+    if (!std::filesystem::exists(root / format)) continue;
+    for (const auto& entry : std::filesystem::directory_iterator(root / format)) {
+      ++files;
+      try {
+        const TriangleMesh mesh = ReadMesh(entry.path().string(), 1e-3);
+        std::string error;
+        EXPECT_TRUE(mesh.IsValid(&error)) << entry.path() << ": " << error;
+      } catch (const InputError& e) {
+        EXPECT_EQ(e.file(), entry.path().string());
+      }
+    }
+  }
+  EXPECT_GE(files, 1);
+}
+
+TEST_F(MeshIo, FaceIndexBeyondTheVerticesIsRefused) {
+  // Three vertices, a face using vertex 7: assimp's post-processing would
+  // read past its vertex array.
+  const std::string ply = std::string(LIBSPINE_SOURCE_DIR) +
+                          "/tests/data/fuzz_regressions/mesh_ply/face_index_out_of_range.ply";
+  ExpectInputError(ply, "mIndices[2] is out of range");
+  WriteText("far.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+  ExpectInputError(Path("far.obj"), "out of range");
+  WriteText("huge.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+            "end_header\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n");
+  ExpectInputError(Path("huge.ply"), "not finite");
+}
+
 TEST_F(MeshIo, SizeCheckFlagsUnitSlipsOfAThousand) {
   const TriangleMesh mesh = Ellipsoid();  // diagonal about 0.054 m
   const double lo = 0.03;

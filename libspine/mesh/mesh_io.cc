@@ -186,8 +186,12 @@ TriangleMesh ReadMesh(const std::string& path, double length_unit_m) {
       aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS | aiComponent_COLORS |
           aiComponent_TEXCOORDS | aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
           aiComponent_TEXTURES | aiComponent_LIGHTS | aiComponent_CAMERAS | aiComponent_MATERIALS);
-  const unsigned flags = aiProcess_RemoveComponent | aiProcess_Triangulate |
-                         aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices;
+  // ValidateDataStructure runs before the other steps: they index vertices
+  // through the faces unchecked, so a face index beyond the vertices (a
+  // broken PLY) would read outside assimp's arrays.
+  const unsigned flags = aiProcess_ValidateDataStructure | aiProcess_RemoveComponent |
+                         aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                         aiProcess_PreTransformVertices;
   const aiScene* scene = importer.ReadFile(path, flags);
   if (scene == nullptr) {
     throw InputError(path, "", std::string("cannot read mesh: ") + importer.GetErrorString());
@@ -210,6 +214,13 @@ TriangleMesh ReadMesh(const std::string& path, double length_unit_m) {
         throw InputError(path, "face " + std::to_string(triangles.size()),
                          "not a triangle after triangulation (" + std::to_string(face.mNumIndices) +
                              " vertices: a point or line primitive)");
+      }
+      for (unsigned k = 0; k < 3; ++k) {
+        if (face.mIndices[k] >= mesh->mNumVertices) {
+          throw InputError(path, "face " + std::to_string(triangles.size()),
+                           "vertex index " + std::to_string(face.mIndices[k]) + " out of range (" +
+                               std::to_string(mesh->mNumVertices) + " vertices)");
+        }
       }
       triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
                              offset + static_cast<int>(face.mIndices[1]),

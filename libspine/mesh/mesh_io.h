@@ -20,7 +20,8 @@ namespace spine {
 /// collapse to a repeated index are dropped. Coordinates are read in single
 /// precision (assimp's float build): about 1e-7 relative.
 /// @throws InputError naming the file if it cannot be read, holds no faces,
-/// holds a non-triangular face after triangulation (points, lines), or
+/// a face index beyond its vertices, a coordinate beyond single precision,
+/// a non-triangular face after triangulation (points, lines), or
 /// length_unit_m is not a positive finite number.
 TriangleMesh ReadMesh(const std::string& path, double length_unit_m);
 
