@@ -52,3 +52,5 @@ libspine_fuzzer(fuzz_mesh_obj fuzz_mesh.cc SEEDS ${_seeds}/mesh_obj
   DEFINITIONS LIBSPINE_FUZZ_MESH_EXTENSION="obj")
 libspine_fuzzer(fuzz_avatar fuzz_avatar.cc SEEDS ${_seeds}/avatar)
 libspine_fuzzer(fuzz_scan_markers fuzz_scan_markers.cc SEEDS ${_seeds}/scan_markers)
+libspine_fuzzer(fuzz_bend_result fuzz_bend_result.cc SEEDS ${_seeds}/bend_result)
+libspine_fuzzer(fuzz_score_poses fuzz_score_poses.cc SEEDS ${_seeds}/score_poses)

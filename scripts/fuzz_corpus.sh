@@ -87,6 +87,7 @@ for f in "$examples"/*/bending/*_xray_markers.csv; do
   put bending_markers "$f" && put csv "$f"
 done
 for f in "$examples"/*/scan/markers.json; do put scan_markers "$f"; done
+for f in "$examples"/*/truth/truth.json; do put score_poses "$f"; done
 for f in "$examples"/*/trials/*.trc; do put trc "$f"; done
 for f in "$root"/share/stiffness/*.csv "$root"/share/anatomy/*.csv "$root"/share/avatar/*.csv; do
   put csv "$f"

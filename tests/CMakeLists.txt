@@ -75,7 +75,8 @@ libspine_test_suite(io
   io_tables_test.cc
   io_patient_json_test.cc
   io_trc_test.cc
-  io_avatar_file_test.cc)
+  io_avatar_file_test.cc
+  io_fuzz_regressions_test.cc)
 # The tools end to end (they run the built executables).
 libspine_test_suite(tools
   tools_test.cc
