@@ -202,6 +202,31 @@ TEST_F(MeshIo, FaceIndexBeyondTheVerticesIsRefused) {
   ExpectInputError(Path("huge.ply"), "not finite");
 }
 
+TEST_F(MeshIo, PlyHeaderCutShortIsRefusedNotLoopedOn) {
+  // assimp 5.2 loops forever on a PLY header without end_header.
+  WriteText("cut.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n");
+  ExpectInputError(Path("cut.ply"), "line 4: PLY header without an end_header line");
+  WriteText("cut_binary.ply", "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 4");
+  ExpectInputError(Path("cut_binary.ply"), "without an end_header line");
+}
+
+TEST_F(MeshIo, ZeroAreaFacesAreDroppedAsCollapsedOnesAre) {
+  // Face 1 2 3 has collinear corners; face 1 2 4 is a 10 mm right triangle.
+  WriteText("sliver.obj", "v 0 0 0\nv 10 0 0\nv 20 0 0\nv 0 10 0\nf 1 2 3\nf 1 2 4\n");
+  const TriangleMesh mesh = ReadMesh(Path("sliver.obj"), 1e-3);
+  ASSERT_EQ(mesh.NumFaces(), 1);
+  EXPECT_EQ(mesh.NumVertices(), 3);
+  std::string error;
+  EXPECT_TRUE(mesh.IsValid(&error)) << error;
+  EXPECT_NEAR(0.5 * (mesh.vertices_m.col(mesh.faces(1, 0)) - mesh.vertices_m.col(mesh.faces(0, 0)))
+                        .cross(mesh.vertices_m.col(mesh.faces(2, 0)) -
+                               mesh.vertices_m.col(mesh.faces(0, 0)))
+                        .norm(),
+              0.5 * 0.01 * 0.01, 1e-12);
+  WriteText("only_sliver.obj", "v 0 0 0\nv 10 0 0\nv 20 0 0\nf 1 2 3\n");
+  ExpectInputError(Path("only_sliver.obj"), "every face is degenerate");
+}
+
 TEST_F(MeshIo, SizeCheckFlagsUnitSlipsOfAThousand) {
   const TriangleMesh mesh = Ellipsoid();  // diagonal about 0.054 m
   const double lo = 0.03;

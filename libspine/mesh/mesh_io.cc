@@ -24,6 +24,38 @@
 namespace spine {
 namespace {
 
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+/// Bytes of a PLY header searched for its end_header line: libspine's and
+/// scanners' headers are a few hundred bytes; 1 MiB bounds the search.
+constexpr std::size_t kMaxPlyHeaderBytes = std::size_t{1} << 20;
+
+// assimp 5.2's PLY reader loops forever on a header without an end_header
+// line (a file cut short in its header): a file that starts with the PLY
+// magic "ply" must have that line within kMaxPlyHeaderBytes.
+void CheckPlyHeaderEnds(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string magic(3, '\0');
+  in.read(magic.data(), 3);
+  if (in.gcount() < 3 || Lower(magic) != "ply") return;
+  std::size_t bytes = 3;
+  int line_number = 0;
+  for (std::string line; bytes < kMaxPlyHeaderBytes && std::getline(in, line);) {
+    bytes += line.size() + 1;
+    ++line_number;
+    const size_t begin = line.find_first_not_of(" \t");
+    const size_t end = line.find_last_not_of(" \t\r");
+    if (begin != std::string::npos && line.compare(begin, end - begin + 1, "end_header") == 0) {
+      return;
+    }
+  }
+  throw InputError(path, "line " + std::to_string(std::max(line_number, 1)),
+                   "PLY header without an end_header line (a file cut short?)");
+}
+
 void CheckUnit(const std::string& path, double length_unit_m) {
   if (!(length_unit_m > 0.0) || !std::isfinite(length_unit_m)) {
     throw InputError(path, "length_unit_m",
@@ -33,7 +65,8 @@ void CheckUnit(const std::string& path, double length_unit_m) {
 }
 
 // Joins vertices at identical positions (exact comparison of the floats read)
-// and drops faces that collapse; deterministic (lexicographic order).
+// and drops faces that collapse to a repeated vertex or to zero area;
+// deterministic (lexicographic order).
 TriangleMesh Weld(const std::vector<Eigen::Vector3f>& points,
                   const std::vector<Eigen::Vector3i>& triangles, double length_unit_m) {
   const int n = static_cast<int>(points.size());
@@ -66,6 +99,12 @@ TriangleMesh Weld(const std::vector<Eigen::Vector3f>& points,
       f[k] = id;
     }
     if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) continue;
+    // Collinear corners (a sliver of zero area): no surface, and every
+    // consumer of a TriangleMesh refuses it (TriangleMesh::IsValid).
+    const auto corner = [&](int k) -> Eigen::Vector3d {
+      return points[first_of_class[new_index[t[k]]]].cast<double>() * length_unit_m;
+    };
+    if (IsDegenerateTriangle(corner(0), corner(1), corner(2))) continue;
     faces.push_back(f);
   }
   mesh.vertices_m.resize(3, next);
@@ -95,11 +134,6 @@ TriangleMesh Weld(const std::vector<Eigen::Vector3f>& points,
     mesh.vertices_m = vertices;
   }
   return mesh;
-}
-
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
 }
 
 void PutU32(std::string* out, std::uint32_t v) {
@@ -178,6 +212,8 @@ TriangleMesh ReadMesh(const std::string& path, double length_unit_m) {
     throw InputError(path, "", "cannot open file for reading");
   }
 
+  CheckPlyHeaderEnds(path);
+
   Assimp::Importer importer;
   // Keep positions only, so that vertices differing in normal, colour or
   // texture coordinate (an STL's per-facet normals) are joined.
@@ -230,7 +266,7 @@ TriangleMesh ReadMesh(const std::string& path, double length_unit_m) {
   if (triangles.empty()) throw InputError(path, "", "the file holds no faces");
   TriangleMesh mesh = Weld(points, triangles, length_unit_m);
   if (mesh.NumFaces() == 0) {
-    throw InputError(path, "", "every face is degenerate (repeated vertex)");
+    throw InputError(path, "", "every face is degenerate (a repeated vertex or zero area)");
   }
   return mesh;
 }

@@ -17,12 +17,13 @@ namespace spine {
 /// contents and extension, as assimp detects it). Polygons are triangulated,
 /// every mesh of the file is merged, vertices at identical positions are
 /// joined (so an STL's facet soup becomes an indexed mesh), and faces that
-/// collapse to a repeated index are dropped. Coordinates are read in single
-/// precision (assimp's float build): about 1e-7 relative.
+/// collapse to a repeated index or to zero area (IsDegenerateTriangle) are
+/// dropped: the mesh returned passes TriangleMesh::IsValid. Coordinates are
+/// read in single precision (assimp's float build): about 1e-7 relative.
 /// @throws InputError naming the file if it cannot be read, holds no faces,
-/// a face index beyond its vertices, a coordinate beyond single precision,
-/// a non-triangular face after triangulation (points, lines), or
-/// length_unit_m is not a positive finite number.
+/// a face index beyond its vertices, a coordinate beyond single precision, a
+/// PLY header without end_header, a non-triangular face after triangulation
+/// (points, lines), or length_unit_m is not a positive finite number.
 TriangleMesh ReadMesh(const std::string& path, double length_unit_m);
 
 enum class MeshFileFormat { kStlBinary, kPlyAscii, kObj };

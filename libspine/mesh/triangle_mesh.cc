@@ -47,6 +47,14 @@ struct HalfEdge {
 
 }  // namespace
 
+bool IsDegenerateTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::Vector3d& c) {
+  const double longest2 =
+      std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+  const double area = 0.5 * (b - a).cross(c - a).norm();
+  return !(area > kDegenerateAreaRatio * longest2);
+}
+
 bool TriangleMesh::IsValid(std::string* error) const {
   auto fail = [&](const std::string& message) {
     if (error) *error = message;
@@ -68,10 +76,8 @@ bool TriangleMesh::IsValid(std::string* error) const {
     const Eigen::Vector3d a = vertices_m.col(v[0]);
     const Eigen::Vector3d b = vertices_m.col(v[1]);
     const Eigen::Vector3d c = vertices_m.col(v[2]);
-    const double longest2 =
-        std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-    const double area = 0.5 * (b - a).cross(c - a).norm();
-    if (!(area > kDegenerateAreaRatio * longest2)) {
+    if (IsDegenerateTriangle(a, b, c)) {
+      const double area = 0.5 * (b - a).cross(c - a).norm();
       return fail("face " + std::to_string(f) + " is degenerate (area " + std::to_string(area) +
                   " m^2)");
     }

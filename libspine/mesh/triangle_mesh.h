@@ -34,6 +34,11 @@ struct TriangleMesh {
 /// catches collinear (needle or cap) faces, never a merely thin one.
 inline constexpr double kDegenerateAreaRatio = 1e-12;
 
+/// Whether the triangle (a, b, c) is degenerate by kDegenerateAreaRatio
+/// (also when a coordinate is not finite).
+bool IsDegenerateTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::Vector3d& c);
+
 /// Edge and vertex topology of a mesh (IsValid assumed).
 struct MeshTopology {
   int num_edges = 0;              ///< distinct undirected edges
