@@ -3,7 +3,6 @@
 #include "io/avatar_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  if (spine::fuzz::SkipDeepJson(data, size)) return -1;  // known, reported
   const std::filesystem::path file = spine::fuzz::ScratchDir() / "avatar.json";
   spine::fuzz::WriteInput(file, data, size);
   spine::fuzz::ExpectOnlyInputError("fuzz_avatar", [&] { spine::ReadAvatarFile(file.string()); });

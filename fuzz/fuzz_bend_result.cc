@@ -5,7 +5,6 @@
 #include "io/bend_result_poses.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  if (spine::fuzz::SkipDeepJson(data, size)) return -1;  // known, reported
   const std::filesystem::path file = spine::fuzz::ScratchDir() / "result.json";
   spine::fuzz::WriteInput(file, data, size);
   spine::fuzz::ExpectOnlyInputError("fuzz_bend_result",

@@ -4,7 +4,6 @@
 #include "io/score_report.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  if (spine::fuzz::SkipDeepJson(data, size)) return -1;  // known, reported
   const std::filesystem::path file = spine::fuzz::ScratchDir() / "poses.json";
   spine::fuzz::WriteInput(file, data, size);
   spine::fuzz::ExpectOnlyInputError("fuzz_score_poses",

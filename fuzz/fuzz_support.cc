@@ -46,30 +46,6 @@ void CopyFixture(const std::filesystem::path& from, const std::filesystem::path&
   fs::copy_file(from, to, fs::copy_options::overwrite_existing);
 }
 
-bool SkipDeepJson(const std::uint8_t* data, std::size_t size) {
-  static const bool keep = [] {
-    const char* v = std::getenv("LIBSPINE_FUZZ_DEEP_JSON");
-    return v != nullptr && std::string(v) == "1";
-  }();
-  if (keep) return false;
-  int depth = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < size; ++i) {
-    const char c = static_cast<char>(data[i]);
-    if (in_string) {
-      if (c == '\\') ++i;
-      else if (c == '"') in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kSkippedJsonDepth) return true;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return false;
-}
-
 void Fail(const std::string& harness, const std::string& message) {
   std::fprintf(stderr, "%s: %s\n", harness.c_str(), message.c_str());
   std::fflush(stderr);

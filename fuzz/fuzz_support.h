@@ -27,19 +27,6 @@ void WriteInput(const std::filesystem::path& path, const std::uint8_t* data, std
 /// `from` is missing (a harness's fixed files come from share/examples).
 void CopyFixture(const std::filesystem::path& from, const std::filesystem::path& to);
 
-/// Nesting beyond which the JSON harnesses skip an input: libspine's JSON
-/// readers do not bound the depth, and nlohmann's serializer (their error
-/// messages print the offending value) recurses once per level, so a deep
-/// enough input overflows the stack (reported, docs/reliability.md). 1000
-/// is far beyond any libspine format (at most 6 levels) and far below the
-/// depth that overflows. LIBSPINE_FUZZ_DEEP_JSON=1 in the environment keeps
-/// the deep inputs, to reproduce the crash or check its fix.
-inline constexpr int kSkippedJsonDepth = 1000;
-
-/// Whether a JSON harness skips the input (see kSkippedJsonDepth): its
-/// brackets outside strings nest deeper than kSkippedJsonDepth.
-bool SkipDeepJson(const std::uint8_t* data, std::size_t size);
-
 /// Stops the process with `message` on stderr: libFuzzer records the input
 /// as a crash.
 [[noreturn]] void Fail(const std::string& harness, const std::string& message);

@@ -1,9 +1,7 @@
-// Inputs the JSON reader fuzzers (fuzz/) crash on, kept until the readers
-// in io/ are fixed (docs/reliability.md, "Found"): JSON nested deeper than
-// the stack allows. Each reader must refuse them with an InputError naming
-// the file. Disabled while the crash stands (the test process would die of
-// a stack overflow); enable with --gtest_also_run_disabled_tests to check
-// a fix, then drop the DISABLED_ prefix.
+// Inputs the JSON reader fuzzers (fuzz/) crashed on before the readers
+// bounded the nesting (kMaxJsonDepth): JSON nested deeper than the stack
+// allows overflowed it in nlohmann's serializer, through the readers' error
+// messages. Each reader must refuse them with an InputError naming the file.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -58,7 +56,7 @@ void ExpectReproducersRefused(const std::string& harness,
   }
 }
 
-TEST(IoFuzzRegressions, DISABLED_DeeplyNestedPatientJsonIsRefused) {
+TEST(IoFuzzRegressions, DeeplyNestedPatientJsonIsRefused) {
   ExpectReproducersRefused("patient_json", [](const std::string& p) { ReadPatient(p); });
   const std::string dir = testing::MakeTempDir("deep_patient");
   ExpectRefused(dir + "/patient.json", "{\"format\": " + NestedArrays(kOverflowingDepth) + "}",
@@ -66,7 +64,7 @@ TEST(IoFuzzRegressions, DISABLED_DeeplyNestedPatientJsonIsRefused) {
   fs::remove_all(dir);
 }
 
-TEST(IoFuzzRegressions, DISABLED_DeeplyNestedAvatarAndMarkersAreRefused) {
+TEST(IoFuzzRegressions, DeeplyNestedAvatarAndMarkersAreRefused) {
   ExpectReproducersRefused("avatar", [](const std::string& p) { ReadAvatarFile(p); });
   ExpectReproducersRefused("scan_markers", [](const std::string& p) { ReadScanMarkers(p); });
   const std::string dir = testing::MakeTempDir("deep_avatar");
@@ -77,7 +75,7 @@ TEST(IoFuzzRegressions, DISABLED_DeeplyNestedAvatarAndMarkersAreRefused) {
   fs::remove_all(dir);
 }
 
-TEST(IoFuzzRegressions, DISABLED_DeeplyNestedBendResultAndScorePosesAreRefused) {
+TEST(IoFuzzRegressions, DeeplyNestedBendResultAndScorePosesAreRefused) {
   const std::string dir = testing::MakeTempDir("deep_result");
   ExpectRefused(dir + "/result.json", "{\"format\": " + NestedArrays(kOverflowingDepth) + "}",
                 [](const std::string& p) { ReadBendResultPoses(p); });

@@ -38,6 +38,43 @@ TEST(JsonReader, ParseErrorsNameTheFileTheLineAndNaN) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(JsonReader, NestingBeyondTheLimitIsRefusedAtTheLimitAccepted) {
+  const std::string dir = testing::MakeTempDir("json_depth");
+  const std::string path = dir + "/a.json";
+  const auto nested = [](int depth) { return std::string(depth, '[') + std::string(depth, ']'); };
+  std::ofstream(path) << nested(kMaxJsonDepth);
+  EXPECT_EQ(ErrorOf([&] { ParseJsonFile(path); }), "");
+  std::ofstream(path) << "{\"a\": " << nested(kMaxJsonDepth) << "}";
+  EXPECT_NE(ErrorOf([&] { ParseJsonFile(path); }).find("nested deeper than 64"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(JsonReader, AKeyGivenTwiceInOneObjectIsRefused) {
+  const std::string dir = testing::MakeTempDir("json_keys");
+  const std::string path = dir + "/a.json";
+  std::ofstream(path) << R"({"a": {"T7": 1, "T8": 2}, "b": {"T7": 3}})";
+  EXPECT_EQ(ErrorOf([&] { ParseJsonFile(path); }), "");
+  std::ofstream(path) << R"({"a": {"T7": 1, "T8": 2, "T7": 3}})";
+  EXPECT_EQ(ErrorOf([&] { ParseJsonFile(path); }),
+            path + ": T7: key given twice in one object (which value is meant?)");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(JsonReader, IntegersBeyondIntAreRefused) {
+  const JsonReader rd("f.json");
+  const json doc = json::parse(R"([2147483647, -2147483648, 2147483648, -2147483649,
+      18446744073709551615, 1e308])");
+  EXPECT_EQ(rd.Integer(doc[0], "i"), 2147483647);
+  EXPECT_EQ(rd.Integer(doc[1], "i"), -2147483647 - 1);
+  for (int k : {2, 3, 4}) {
+    EXPECT_NE(ErrorOf([&] { rd.Integer(doc[k], "i"); }).find("integer out of range"),
+              std::string::npos)
+        << k;
+  }
+  EXPECT_NE(ErrorOf([&] { rd.Integer(doc[5], "i"); }).find("expected an integer"),
+            std::string::npos);
+}
+
 TEST(JsonReader, ErrorsNameTheFieldAndTheValue) {
   const JsonReader rd("f.json");
   const json doc = json::parse(R"({"a": [1, 2], "v": [1, null, 3], "n": "x",

@@ -102,6 +102,23 @@ TEST(PatientJson, MetresWhereMillimetresAreExpectedAreDetected) {
   EXPECT_NE(e.find("units"), std::string::npos) << e;
 }
 
+TEST(PatientJson, AmplitudeBeyondTheModelsLimitIsRefusedByTheReader) {
+  // One limit for the reader and the simulation (kMaxBendingAmplitude_rad,
+  // 68.75 degrees): a 75 degree film is bad input, not a failed solve.
+  const std::string text = Example();
+  const size_t at = text.find("\"amplitude\"");
+  ASSERT_NE(at, std::string::npos);
+  const size_t value = text.find_first_of("-0123456789", at);
+  const size_t end = text.find_first_not_of("-0123456789.", value);
+  const auto with = [&](const std::string& amplitude) {
+    return text.substr(0, value) + amplitude + text.substr(end);
+  };
+  EXPECT_EQ(ErrorOf(with("68")), "");
+  const std::string e = ErrorOf(with("75"));
+  EXPECT_NE(e.find("amplitude: implausible bending amplitude 75"), std::string::npos) << e;
+  EXPECT_NE(e.find("68.75"), std::string::npos) << e;
+}
+
 TEST(PatientJson, UnknownVertebraAndUnitsAreNamed) {
   std::string e = ErrorOf(std::regex_replace(Example(), std::regex("\"T7\":"), "\"T13\":"));
   EXPECT_NE(e.find("vertebrae.T13"), std::string::npos) << e;

@@ -106,6 +106,11 @@ TEST(RenderBendResult, BadFilesNameFileFieldAndValue) {
       {"result.json", "\"L5\"", "\"L6\"", "unknown vertebra 'L6'"},
       {"result.json", "\"centre_G_mm\": \\[\\s*[-0-9.e]+", "\"centre_G_mm\": [null", "centre_G_mm"},
       {"poses.csv", "T7,bent,[-0-9.e]+", "T7,bent,abc", "(x_mm): expected a finite number"},
+      {"result.json", "\"centre_G_mm\": \\[\\s*[-0-9.e]+", "\"centre_G_mm\": [1e300",
+       "implausible position"},
+      {"poses.csv", "T7,bent,[-0-9.e]+", "T7,bent,1e300", "implausible position"},
+      {"poses.csv", "T7,bent,([^,]*),([^,]*),([^,]*),[-0-9.e]+", "T7,bent,$1,$2,$3,1e9",
+       "implausible angles"},
       {"poses.csv", "L2,bent,", "L2,sideways,", "column 'state'"},
       {"poses.csv", "\nL5,bent,[^\n]*", "", "vertebra L5 missing"},
   };

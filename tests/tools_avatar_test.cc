@@ -224,6 +224,51 @@ TEST_F(AvatarTools, SpineIkRefusesUnknownExcludedMarker) {
   EXPECT_FALSE(fs::exists(dir_ + "/ik_bad"));
 }
 
+TEST_F(AvatarTools, SpineIkRefusesATrialInOtherUnitsThanItsHeaderOrWithoutFrames) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  MarkerTrial trial = ReadTrc(dir_ + "/short.trc");
+  constexpr int kShort = 5;
+  trial.p_m.resize(kShort);
+  trial.frame_numbers.resize(kShort);
+  trial.times_s.resize(kShort);
+  trial.header["NumFrames"] = std::to_string(kShort);
+  struct Case {
+    std::string name;
+    double scale;  // applied to the metres before writing
+    TrcUnits units;
+    std::string in_message;
+  };
+  const std::vector<Case> cases = {
+      {"mm_labelled_m", 1e3, TrcUnits::kMetres, "implausible coordinate"},
+      {"m_labelled_mm", 1e-3, TrcUnits::kMillimetres, "times as far apart as on the avatar"},
+      {"km_marker", 1.0, TrcUnits::kMillimetres, "implausible coordinate"},
+      {"no_frames", 1.0, TrcUnits::kMillimetres, "the trial holds no frames"},
+  };
+  for (const Case& c : cases) {
+    MarkerTrial t = trial;
+    for (auto& frame : t.p_m)
+      for (auto& p : frame) p *= c.scale;
+    if (c.name == "km_marker") t.p_m[2][0].x() = 1e3;  // 1 km
+    if (c.name == "no_frames") {
+      t.p_m.clear();
+      t.frame_numbers.clear();
+      t.times_s.clear();
+      t.header["NumFrames"] = "0";
+    }
+    const std::string trc = dir_ + "/" + c.name + ".trc";
+    WriteTrc(trc, t, c.units);
+    const std::string out = dir_ + "/ik_" + c.name;
+    const ToolRun run =
+        RunTool(LIBSPINE_SPINE_IK, dir_ + "/avatar/avatar.json --markers " + trc + " --out " + out,
+                dir_ + "/" + c.name + "_stderr.txt");
+    EXPECT_EQ(run.exit_code, 2) << c.name << ": " << run.stderr_text;
+    EXPECT_NE(run.stderr_text.find(c.in_message), std::string::npos)
+        << c.name << ": " << run.stderr_text;
+    EXPECT_NE(run.stderr_text.find(trc), std::string::npos) << c.name << ": " << run.stderr_text;
+    EXPECT_FALSE(fs::exists(out)) << c.name;
+  }
+}
+
 TEST_F(AvatarTools, SpineAvatarMissingPatientIsBadInput) {
   const ToolRun run =
       RunTool(LIBSPINE_SPINE_AVATAR, dir_ + "/no_such_patient --out " + dir_ + "/avatar_bad",

@@ -134,6 +134,18 @@ TEST_F(ScoreTool, BadInputNamesFileFieldAndExits2) {
       << run.stderr_text;
   EXPECT_NE(run.stderr_text.find("\"x\""), std::string::npos) << run.stderr_text;
   EXPECT_FALSE(fs::exists(d + "/never"));
+  // A pose at 1e300 mm is refused, not scored as "inf mm".
+  {
+    json doc = ReadJson(d + "/patient/truth/truth.json");
+    doc["bending"]["left"]["vertebra_poses"][3]["centre_G_mm"] = {1.0, 1e300, 2.0};
+    std::ofstream out(bad);
+    out << doc.dump();
+  }
+  const ToolRun huge =
+      RunScore(d + "/bend --reference " + bad + " --out " + d + "/never --no-shape", d);
+  EXPECT_EQ(huge.exit_code, 2) << huge.stderr_text;
+  EXPECT_NE(huge.stderr_text.find("implausible position"), std::string::npos) << huge.stderr_text;
+  EXPECT_FALSE(fs::exists(d + "/never"));
   // A truth without a side.
   const ToolRun no_side =
       RunScore(d + "/patient --reference " + d + "/patient --out " + d + "/never", d);

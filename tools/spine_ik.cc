@@ -60,6 +60,13 @@ int main(int argc, char** argv) {
     std::cerr << "spine-ik: " << r.message << "; mean marker RMS "
               << spine::units::MToMm(step.run.mean_rms_m) << " mm; " << step.run.frames_per_second
               << " frames/s\n";
-    return r.num_converged > 0 ? spine::tools::kExitOk : spine::tools::kExitFailure;
+    if (!step.Succeeded()) {
+      std::cerr << "spine-ik: failed: "
+                << static_cast<int>(r.frames.size()) - r.num_converged << " of "
+                << r.frames.size() << " frames not solved (at most "
+                << 100.0 * (1.0 - spine::kMinSolvedFrameFraction) << "% may fail)\n";
+      return spine::tools::kExitFailure;
+    }
+    return spine::tools::kExitOk;
   });
 }

@@ -1,6 +1,8 @@
 #include "ik/marker_matching.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -45,6 +47,50 @@ TrialMarkerMatch MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& 
     if (!model.FindMarker(name)) match.trial_markers_unused.push_back(name);
   }
   return match;
+}
+
+double CalcTrialMarkerScale(const AvatarModel& model, const MarkerTrial& trial,
+                            const TrialMarkerMatch& match) {
+  constexpr double kMinReferenceDistance_m = 1e-3;  // coincident markers say nothing of scale
+  const std::vector<Eigen::Vector3d> p_ref =
+      model.CalcMarkerPositions(model.CalcBodyFrames(model.ReferencePose()));
+  const int n = static_cast<int>(match.trial_column.size());
+  std::vector<double> ratios;
+  for (int i = 0; i < n; ++i) {
+    if (!match.trial_column[i]) continue;
+    for (int j = i + 1; j < n; ++j) {
+      if (!match.trial_column[j]) continue;
+      const double d_ref = (p_ref[i] - p_ref[j]).norm();
+      if (!(d_ref > kMinReferenceDistance_m)) continue;
+      for (int f = 0; f < trial.num_frames(); ++f) {
+        const Eigen::Vector3d& a = trial.p_m[f][*match.trial_column[i]];
+        const Eigen::Vector3d& b = trial.p_m[f][*match.trial_column[j]];
+        if (a.allFinite() && b.allFinite()) {
+          ratios.push_back((a - b).norm() / d_ref);
+          break;
+        }
+      }
+    }
+  }
+  if (ratios.empty()) return kNaN;
+  const auto mid = ratios.begin() + ratios.size() / 2;
+  std::nth_element(ratios.begin(), mid, ratios.end());
+  return *mid;
+}
+
+void CheckTrialMarkerScale(const AvatarModel& model, const MarkerTrial& trial,
+                           const TrialMarkerMatch& match, const std::string& trial_file) {
+  const double scale = CalcTrialMarkerScale(model, trial, match);
+  if (std::isnan(scale)) return;
+  if (!(scale <= kMaxMarkerSpacingRatio && scale >= 1.0 / kMaxMarkerSpacingRatio)) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.3g", scale);
+    throw InputError(trial_file, "units",
+                     std::string("the markers are spaced ") + text +
+                         " times as far apart as on the avatar (median over marker pairs): the "
+                         "values are not in the units the header gives (millimetres labelled "
+                         "metres, or metres labelled millimetres?)");
+  }
 }
 
 std::vector<MarkerFrame> TrialMarkerFrames(const MarkerTrial& trial,

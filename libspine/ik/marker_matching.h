@@ -39,6 +39,25 @@ struct TrialMarkerMatch {
 TrialMarkerMatch MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& trial,
                                    const std::vector<std::string>& excluded = {});
 
+/// Largest ratio (either way) between the trial's marker spacing and the
+/// avatar's accepted by CheckTrialMarkerScale: a patient bending moves skin
+/// markers relative to each other by tens of percent, never by a factor of
+/// three, while a unit error is a factor of 10, 25.4 or 1000.
+constexpr double kMaxMarkerSpacingRatio = 3.0;
+
+/// The trial's marker spacing relative to the avatar's: the median, over
+/// pairs of matched markers, of |p_i - p_j| in the first frame where both
+/// are seen over the same distance in the avatar's reference pose (pairs
+/// closer than 1 mm in the avatar skipped). NaN without such a pair.
+double CalcTrialMarkerScale(const AvatarModel& model, const MarkerTrial& trial,
+                            const TrialMarkerMatch& match);
+
+/// @throws InputError(trial_file, "units", ...) if CalcTrialMarkerScale is
+/// beyond kMaxMarkerSpacingRatio either way: the trial's values are not in
+/// the units its header says (e.g. millimetres labelled metres).
+void CheckTrialMarkerScale(const AvatarModel& model, const MarkerTrial& trial,
+                           const TrialMarkerMatch& match, const std::string& trial_file);
+
 /// The trial's frames in avatar marker order: each avatar marker's position
 /// from its column (m, the trial's frame), NaN when it has none.
 /// Precondition: `match` is of `trial` (MatchTrialMarkers).

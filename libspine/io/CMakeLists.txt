@@ -3,6 +3,7 @@
 # every domain's results (JSON, CSV, Markdown). Includes every domain below.
 target_sources(libspine PRIVATE
   internal/json_reader.cc
+  internal/plausible_values.cc
   internal/result_envelope.cc
   tables.cc
   trc.cc

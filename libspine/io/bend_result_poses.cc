@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/internal/json_reader.h"
+#include "io/internal/plausible_values.h"
 
 #include "core/csv.h"
 #include "core/error.h"
@@ -53,6 +54,7 @@ SpinePose ReadStanding(const JsonReader& rd, const json& doc) {
     if (!node.contains("centre_G_mm")) rd.Fail(field + ".centre_G_mm", "missing");
     if (!node.contains("R_G_V")) rd.Fail(field + ".R_G_V", "missing");
     const Eigen::Vector3d centre_mm = rd.Vector<3>(node["centre_G_mm"], field + ".centre_G_mm");
+    CheckCoordinatesMm(rd.file(), field + ".centre_G_mm", centre_mm);
     const json& rows = node["R_G_V"];
     if (!rows.is_array() || rows.size() != 3) {
       rd.Fail(field + ".R_G_V", "expected 3 rows of 3 numbers, got " + ShortJsonText(rows));
@@ -100,6 +102,8 @@ SpinePose ReadBent(const std::string& path) {
       p_mm(k) = table.Number(row, c[k]);
       angles_deg(k) = table.Number(row, c[3 + k]);
     }
+    CheckCoordinatesMm(path, at + ", columns x_mm..z_mm", p_mm);
+    CheckCardanDeg(path, at + ", columns rot_x_deg..rot_z_deg", angles_deg);
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = FromCardanXYZ(units::DegToRad(1.0) * angles_deg);
     X.translation() = units::MmToM(1.0) * p_mm;

@@ -81,9 +81,11 @@ BendingMeasurement ReadBending(const JsonReader& rd, const json& node, const std
               "field");
   BendingMeasurement m;
   const double amplitude_deg = rd.Number(rd.Child(node, "amplitude", field), field + ".amplitude");
-  if (std::abs(amplitude_deg) > 90.0) {
-    rd.Fail(field + ".amplitude", "implausible bending amplitude " + ShortJsonText(amplitude_deg) +
-                                      " degrees (expected -90..90)");
+  if (!(std::abs(units::DegToRad(amplitude_deg)) <= kMaxBendingAmplitude_rad)) {
+    rd.Fail(field + ".amplitude",
+            "implausible bending amplitude " + ShortJsonText(amplitude_deg) +
+                " degrees (the model bends within +-" +
+                units::FormatDegrees(kMaxBendingAmplitude_rad) + " degrees)");
   }
   m.amplitude_rad = units::DegToRad(amplitude_deg);
   for (const char* key : {"ferguson", "sagittal_ferguson"}) {

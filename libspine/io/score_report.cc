@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/internal/json_reader.h"
+#include "io/internal/plausible_values.h"
 #include "io/internal/result_envelope.h"
 
 #include "core/error.h"
@@ -68,6 +69,8 @@ SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std
     if (!node.contains("cardan_xyz_deg")) rd.Fail(at + ".cardan_xyz_deg", "missing");
     const Eigen::Vector3d p_mm = rd.Vector<3>(node["centre_G_mm"], at + ".centre_G_mm");
     const Eigen::Vector3d a_deg = rd.Vector<3>(node["cardan_xyz_deg"], at + ".cardan_xyz_deg");
+    CheckCoordinatesMm(rd.file(), at + ".centre_G_mm", p_mm);
+    CheckCardanDeg(rd.file(), at + ".cardan_xyz_deg", a_deg);
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
     X.translation() = units::MmToM(1.0) * p_mm;

@@ -10,6 +10,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "io/internal/plausible_values.h"
+
 #include "core/error.h"
 #include "core/units.h"
 
@@ -232,12 +234,23 @@ MarkerTrial ReadTrc(const std::string& path) {
               "expected a number, an empty cell or NaN, got '" + cell + "'");
         }
         p[a] = scale * *v;
+        if (!(std::abs(p[a]) <= units::MmToM(kMaxCoordinate_mm))) {
+          throw InputError(
+              path, Where(line, static_cast<int>(c) + 1, trial.marker_names[k] + " " + kAxes[a]),
+              "implausible coordinate '" + cell + "': beyond " +
+                  std::to_string(static_cast<int>(kMaxCoordinate_mm / 1000)) +
+                  " m from the origin (are the units right?)");
+        }
       }
       positions[k] = missing ? Eigen::Vector3d::Constant(kNaN) : p;
     }
     trial.frame_numbers.push_back(*frame);
     trial.times_s.push_back(*time);
     trial.p_m.push_back(std::move(positions));
+  }
+  if (trial.num_frames() == 0) {
+    throw InputError(path, Where(kValuesLine, column_of("NumFrames") + 1, "NumFrames"),
+                     "the trial holds no frames");
   }
   if (trial.num_frames() != num_frames) {
     throw InputError(path, Where(kValuesLine, column_of("NumFrames") + 1, "NumFrames"),

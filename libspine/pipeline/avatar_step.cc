@@ -107,7 +107,10 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
 
   IkTrialRunOptions run_options;
   run_options.ik = avatar.ik_options;
-  MatchTrialMarkers(model, trial, options.excluded_markers);  // refuses an unknown name
+  // Refuses an unknown --exclude name and a trial in other units than its
+  // header says, before any frame is solved.
+  CheckTrialMarkerScale(model, trial, MatchTrialMarkers(model, trial, options.excluded_markers),
+                        trc_path);
   run_options.ik.excluded_markers.insert(run_options.ik.excluded_markers.end(),
                                          options.excluded_markers.begin(),
                                          options.excluded_markers.end());

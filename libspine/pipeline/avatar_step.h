@@ -49,16 +49,29 @@ struct IkStepOptions {
   bool snapshot = false;                      ///< also write marker_rms.png
 };
 
+/// Fraction of a trial's frames that must be solved for spine-ik to succeed
+/// (exit 0): occlusion loses a few frames; more than one in ten lost means
+/// the trial or the avatar is wrong, and the motion cannot be read from it.
+constexpr double kMinSolvedFrameFraction = 0.9;
+
 struct IkStepResult {
   IkTrialRun run;
   std::vector<int> frame_numbers;  ///< the trial's frame number of each result frame
+
+  /// At least kMinSolvedFrameFraction of the frames converged. The outputs
+  /// are written either way, the failed frames marked in them.
+  bool Succeeded() const {
+    const auto n = run.result.frames.size();
+    return n > 0 && run.result.num_converged >= kMinSolvedFrameFraction * static_cast<double>(n);
+  }
 };
 
 /// Reads AVATAR.json (spine-avatar) and a TRC trial in the X-ray frame G,
 /// solves every frame and writes OUT/poses.csv, poses.sto,
 /// marker_errors.csv, result.json (and marker_rms.png with `snapshot`).
 /// @throws InputError for a bad avatar or trial file, an excluded name that
-/// is not an avatar marker, too few matching markers, or an `out_dir` that
+/// is not an avatar marker, too few matching markers, a trial whose markers
+/// are spaced unlike the avatar's (CheckTrialMarkerScale: wrong units), or an `out_dir` that
 /// may not be written under `policy` (the avatar's patient folder and
 /// stiffness table are inputs too).
 IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_path,

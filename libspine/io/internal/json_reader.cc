@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <fstream>
+#include <cstdint>
 #include <iterator>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <vector>
 
 #include "core/error.h"
 
@@ -43,8 +48,39 @@ json ParseJsonFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open file for reading");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // nlohmann's parser keeps its own stack, but its serializer (used for the
+  // values quoted in error messages) recurses: a value nested deeper than
+  // the stack allows would crash it. Refused while parsing, before any use.
+  // A key given twice in one object (nlohmann keeps the last silently) is
+  // refused too: which of two values a user meant is not ours to guess.
+  std::vector<std::set<std::string>> keys_of_open_objects;
+  const json::parser_callback_t check = [&](int depth, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (depth >= kMaxJsonDepth) {
+          throw InputError(path, "",
+                           "nested deeper than " + std::to_string(kMaxJsonDepth) +
+                               " objects or arrays: not a libspine file");
+        }
+        if (event == json::parse_event_t::object_start) keys_of_open_objects.emplace_back();
+        break;
+      case json::parse_event_t::key:
+        if (!keys_of_open_objects.back().insert(parsed.get<std::string>()).second) {
+          throw InputError(path, parsed.get<std::string>(),
+                           "key given twice in one object (which value is meant?)");
+        }
+        break;
+      case json::parse_event_t::object_end:
+        keys_of_open_objects.pop_back();
+        break;
+      default:
+        break;
+    }
+    return true;
+  };
   try {
-    return json::parse(text);
+    return json::parse(text, check);
   } catch (const json::parse_error& e) {
     throw InputError(path, "", "not valid JSON: " + DescribeParseError(text, e.byte));
   }
@@ -89,6 +125,14 @@ double JsonReader::Number(const json& value, const std::string& field) const {
 
 int JsonReader::Integer(const json& value, const std::string& field) const {
   if (!value.is_number_integer()) Fail(field, "expected an integer, got " + ShortJsonText(value));
+  const auto in_range = [](auto v) {
+    return v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max();
+  };
+  const bool fits = value.is_number_unsigned()
+                        ? value.get<std::uint64_t>() <=
+                              static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+                        : in_range(value.get<std::int64_t>());
+  if (!fits) Fail(field, "integer out of range: " + ShortJsonText(value));
   return value.get<int>();
 }
 

@@ -19,6 +19,11 @@ namespace spine {
 /// The value as JSON text, cut to 80 characters for error messages.
 std::string ShortJsonText(const nlohmann::json& value);
 
+/// Nesting refused by ParseJsonFile: libspine's files nest at most 5 deep;
+/// 64 leaves room for any hand-edited file and far from the serializer's
+/// stack limit (about 87,000 levels on an 8 MiB stack).
+constexpr int kMaxJsonDepth = 64;
+
 /// The whole file `path` as JSON. Throws InputError(path, "", ...) if it
 /// cannot be opened or is not valid JSON (naming the line, the column and
 /// the offending line, with a hint for NaN and Infinity).
