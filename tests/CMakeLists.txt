@@ -30,7 +30,8 @@ function(libspine_test_suite folder)
   gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 60 ${LIBSPINE_SUITE_PROPERTIES})
 endfunction()
 
-libspine_test_suite(core core_rotation_test.cc core_output_dir_test.cc core_csv_test.cc)
+libspine_test_suite(core core_rotation_test.cc core_output_dir_test.cc core_csv_test.cc
+  core_input_file_test.cc)
 libspine_test_suite(anatomy anatomy_vertebral_frame_test.cc)
 libspine_test_suite(mesh
   mesh_triangle_mesh_test.cc

@@ -33,7 +33,7 @@ TEST(JsonReader, ParseErrorsNameTheFileTheLineAndNaN) {
   EXPECT_NE(e.find(path), std::string::npos) << e;
   EXPECT_NE(e.find("not valid JSON: line 2"), std::string::npos) << e;
   EXPECT_NE(e.find("NaN and Infinity are not valid values"), std::string::npos) << e;
-  EXPECT_NE(ErrorOf([&] { ParseJsonFile(dir + "/none.json"); }).find("cannot open file"),
+  EXPECT_NE(ErrorOf([&] { ParseJsonFile(dir + "/none.json"); }).find("no such file"),
             std::string::npos);
   std::filesystem::remove_all(dir);
 }

@@ -119,6 +119,17 @@ TEST(PatientJson, AmplitudeBeyondTheModelsLimitIsRefusedByTheReader) {
   EXPECT_NE(e.find("68.75"), std::string::npos) << e;
 }
 
+TEST(PatientJson, APatientIdWithControlCharactersIsRefusedAndNeverEchoedRaw) {
+  const std::string e = ErrorOf(std::regex_replace(Example(), std::regex("\"example01\""),
+                                                   "\"ex\\u001b[2Jample\\n01\""));
+  EXPECT_NE(e.find("patient_id: expected 1 to 128 bytes without control characters"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(e.find('\x1b'), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  EXPECT_EQ(EscapeControlCharacters("a\x1b[2Jb\n\xc3\xa9"), "a\\x1b[2Jb\\x0a\xc3\xa9");
+}
+
 TEST(PatientJson, UnknownVertebraAndUnitsAreNamed) {
   std::string e = ErrorOf(std::regex_replace(Example(), std::regex("\"T7\":"), "\"T13\":"));
   EXPECT_NE(e.find("vertebrae.T13"), std::string::npos) << e;

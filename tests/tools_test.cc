@@ -1,6 +1,7 @@
 // The tools as a user runs them: exit codes, messages and all-or-nothing
 // output folders.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <sys/wait.h>
 
@@ -164,7 +165,14 @@ TEST(SpineBend, MetresInsteadOfMillimetresAndUnreadableFile) {
   fs::remove(dir + "/patient/patient.json");
   run = RunCommand(dir + "/patient --side left --out " + dir + "/out", dir);
   EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
-  EXPECT_NE(run.stderr_text.find("cannot open"), std::string::npos) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("no such file"), std::string::npos) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+
+  // A FIFO in place of patient.json is refused, not waited on.
+  ASSERT_EQ(mkfifo((dir + "/patient/patient.json").c_str(), 0600), 0);
+  run = RunCommand(dir + "/patient --side left --out " + dir + "/out", dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("a FIFO"), std::string::npos) << run.stderr_text;
   EXPECT_FALSE(fs::exists(dir + "/out"));
   fs::remove_all(dir);
 }

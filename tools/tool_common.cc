@@ -28,7 +28,7 @@ int RunTool(const std::string& tool, const std::function<int()>& body) {
     std::cerr << tool << ": error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << tool << ": failed: " << e.what() << "\n";
+    std::cerr << tool << ": failed: " << EscapeControlCharacters(e.what()) << "\n";
     return kExitFailure;
   }
 }

@@ -1,11 +1,12 @@
 # libspine/core: errors, rotations, units and pi, seeded random numbers, the
-# CSV reader, where share/ is, atomic files, all-or-nothing output folders and
+# CSV reader, bounded input files, where share/ is, atomic files, all-or-nothing output folders and
 # what they may replace, staging names, lock files, the program version.
 # Depends on nothing else in libspine.
 target_sources(libspine PRIVATE
   error.cc
   rotation.cc
   csv.cc
+  input_file.cc
   share_directory.cc
   atomic_file.cc
   staging.cc

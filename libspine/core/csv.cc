@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace spine {
 namespace {
@@ -285,12 +286,7 @@ CsvTable ParseCsv(const std::string& text, const std::string& path) {
 }
 
 CsvTable ReadCsv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open file for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path, "", "cannot read the file");
-  return ParseCsv(text.str(), path);
+  return ParseCsv(ReadInputFile(path, kMaxTableFileBytes), path);
 }
 
 std::string CsvCell(const std::string& value) {

@@ -285,6 +285,13 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
 
   Patient patient;
   patient.id = rd.String(rd.Child(doc, "patient_id", ""), "patient_id");
+  // The id names the patient in every result, summary and message.
+  constexpr size_t kMaxPatientIdBytes = 128;
+  if (patient.id.empty() || patient.id.size() > kMaxPatientIdBytes ||
+      EscapeControlCharacters(patient.id) != patient.id) {
+    rd.Fail("patient_id", "expected 1 to " + std::to_string(kMaxPatientIdBytes) +
+                              " bytes without control characters, got " + ShortJsonText(patient.id));
+  }
 
   const json& vertebrae = rd.Object(rd.Child(doc, "vertebrae", ""), "vertebrae");
   for (const auto& item : vertebrae.items()) {

@@ -8,11 +8,13 @@
 #include <fstream>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "io/internal/plausible_values.h"
 
 #include "core/error.h"
+#include "core/input_file.h"
 #include "core/units.h"
 
 namespace spine {
@@ -97,8 +99,7 @@ double MetresPerUnit(const std::string& units) {
 }  // namespace
 
 MarkerTrial ReadTrc(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open file for reading");
+  std::istringstream in(ReadInputFile(path, kMaxTrialFileBytes));
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) {
     if (!line.empty() && line.back() == '\r') line.pop_back();

@@ -20,6 +20,7 @@
 #include <assimp/Importer.hpp>
 
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace spine {
 namespace {
@@ -206,8 +207,7 @@ std::string Obj(const TriangleMesh& mesh, double unit) {
 
 TriangleMesh ReadMesh(const std::string& path, double length_unit_m) {
   CheckUnit(path, length_unit_m);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  CheckInputFile(path, kMaxMeshFileBytes);
   if (!std::ifstream(path, std::ios::binary)) {
     throw InputError(path, "", "cannot open file for reading");
   }

@@ -1,6 +1,7 @@
 #include "pipeline/content_hash.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -20,6 +21,13 @@ void ContentHash::Add(const std::string& bytes) {
 }
 
 void ContentHash::AddFile(const std::string& path) {
+  // Only a regular file is read (a FIFO would block, a device never end);
+  // anything else changes the hash and the step's reader names it.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    Add("<not a regular file>");
+    return;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     Add("<missing file>");

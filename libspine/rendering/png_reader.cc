@@ -3,10 +3,9 @@
 #include <png.h>
 
 #include <cstring>
-#include <fstream>
-#include <iterator>
 
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace spine {
 
@@ -28,10 +27,7 @@ RgbaImage DecodePng(const std::string& bytes, const std::string& source) {
 }
 
 RgbaImage ReadPng(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open file for reading");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return DecodePng(bytes, path);
+  return DecodePng(ReadInputFile(path, kMaxImageFileBytes), path);
 }
 
 }  // namespace spine

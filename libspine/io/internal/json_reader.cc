@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace spine {
 namespace {
@@ -45,9 +46,7 @@ std::string ShortJsonText(const json& value) {
 }
 
 json ParseJsonFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open file for reading");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = ReadInputFile(path, kMaxJsonFileBytes);
   // nlohmann's parser keeps its own stack, but its serializer (used for the
   // values quoted in error messages) recurses: a value nested deeper than
   // the stack allows would crash it. Refused while parsing, before any use.
