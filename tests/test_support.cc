@@ -1,8 +1,12 @@
 #include "test_support.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <random>
 
+#include "core/csv.h"
+#include "core/error.h"
 #include "core/rotation.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
@@ -69,6 +73,21 @@ Patient StraightSpine() {
   ParametricSpineSpec spec;
   spec.id = "straight";
   return GenerateParametricSpine(spec, Morphometry());
+}
+
+int ExpectEveryCsvReadsBack(const std::string& root) {
+  int read = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+    if (!e.is_regular_file() || e.path().extension() != ".csv") continue;
+    try {
+      const CsvTable table = ReadCsv(e.path().string());
+      EXPECT_FALSE(table.header.empty()) << e.path();
+      ++read;
+    } catch (const InputError& error) {
+      ADD_FAILURE() << "written CSV does not read back: " << error.what();
+    }
+  }
+  return read;
 }
 
 std::string MakeTempDir(const std::string& stem) {

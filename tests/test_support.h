@@ -54,6 +54,12 @@ class RunningStat {
   int n_ = 0;
 };
 
+/// Reads every .csv file under `root` with the project's own reader
+/// (ReadCsv: every row as many cells as the header, quotes closed) and
+/// returns how many were read; a file it cannot read fails the test with its
+/// message. The CSVs libspine writes must read back with its reader.
+int ExpectEveryCsvReadsBack(const std::string& root);
+
 /// A fresh temporary folder, removed by the caller.
 std::string MakeTempDir(const std::string& stem);
 

@@ -269,6 +269,13 @@ TEST_F(AvatarTools, SpineIkRefusesATrialInOtherUnitsThanItsHeaderOrWithoutFrames
   }
 }
 
+TEST_F(AvatarTools, EveryCsvWrittenReadsBack) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  ASSERT_EQ(ik_run_.exit_code, 0) << ik_run_.stderr_text;
+  EXPECT_GE(testing::ExpectEveryCsvReadsBack(dir_ + "/avatar"), 2);
+  EXPECT_GE(testing::ExpectEveryCsvReadsBack(dir_ + "/ik"), 2);
+}
+
 TEST_F(AvatarTools, SpineAvatarMissingPatientIsBadInput) {
   const ToolRun run =
       RunTool(LIBSPINE_SPINE_AVATAR, dir_ + "/no_such_patient --out " + dir_ + "/avatar_bad",

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/file_lock.h"
 #include "core/staging.h"
@@ -132,6 +133,15 @@ TEST(Batch, CorruptedPatientsAreReportedAndTheOthersComplete) {
   EXPECT_NE(by_id["phantom-708"].error.find("not valid JSON"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir + "/out/patients/phantom-703/personalize/result.json"));
   EXPECT_TRUE(fs::exists(dir + "/out/patients/phantom-703/bend-left/result.json"));
+  // Every CSV written reads back with the project's reader; summary.csv's
+  // error cells (commas, quotes, colons) are the summary's errors exactly.
+  EXPECT_GT(testing::ExpectEveryCsvReadsBack(dir + "/out"), 10);
+  const CsvTable csv = ReadCsv(dir + "/out/summary.csv");
+  ASSERT_EQ(csv.rows.size(), 10u);
+  for (size_t i = 0; i < csv.rows.size(); ++i) {
+    const std::string id = csv.rows[i][csv.Column("patient_id")];
+    EXPECT_EQ(csv.rows[i][csv.Column("error")], by_id[id].error) << id;
+  }
   // Group-readable only: no world access anywhere.
   for (const auto& e : fs::recursive_directory_iterator(dir + "/out")) {
     EXPECT_EQ(e.status().permissions() & fs::perms::others_all, fs::perms::none) << e.path();

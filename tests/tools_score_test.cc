@@ -102,6 +102,8 @@ TEST_F(ScoreTool, BendResultAgainstTruthWritesFiniteScores) {
   const std::string text((std::istreambuf_iterator<char>(md)), {});
   EXPECT_NE(text.find("| All |"), std::string::npos);
   EXPECT_NE(text.find("4.57"), std::string::npos);
+  // The phantom's, the bend's and the score's CSVs read back.
+  EXPECT_GE(testing::ExpectEveryCsvReadsBack(d), 4);
 }
 
 TEST_F(ScoreTool, TruthAgainstItselfIsZero) {

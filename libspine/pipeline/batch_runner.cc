@@ -22,6 +22,7 @@
 #include "io/internal/result_envelope.h"
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/file_lock.h"
 #include "core/output_dir.h"
@@ -384,17 +385,10 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
 }
 
 std::string BatchSummaryToCsv(const BatchSummary& s) {
-  auto quote = [](std::string v) {
-    std::replace(v.begin(), v.end(), '\n', ' ');
-    std::string out = "\"";
-    for (char c : v) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return out + "\"";
-  };
   std::ostringstream out;
   out << "patient_id,status,failed_step,error,hash\n";
   for (const auto& p : s.patients) {
-    out << p.patient_id << ',' << p.status << ',' << p.failed_step << ',' << quote(p.error) << ','
-        << p.hash << '\n';
+    out << CsvRow({p.patient_id, p.status, p.failed_step, p.error, p.hash}) << '\n';
   }
   return out.str();
 }
