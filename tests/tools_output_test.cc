@@ -4,14 +4,17 @@
 // 2 naming the path and why, and leaves every byte as it was.
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -238,6 +241,70 @@ TEST_F(ToolOutput, AKilledRunsStagingIsCleanedByTheNextRunAnotherHostsIsKept) {
   EXPECT_FALSE(fs::exists(dir_ + "/" + old));
   for (const std::string& name : kept) EXPECT_TRUE(fs::exists(dir_ + "/" + name)) << name;
   EXPECT_TRUE(fs::exists(dir_ + "/out/result.json"));
+}
+
+// Faults while a tool writes: each leaves nothing half-written visible,
+// every input byte as it was, and a rerun that completes.
+
+TEST_F(ToolOutput, AFullDiskWhileWritingLeavesNothingAndTheRerunCompletes) {
+  // RLIMIT_FSIZE (ulimit -f, 512-byte blocks in sh) makes every write past
+  // 2 KiB fail with EFBIG, as a full disk fails it with ENOSPC, without a
+  // mount; SIGXFSZ ignored so the write fails instead of killing the tool.
+  const auto before = Tree(dir_);
+  const std::string limited = "trap '' XFSZ; ulimit -f 4; exec " + std::string(LIBSPINE_SPINE_BEND);
+  const ToolRun run = Run(limited, "patient --side left --out out");
+  EXPECT_EQ(run.exit_code, 1) << run.stderr_text;  // a failed computation, not bad input
+  EXPECT_NE(run.stderr_text.find("cannot write"), std::string::npos) << run.stderr_text;
+  EXPECT_EQ(Tree(dir_), before) << "files changed or left behind";
+  ASSERT_EQ(Run(LIBSPINE_SPINE_BEND, "patient --side left --out out").exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir_ + "/out/result.json"));
+}
+
+TEST_F(ToolOutput, AReadOnlyOutputParentIsBadInputAndNothingChanges) {
+  fs::create_directories(dir_ + "/ro");
+  fs::permissions(dir_ + "/ro", fs::perms::owner_read | fs::perms::owner_exec |
+                                    fs::perms::group_read | fs::perms::group_exec |
+                                    fs::perms::others_read | fs::perms::others_exec);
+  // Root writes anywhere: run the tool as nobody then (setpriv, util-linux).
+  const std::string as_user =
+      ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+  fs::permissions(dir_, fs::perms::all);  // nobody may enter the test folder
+  const auto before = Tree(dir_);
+  const ToolRun run = Run(as_user + LIBSPINE_SPINE_BEND, "patient --side left --out ro/out");
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("Permission denied"), std::string::npos) << run.stderr_text;
+  EXPECT_EQ(Tree(dir_), before) << "files changed or left behind";
+}
+
+TEST_F(ToolOutput, SigtermDuringARunLeavesNothingVisibleAndTheRerunCleansItsStaging) {
+  const auto inputs = Tree(patient_);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(dir_.c_str()) != 0) ::_exit(127);
+    ::execl(LIBSPINE_SPINE_PERSONALIZE, LIBSPINE_SPINE_PERSONALIZE, "patient", "--out", "out",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Terminate once the staging folder exists: mid-run, before the commit.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  auto staging = [&]() {
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      if (e.path().filename().string().rfind(".out.partial-", 0) == 0) return true;
+    }
+    return false;
+  };
+  while (!staging() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) GTEST_SKIP() << "finished before SIGTERM";
+  EXPECT_FALSE(fs::exists(dir_ + "/out")) << "a terminated run's output is visible";
+  EXPECT_EQ(Tree(patient_), inputs);
+  ASSERT_EQ(Run(LIBSPINE_SPINE_PERSONALIZE, "patient --out out").exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir_ + "/out/result.json"));
+  EXPECT_FALSE(staging()) << "the terminated run's staging was not cleaned";
 }
 
 }  // namespace
