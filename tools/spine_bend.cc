@@ -28,6 +28,10 @@ int main(int argc, char** argv) {
   app.add_option("--amplitude", amplitude_deg,
                  "Bending amplitude to reach, degrees (default: the patient's measured one)");
   app.add_option("--stiffness", stiffness_path, "Stiffness table CSV (default: Table 1, 2004)");
+  std::string model_path;
+  app.add_option("--model", model_path,
+                 "Bend the personalised model: a spine-personalize output folder or its "
+                 "result.json (default: Table 1's stiffness)");
   bool snapshot = false;
   app.add_flag("--snapshot", snapshot, "Also write PNG pictures into the output folder (headless)");
   spine::OutputPolicy policy;
@@ -35,7 +39,8 @@ int main(int argc, char** argv) {
   spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-bend", [&]() {
-    const spine::StepInputs inputs = spine::LoadStepInputs(patient_dir, stiffness_path);
+    spine::StepInputs inputs = spine::LoadStepInputs(patient_dir, stiffness_path);
+    if (!model_path.empty()) spine::AddPersonalisedModel(model_path, &inputs);
     const spine::Side side = side_name == "left" ? spine::Side::kLeft : spine::Side::kRight;
     std::optional<double> target;
     if (amplitude_deg) target = spine::units::DegToRad(*amplitude_deg);

@@ -46,12 +46,26 @@ json Segments(const std::array<std::optional<SegmentMeasures>, kNumSegmentKinds>
 }  // namespace
 
 std::string BendingReportToJson(const SpineModel& model, const BendingReport& report,
-                                const std::string& program_version) {
+                                const std::string& program_version,
+                                const BendModelSource& source) {
   const BendingSummary& s = report.summary;
   json doc = ResultEnvelope("libspine-bend-result", 1, program_version, model.patient_id,
                             SolveStatusName(s.status));
   doc["side"] = SideName(report.side);
   doc["message"] = s.message;
+  json stiffness = {{"kind", source.kind}};
+  if (source.kind != "table1") {
+    stiffness["personalisation"] = source.personalisation;
+    stiffness["protocol"] = source.protocol;
+  }
+  json factors = json::object();
+  for (int k = 0; k < kNumSegmentKinds; ++k) {
+    if (!model.segments[k]) continue;
+    factors[SegmentName(static_cast<SegmentKind>(k))] = {{"alpha", source.factors[k].alpha},
+                                                         {"beta", source.factors[k].beta}};
+  }
+  stiffness["segment_factors"] = factors;
+  doc["stiffness_model"] = stiffness;
   doc["units"] = {{"length", "mm"},
                   {"angle", "deg"},
                   {"moment", "N*m"},

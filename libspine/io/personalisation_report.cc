@@ -1,10 +1,13 @@
 #include "io/personalisation_report.h"
 
+#include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/json_reader.h"
 #include "io/internal/result_envelope.h"
 
 #include "core/units.h"
@@ -27,6 +30,38 @@ json Moments(const Table3Moments& m) {
           {"ll_apex", Value(m.ll_apex)}};
 }
 }  // namespace
+
+PersonalisedModel ReadPersonalisedModel(const std::string& path) {
+  PersonalisedModel m;
+  m.file = std::filesystem::is_directory(path) ? (std::filesystem::path(path) / "result.json").string()
+                                               : path;
+  const json doc = ParseJsonFile(m.file);
+  const JsonReader rd(m.file);
+  rd.Object(doc, "");
+  rd.Format(doc, "libspine-personalize-result", 1);
+  const std::string status = rd.String(rd.Child(doc, "status", ""), "status");
+  if (status != PersonalisationStatusName(PersonalisationStatus::kConverged)) {
+    rd.Fail("status", "the personalisation did not converge ('" + status +
+                          "'): its factors are not a fitted model");
+  }
+  m.patient_id = rd.String(rd.Child(doc, "patient_id", ""), "patient_id");
+  m.protocol = rd.String(rd.Child(doc, "protocol", ""), "protocol");
+  const json& segments = rd.Object(rd.Child(doc, "segments", ""), "segments");
+  for (const auto& item : segments.items()) {
+    const std::string field = "segments." + item.key();
+    const std::optional<SegmentKind> kind = ParseSegment(item.key());
+    if (!kind) rd.Fail(field, "unknown segment");
+    ModulationFactors& f = m.factors[static_cast<int>(*kind)];
+    auto factor = [&](const char* key) {
+      const double v = rd.Number(rd.Child(item.value(), key, field), field + "." + key);
+      if (!(v > 0.0)) rd.Fail(field + "." + key, "a factor must be positive, got " + ShortJsonText(v));
+      return v;
+    };
+    f.alpha = factor("alpha");
+    if (item.value().contains("beta")) f.beta = factor("beta");
+  }
+  return m;
+}
 
 std::string PersonalisationResultToJson(const SpineModel& model, const PersonalisationResult& r,
                                         const std::string& program_version) {

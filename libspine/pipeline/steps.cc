@@ -1,6 +1,7 @@
 #include "pipeline/steps.h"
 
 #include <cmath>
+#include <filesystem>
 
 #include "core/error.h"
 #include "core/output_dir.h"
@@ -17,6 +18,8 @@
 
 namespace spine {
 
+namespace fs = std::filesystem;
+
 StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path,
                           const std::string& morphometry_path) {
   StepInputs inputs;
@@ -31,6 +34,17 @@ StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& sti
   return inputs;
 }
 
+void AddPersonalisedModel(const std::string& path, StepInputs* inputs) {
+  PersonalisedModel m = ReadPersonalisedModel(path);
+  if (m.patient_id != inputs->patient.id) {
+    throw InputError(m.file, "patient_id",
+                     "a personalisation of patient '" + m.patient_id + "', not of '" +
+                         inputs->patient.id + "'");
+  }
+  inputs->paths.push_back(m.file);
+  inputs->personalised = std::move(m);
+}
+
 BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double> amplitude_rad,
                           const std::string& out_dir, const OutputPolicy& policy, bool snapshot) {
   if (amplitude_rad && !(std::abs(*amplitude_rad) <= kMaxBendingAmplitude_rad)) {
@@ -40,10 +54,23 @@ BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double>
   }
   OutputDirectory out(out_dir, policy.WithInputs(in.paths));
   const double target = amplitude_rad ? *amplitude_rad : MeasuredAmplitude(in.patient, side);
-  const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry);
+  ModelOptions model_options;
+  BendModelSource source;
+  if (in.personalised) {
+    model_options.factors = in.personalised->factors;
+    source.kind = "personalised";
+    source.protocol = in.personalised->protocol;
+    source.factors = in.personalised->factors;
+    source.personalisation =
+        fs::absolute(in.personalised->file).lexically_normal()
+            .lexically_relative(fs::absolute(out_dir).lexically_normal())
+            .string();
+  }
+  const SpineModel model =
+      BuildSpineModel(in.patient, in.stiffness, in.morphometry, model_options);
   LateralBendingSimulator simulator(model);
   const BendingReport report = SimulateBending(model, simulator, in.patient, side, target);
-  out.WriteFile("result.json", BendingReportToJson(model, report, Version()));
+  out.WriteFile("result.json", BendingReportToJson(model, report, Version(), source));
   out.WriteFile("poses.csv", BendingPosesToCsv(model, report));
   if (snapshot) {
     for (const NamedPng& png : RenderBendSnapshots(model, report, in.morphometry))

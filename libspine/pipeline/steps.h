@@ -13,6 +13,7 @@
 #include "anatomy/patient.h"
 #include "core/output_policy.h"
 #include "discovery/discover.h"
+#include "io/personalisation_report.h"
 #include "model/stiffness_matrix.h"
 #include "personalisation/personalisation.h"
 #include "simulation/bend_patient.h"
@@ -24,6 +25,8 @@ struct StepInputs {
   Patient patient;
   StiffnessTable stiffness;
   MorphometryTable morphometry;
+  /// The personalised model to bend (spine-bend --model); none: Table 1.
+  std::optional<PersonalisedModel> personalised;
   /// The files and folders they were read from (an output never touches
   /// them).
   std::vector<std::string> paths;
@@ -36,11 +39,20 @@ struct StepInputs {
 StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& stiffness_path = "",
                           const std::string& morphometry_path = "");
 
+/// Adds the personalised model at `path` (ReadPersonalisedModel) to
+/// `inputs`, its file to the inputs' paths.
+/// @throws InputError as ReadPersonalisedModel, or if it was fitted to
+/// another patient than inputs.patient.
+void AddPersonalisedModel(const std::string& path, StepInputs* inputs);
+
 /// Bends `side` to `amplitude_rad` (default: the measured amplitude) and
 /// writes OUT/result.json and OUT/poses.csv, and with `snapshot`
-/// OUT/coronal.png and OUT/sagittal.png. Returns the report.
+/// OUT/coronal.png and OUT/sagittal.png. Returns the report. The model has
+/// Table 1's stiffness, or the personalised factors of
+/// `inputs.personalised` (result.json "stiffness_model" says which).
 /// @throws InputError if the side has no measurement and no amplitude given,
-/// or if `out_dir` may not be written under `policy`.
+/// the personalisation is of another patient, or `out_dir` may not be
+/// written under `policy`.
 BendingReport RunBendStep(const StepInputs& inputs, Side side, std::optional<double> amplitude_rad,
                           const std::string& out_dir, const OutputPolicy& policy,
                           bool snapshot = false);

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -460,8 +461,9 @@ BendingSummary LateralBendingSimulator::Solve(const BendingOptions& options,
   std::ostringstream message;
   message << SolveStatusName(summary.status) << " after " << summary.newton_iterations
           << " Newton iterations in " << summary.continuation_steps
-          << " continuation steps; max generalized force " << summary.residual_moment_Nm
-          << " N*m, amplitude error " << summary.amplitude_error_rad << " rad";
+          << " continuation steps; largest residual moment " << std::setprecision(2)
+          << summary.residual_moment_Nm << " N m, amplitude error "
+          << units::RadToDeg(summary.amplitude_error_rad) << " degrees";
   summary.message = message.str();
   return summary;
 }
