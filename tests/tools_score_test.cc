@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -152,6 +153,66 @@ TEST_F(ScoreTool, BadInputNamesFileFieldAndExits2) {
   const ToolRun no_side =
       RunScore(d + "/patient --reference " + d + "/patient --out " + d + "/never", d);
   EXPECT_EQ(no_side.exit_code, 2);
+  EXPECT_FALSE(fs::exists(d + "/never"));
+}
+
+TEST_F(ScoreTool, AgainstThePatientsReconstructionDiffersFromTruthByAtMostItsNoise) {
+  // The phantom's bending reconstruction is its truth plus reconstruction
+  // noise (1 mm SD per axis and 1 degree per vertebra, PhantomOptions). The
+  // score compares centres of mass c, offset from the vertebral frame's
+  // origin by less than kMaxComOffset_mm: per vertebra the 3D error against
+  // the reconstruction differs from the error against the truth by at most
+  // |dp| + theta |c| (triangle inequality; dp, theta the position and angle
+  // noise), and the mean over 17 vertebrae by at most the mean of that, about
+  // 2 sqrt(2/pi) = 1.6 mm for the position noise.
+  constexpr double kMaxComOffset_mm = 40.0;  // a vertebra's COM lies within its body and arch
+  const std::string& d = *dir_;
+  const std::string recon = d + "/patient/bending/left_reconstruction.csv";
+  ASSERT_EQ(RunScore(d + "/bend --reference " + d + "/patient --out " + d + "/vs_truth --no-shape",
+                     d)
+                .exit_code,
+            0);
+  const ToolRun run =
+      RunScore(d + "/bend --reference " + recon + " --out " + d + "/vs_recon --no-shape", d);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const json truth = ReadJson(d + "/vs_truth/score.json");
+  const json measured = ReadJson(d + "/vs_recon/score.json");
+  EXPECT_EQ(measured["reference"]["kind"], "bending-reconstruction");
+  EXPECT_EQ(measured["reference"]["side"], "left");
+  const ScorePoses t = ReadScorePoses(d + "/patient", "left");
+  const ScorePoses r = ReadScorePoses(recon, "");
+  EXPECT_EQ(r.kind, "bending-reconstruction");
+  EXPECT_FALSE(r.patient_id.empty());
+  double sum_noise_mm = 0.0, sum_position_noise_mm = 0.0, sum_change_mm = 0.0;
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    const double position_noise_mm =
+        1e3 * (r.pose.X_G_V[v].translation() - t.pose.X_G_V[v].translation()).norm();
+    const double angle_noise_rad =
+        Eigen::AngleAxisd(r.pose.X_G_V[v].linear() * t.pose.X_G_V[v].linear().transpose())
+            .angle();
+    const double noise_mm = position_noise_mm + angle_noise_rad * kMaxComOffset_mm;
+    const double change_mm = measured["vertebrae"][v]["com_distance_mm"].get<double>() -
+                             truth["vertebrae"][v]["com_distance_mm"].get<double>();
+    EXPECT_LE(std::abs(change_mm), noise_mm + 1e-6) << LevelName(v);
+    EXPECT_GT(noise_mm, 0.0) << LevelName(v) << ": the reconstruction is the truth itself";
+    sum_noise_mm += noise_mm;
+    sum_position_noise_mm += position_noise_mm;
+    sum_change_mm += change_mm;
+  }
+  EXPECT_LE(std::abs(sum_change_mm), sum_noise_mm + 1e-6);
+  // The reconstruction noise the phantom documents: mean |n| 1.6 mm for 1 mm
+  // per axis; 17 vertebrae put the sample mean within about +-0.5 mm.
+  EXPECT_GT(sum_position_noise_mm / kNumVertebrae, 0.8);
+  EXPECT_LT(sum_position_noise_mm / kNumVertebrae, 2.6);
+  // A reconstruction of the other side, or a CSV that is not one, is bad input.
+  EXPECT_EQ(RunScore(d + "/bend --reference " + d +
+                         "/patient/bending/right_reconstruction.csv --out " + d + "/never",
+                     d)
+                .exit_code,
+            2);
+  EXPECT_EQ(RunScore(d + "/bend --reference " + d + "/bend/poses.csv --out " + d + "/never", d)
+                .exit_code,
+            2);
   EXPECT_FALSE(fs::exists(d + "/never"));
 }
 

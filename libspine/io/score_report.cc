@@ -16,6 +16,7 @@
 #include "core/rotation.h"
 #include "core/units.h"
 #include "io/bend_result_poses.h"
+#include "io/patient_json.h"
 
 namespace spine {
 namespace {
@@ -82,6 +83,50 @@ SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std
   return pose;
 }
 
+namespace {
+
+// PATIENT/bending/<side>_reconstruction.csv through the patient reader (its
+// checks: vertebra names, duplicates, distance from standing): the
+// reconstruction of the bending films as a reference.
+ScorePoses ReadReconstructionPoses(const fs::path& file, const std::string& side) {
+  const std::string name = file.filename().string();
+  const std::string suffix = "_reconstruction.csv";
+  const std::string file_side =
+      name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(),
+                                                  suffix) == 0
+          ? name.substr(0, name.size() - suffix.size())
+          : "";
+  const fs::path patient_dir = file.parent_path().parent_path();
+  if ((file_side != "left" && file_side != "right") ||
+      file.parent_path().filename() != "bending" ||
+      !fs::is_regular_file(patient_dir / "patient.json")) {
+    throw InputError(file.string(), "",
+                     "a CSV reference must be a patient's bending/left_reconstruction.csv or "
+                     "bending/right_reconstruction.csv (beside its patient.json)");
+  }
+  if (!side.empty() && side != file_side) {
+    throw InputError(file.string(), "side", "expected \"" + side + "\", got \"" + file_side + "\"");
+  }
+  const Patient patient = ReadPatient(patient_dir.string());
+  const Side s = file_side == "left" ? Side::kLeft : Side::kRight;
+  const BendingMeasurement* m = patient.bending(s) ? &*patient.bending(s) : nullptr;
+  ScorePoses out;
+  out.path = file.string();
+  out.kind = "bending-reconstruction";
+  out.side = file_side;
+  out.patient_id = patient.id;
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    if (!m || !m->reconstruction_X_G_V[v]) {
+      throw InputError(out.path, "vertebra",
+                       LevelName(v) + " missing: a reference needs all of T1..L5");
+    }
+    out.pose.X_G_V[v] = *m->reconstruction_X_G_V[v];
+  }
+  return out;
+}
+
+}  // namespace
+
 ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
   ScorePoses out;
   const fs::path p(path);
@@ -95,13 +140,20 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
         break;
       }
     }
+    // A patient folder without a phantom's truth: its own reconstruction.
+    if (file.empty() && fs::is_regular_file(p / "patient.json") && !side.empty() &&
+        fs::is_regular_file(p / "bending" / (side + "_reconstruction.csv"))) {
+      return ReadReconstructionPoses(p / "bending" / (side + "_reconstruction.csv"), side);
+    }
     if (file.empty()) {
       throw InputError(path, "",
-                       "holds neither result.json (spine-bend) nor truth/truth.json (phantom)");
+                       "holds neither result.json (spine-bend), truth/truth.json (phantom) nor, "
+                       "with --side, bending/<side>_reconstruction.csv (patient)");
     }
   } else {
     file = p;
   }
+  if (file.extension() == ".csv") return ReadReconstructionPoses(file, side);
   out.path = file.string();
   const json doc = ParseJsonFile(out.path);
   if (!doc.is_object()) throw InputError(out.path, "", "expected a JSON object");

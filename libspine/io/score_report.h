@@ -13,7 +13,8 @@ namespace spine {
 /// A spine pose read for scoring.
 struct ScorePoses {
   std::string path;        ///< the file the pose was read from
-  std::string kind;        ///< "bend-result" or "phantom-truth"
+  /// "bend-result", "phantom-truth" or "bending-reconstruction"
+  std::string kind;
   std::string side;        ///< "left" or "right"
   std::string patient_id;  ///< empty when the file has none
   SpinePose pose;
@@ -26,10 +27,13 @@ struct ScorePoses {
 SpinePose ReadPhantomTruthBentPose(const std::string& truth_json_path, const std::string& side);
 
 /// Reads the pose at `path`: a spine-bend result (a folder holding
-/// result.json, or result.json itself: the bent pose) or a phantom truth (a
+/// result.json, or result.json itself: the bent pose), a phantom truth (a
 /// patient folder holding truth/truth.json, a truth folder, or truth.json:
-/// the bent pose of `side`). `side` may be empty for a bend result (its own
-/// side is used); if given it must match.
+/// the bent pose of `side`), or a patient's reconstruction of a bending film
+/// pair (PATIENT/bending/<side>_reconstruction.csv, or a patient folder
+/// without truth/ and with `side`; read and checked through ReadPatient,
+/// all 17 vertebrae needed). `side` may be empty for a bend result or a
+/// reconstruction file (its own side is used); if given it must match.
 /// @throws InputError when nothing readable is found, the side is missing or
 /// differs, or a file is malformed.
 ScorePoses ReadScorePoses(const std::string& path, const std::string& side);
