@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/units.h"
+#include "core/csv.h"
+#include "io/patient_json.h"
 #include "io/trc.h"
 #include "test_support.h"
 
@@ -274,6 +276,82 @@ TEST_F(AvatarTools, EveryCsvWrittenReadsBack) {
   ASSERT_EQ(ik_run_.exit_code, 0) << ik_run_.stderr_text;
   EXPECT_GE(testing::ExpectEveryCsvReadsBack(dir_ + "/avatar"), 2);
   EXPECT_GE(testing::ExpectEveryCsvReadsBack(dir_ + "/ik"), 2);
+}
+
+// Bending amplitude toward the left (rad) computed here from its definition,
+// independently of metrics/: the angle, in the frontal (Y-Z) plane, from the
+// cephalad normal of the iliac-crest line to the L5->T1 line, positive
+// toward +Y (the patient's left).
+double AmplitudeTowardLeft(const Eigen::Vector3d& p_T1, const Eigen::Vector3d& p_L5,
+                           const PelvisLandmarks& pelvis) {
+  const Eigen::Vector3d c = pelvis.iliac_crest_left - pelvis.iliac_crest_right;
+  const double n_y = -c.z(), n_z = c.y();  // c turned 90 degrees toward +Z
+  const double d_y = p_T1.y() - p_L5.y(), d_z = p_T1.z() - p_L5.z();
+  return std::atan2(n_z * d_y - n_y * d_z, n_y * d_y + n_z * d_z);
+}
+
+TEST_F(AvatarTools, SpineScoreTakesTheIkFrameAtTheFilmsAmplitude) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  const std::string trial = Phantom01() + "/trials/lateral_bending.trc";
+  ASSERT_EQ(RunTool(LIBSPINE_SPINE_IK,
+                    dir_ + "/avatar/avatar.json --markers " + trial + " --out " + dir_ + "/ik_full",
+                    dir_ + "/ik_full_stderr.txt")
+                .exit_code,
+            0);
+  const Patient patient = ReadPatient(Phantom01());
+  // The frame the film's amplitude points to, found here from poses.csv.
+  const CsvTable poses = ReadCsv(dir_ + "/ik_full/poses.csv");
+  const double film_rad = patient.left_bending->amplitude_rad;
+  int best_frame = -1;
+  double best_gap = 1e9;
+  for (size_t row = 0; row + kNumVertebrae <= poses.rows.size(); row += kNumVertebrae) {
+    const auto p = [&](size_t r) {
+      return Eigen::Vector3d(poses.Number(static_cast<int>(r), poses.Column("x_mm")),
+                             poses.Number(static_cast<int>(r), poses.Column("y_mm")),
+                             poses.Number(static_cast<int>(r), poses.Column("z_mm"))) *
+             1e-3;
+    };
+    if (poses.rows[row][poses.Column("status")] != "converged") continue;
+    const double gap =
+        std::abs(AmplitudeTowardLeft(p(row), p(row + kNumVertebrae - 1), patient.pelvis) -
+                 film_rad);
+    if (gap < best_gap) {
+      best_gap = gap;
+      best_frame = std::stoi(poses.rows[row][poses.Column("frame")]);
+    }
+  }
+  ASSERT_GT(best_frame, 0);
+  const std::string recon = Phantom01() + "/bending/left_reconstruction.csv";
+  const ToolRun run = RunTool(LIBSPINE_SPINE_SCORE,
+                              dir_ + "/ik_full --reference " + recon + " --out " + dir_ +
+                                  "/score_ik --no-shape",
+                              dir_ + "/score_ik_stderr.txt");
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const json score = ReadJson(dir_ + "/score_ik/score.json");
+  EXPECT_EQ(score["prediction"]["kind"], "ik-frame");
+  EXPECT_EQ(score["prediction"]["frame"], best_frame);
+  EXPECT_NE(score["prediction"]["frame_rule"].get<std::string>().find("closest of 401 solved"),
+            std::string::npos);
+  // The avatar driven by the markers against the film's reconstruction
+  // (Table 3's setting): within the paper's 3D error (10.7 mm "All").
+  const json& all = score["table"][kNumVertebrae];
+  EXPECT_LT(all["cells"]["3D Distance_mm"]["mae"].get<double>(), 10.7);
+  // --frame picks a frame; a frame the trial lacks, --frame for a bend
+  // prediction, or an IK prediction without a film to match are bad input.
+  ASSERT_EQ(RunTool(LIBSPINE_SPINE_SCORE,
+                    dir_ + "/ik_full --reference " + recon + " --frame 1 --out " + dir_ +
+                        "/score_f1 --no-shape",
+                    dir_ + "/score_f1_stderr.txt")
+                .exit_code,
+            0);
+  EXPECT_EQ(ReadJson(dir_ + "/score_f1/score.json")["prediction"]["frame"], 1);
+  EXPECT_EQ(RunTool(LIBSPINE_SPINE_SCORE,
+                    dir_ + "/ik_full --reference " + recon + " --frame 99999 --out " + dir_ +
+                        "/never --no-shape",
+                    dir_ + "/never_stderr.txt")
+                .exit_code,
+            2);
+  EXPECT_FALSE(fs::exists(dir_ + "/never"));
 }
 
 TEST_F(AvatarTools, SpineAvatarMissingPatientIsBadInput) {

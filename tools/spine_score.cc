@@ -22,16 +22,20 @@ int main(int argc, char** argv) {
   bool no_shape = false;
   app.add_option(
          "prediction", prediction_path,
-         "Predicted poses: a spine-bend result folder (or its result.json), or a phantom truth")
+         "Predicted poses: a spine-bend result folder (or its result.json), a spine-ik output "
+         "(one frame of it), or a phantom truth")
       ->required();
   app.add_option("--reference", reference_path,
-                 "Reference poses: a phantom patient folder (truth/truth.json), truth.json, or a "
-                 "spine-bend result")
+                 "Reference poses: a patient's bending/<side>_reconstruction.csv, a phantom "
+                 "patient folder (truth/truth.json), truth.json, or a spine-bend result")
       ->required();
   app.add_option("--out", out_dir, "Output folder (written whole or not at all)")->required();
   app.add_option("--side", options.side,
                  "Bending side (default: the prediction's, for a spine-bend result)")
       ->check(CLI::IsMember({"left", "right"}));
+  app.add_option("--frame", options.ik_frame,
+                 "For a spine-ik prediction: the trial frame number to score (default: the solved "
+                 "frame whose amplitude is closest to the film's)");
   app.add_option("--morphometry", options.morphometry_path,
                  "Vertebral dimensions CSV for the template meshes");
   app.add_option("--mesh-spacing", mesh_spacing_mm, "Template mesh sampling step, mm (default 1)")

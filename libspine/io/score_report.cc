@@ -12,6 +12,7 @@
 #include "io/internal/plausible_values.h"
 #include "io/internal/result_envelope.h"
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/rotation.h"
 #include "core/units.h"
@@ -115,6 +116,7 @@ ScorePoses ReadReconstructionPoses(const fs::path& file, const std::string& side
   out.kind = "bending-reconstruction";
   out.side = file_side;
   out.patient_id = patient.id;
+  out.patient_dir = patient_dir.string();
   for (Level v = 0; v < kNumVertebrae; ++v) {
     if (!m || !m->reconstruction_X_G_V[v]) {
       throw InputError(out.path, "vertebra",
@@ -126,6 +128,73 @@ ScorePoses ReadReconstructionPoses(const fs::path& file, const std::string& side
 }
 
 }  // namespace
+
+namespace {
+fs::path IkResultFile(const std::string& path) {
+  return fs::is_directory(path) ? fs::path(path) / "result.json" : fs::path(path);
+}
+}  // namespace
+
+bool IsIkResult(const std::string& path) {
+  const fs::path file = IkResultFile(path);
+  if (file.filename() != "result.json" || !fs::is_regular_file(file)) return false;
+  try {
+    const json doc = ParseJsonFile(file.string());
+    return doc.is_object() && doc.contains("format") && doc["format"] == "libspine-ik-result";
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+IkTrialPoses ReadIkTrialPoses(const std::string& path) {
+  const fs::path result = IkResultFile(path);
+  const json doc = ParseJsonFile(result.string());
+  const JsonReader rd(result.string());
+  rd.Format(doc, "libspine-ik-result", 1);
+  IkTrialPoses out;
+  if (doc.contains("patient_id")) out.patient_id = rd.String(doc["patient_id"], "patient_id");
+  out.file = (result.parent_path() / "poses.csv").string();
+  const CsvTable t = ReadCsv(out.file);
+  const int c_frame = t.Column("frame"), c_time = t.Column("time_s"),
+            c_vertebra = t.Column("vertebra"), c_status = t.Column("status");
+  const std::array<int, 6> c = {t.Column("x_mm"),         t.Column("y_mm"),
+                                t.Column("z_mm"),         t.Column("cardan_x_deg"),
+                                t.Column("cardan_y_deg"), t.Column("cardan_z_deg")};
+  if (t.rows.size() % kNumVertebrae != 0 || t.rows.empty()) {
+    throw InputError(out.file, "", "expected 17 rows (T1..L5) per frame, got " +
+                                       std::to_string(t.rows.size()) + " rows");
+  }
+  for (size_t row = 0; row < t.rows.size(); ++row) {
+    const int r = static_cast<int>(row);
+    const Level v = static_cast<Level>(row % kNumVertebrae);
+    const std::string at = "line " + std::to_string(t.line_numbers[r]);
+    if (t.rows[r][c_vertebra] != LevelName(v)) {
+      throw InputError(out.file, at + ", column 'vertebra'",
+                       "expected " + LevelName(v) + ", got '" + t.rows[r][c_vertebra] + "'");
+    }
+    if (v == 0) {
+      const double frame = t.Number(r, c_frame);
+      if (frame != std::floor(frame) || std::abs(frame) > 1e9)
+        throw InputError(out.file, at + ", column 'frame'", "expected a frame number");
+      out.frame_numbers.push_back(static_cast<int>(frame));
+      out.times_s.push_back(t.Number(r, c_time));
+      out.converged.push_back(t.rows[r][c_status] == "converged");
+      out.poses.emplace_back();
+    }
+    Eigen::Vector3d p_mm, a_deg;
+    for (int k = 0; k < 3; ++k) {
+      p_mm[k] = t.Number(r, c[k]);
+      a_deg[k] = t.Number(r, c[3 + k]);
+    }
+    CheckCoordinatesMm(out.file, at, p_mm);
+    CheckCardanDeg(out.file, at, a_deg);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = FromCardanXYZ(units::DegToRad(1.0) * a_deg);
+    X.translation() = units::MmToM(1.0) * p_mm;
+    out.poses.back().X_G_V[v] = X;
+  }
+  return out;
+}
 
 ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
   ScorePoses out;
@@ -166,6 +235,8 @@ ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
     out.kind = "phantom-truth";
     out.side = side;
     out.pose = ReadPhantomTruthBentPose(out.path, side);
+    if (fs::is_regular_file(file.parent_path().parent_path() / "patient.json"))
+      out.patient_dir = file.parent_path().parent_path().string();
     // The patient id lives in patient.json beside truth/.
     const fs::path patient_json = file.parent_path().parent_path() / "patient.json";
     if (fs::is_regular_file(patient_json)) {
@@ -198,7 +269,12 @@ std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction,
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
   doc["message"] = score.message;
   auto input = [](const ScorePoses& s) {
-    return json{{"path", s.path}, {"kind", s.kind}, {"side", s.side}, {"patient_id", s.patient_id}};
+    json node{{"path", s.path}, {"kind", s.kind}, {"side", s.side}, {"patient_id", s.patient_id}};
+    if (s.frame >= 0 || !s.frame_rule.empty()) {
+      node["frame"] = s.frame;
+      node["frame_rule"] = s.frame_rule;
+    }
+    return node;
   };
   doc["prediction"] = input(prediction);
   doc["reference"] = input(reference);
@@ -297,6 +373,7 @@ std::string ScoreToMarkdown(const SpineScore& score, const ScorePoses& predictio
   s << "# spine-score\n\n";
   s << "Prediction: `" << prediction.path << "` (" << prediction.kind << ", " << prediction.side
     << ")  \n";
+  if (!prediction.frame_rule.empty()) s << "Frame: " << prediction.frame_rule << "  \n";
   s << "Reference: `" << reference.path << "` (" << reference.kind << ", " << reference.side
     << ")  \n";
   s << "Status: " << (score.status == ScoreStatus::kOk ? "ok" : "failed") << ": " << score.message

@@ -4,6 +4,7 @@
 // score.json, vertebrae.csv and table.md. Files in mm and degrees.
 
 #include <string>
+#include <vector>
 
 #include "anatomy/spine_pose.h"
 #include "metrics/vertebra_errors.h"
@@ -18,7 +19,33 @@ struct ScorePoses {
   std::string side;        ///< "left" or "right"
   std::string patient_id;  ///< empty when the file has none
   SpinePose pose;
+  /// The patient folder behind a phantom truth or a reconstruction (its
+  /// patient.json); empty otherwise.
+  std::string patient_dir;
+  /// For an IK prediction ("ik-frame"): the trial frame number scored and
+  /// how it was chosen, in words.
+  int frame = -1;
+  std::string frame_rule;
 };
+
+/// The vertebra poses of every frame of a spine-ik output: OUT/result.json
+/// (format libspine-ik-result) and OUT/poses.csv beside it.
+struct IkTrialPoses {
+  std::string file;  ///< the poses.csv read
+  std::string patient_id;
+  std::vector<int> frame_numbers;
+  std::vector<double> times_s;
+  std::vector<bool> converged;  ///< status "converged"
+  std::vector<SpinePose> poses;
+};
+
+/// Whether `path` is a spine-ik output: a folder holding result.json, or
+/// the file itself, of format libspine-ik-result.
+bool IsIkResult(const std::string& path);
+
+/// Reads a spine-ik output (IsIkResult).
+/// @throws InputError naming the file, line and column.
+IkTrialPoses ReadIkTrialPoses(const std::string& path);
 
 /// The bent poses of `side` ("left" or "right") in a phantom truth.json:
 /// bending.<side>.vertebra_poses[] with vertebra, centre_G_mm and

@@ -1,25 +1,110 @@
 #include "pipeline/score_step.h"
 
 #include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
 
+#include "core/error.h"
 #include "core/output_dir.h"
+#include "core/units.h"
 #include "core/version.h"
+#include "io/patient_json.h"
+#include "io/score_report.h"
 #include "io/tables.h"
+#include "metrics/curve_angles.h"
 #include "mesh/vertebra_template.h"
 #include "rendering/snapshots.h"
 
 namespace spine {
+namespace {
+
+// The IK frame scored against a film of `reference.side`: `frame` if
+// given, else the converged frame whose bending amplitude toward that side
+// (T1-L5 line against the patient's standing iliac-crest line, frontal
+// projection) is closest to the film's measured amplitude.
+ScorePoses SelectIkFrame(const IkTrialPoses& trial, const std::string& trial_path,
+                         const ScorePoses& reference, std::optional<int> frame) {
+  ScorePoses out;
+  out.path = trial.file;
+  out.kind = "ik-frame";
+  out.side = reference.side;
+  out.patient_id = trial.patient_id;
+  const int n = static_cast<int>(trial.poses.size());
+  char text[200];
+  if (frame) {
+    for (int f = 0; f < n; ++f) {
+      if (trial.frame_numbers[f] != *frame) continue;
+      if (!trial.converged[f])
+        throw InputError("--frame", std::to_string(*frame), "that frame was not solved");
+      out.frame = *frame;
+      out.pose = trial.poses[f];
+      std::snprintf(text, sizeof text, "frame %d (t = %.3f s), given by --frame", *frame,
+                    trial.times_s[f]);
+      out.frame_rule = text;
+      return out;
+    }
+    throw InputError("--frame", std::to_string(*frame), "no such frame in " + trial.file);
+  }
+  if (reference.patient_dir.empty()) {
+    throw InputError("--frame", "",
+                     "missing: an IK prediction against " + reference.kind +
+                         " needs --frame N (no bending film to match its amplitude to)");
+  }
+  const Patient patient = ReadPatient(reference.patient_dir);
+  const Side side = reference.side == "left" ? Side::kLeft : Side::kRight;
+  if (!patient.bending(side)) {
+    throw InputError(reference.patient_dir, "bending." + reference.side,
+                     "missing: no film amplitude to match an IK frame to (give --frame N)");
+  }
+  const double film_rad = patient.bending(side)->amplitude_rad;
+  const double sign = side == Side::kLeft ? 1.0 : -1.0;
+  int best = -1, solved = 0;
+  double best_rad = 0.0;
+  for (int f = 0; f < n; ++f) {
+    if (!trial.converged[f]) continue;
+    ++solved;
+    const double a = sign * CalcBendingAmplitude(trial.poses[f], patient.pelvis);
+    if (best < 0 || std::abs(a - film_rad) < std::abs(best_rad - film_rad)) {
+      best = f;
+      best_rad = a;
+    }
+  }
+  if (best < 0) throw InputError(trial_path, "frames", "no frame of the trial was solved");
+  out.frame = trial.frame_numbers[best];
+  out.pose = trial.poses[best];
+  std::snprintf(text, sizeof text,
+                "frame %d (t = %.3f s): its amplitude %.2f deg toward the %s is the closest of "
+                "%d solved frames to the film's %.2f deg (the film has no time stamp)",
+                out.frame, trial.times_s[best], units::RadToDeg(best_rad), reference.side.c_str(),
+                solved, units::RadToDeg(film_rad));
+  out.frame_rule = text;
+  return out;
+}
+
+}  // namespace
 
 ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::string& reference_path,
                              const ScoreStepOptions& options, const std::string& out_dir,
                              const OutputPolicy& policy) {
   const std::string morphometry_path =
       options.morphometry_path.empty() ? DefaultMorphometryPath() : options.morphometry_path;
-  OutputDirectory out(out_dir,
-                      policy.WithInputs({prediction_path, reference_path, morphometry_path}));
+  std::vector<std::string> inputs = {prediction_path, reference_path, morphometry_path};
+  // A reconstruction is read with its patient folder: never an output in it.
+  if (std::filesystem::path(reference_path).extension() == ".csv")
+    inputs.push_back(std::filesystem::path(reference_path).parent_path().parent_path().string());
+  OutputDirectory out(out_dir, policy.WithInputs(inputs));
   ScoreStepResult step;
-  step.prediction = ReadScorePoses(prediction_path, options.side);
-  step.reference = ReadScorePoses(reference_path, step.prediction.side);
+  if (IsIkResult(prediction_path)) {
+    step.reference = ReadScorePoses(reference_path, options.side);
+    step.prediction = SelectIkFrame(ReadIkTrialPoses(prediction_path), prediction_path,
+                                    step.reference, options.ik_frame);
+  } else {
+    if (options.ik_frame) throw InputError("--frame", "", "only for an IK prediction (spine-ik)");
+    step.prediction = ReadScorePoses(prediction_path, options.side);
+    step.reference = ReadScorePoses(reference_path, step.prediction.side);
+  }
   const MorphometryTable morphometry = LoadMorphometryTable(morphometry_path);
   TemplateMeshOptions mesh_options;
   mesh_options.grid_spacing_m = options.mesh_spacing_m;

@@ -4,6 +4,7 @@
 // (positions, ISB orientations, point-to-surface distances of template
 // meshes). spine-score and spine-batch call it.
 
+#include <optional>
 #include <string>
 
 #include "core/output_policy.h"
@@ -20,6 +21,9 @@ struct ScoreStepOptions {
   double mesh_spacing_m = 1e-3;  ///< template mesh sampling step
   bool point_to_surface = true;  ///< off skips the meshes' distances
   bool snapshot = false;         ///< also write positions.png
+  /// For an IK prediction: the trial frame number to score; none: the
+  /// solved frame whose bending amplitude is closest to the film's.
+  std::optional<int> ik_frame;
 };
 
 struct ScoreStepResult {
