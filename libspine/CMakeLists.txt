@@ -16,6 +16,25 @@ set(LIBSPINE_LAYERS core anatomy mesh model metrics simulation optim personalisa
 foreach(layer IN LISTS LIBSPINE_LAYERS)
   add_subdirectory(${layer})
 endforeach()
+# What the build is made from, for the provenance of every result
+# (core/provenance.h): the dependencies' versions as their folders found
+# them, and the commit when built from a git checkout.
+get_directory_property(LIBSPINE_IPOPT_VERSION DIRECTORY optim DEFINITION IPOPT_VERSION)
+get_directory_property(LIBSPINE_PCL_VERSION DIRECTORY registration DEFINITION PCL_VERSION)
+get_directory_property(LIBSPINE_CGAL_VERSION DIRECTORY mesh DEFINITION CGAL_VERSION)
+get_directory_property(LIBSPINE_ASSIMP_VERSION DIRECTORY mesh DEFINITION assimp_VERSION)
+get_directory_property(LIBSPINE_OSMESA_VERSION DIRECTORY rendering DEFINITION OSMESA_VERSION)
+set(LIBSPINE_SIMBODY_VERSION "${Simbody_VERSION}")
+set(LIBSPINE_GIT_COMMIT "")
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
+  execute_process(COMMAND "${GIT_EXECUTABLE}" describe --always --dirty --abbrev=12
+                  WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
+                  OUTPUT_VARIABLE LIBSPINE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET)
+endif()
+configure_file(libspine_build_info.h.in
+               "${CMAKE_CURRENT_BINARY_DIR}/generated/libspine_build_info.h" @ONLY)
 add_library(libspine::libspine ALIAS libspine)
 set_target_properties(libspine PROPERTIES OUTPUT_NAME spine EXPORT_NAME libspine)
 target_include_directories(libspine

@@ -96,10 +96,22 @@ TEST(JsonReader, ErrorsNameTheFieldAndTheValue) {
             std::string::npos);
 }
 
-TEST(ResultEnvelope, HoldsTheGivenFieldsOnly) {
-  EXPECT_EQ(ResultEnvelope("libspine-x", 1, "v").dump(),
-            R"({"format":"libspine-x","format_version":1,"program_version":"v"})");
-  EXPECT_EQ(ResultEnvelope("libspine-x", 2, "v", "p", "ok").dump(),
+TEST(ResultEnvelope, HoldsTheGivenFieldsAndTheProvenance) {
+  json doc = ResultEnvelope("libspine-x", 1, "v");
+  ASSERT_TRUE(doc.contains("provenance"));
+  const json provenance = doc["provenance"];
+  doc.erase("provenance");
+  EXPECT_EQ(doc.dump(), R"({"format":"libspine-x","format_version":1,"program_version":"v"})");
+  for (const char* key :
+       {"tool", "program_version", "git_commit", "dependencies", "command_line", "inputs"}) {
+    EXPECT_TRUE(provenance.contains(key)) << key;
+  }
+  for (const char* library : {"Simbody", "Ipopt", "PCL", "CGAL", "assimp"}) {
+    EXPECT_FALSE(provenance["dependencies"][library].get<std::string>().empty()) << library;
+  }
+  doc = ResultEnvelope("libspine-x", 2, "v", "p", "ok");
+  doc.erase("provenance");
+  EXPECT_EQ(doc.dump(),
             R"({"format":"libspine-x","format_version":2,"patient_id":"p",)"
             R"("program_version":"v","status":"ok"})");
   EXPECT_EQ(ResultEnvelope("libspine-x", 1, "v", std::nullopt, "failed").count("patient_id"), 0u);

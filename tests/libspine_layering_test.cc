@@ -24,9 +24,10 @@ namespace fs = std::filesystem;
 /// The folder that holds test-only code: above every layer, included only by
 /// itself (and by tests/ and bench/, outside libspine/).
 constexpr const char* kTestingFolder = "testing";
-/// The generated header (CMake's configure_file) and the one layer that may
-/// include it.
+/// The generated headers (CMake's configure_file) and the one layer that may
+/// include them.
 constexpr const char* kGeneratedPathsHeader = "libspine_paths.h";
+constexpr const char* kGeneratedBuildInfoHeader = "libspine_build_info.h";
 constexpr const char* kGeneratedPathsLayer = "core";
 
 std::vector<std::string> SplitLayers(const std::string& text) {
@@ -87,7 +88,7 @@ std::vector<std::string> CheckLayering(const fs::path& root,
     for (const auto& [line, include] : QuotedIncludes(entry.path())) {
       const std::string where =
           "libspine/" + rel + ":" + std::to_string(line) + ": \"" + include + "\"";
-      if (include == kGeneratedPathsHeader) {
+      if (include == kGeneratedPathsHeader || include == kGeneratedBuildInfoHeader) {
         if (folder != kGeneratedPathsLayer)
           problems.push_back(where + ": generated header outside core/");
         continue;

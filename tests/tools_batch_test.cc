@@ -104,12 +104,20 @@ bool IsBookkeeping(const std::string& name) {
          (name.size() > 5 && name.compare(name.size() - 5, 5, ".lock") == 0);
 }
 
-// Every output file under `root` and its bytes, without the bookkeeping.
+// Every output file under `root` and its bytes, without the bookkeeping;
+// a JSON file without its "provenance" (it records the run's own command
+// line: --out, --shard), so that runs with other flags compare equal.
 std::map<std::string, std::string> Tree(const fs::path& root) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (e.is_regular_file() && !IsBookkeeping(e.path().filename().string()))
-      files[fs::relative(e.path(), root).string()] = Slurp(e.path());
+    if (!e.is_regular_file() || IsBookkeeping(e.path().filename().string())) continue;
+    std::string bytes = Slurp(e.path());
+    if (e.path().extension() == ".json") {
+      nlohmann::json doc = nlohmann::json::parse(bytes);
+      if (doc.is_object()) doc.erase("provenance");
+      bytes = doc.dump(2);
+    }
+    files[fs::relative(e.path(), root).string()] = bytes;
   }
   return files;
 }

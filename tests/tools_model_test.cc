@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -118,6 +119,39 @@ TEST_F(PersonalisedModel, AnotherPatientsOrAFailedFitIsBadInput) {
   run = Run(LIBSPINE_SPINE_BEND, "patient --side left --model fit --out fit --overwrite");
   EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
   EXPECT_TRUE(fs::exists(*dir_ + "/fit/segments.csv"));
+}
+
+TEST_F(PersonalisedModel, ProvenanceRecordsTheInputsDigestsAndNoAbsolutePath) {
+  ASSERT_EQ(personalize_.exit_code, 0) << personalize_.stderr_text;
+  // Absolute paths on the command line, as a batch script would give them.
+  const std::string patient = *dir_ + "/patient", out = *dir_ + "/bend-absolute";
+  ASSERT_EQ(Run(LIBSPINE_SPINE_BEND,
+                patient + " --side left --model " + *dir_ + "/fit --out " + out)
+                .exit_code,
+            0);
+  const json provenance = ReadJson("bend-absolute/result.json")["provenance"];
+  EXPECT_EQ(provenance["tool"], "spine-bend");
+  EXPECT_EQ(provenance["command_line"][0], "../patient");
+  FILE* pipe = ::popen(("sha256sum '" + patient + "/patient.json'").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char digest[65] = {};
+  ASSERT_EQ(std::fread(digest, 1, 64, pipe), 64u);
+  ::pclose(pipe);
+  bool found = false;
+  for (const json& input : provenance["inputs"]) {
+    if (input["path"] == "../patient/patient.json") {
+      EXPECT_EQ(input["sha256"], std::string(digest));
+      found = true;
+    }
+  }
+  EXPECT_TRUE(found) << provenance["inputs"].dump();
+  // No output file names the folders it was run in.
+  for (const std::string folder : {"fit", "bend-absolute"}) {
+    for (const auto& e : fs::recursive_directory_iterator(*dir_ + "/" + folder)) {
+      if (!e.is_regular_file() || e.path().extension() == ".png") continue;
+      EXPECT_EQ(Slurp(e.path()).find(*dir_), std::string::npos) << e.path();
+    }
+  }
 }
 
 }  // namespace

@@ -18,7 +18,6 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Build a patient's avatar from the X-ray reconstruction, the back-surface scan and the "
       "radio-opaque markers (registration, skin rig, pose correction)."};
-  app.set_version_flag("--version", spine::Version());
   std::string patient_dir, out_dir;
   spine::AvatarStepOptions options;
   double inlier_threshold_mm = units::MToMm(options.inlier_threshold_m);

@@ -43,7 +43,6 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Run every patient of a manifest through the libspine pipeline (see docs/batch.md). "
       "Also: spine-batch merge --out DIR SUMMARY.json..."};
-  app.set_version_flag("--version", spine::Version());
   std::string manifest_path, steps = "bend,personalize", shard;
   spine::BatchOptions options;
   app.add_option("manifest", manifest_path, "Manifest CSV (patient_id,patient_dir[,trials])")

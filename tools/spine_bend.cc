@@ -16,7 +16,6 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Simulate supine lateral bending of a patient's flexible multibody spine "
       "(Petit et al. 2004) to the measured bending amplitude."};
-  app.set_version_flag("--version", spine::Version());
   std::string patient_dir, side_name, out_dir;
   std::optional<double> amplitude_deg;
   std::string stiffness_path = spine::DefaultStiffnessTablePath();

@@ -15,7 +15,6 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Find the missing effect: held-out comparison of the flexible multibody model with candidate "
       "extensions on the patient's bending radiographs (docs/discovery.md)."};
-  app.set_version_flag("--version", spine::Version());
   std::string patient_dir, out_dir, protocol = "folds";
   bool snapshot = false;
   app.add_option("patient", patient_dir, "Patient folder (holding patient.json)")->required();

@@ -25,7 +25,6 @@ std::string JoinNames(const std::vector<std::string>& names) {
 int main(int argc, char** argv) {
   CLI::App app{
       "Solve the avatar's marker inverse kinematics (equation 1) for every frame of a TRC trial."};
-  app.set_version_flag("--version", spine::Version());
   std::string avatar_path, trc_path, out_dir;
   spine::IkStepOptions options;
   app.add_option("avatar", avatar_path, "avatar.json written by spine-avatar")->required();

@@ -15,7 +15,6 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Personalise the frontal stiffness factors alpha of the scoliotic segments to the "
       "left/right bending radiographs (Petit et al. 2004), with Ipopt."};
-  app.set_version_flag("--version", spine::Version());
   std::string patient_dir, out_dir, protocol = "sequential";
   std::string stiffness_path = spine::DefaultStiffnessTablePath();
   int sensitivity_runs = 0;

@@ -15,7 +15,6 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"Synthetic scoliotic patients with a hidden truth, in the libspine patient format."};
-  app.set_version_flag("--version", spine::Version());
   app.require_subcommand(1);
   std::string out_dir, id;
   spine::PhantomOptions options;

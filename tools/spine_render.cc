@@ -13,7 +13,6 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Render the bent spine of a spine-bend result (result.json and poses.csv beside it) "
       "with the standing spine overlaid, as a PNG. Headless: needs no display."};
-  app.set_version_flag("--version", spine::Version());
   std::string result_path, view_name = "coronal", out_path;
   spine::RenderStepOptions options;
   bool no_labels = false;

@@ -15,7 +15,6 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Score predicted vertebra poses against a reference (positions, ISB orientations, "
       "point-to-surface distances), as Tables 2 and 3 of the 2023 multimodal paper."};
-  app.set_version_flag("--version", spine::Version());
   std::string prediction_path, reference_path, out_dir;
   spine::ScoreStepOptions options;
   double mesh_spacing_mm = 1.0;

@@ -1,12 +1,18 @@
 #include "tool_common.h"
 
+#include <filesystem>
 #include <iostream>
 
 #include "core/error.h"
+#include "core/provenance.h"
 
 namespace spine::tools {
 
 std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
+  const std::string tool =
+      argc > 0 ? std::filesystem::path(argv[0]).filename().string() : std::string("libspine");
+  app.set_version_flag("--version", VersionLine(tool));
+  SetCommandLine(tool, argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

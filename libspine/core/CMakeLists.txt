@@ -14,4 +14,6 @@ target_sources(libspine PRIVATE
   output_dir.cc
   file_lock.cc
   version.cc
+  sha256.cc
+  provenance.cc
 )

@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/provenance.h"
 #include "core/staging.h"
 
 namespace spine {
@@ -91,6 +92,7 @@ OutputDirectory::OutputDirectory(const std::string& target, const OutputPolicy& 
     staging_device_ = s.st_dev;
     staging_inode_ = s.st_ino;
   }
+  SetRunInputs(policy.inputs, target_.string());
 }
 
 OutputDirectory::~OutputDirectory() {

@@ -1,5 +1,7 @@
 #include "io/internal/result_envelope.h"
 
+#include "core/provenance.h"
+
 namespace spine {
 
 nlohmann::json ResultEnvelope(const std::string& format, int format_version,
@@ -12,6 +14,21 @@ nlohmann::json ResultEnvelope(const std::string& format, int format_version,
   doc["program_version"] = program_version;
   if (patient_id) doc["patient_id"] = *patient_id;
   if (status) doc["status"] = *status;
+  const Provenance p = CurrentProvenance();
+  nlohmann::json dependencies = nlohmann::json::object();
+  for (const auto& [name, version] : p.dependencies) dependencies[name] = version;
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const InputDigest& d : p.inputs) {
+    inputs.push_back({{"path", d.path},
+                      {"bytes", d.bytes},
+                      {"sha256", d.sha256.empty() ? nlohmann::json(nullptr) : nlohmann::json(d.sha256)}});
+  }
+  doc["provenance"] = {{"tool", p.tool},
+                       {"program_version", p.program_version},
+                       {"git_commit", p.git_commit},
+                       {"dependencies", dependencies},
+                       {"command_line", p.command_line},
+                       {"inputs", inputs}};
   return doc;
 }
 
