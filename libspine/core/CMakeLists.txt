@@ -1,6 +1,7 @@
 # libspine/core: errors, rotations, units and pi, seeded random numbers, the
-# CSV reader, bounded input files, SHA-256 and provenance, where share/ is, atomic files, all-or-nothing output folders and
-# what they may replace, staging names, lock files, the program version.
+# CSV reader, bounded input files, SHA-256 and provenance, where share/ is,
+# atomic files, all-or-nothing output folders and what they may replace,
+# staging names, lock files, the program version.
 # Depends on nothing else in libspine.
 target_sources(libspine PRIVATE
   error.cc
