@@ -61,6 +61,16 @@ std::vector<std::string> SplitCells(const std::string& line, char sep) {
 
 std::string Phantom01() { return testing::SourceDir() + "/share/examples/phantom01"; }
 
+// The first `n` frames of `trial`, its header saying so.
+MarkerTrial FirstFrames(MarkerTrial trial, int n) {
+  trial.p_m.resize(n);
+  trial.frame_numbers.resize(n);
+  trial.times_s.resize(n);
+  trial.header["NumFrames"] = std::to_string(n);
+  trial.header["OrigNumFrames"] = std::to_string(n);
+  return trial;
+}
+
 class AvatarTools : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -68,14 +78,8 @@ class AvatarTools : public ::testing::Test {
     avatar_run_ =
         RunTool(LIBSPINE_SPINE_AVATAR, Phantom01() + " --out " + dir_ + "/avatar --snapshot",
                 dir_ + "/avatar_stderr.txt");
-    // The first kTrialFrames frames of the trial.
-    MarkerTrial trial = ReadTrc(Phantom01() + "/trials/lateral_bending.trc");
-    trial.p_m.resize(kTrialFrames);
-    trial.frame_numbers.resize(kTrialFrames);
-    trial.times_s.resize(kTrialFrames);
-    trial.header["NumFrames"] = std::to_string(kTrialFrames);
-    trial.header["OrigNumFrames"] = std::to_string(kTrialFrames);
-    WriteTrc(dir_ + "/short.trc", trial);
+    WriteTrc(dir_ + "/short.trc",
+             FirstFrames(ReadTrc(Phantom01() + "/trials/lateral_bending.trc"), kTrialFrames));
     ik_run_ =
         RunTool(LIBSPINE_SPINE_IK,
                 dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out " + dir_ + "/ik",
@@ -192,12 +196,8 @@ TEST_F(AvatarTools, SpineIkVertebralErrorAgainstTruthIsReported) {
 
 TEST_F(AvatarTools, TrialMarkerUnknownToAvatarIsIgnoredWithWarning) {
   ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
-  MarkerTrial trial = ReadTrc(dir_ + "/short.trc");
   constexpr int kShort = 10;
-  trial.p_m.resize(kShort);
-  trial.frame_numbers.resize(kShort);
-  trial.times_s.resize(kShort);
-  trial.header["NumFrames"] = std::to_string(kShort);
+  MarkerTrial trial = FirstFrames(ReadTrc(dir_ + "/short.trc"), kShort);
   const std::string renamed = trial.marker_names[0];
   trial.marker_names[0] = "EXTRA_marker";
   WriteTrc(dir_ + "/extra.trc", trial);
@@ -228,12 +228,8 @@ TEST_F(AvatarTools, SpineIkRefusesUnknownExcludedMarker) {
 
 TEST_F(AvatarTools, SpineIkRefusesATrialInOtherUnitsThanItsHeaderOrWithoutFrames) {
   ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
-  MarkerTrial trial = ReadTrc(dir_ + "/short.trc");
   constexpr int kShort = 5;
-  trial.p_m.resize(kShort);
-  trial.frame_numbers.resize(kShort);
-  trial.times_s.resize(kShort);
-  trial.header["NumFrames"] = std::to_string(kShort);
+  MarkerTrial trial = FirstFrames(ReadTrc(dir_ + "/short.trc"), kShort);
   struct Case {
     std::string name;
     double scale;  // applied to the metres before writing
