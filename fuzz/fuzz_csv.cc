@@ -22,8 +22,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const auto& row : table.rows) written += spine::CsvRow(row, table.separator);
     const spine::CsvTable again = spine::ParseCsv(written, "written.csv");
     if (again.header != table.header || again.rows != table.rows) {
-      spine::fuzz::Fail("fuzz_csv", "the table written by CsvRow reads back differently:\n" +
-                                        written);
+      spine::fuzz::Fail("fuzz_csv",
+                        "the table written by CsvRow reads back differently:\n" + written);
     }
   });
   return 0;

@@ -11,8 +11,7 @@ namespace fs = std::filesystem;
 
 class Scratch {
  public:
-  Scratch()
-      : dir_(fs::temp_directory_path() / ("libspine_fuzz_" + std::to_string(::getpid()))) {
+  Scratch() : dir_(fs::temp_directory_path() / ("libspine_fuzz_" + std::to_string(::getpid()))) {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

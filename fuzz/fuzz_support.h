@@ -41,8 +41,8 @@ void ExpectOnlyInputError(const char* harness, Read&& read) {
     read();
   } catch (const InputError&) {
   } catch (const std::exception& e) {
-    Fail(harness, std::string("exception other than InputError: ") + typeid(e).name() + ": " +
-                      e.what());
+    Fail(harness,
+         std::string("exception other than InputError: ") + typeid(e).name() + ": " + e.what());
   }
 }
 

@@ -31,9 +31,10 @@ std::string ParseError(const std::string& text) {
 }
 
 TEST(Csv, ReadsCommentsBlankLinesAndNumbers) {
-  const CsvTable t = ParseCsv("# a comment, with a comma\n\nlevel, x_mm ,y_mm\n  \nT1,1.5, -2e3\n"
-                              "# another\nT2,+4,0.25\n",
-                              "t.csv");
+  const CsvTable t = ParseCsv(
+      "# a comment, with a comma\n\nlevel, x_mm ,y_mm\n  \nT1,1.5, -2e3\n"
+      "# another\nT2,+4,0.25\n",
+      "t.csv");
   EXPECT_EQ(t.separator, ',');
   EXPECT_EQ(t.header, (std::vector<std::string>{"level", "x_mm", "y_mm"}));
   EXPECT_EQ(t.header_line, 3);
@@ -126,7 +127,11 @@ TEST(Csv, RefusesBrokenQuotingAmbiguousHeadersAndBinaryText) {
             std::string::npos)
       << ambiguous;
   EXPECT_NE(ParseError(std::string("a,b\n1,\0\n", 8)).find("NUL"), std::string::npos);
-  EXPECT_NE(ParseError(std::string("\xFF\xFE" "a\0,\0b\0", 8)).find("UTF-16"), std::string::npos);
+  EXPECT_NE(ParseError(std::string("\xFF\xFE"
+                                   "a\0,\0b\0",
+                                   8))
+                .find("UTF-16"),
+            std::string::npos);
   EXPECT_NE(ParseError("x,y,x\n").find("line 1, column 3: column name 'x' repeated (also "
                                        "column 1)"),
             std::string::npos);
@@ -168,8 +173,8 @@ TEST(Csv, NumberAndColumnErrorsNameLineColumnAndName) {
 
 TEST(Csv, WrittenCellsReadBackWithEverySeparator) {
   const std::vector<std::string> cells = {
-      "plain", "a,b", "a;b", "tab\there", "say \"hi\"", "two\nlines", "# not a comment",
-      " padded ", "", "12,5"};
+      "plain",           "a,b",      "a;b", "tab\there", "say \"hi\"", "two\nlines",
+      "# not a comment", " padded ", "",    "12,5"};
   for (char separator : {',', ';', '\t'}) {
     const std::string text = CsvRow(cells, separator) + CsvRow(cells, separator) +
                              CsvRow(std::vector<std::string>(cells.size()), separator);
@@ -219,7 +224,8 @@ TEST(Csv, FuzzRegressionsParseOrAreRefusedAndRoundTrip) {
 TEST(Csv, ReadCsvReadsAFileAndNamesItInErrors) {
   const std::string dir = testing::MakeTempDir("csv");
   const std::string path = dir + "/t.csv";
-  std::ofstream(path, std::ios::binary) << "\xEF\xBB\xBF" "a;b\r\n1;\"2\r\n3\"\r\n";
+  std::ofstream(path, std::ios::binary) << "\xEF\xBB\xBF"
+                                           "a;b\r\n1;\"2\r\n3\"\r\n";
   const CsvTable t = ReadCsv(path);
   EXPECT_EQ(t.path, path);
   EXPECT_EQ(t.rows, (Rows{{"1", "2\n3"}}));
@@ -240,11 +246,12 @@ TEST(Csv, ReadCsvReadsAFileAndNamesItInErrors) {
 TEST(Csv, ReadManifestReadsAFrenchExcelManifest) {
   const std::string dir = testing::MakeTempDir("manifest");
   const std::string path = dir + "/manifest.csv";
-  std::ofstream(path, std::ios::binary)
-      << "\xEF\xBB\xBF" "patient_id;patient_dir;trials\r\n"
-         "p001;cohort/p001;\"trials/a.trc; trials/b.trc\"\r\n"
-         "\"p002\";\"/data/spine/dossier n\xC2\xB0" "2\";\r\n"
-         ";;\r\n";
+  std::ofstream(path, std::ios::binary) << "\xEF\xBB\xBF"
+                                           "patient_id;patient_dir;trials\r\n"
+                                           "p001;cohort/p001;\"trials/a.trc; trials/b.trc\"\r\n"
+                                           "\"p002\";\"/data/spine/dossier n\xC2\xB0"
+                                           "2\";\r\n"
+                                           ";;\r\n";
   const Manifest m = ReadManifest(path);
   ASSERT_EQ(m.entries.size(), 2u);
   const fs::path base = fs::absolute(dir);
@@ -255,7 +262,9 @@ TEST(Csv, ReadManifestReadsAFrenchExcelManifest) {
                                       (base / "trials/b.trc").lexically_normal().string()}));
   EXPECT_EQ(m.entries[0].line, 2);
   EXPECT_EQ(m.entries[1].patient_id, "p002");
-  EXPECT_EQ(m.entries[1].patient_dir, "/data/spine/dossier n\xC2\xB0" "2");
+  EXPECT_EQ(m.entries[1].patient_dir,
+            "/data/spine/dossier n\xC2\xB0"
+            "2");
   EXPECT_TRUE(m.entries[1].trials.empty());
   EXPECT_EQ(m.entries[1].line, 3);
 

@@ -47,8 +47,7 @@ TEST(InputFile, AFifoADeviceAFolderAndAMissingFileAreRefusedWithoutReading) {
   EXPECT_NE(ErrorOf(dir, kMaxJsonFileBytes).find("a folder"), std::string::npos);
   EXPECT_NE(ErrorOf(dir + "/none", kMaxJsonFileBytes).find("no such file"), std::string::npos);
   fs::create_symlink(dir + "/none", dir + "/dangling");
-  EXPECT_NE(ErrorOf(dir + "/dangling", kMaxJsonFileBytes).find("no such file"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf(dir + "/dangling", kMaxJsonFileBytes).find("no such file"), std::string::npos);
   fs::remove_all(dir);
 }
 

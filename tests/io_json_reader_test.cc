@@ -111,9 +111,8 @@ TEST(ResultEnvelope, HoldsTheGivenFieldsAndTheProvenance) {
   }
   doc = ResultEnvelope("libspine-x", 2, "v", "p", "ok");
   doc.erase("provenance");
-  EXPECT_EQ(doc.dump(),
-            R"({"format":"libspine-x","format_version":2,"patient_id":"p",)"
-            R"("program_version":"v","status":"ok"})");
+  EXPECT_EQ(doc.dump(), R"({"format":"libspine-x","format_version":2,"patient_id":"p",)"
+                        R"("program_version":"v","status":"ok"})");
   EXPECT_EQ(ResultEnvelope("libspine-x", 1, "v", std::nullopt, "failed").count("patient_id"), 0u);
 }
 

@@ -120,8 +120,8 @@ TEST(PatientJson, AmplitudeBeyondTheModelsLimitIsRefusedByTheReader) {
 }
 
 TEST(PatientJson, APatientIdWithControlCharactersIsRefusedAndNeverEchoedRaw) {
-  const std::string e = ErrorOf(std::regex_replace(Example(), std::regex("\"example01\""),
-                                                   "\"ex\\u001b[2Jample\\n01\""));
+  const std::string e = ErrorOf(
+      std::regex_replace(Example(), std::regex("\"example01\""), "\"ex\\u001b[2Jample\\n01\""));
   EXPECT_NE(e.find("patient_id: expected 1 to 128 bytes without control characters"),
             std::string::npos)
       << e;

@@ -49,8 +49,7 @@ bool IsSource(const fs::path& p) { return p.extension() == ".h" || p.extension()
 /// Quoted includes of a file with their line numbers.
 std::vector<std::pair<int, std::string>> QuotedIncludes(const fs::path& file) {
   static const std::regex kInclude(R"re(^\s*#\s*include\s+"([^"]+)")re");
-      std::vector<std::pair<int, std::string>>
-          includes;
+  std::vector<std::pair<int, std::string>> includes;
   std::ifstream in(file);
   int line_number = 0;
   for (std::string line; std::getline(in, line);) {

@@ -13,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/units.h"
 #include "core/csv.h"
+#include "core/units.h"
 #include "io/patient_json.h"
 #include "io/trc.h"
 #include "test_support.h"
@@ -308,9 +308,8 @@ TEST_F(AvatarTools, SpineScoreTakesTheIkFrameAtTheFilmsAmplitude) {
              1e-3;
     };
     if (poses.rows[row][poses.Column("status")] != "converged") continue;
-    const double gap =
-        std::abs(AmplitudeTowardLeft(p(row), p(row + kNumVertebrae - 1), patient.pelvis) -
-                 film_rad);
+    const double gap = std::abs(
+        AmplitudeTowardLeft(p(row), p(row + kNumVertebrae - 1), patient.pelvis) - film_rad);
     if (gap < best_gap) {
       best_gap = gap;
       best_frame = std::stoi(poses.rows[row][poses.Column("frame")]);
@@ -318,10 +317,10 @@ TEST_F(AvatarTools, SpineScoreTakesTheIkFrameAtTheFilmsAmplitude) {
   }
   ASSERT_GT(best_frame, 0);
   const std::string recon = Phantom01() + "/bending/left_reconstruction.csv";
-  const ToolRun run = RunTool(LIBSPINE_SPINE_SCORE,
-                              dir_ + "/ik_full --reference " + recon + " --out " + dir_ +
-                                  "/score_ik --no-shape",
-                              dir_ + "/score_ik_stderr.txt");
+  const ToolRun run =
+      RunTool(LIBSPINE_SPINE_SCORE,
+              dir_ + "/ik_full --reference " + recon + " --out " + dir_ + "/score_ik --no-shape",
+              dir_ + "/score_ik_stderr.txt");
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   const json score = ReadJson(dir_ + "/score_ik/score.json");
   EXPECT_EQ(score["prediction"]["kind"], "ik-frame");

@@ -125,10 +125,10 @@ TEST_F(PersonalisedModel, ProvenanceRecordsTheInputsDigestsAndNoAbsolutePath) {
   ASSERT_EQ(personalize_.exit_code, 0) << personalize_.stderr_text;
   // Absolute paths on the command line, as a batch script would give them.
   const std::string patient = *dir_ + "/patient", out = *dir_ + "/bend-absolute";
-  ASSERT_EQ(Run(LIBSPINE_SPINE_BEND,
-                patient + " --side left --model " + *dir_ + "/fit --out " + out)
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      Run(LIBSPINE_SPINE_BEND, patient + " --side left --model " + *dir_ + "/fit --out " + out)
+          .exit_code,
+      0);
   const json provenance = ReadJson("bend-absolute/result.json")["provenance"];
   EXPECT_EQ(provenance["tool"], "spine-bend");
   EXPECT_EQ(provenance["command_line"][0], "../patient");

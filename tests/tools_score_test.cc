@@ -168,10 +168,10 @@ TEST_F(ScoreTool, AgainstThePatientsReconstructionDiffersFromTruthByAtMostItsNoi
   constexpr double kMaxComOffset_mm = 40.0;  // a vertebra's COM lies within its body and arch
   const std::string& d = *dir_;
   const std::string recon = d + "/patient/bending/left_reconstruction.csv";
-  ASSERT_EQ(RunScore(d + "/bend --reference " + d + "/patient --out " + d + "/vs_truth --no-shape",
-                     d)
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      RunScore(d + "/bend --reference " + d + "/patient --out " + d + "/vs_truth --no-shape", d)
+          .exit_code,
+      0);
   const ToolRun run =
       RunScore(d + "/bend --reference " + recon + " --out " + d + "/vs_recon --no-shape", d);
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
@@ -188,8 +188,7 @@ TEST_F(ScoreTool, AgainstThePatientsReconstructionDiffersFromTruthByAtMostItsNoi
     const double position_noise_mm =
         1e3 * (r.pose.X_G_V[v].translation() - t.pose.X_G_V[v].translation()).norm();
     const double angle_noise_rad =
-        Eigen::AngleAxisd(r.pose.X_G_V[v].linear() * t.pose.X_G_V[v].linear().transpose())
-            .angle();
+        Eigen::AngleAxisd(r.pose.X_G_V[v].linear() * t.pose.X_G_V[v].linear().transpose()).angle();
     const double noise_mm = position_noise_mm + angle_noise_rad * kMaxComOffset_mm;
     const double change_mm = measured["vertebrae"][v]["com_distance_mm"].get<double>() -
                              truth["vertebrae"][v]["com_distance_mm"].get<double>();
@@ -210,9 +209,9 @@ TEST_F(ScoreTool, AgainstThePatientsReconstructionDiffersFromTruthByAtMostItsNoi
                      d)
                 .exit_code,
             2);
-  EXPECT_EQ(RunScore(d + "/bend --reference " + d + "/bend/poses.csv --out " + d + "/never", d)
-                .exit_code,
-            2);
+  EXPECT_EQ(
+      RunScore(d + "/bend --reference " + d + "/bend/poses.csv --out " + d + "/never", d).exit_code,
+      2);
   EXPECT_FALSE(fs::exists(d + "/never"));
 }
 

@@ -60,9 +60,8 @@ int main(int argc, char** argv) {
               << spine::units::MToMm(step.run.mean_rms_m) << " mm; " << step.run.frames_per_second
               << " frames/s\n";
     if (!step.Succeeded()) {
-      std::cerr << "spine-ik: failed: "
-                << static_cast<int>(r.frames.size()) - r.num_converged << " of "
-                << r.frames.size() << " frames not solved (at most "
+      std::cerr << "spine-ik: failed: " << static_cast<int>(r.frames.size()) - r.num_converged
+                << " of " << r.frames.size() << " frames not solved (at most "
                 << 100.0 * (1.0 - spine::kMinSolvedFrameFraction) << "% may fail)\n";
       return spine::tools::kExitFailure;
     }

@@ -13,9 +13,9 @@ inline constexpr int kExitFailure = 1;   ///< ran, but the result is not usable
 inline constexpr int kExitBadInput = 2;  ///< bad flags or bad input data
 
 /// Parses the command line, records it for the provenance of the results
-/// (SetCommandLine) and makes --version print VersionLine. Returns the exit code when the tool must stop
-/// now (0 after --help or --version, kExitBadInput for bad flags, with
-/// CLI11's message printed), nullopt when it should go on.
+/// (SetCommandLine) and makes --version print VersionLine. Returns the exit code when the tool must
+/// stop now (0 after --help or --version, kExitBadInput for bad flags, with CLI11's message
+/// printed), nullopt when it should go on.
 std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv);
 
 /// Adds --overwrite to `app` (or a subcommand): replace an output that is not

@@ -41,7 +41,7 @@ std::string RelativeTo(const std::string& path, const std::string& base) {
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> DependencyVersions() {
-  return {{"Simbody", kSimbodyVersion}, {"Ipopt", kIpoptVersion}, {"PCL", kPclVersion},
+  return {{"Simbody", kSimbodyVersion}, {"Ipopt", kIpoptVersion},   {"PCL", kPclVersion},
           {"CGAL", kCgalVersion},       {"assimp", kAssimpVersion}, {"OSMesa", kOsmesaVersion}};
 }
 

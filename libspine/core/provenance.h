@@ -13,15 +13,15 @@
 namespace spine {
 
 struct InputDigest {
-  std::string path;     ///< relative to the output folder
+  std::string path;  ///< relative to the output folder
   std::uintmax_t bytes = 0;
-  std::string sha256;   ///< lowercase hex, as sha256sum prints it
+  std::string sha256;  ///< lowercase hex, as sha256sum prints it
 };
 
 struct Provenance {
-  std::string tool;                  ///< e.g. "spine-bend"; empty outside a tool
-  std::string program_version;       ///< Version()
-  std::string git_commit;            ///< `git describe --dirty` at configure; may be empty
+  std::string tool;             ///< e.g. "spine-bend"; empty outside a tool
+  std::string program_version;  ///< Version()
+  std::string git_commit;       ///< `git describe --dirty` at configure; may be empty
   std::vector<std::pair<std::string, std::string>> dependencies;  ///< name, version
   /// The arguments after the program name as typed; an absolute path is
   /// written relative to the output folder.

@@ -46,8 +46,7 @@ json Segments(const std::array<std::optional<SegmentMeasures>, kNumSegmentKinds>
 }  // namespace
 
 std::string BendingReportToJson(const SpineModel& model, const BendingReport& report,
-                                const std::string& program_version,
-                                const BendModelSource& source) {
+                                const std::string& program_version, const BendModelSource& source) {
   const BendingSummary& s = report.summary;
   json doc = ResultEnvelope("libspine-bend-result", 1, program_version, model.patient_id,
                             SolveStatusName(s.status));

@@ -82,10 +82,9 @@ BendingMeasurement ReadBending(const JsonReader& rd, const json& node, const std
   BendingMeasurement m;
   const double amplitude_deg = rd.Number(rd.Child(node, "amplitude", field), field + ".amplitude");
   if (!(std::abs(units::DegToRad(amplitude_deg)) <= kMaxBendingAmplitude_rad)) {
-    rd.Fail(field + ".amplitude",
-            "implausible bending amplitude " + ShortJsonText(amplitude_deg) +
-                " degrees (the model bends within +-" +
-                units::FormatDegrees(kMaxBendingAmplitude_rad) + " degrees)");
+    rd.Fail(field + ".amplitude", "implausible bending amplitude " + ShortJsonText(amplitude_deg) +
+                                      " degrees (the model bends within +-" +
+                                      units::FormatDegrees(kMaxBendingAmplitude_rad) + " degrees)");
   }
   m.amplitude_rad = units::DegToRad(amplitude_deg);
   for (const char* key : {"ferguson", "sagittal_ferguson"}) {
@@ -290,7 +289,8 @@ Patient ReadPatient(const std::string& patient_dir_or_file) {
   if (patient.id.empty() || patient.id.size() > kMaxPatientIdBytes ||
       EscapeControlCharacters(patient.id) != patient.id) {
     rd.Fail("patient_id", "expected 1 to " + std::to_string(kMaxPatientIdBytes) +
-                              " bytes without control characters, got " + ShortJsonText(patient.id));
+                              " bytes without control characters, got " +
+                              ShortJsonText(patient.id));
   }
 
   const json& vertebrae = rd.Object(rd.Child(doc, "vertebrae", ""), "vertebrae");

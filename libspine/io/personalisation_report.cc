@@ -33,8 +33,9 @@ json Moments(const Table3Moments& m) {
 
 PersonalisedModel ReadPersonalisedModel(const std::string& path) {
   PersonalisedModel m;
-  m.file = std::filesystem::is_directory(path) ? (std::filesystem::path(path) / "result.json").string()
-                                               : path;
+  m.file = std::filesystem::is_directory(path)
+               ? (std::filesystem::path(path) / "result.json").string()
+               : path;
   const json doc = ParseJsonFile(m.file);
   const JsonReader rd(m.file);
   rd.Object(doc, "");
@@ -54,7 +55,8 @@ PersonalisedModel ReadPersonalisedModel(const std::string& path) {
     ModulationFactors& f = m.factors[static_cast<int>(*kind)];
     auto factor = [&](const char* key) {
       const double v = rd.Number(rd.Child(item.value(), key, field), field + "." + key);
-      if (!(v > 0.0)) rd.Fail(field + "." + key, "a factor must be positive, got " + ShortJsonText(v));
+      if (!(v > 0.0))
+        rd.Fail(field + "." + key, "a factor must be positive, got " + ShortJsonText(v));
       return v;
     };
     f.alpha = factor("alpha");

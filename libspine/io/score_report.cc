@@ -93,13 +93,12 @@ ScorePoses ReadReconstructionPoses(const fs::path& file, const std::string& side
   const std::string name = file.filename().string();
   const std::string suffix = "_reconstruction.csv";
   const std::string file_side =
-      name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(),
-                                                  suffix) == 0
+      name.size() > suffix.size() &&
+              name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0
           ? name.substr(0, name.size() - suffix.size())
           : "";
   const fs::path patient_dir = file.parent_path().parent_path();
-  if ((file_side != "left" && file_side != "right") ||
-      file.parent_path().filename() != "bending" ||
+  if ((file_side != "left" && file_side != "right") || file.parent_path().filename() != "bending" ||
       !fs::is_regular_file(patient_dir / "patient.json")) {
     throw InputError(file.string(), "",
                      "a CSV reference must be a patient's bending/left_reconstruction.csv or "
@@ -161,8 +160,9 @@ IkTrialPoses ReadIkTrialPoses(const std::string& path) {
                                 t.Column("z_mm"),         t.Column("cardan_x_deg"),
                                 t.Column("cardan_y_deg"), t.Column("cardan_z_deg")};
   if (t.rows.size() % kNumVertebrae != 0 || t.rows.empty()) {
-    throw InputError(out.file, "", "expected 17 rows (T1..L5) per frame, got " +
-                                       std::to_string(t.rows.size()) + " rows");
+    throw InputError(
+        out.file, "",
+        "expected 17 rows (T1..L5) per frame, got " + std::to_string(t.rows.size()) + " rows");
   }
   for (size_t row = 0; row < t.rows.size(); ++row) {
     const int r = static_cast<int>(row);

@@ -13,7 +13,7 @@ namespace spine {
 
 /// A spine pose read for scoring.
 struct ScorePoses {
-  std::string path;        ///< the file the pose was read from
+  std::string path;  ///< the file the pose was read from
   /// "bend-result", "phantom-truth" or "bending-reconstruction"
   std::string kind;
   std::string side;        ///< "left" or "right"

@@ -13,8 +13,8 @@
 #include "io/patient_json.h"
 #include "io/score_report.h"
 #include "io/tables.h"
-#include "metrics/curve_angles.h"
 #include "mesh/vertebra_template.h"
+#include "metrics/curve_angles.h"
 #include "rendering/snapshots.h"
 
 namespace spine {

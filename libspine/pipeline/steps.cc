@@ -37,9 +37,9 @@ StepInputs LoadStepInputs(const std::string& patient_dir, const std::string& sti
 void AddPersonalisedModel(const std::string& path, StepInputs* inputs) {
   PersonalisedModel m = ReadPersonalisedModel(path);
   if (m.patient_id != inputs->patient.id) {
-    throw InputError(m.file, "patient_id",
-                     "a personalisation of patient '" + m.patient_id + "', not of '" +
-                         inputs->patient.id + "'");
+    throw InputError(
+        m.file, "patient_id",
+        "a personalisation of patient '" + m.patient_id + "', not of '" + inputs->patient.id + "'");
   }
   inputs->paths.push_back(m.file);
   inputs->personalised = std::move(m);
@@ -61,13 +61,12 @@ BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double>
     source.kind = "personalised";
     source.protocol = in.personalised->protocol;
     source.factors = in.personalised->factors;
-    source.personalisation =
-        fs::absolute(in.personalised->file).lexically_normal()
-            .lexically_relative(fs::absolute(out_dir).lexically_normal())
-            .string();
+    source.personalisation = fs::absolute(in.personalised->file)
+                                 .lexically_normal()
+                                 .lexically_relative(fs::absolute(out_dir).lexically_normal())
+                                 .string();
   }
-  const SpineModel model =
-      BuildSpineModel(in.patient, in.stiffness, in.morphometry, model_options);
+  const SpineModel model = BuildSpineModel(in.patient, in.stiffness, in.morphometry, model_options);
   LateralBendingSimulator simulator(model);
   const BendingReport report = SimulateBending(model, simulator, in.patient, side, target);
   out.WriteFile("result.json", BendingReportToJson(model, report, Version(), source));

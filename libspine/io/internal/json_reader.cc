@@ -1,8 +1,8 @@
 #include "io/internal/json_reader.h"
 
 #include <algorithm>
-#include <fstream>
 #include <cstdint>
+#include <fstream>
 #include <iterator>
 #include <limits>
 #include <set>

@@ -19,9 +19,10 @@ nlohmann::json ResultEnvelope(const std::string& format, int format_version,
   for (const auto& [name, version] : p.dependencies) dependencies[name] = version;
   nlohmann::json inputs = nlohmann::json::array();
   for (const InputDigest& d : p.inputs) {
-    inputs.push_back({{"path", d.path},
-                      {"bytes", d.bytes},
-                      {"sha256", d.sha256.empty() ? nlohmann::json(nullptr) : nlohmann::json(d.sha256)}});
+    inputs.push_back(
+        {{"path", d.path},
+         {"bytes", d.bytes},
+         {"sha256", d.sha256.empty() ? nlohmann::json(nullptr) : nlohmann::json(d.sha256)}});
   }
   doc["provenance"] = {{"tool", p.tool},
                        {"program_version", p.program_version},
