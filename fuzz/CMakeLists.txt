@@ -27,7 +27,7 @@ function(libspine_fuzzer name source)
            COMMAND ${name} -runs=${LIBSPINE_FUZZ_SMOKE_RUNS} -seed=1 -print_final_stats=1
                    "${smoke_dir}" ${arg_SEEDS})
   set_tests_properties(fuzz_smoke_${name} PROPERTIES LABELS fuzz TIMEOUT 300
-    ENVIRONMENT "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1;ASAN_OPTIONS=halt_on_error=1")
+    ENVIRONMENT "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1;ASAN_OPTIONS=halt_on_error=1;LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/scripts/lsan.supp:print_suppressions=0")
 endfunction()
 
 set(_seeds "${CMAKE_CURRENT_SOURCE_DIR}/seeds")

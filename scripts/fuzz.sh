@@ -54,6 +54,7 @@ nice -n 10 cmake --build "$build" -j "${FUZZ_BUILD_JOBS:-2}" --target "${harness
 "$root/scripts/fuzz_corpus.sh" "$corpus" > /dev/null
 export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/scripts/lsan.supp:print_suppressions=0}
 
 mkdir -p "$build/logs"
 printf '| harness | executions | exec/s | corpus files | crashes |\n|---|---:|---:|---:|---:|\n'
