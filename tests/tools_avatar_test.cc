@@ -123,6 +123,12 @@ TEST_F(AvatarTools, SpineAvatarBuildsPhantom01AndCorrectionLowersMarkerError) {
   EXPECT_EQ(a["format"], "libspine-avatar");
   EXPECT_EQ(a["format_version"], 1);
   EXPECT_EQ(a["markers"].size(), 18u);
+  // Relative to avatar.json's folder: no absolute path names the user's
+  // folders, and spine-ik (run from elsewhere) still finds the patient.
+  EXPECT_FALSE(fs::path(a["patient"].get<std::string>()).is_absolute()) << a["patient"];
+  EXPECT_EQ(fs::weakly_canonical(fs::path(dir_) / "avatar" / a["patient"].get<std::string>()),
+            fs::weakly_canonical(Phantom01()));
+  EXPECT_FALSE(fs::path(a["stiffness_table"].get<std::string>()).is_absolute());
 }
 
 TEST_F(AvatarTools, SpineIkSolvesEveryFrameAndWritesTables) {

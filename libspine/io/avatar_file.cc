@@ -1,5 +1,6 @@
 #include "io/avatar_file.h"
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "io/internal/json_reader.h"
@@ -66,8 +67,15 @@ AvatarFile ReadAvatarFile(const std::string& path) {
   r.Format(doc, kAvatarFormatName, kAvatarFormatVersion);
   AvatarFile a;
   a.patient_id = r.String(r.Child(doc, "patient_id", ""), "patient_id");
-  a.patient_path = r.String(r.Child(doc, "patient", ""), "patient");
-  a.stiffness_path = r.String(r.Child(doc, "stiffness_table", ""), "stiffness_table");
+  // Relative paths are relative to the folder of avatar.json.
+  const auto resolve = [&](const std::string& p) {
+    const std::filesystem::path given(p);
+    return given.is_absolute()
+               ? p
+               : (std::filesystem::path(path).parent_path() / given).lexically_normal().string();
+  };
+  a.patient_path = resolve(r.String(r.Child(doc, "patient", ""), "patient"));
+  a.stiffness_path = resolve(r.String(r.Child(doc, "stiffness_table", ""), "stiffness_table"));
   if (doc.contains("avatar_options")) {
     const json& ao = doc["avatar_options"];
     if (ao.contains("t12_l1_region")) {

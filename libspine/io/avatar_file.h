@@ -20,8 +20,11 @@ inline constexpr int kAvatarFormatVersion = 1;
 /// stiffness table are, the markers as weighted body points, the IK options.
 struct AvatarFile {
   std::string patient_id;
-  std::string patient_path;    ///< the patient folder (absolute when written by spine-avatar)
-  std::string stiffness_path;  ///< the Table 1 CSV
+  /// The patient folder and the Table 1 CSV. In avatar.json relative to
+  /// its folder (as spine-avatar writes them; absolute paths are read as
+  /// they are); ReadAvatarFile returns them resolved.
+  std::string patient_path;
+  std::string stiffness_path;
   AvatarOptions avatar_options;
   std::vector<AvatarMarker> markers;
   MarkerIkOptions ik_options;

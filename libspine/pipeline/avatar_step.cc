@@ -58,8 +58,13 @@ AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepO
 
   AvatarFile avatar;
   avatar.patient_id = patient.id;
-  avatar.patient_path = fs::absolute(dir).lexically_normal().string();
-  avatar.stiffness_path = fs::absolute(stiffness_path).lexically_normal().string();
+  // Relative to the folder of avatar.json: an absolute path would name the
+  // user's folders (often the patient) and break when the study moves.
+  const fs::path avatar_folder = fs::absolute(out_dir).lexically_normal();
+  avatar.patient_path =
+      fs::absolute(dir).lexically_normal().lexically_relative(avatar_folder).string();
+  avatar.stiffness_path =
+      fs::absolute(stiffness_path).lexically_normal().lexically_relative(avatar_folder).string();
   avatar.avatar_options = build_options.avatar;
   avatar.markers = result.avatar_markers;
   avatar.ik_options = MarkerIkOptions();
