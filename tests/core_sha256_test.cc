@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -26,13 +25,9 @@ TEST(Sha256, MatchesTheNistExamples) {
 
 TEST(Sha256, OfAFileEqualsSha256sums) {
   const std::string path = testing::ExamplePatientDir() + "/patient.json";
-  const std::string command = "sha256sum '" + path + "'";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  char digest[65] = {};
-  ASSERT_EQ(std::fread(digest, 1, 64, pipe), 64u);
-  ::pclose(pipe);
-  EXPECT_EQ(Sha256OfFile(path), std::string(digest));
+  const std::string digest = testing::Sha256sumOf(path);
+  ASSERT_EQ(digest.size(), 64u);
+  EXPECT_EQ(Sha256OfFile(path), digest);
 }
 
 }  // namespace

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "core/csv.h"
@@ -73,6 +76,20 @@ Patient StraightSpine() {
   ParametricSpineSpec spec;
   spec.id = "straight";
   return GenerateParametricSpine(spec, Morphometry());
+}
+
+std::string Slurp(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::string Sha256sumOf(const std::string& path) {
+  FILE* pipe = ::popen(("sha256sum '" + path + "'").c_str(), "r");
+  if (pipe == nullptr) return "";
+  char digest[65] = {};
+  const std::size_t read = std::fread(digest, 1, 64, pipe);
+  ::pclose(pipe);
+  return read == 64 ? std::string(digest) : std::string();
 }
 
 int ExpectEveryCsvReadsBack(const std::string& root) {

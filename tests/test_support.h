@@ -2,6 +2,7 @@
 // Shared fixtures of the tests: tables, example and synthetic patients.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "anatomy/morphometry.h"
@@ -53,6 +54,19 @@ class RunningStat {
   double sum_ = 0.0, sum2_ = 0.0;
   int n_ = 0;
 };
+
+/// A tool's exit code and what it wrote to stderr.
+struct ToolRun {
+  int exit_code;
+  std::string stderr_text;
+};
+
+/// The whole file's bytes ("" if it cannot be opened).
+std::string Slurp(const std::filesystem::path& path);
+
+/// What `sha256sum` prints for `path` (64 hex digits): a digest computed
+/// outside libspine, to check the provenance against.
+std::string Sha256sumOf(const std::string& path);
 
 /// Reads every .csv file under `root` with the project's own reader
 /// (ReadCsv: every row as many cells as the header, quotes closed) and

@@ -24,14 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::ToolRun;
 
 /// Frames of the trial the IK tests solve (the first ones: keeps them fast).
 constexpr int kTrialFrames = 100;
-
-struct ToolRun {
-  int exit_code;
-  std::string stderr_text;
-};
 
 ToolRun RunTool(const std::string& tool, const std::string& args, const std::string& err_file) {
   const std::string cmd = tool + " " + args + " 2> " + err_file + " > /dev/null";

@@ -28,11 +28,7 @@ namespace spine {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using testing::Slurp;
 
 // A cohort of n phantom patients and its manifest in `dir`.
 std::string MakeCohort(const std::string& dir, int n) {

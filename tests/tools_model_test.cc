@@ -18,16 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-struct ToolRun {
-  int exit_code;
-  std::string stderr_text;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using testing::Slurp;
+using testing::ToolRun;
 
 class PersonalisedModel : public ::testing::Test {
  protected:
@@ -132,15 +124,12 @@ TEST_F(PersonalisedModel, ProvenanceRecordsTheInputsDigestsAndNoAbsolutePath) {
   const json provenance = ReadJson("bend-absolute/result.json")["provenance"];
   EXPECT_EQ(provenance["tool"], "spine-bend");
   EXPECT_EQ(provenance["command_line"][0], "../patient");
-  FILE* pipe = ::popen(("sha256sum '" + patient + "/patient.json'").c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  char digest[65] = {};
-  ASSERT_EQ(std::fread(digest, 1, 64, pipe), 64u);
-  ::pclose(pipe);
+  const std::string digest = testing::Sha256sumOf(patient + "/patient.json");
+  ASSERT_EQ(digest.size(), 64u);
   bool found = false;
   for (const json& input : provenance["inputs"]) {
     if (input["path"] == "../patient/patient.json") {
-      EXPECT_EQ(input["sha256"], std::string(digest));
+      EXPECT_EQ(input["sha256"], digest);
       found = true;
     }
   }

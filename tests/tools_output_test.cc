@@ -25,16 +25,8 @@ namespace spine {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct ToolRun {
-  int exit_code;
-  std::string stderr_text;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using testing::Slurp;
+using testing::ToolRun;
 
 // Every entry under `root`: its type, a link's target, a file's bytes.
 std::map<std::string, std::string> Tree(const fs::path& root) {

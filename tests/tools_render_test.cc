@@ -15,11 +15,7 @@ namespace spine {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct ToolRun {
-  int exit_code;
-  std::string stderr_text;
-};
+using testing::ToolRun;
 
 ToolRun RunCommand(const std::string& tool, const std::string& args, const std::string& dir) {
   const std::string err = dir + "/stderr.txt";

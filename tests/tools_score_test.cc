@@ -24,11 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-struct ToolRun {
-  int exit_code;
-  std::string stderr_text;
-};
+using testing::ToolRun;
 
 ToolRun RunScore(const std::string& args, const std::string& dir) {
   const std::string err = dir + "/score_stderr.txt";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <set>
 
@@ -20,6 +21,15 @@ struct RunRecord {
   std::vector<std::string> raw_arguments;
   std::string out_dir;
   std::vector<InputDigest> inputs;
+  /// Digests already computed in this process, by file, with the size and
+  /// modification time they were computed at: a batch patient's steps read
+  /// the same patient folder, hashed once.
+  struct Known {
+    std::uintmax_t bytes;
+    fs::file_time_type modified;
+    std::string sha256;
+  };
+  std::map<fs::path, Known> known;
 };
 
 RunRecord& Record() {
@@ -79,23 +89,30 @@ void SetRunInputs(const std::vector<std::string>& paths, const std::string& out_
       }
     }
   }
+  RunRecord& r = Record();
+  const std::lock_guard<std::mutex> lock(r.mutex);
   std::vector<InputDigest> inputs;
   for (const fs::path& file : files) {
     InputDigest d;
     d.path = RelativeTo(file.string(), out_dir);
-    std::error_code ec;
-    d.bytes = fs::file_size(file, ec);
-    if (!ec && d.bytes <= kMaxDigestedFileBytes) {
-      try {
-        d.sha256 = Sha256OfFile(file.string());
-      } catch (const std::exception&) {
-        d.sha256.clear();  // unreadable: listed without a digest
+    std::error_code size_ec, time_ec;
+    d.bytes = fs::file_size(file, size_ec);
+    const fs::file_time_type modified = fs::last_write_time(file, time_ec);
+    if (!size_ec && !time_ec && d.bytes <= kMaxDigestedFileBytes) {
+      const auto it = r.known.find(file);
+      if (it != r.known.end() && it->second.bytes == d.bytes && it->second.modified == modified) {
+        d.sha256 = it->second.sha256;
+      } else {
+        try {
+          d.sha256 = Sha256OfFile(file.string());
+          r.known[file] = {d.bytes, modified, d.sha256};
+        } catch (const std::exception&) {
+          d.sha256.clear();  // unreadable: listed without a digest
+        }
       }
     }
     inputs.push_back(d);
   }
-  RunRecord& r = Record();
-  const std::lock_guard<std::mutex> lock(r.mutex);
   r.out_dir = out_dir;
   r.inputs = std::move(inputs);
 }

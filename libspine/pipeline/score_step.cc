@@ -59,13 +59,12 @@ ScorePoses SelectIkFrame(const IkTrialPoses& trial, const std::string& trial_pat
                      "missing: no film amplitude to match an IK frame to (give --frame N)");
   }
   const double film_rad = patient.bending(side)->amplitude_rad;
-  const double sign = side == Side::kLeft ? 1.0 : -1.0;
   int best = -1, solved = 0;
   double best_rad = 0.0;
   for (int f = 0; f < n; ++f) {
     if (!trial.converged[f]) continue;
     ++solved;
-    const double a = sign * CalcBendingAmplitude(trial.poses[f], patient.pelvis);
+    const double a = SideSign(side) * CalcBendingAmplitude(trial.poses[f], patient.pelvis);
     if (best < 0 || std::abs(a - film_rad) < std::abs(best_rad - film_rad)) {
       best = f;
       best_rad = a;
