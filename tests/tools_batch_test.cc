@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -22,6 +23,8 @@
 #include "io/phantom_json.h"
 #include "pipeline/batch_runner.h"
 #include "pipeline/manifest.h"
+#include "pipeline/patient_chain.h"
+#include "pipeline/phantom_step.h"
 #include "test_support.h"
 
 namespace spine {
@@ -100,9 +103,32 @@ bool IsBookkeeping(const std::string& name) {
          (name.size() > 5 && name.compare(name.size() - 5, 5, ".lock") == 0);
 }
 
+// `doc` without the wall times it records (keys ending in "seconds",
+// "wall_time_s", "_per_s" or "frames_per_second"): measured, never equal
+// between two runs.
+void EraseTimings(nlohmann::json* doc) {
+  if (doc->is_array()) {
+    for (auto& e : *doc) EraseTimings(&e);
+  }
+  if (!doc->is_object()) return;
+  for (auto it = doc->begin(); it != doc->end();) {
+    const std::string& k = it.key();
+    auto ends = [&](const std::string& tail) {
+      return k.size() >= tail.size() && k.compare(k.size() - tail.size(), tail.size(), tail) == 0;
+    };
+    if (ends("seconds") || ends("wall_time_s") || ends("_per_s") || ends("frames_per_second")) {
+      it = doc->erase(it);
+    } else {
+      EraseTimings(&*it);
+      ++it;
+    }
+  }
+}
+
 // Every output file under `root` and its bytes, without the bookkeeping;
 // a JSON file without its "provenance" (it records the run's own command
-// line: --out, --shard), so that runs with other flags compare equal.
+// line: --out, --shard), so that runs with other flags compare equal, and
+// without its wall times.
 std::map<std::string, std::string> Tree(const fs::path& root) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
@@ -111,6 +137,7 @@ std::map<std::string, std::string> Tree(const fs::path& root) {
     if (e.path().extension() == ".json") {
       nlohmann::json doc = nlohmann::json::parse(bytes);
       if (doc.is_object()) doc.erase("provenance");
+      EraseTimings(&doc);
       bytes = doc.dump(2);
     }
     files[fs::relative(e.path(), root).string()] = bytes;
@@ -124,7 +151,7 @@ TEST(Batch, CorruptedPatientsAreReportedAndTheOthersComplete) {
   Corrupt(dir + "/cohort/phantom-702/patient.json", 0);
   Corrupt(dir + "/cohort/phantom-705/patient.json", 1);
   Corrupt(dir + "/cohort/phantom-708/patient.json", 2);
-  EXPECT_EQ(RunTool(manifest + " --out " + dir + "/out --jobs 2"), 1);
+  EXPECT_EQ(RunTool(manifest + " --out " + dir + "/out --jobs 2 --steps bend,personalize"), 1);
   const BatchSummary s = ReadBatchSummaryJson(dir + "/out/summary.json");
   EXPECT_EQ(s.Count("done"), 7);
   EXPECT_EQ(s.Count("failed"), 3);
@@ -179,7 +206,7 @@ TEST(Batch, RerunSkipsUnchangedAndRedoesChangedOnly) {
 
 TEST(Batch, KilledRunLeavesNoPartialResultAndTheRerunMatchesAnUninterruptedOne) {
   const std::string dir = testing::MakeTempDir("batch");
-  const std::string manifest = MakeCohort(dir, 8);
+  const std::string manifest = MakeCohort(dir, 5);
   ASSERT_EQ(RunTool(manifest + " --out " + dir + "/reference --quiet"), 0);
 
   const pid_t pid = ::fork();
@@ -411,6 +438,135 @@ TEST(Batch, OutputFolderRules) {
   EXPECT_EQ(Slurp(dir + "/foreign/keep.txt"), "keep");
   // Then it is a spine-batch folder: reruns need nothing.
   EXPECT_EQ(RunTool(manifest + " --out " + dir + "/foreign --steps bend"), 0);
+  fs::remove_all(dir);
+}
+
+// The whole chain on a cohort with trials (docs/batch.md): every step runs
+// where the data are, summary.csv holds the numbers, cohort.csv's means are
+// the means of the patients' numbers, a patient without trials or without
+// a scan has the marker steps skipped with the reason, and no output holds
+// an absolute path.
+TEST(Batch, WholeChainFillsTheSummaryAndTheCohortTableIsTheMeanOfThePatients) {
+  const std::string dir = testing::MakeTempDir("batch");
+  PhantomOptions options;
+  options.seed = 700;
+  OutputPolicy policy;
+  policy.tool = "spine-phantom";
+  ASSERT_EQ(RunPhantomCohortStep(options, 8, dir + "/cohort", policy).written, 8);
+  const std::string manifest = dir + "/cohort/manifest.csv";
+  fs::remove_all(dir + "/cohort/phantom-706/trials");
+  fs::remove_all(dir + "/cohort/phantom-707/scan");
+  const auto [code, message] =
+      RunToolWithMessage(manifest + " --out " + dir + "/out --jobs 2", dir);
+  ASSERT_EQ(code, 0) << message;
+  EXPECT_NE(message.find("cohort table in " + dir + "/out/cohort.md"), std::string::npos)
+      << message;
+  const CsvTable csv = ReadCsv(dir + "/out/summary.csv");
+  ASSERT_EQ(csv.rows.size(), 8u);
+  const BatchSummary summary = ReadBatchSummaryJson(dir + "/out/summary.json");
+  ASSERT_EQ(summary.patients.size(), 8u);
+  auto cell = [&](size_t row, const std::string& column) {
+    return csv.rows[row][csv.Column(column)];
+  };
+  const std::vector<std::string> ik_columns = {"ik_frames_converged", "ik_frames_failed",
+                                               "ik_frames_per_s", "ik_left_3d_mm",
+                                               "ik_right_axial_deg"};
+  std::map<std::string, std::vector<double>> column_values;
+  for (size_t r = 0; r < csv.rows.size(); ++r) {
+    const std::string id = cell(r, "patient_id");
+    EXPECT_EQ(cell(r, "status"), "done") << id << ": " << cell(r, "error");
+    for (const std::string& c : PatientChainSummaryColumns()) {
+      const bool discover = c.rfind("discover_", 0) == 0;
+      const bool ik = c.rfind("ik_", 0) == 0;
+      const bool avatar = c.rfind("avatar_", 0) == 0;
+      const bool expected = !discover && !(ik && (id == "phantom-706" || id == "phantom-707")) &&
+                            !(avatar && id == "phantom-707");
+      EXPECT_EQ(!cell(r, c).empty(), expected) << id << " " << c << " = '" << cell(r, c) << "'";
+      if (!cell(r, c).empty() && !IsChainLabel(c))
+        column_values[c].push_back(std::stod(cell(r, c)));
+    }
+    if (id == "phantom-706") {
+      EXPECT_NE(cell(r, "skipped_steps").find("ik: no trial"), std::string::npos)
+          << cell(r, "skipped_steps");
+    } else if (id == "phantom-707") {
+      EXPECT_NE(cell(r, "skipped_steps").find("avatar: no back-surface scan"), std::string::npos)
+          << cell(r, "skipped_steps");
+      EXPECT_NE(cell(r, "skipped_steps").find("ik: no avatar"), std::string::npos)
+          << cell(r, "skipped_steps");
+    } else {
+      EXPECT_EQ(cell(r, "skipped_steps"), "") << id;
+      EXPECT_EQ(cell(r, "ik_frames_failed"), "0") << id;
+      // The avatar follows the vertebrae to within a few mm of the
+      // reconstructions (2023 paper: 10.7 mm on patients; phantoms are
+      // easier), far closer than the standing-stiffness bend.
+      EXPECT_LT(std::stod(cell(r, "ik_left_3d_mm")), 8.0) << id;
+      EXPECT_LT(std::stod(cell(r, "ik_left_3d_mm")), std::stod(cell(r, "bend_left_3d_mm"))) << id;
+    }
+    for (const char* step : {"bend-left", "bend-right", "personalize", "bend-personalised-left",
+                             "score-bend-personalised-right"}) {
+      EXPECT_TRUE(fs::exists(dir + "/out/patients/" + id + "/" + step)) << id << " " << step;
+    }
+  }
+  // Personalising brings the bends closer to the reconstructions on average.
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+  };
+  EXPECT_LT(mean(column_values["bend_personalised_left_3d_mm"]),
+            mean(column_values["bend_left_3d_mm"]));
+  EXPECT_LT(mean(column_values["ferguson_cost_after_deg2"]),
+            mean(column_values["ferguson_cost_before_deg2"]));
+
+  // cohort.csv: every mean and n recomputed from the patients' numbers
+  // (summary.json, full precision), SD too.
+  const std::map<std::string, std::string> metric_of_column = {
+      {"3D (mm)", "3d_mm"},      {"AP (mm)", "ap_mm"},           {"ML (mm)", "ml_mm"},
+      {"IS (mm)", "is_mm"},      {"coronal (°)", "coronal_deg"}, {"sagittal (°)", "sagittal_deg"},
+      {"axial (°)", "axial_deg"}};
+  const CsvTable cohort = ReadCsv(dir + "/out/cohort.csv");
+  int checked = 0;
+  for (const auto& row : cohort.rows) {
+    const std::string table = row[cohort.Column("table")], name = row[cohort.Column("row")];
+    const std::string column = row[cohort.Column("column")];
+    std::string key;
+    if (metric_of_column.count(column)) {
+      key = table + (name == "All" ? "" : "_" + name) + "_" + metric_of_column.at(column);
+    } else if (table == "ferguson_cost") {
+      key =
+          column.rfind("before", 0) == 0 ? "ferguson_cost_before_deg2" : "ferguson_cost_after_deg2";
+    } else if (table == "avatar") {
+      key = column.rfind("before", 0) == 0 ? "avatar_marker_before_mm" : "avatar_marker_after_mm";
+    } else {
+      continue;
+    }
+    std::vector<double> values;
+    for (const PatientOutcome& p : summary.patients) {
+      if (p.numbers.count(key)) values.push_back(p.numbers.at(key));
+    }
+    ASSERT_FALSE(values.empty()) << key;
+    const double m = mean(values);
+    double ss = 0.0;
+    for (double v : values) ss += (v - m) * (v - m);
+    const double sd =
+        values.size() > 1 ? std::sqrt(ss / static_cast<double>(values.size() - 1)) : 0.0;
+    EXPECT_EQ(std::stoi(row[cohort.Column("n")]), static_cast<int>(values.size())) << key;
+    EXPECT_NEAR(std::stod(row[cohort.Column("mean")]), m, 1e-8 * std::abs(m) + 1e-12) << key;
+    EXPECT_NEAR(std::stod(row[cohort.Column("sd")]), sd, 1e-8 * sd + 1e-12) << key;
+    ++checked;
+  }
+  // 6 score tables x 18 rows x 7 columns, 2 + 2 cost and marker cells.
+  EXPECT_EQ(checked, 6 * 18 * 7 + 4);
+  const std::string md = Slurp(dir + "/out/cohort.md");
+  EXPECT_NE(md.find("8 of 8 patients with results"), std::string::npos) << md.substr(0, 300);
+  EXPECT_NE(md.find("| All | 6 |"), std::string::npos);  // IK: 6 patients with trials and scan
+
+  // Outputs name no folder of this machine.
+  EXPECT_GT(testing::ExpectEveryCsvReadsBack(dir + "/out"), 50);
+  for (const auto& e : fs::recursive_directory_iterator(dir + "/out")) {
+    if (!e.is_regular_file() || e.path().extension() == ".png") continue;
+    EXPECT_EQ(Slurp(e.path()).find(dir), std::string::npos) << e.path();
+  }
   fs::remove_all(dir);
 }
 

@@ -1,4 +1,4 @@
-// spine-batch MANIFEST --out DIR [--jobs N] [--steps bend,personalize] [--shard i/n]
+// spine-batch MANIFEST --out DIR [--jobs N] [--steps bend,personalize,...] [--shard i/n]
 // spine-batch merge --out DIR [--allow-incomplete] SUMMARY.json [SUMMARY.json ...]
 // Runs a cohort through the pipeline: one process per patient, resumable,
 // outputs whole or not at all, group-readable only.
@@ -15,6 +15,12 @@
 
 namespace {
 
+std::string Join(const std::vector<std::string>& items) {
+  std::string s;
+  for (const std::string& i : items) s += (s.empty() ? "" : ",") + i;
+  return s;
+}
+
 int Merge(int argc, char** argv) {
   CLI::App app{"Join the summaries of spine-batch shards into one."};
   std::string out_dir;
@@ -30,7 +36,7 @@ int Merge(int argc, char** argv) {
   return spine::tools::RunTool("spine-batch merge", [&]() {
     const spine::BatchSummary merged = spine::RunBatchMerge(inputs, out_dir, options);
     std::cerr << "spine-batch merge: " << merged.patients.size() << " patients, "
-              << merged.Count("failed") << " failed\n";
+              << merged.Count("failed") << " failed; cohort table in " << out_dir << "/cohort.md\n";
     return merged.AllSucceeded() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }
@@ -43,15 +49,17 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Run every patient of a manifest through the libspine pipeline (see docs/batch.md). "
       "Also: spine-batch merge --out DIR SUMMARY.json..."};
-  std::string manifest_path, steps = "bend,personalize", shard;
   spine::BatchOptions options;
+  std::string manifest_path, steps = Join(options.steps), shard;
   app.add_option("manifest", manifest_path, "Manifest CSV (patient_id,patient_dir[,trials])")
       ->required();
   app.add_option("--out", options.out_dir, "Output folder")->required();
   app.add_option("--jobs", options.jobs, "Patients processed at once")->check(CLI::Range(1, 256));
   app.add_option("--steps", steps,
-                 "Comma-separated steps, in order (available: bend, personalize, discover; render "
-                 "= every step also writes its pictures)");
+                 "Comma-separated steps, run in pipeline order (available: " +
+                     Join(spine::KnownBatchSteps()) + "; default " + steps +
+                     "; render = every step also writes its pictures). A step a patient has no "
+                     "data for is skipped with the reason in summary.csv");
   app.add_option("--shard", shard,
                  "Process shard i of n (1-based, e.g. 2/8): patients k with k mod n = i-1");
   app.add_flag(
@@ -67,7 +75,10 @@ int main(int argc, char** argv) {
         spine::RunBatch(spine::ReadManifest(manifest_path), options);
     std::cerr << "spine-batch: " << summary.Count("done") << " done, " << summary.Count("skipped")
               << " skipped (unchanged), " << summary.Count("failed") << " failed; summary in "
-              << options.out_dir << "/" << spine::SummaryFileStem(options) << ".csv\n";
+              << options.out_dir << "/" << spine::SummaryFileStem(options) << ".csv";
+    if (options.shard_count == 1)
+      std::cerr << ", cohort table in " << options.out_dir << "/cohort.md";
+    std::cerr << "\n";
     return summary.AllSucceeded() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }

@@ -117,6 +117,10 @@ void SetRunInputs(const std::vector<std::string>& paths, const std::string& out_
   r.inputs = std::move(inputs);
 }
 
+std::string PathRelativeToOutput(const std::string& path) {
+  return RelativeTo(path, Record().out_dir);
+}
+
 Provenance CurrentProvenance() {
   RunRecord& r = Record();
   const std::lock_guard<std::mutex> lock(r.mutex);

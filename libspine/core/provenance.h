@@ -51,4 +51,10 @@ inline constexpr std::uintmax_t kMaxDigestedFileBytes = std::uintmax_t{256} << 2
 
 Provenance CurrentProvenance();
 
+/// `path` as an output records it: relative to the folder of the output
+/// being written (the out_dir of the last SetRunInputs) when both resolve,
+/// else as given. Outputs never hold absolute paths, which would name the
+/// machine's folders (and often the patient).
+std::string PathRelativeToOutput(const std::string& path);
+
 }  // namespace spine

@@ -18,6 +18,8 @@ inline constexpr double MmToM(double mm) { return mm * kMetresPerMillimetre; }
 inline constexpr double MToMm(double m) { return m / kMetresPerMillimetre; }
 inline constexpr double DegToRad(double deg) { return deg * kRadiansPerDegree; }
 inline constexpr double RadToDeg(double rad) { return rad / kRadiansPerDegree; }
+/// A squared angle (e.g. a sum of squared angle differences), rad^2 -> deg^2.
+inline constexpr double Rad2ToDeg2(double rad2) { return RadToDeg(RadToDeg(rad2)); }
 
 /// An angle in radians as degrees for messages, 4 significant digits
 /// ("68.75"): messages speak the user's units, files' degrees.

@@ -9,6 +9,7 @@
 #include "io/internal/result_envelope.h"
 
 #include "anatomy/level.h"
+#include "core/provenance.h"
 #include "core/rotation.h"
 #include "core/units.h"
 #include "ik/ik_frame.h"
@@ -180,7 +181,7 @@ std::string IkRunToJson(const AvatarModel& model, const MarkerTrial& trial, cons
   const std::string status =
       r.num_converged == trial.num_frames() ? "ok" : (r.num_converged > 0 ? "partial" : "failed");
   json doc = ResultEnvelope("libspine-ik-result", 1, program_version, model.patient_id(), status);
-  doc["trial"] = trial.source;
+  doc["trial"] = PathRelativeToOutput(trial.source);
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
   doc["frames"] = trial.num_frames();
   doc["frames_converged"] = r.num_converged;

@@ -14,6 +14,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/provenance.h"
 #include "core/rotation.h"
 #include "core/units.h"
 #include "io/bend_result_poses.h"
@@ -269,7 +270,10 @@ std::string ScoreToJson(const SpineScore& score, const ScorePoses& prediction,
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
   doc["message"] = score.message;
   auto input = [](const ScorePoses& s) {
-    json node{{"path", s.path}, {"kind", s.kind}, {"side", s.side}, {"patient_id", s.patient_id}};
+    json node{{"path", PathRelativeToOutput(s.path)},
+              {"kind", s.kind},
+              {"side", s.side},
+              {"patient_id", s.patient_id}};
     if (s.frame >= 0 || !s.frame_rule.empty()) {
       node["frame"] = s.frame;
       node["frame_rule"] = s.frame_rule;
@@ -371,11 +375,11 @@ std::string ScoreToMarkdown(const SpineScore& score, const ScorePoses& predictio
                             const ScorePoses& reference) {
   std::ostringstream s;
   s << "# spine-score\n\n";
-  s << "Prediction: `" << prediction.path << "` (" << prediction.kind << ", " << prediction.side
-    << ")  \n";
+  s << "Prediction: `" << PathRelativeToOutput(prediction.path) << "` (" << prediction.kind << ", "
+    << prediction.side << ")  \n";
   if (!prediction.frame_rule.empty()) s << "Frame: " << prediction.frame_rule << "  \n";
-  s << "Reference: `" << reference.path << "` (" << reference.kind << ", " << reference.side
-    << ")  \n";
+  s << "Reference: `" << PathRelativeToOutput(reference.path) << "` (" << reference.kind << ", "
+    << reference.side << ")  \n";
   s << "Status: " << (score.status == ScoreStatus::kOk ? "ok" : "failed") << ": " << score.message
     << "\n\n";
   s << "Mean absolute error (SD) per vertebra, as Tables 2 and 3 of the 2023 multimodal paper. "

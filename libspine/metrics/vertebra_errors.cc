@@ -95,13 +95,31 @@ SpineScore ScoreSpinePose(const SpinePose& predicted, const SpinePose& reference
                           const SpineScoreOptions& options,
                           const std::optional<Eigen::Matrix3Xd>& markers_pred_G_m,
                           const std::optional<Eigen::Matrix3Xd>& markers_ref_G_m) {
+  std::array<Eigen::Vector3d, kNumVertebrae> com_V;
+  try {
+    for (Level v = 0; v < kNumVertebrae; ++v) com_V[v] = CalcMeshCentreOfMass_V(meshes_V[v]);
+  } catch (const std::invalid_argument& e) {
+    SpineScore score;
+    score.status = ScoreStatus::kFailed;
+    score.message = e.what();
+    return score;
+  }
+  return ScoreSpinePose(predicted, reference, meshes_V, com_V, options, markers_pred_G_m,
+                        markers_ref_G_m);
+}
+
+SpineScore ScoreSpinePose(const SpinePose& predicted, const SpinePose& reference,
+                          const std::array<TriangleMesh, kNumVertebrae>& meshes_V,
+                          const std::array<Eigen::Vector3d, kNumVertebrae>& com_V,
+                          const SpineScoreOptions& options,
+                          const std::optional<Eigen::Matrix3Xd>& markers_pred_G_m,
+                          const std::optional<Eigen::Matrix3Xd>& markers_ref_G_m) {
   SpineScore score;
   try {
     std::array<std::vector<double>, kNumScoreColumns> all;
     for (Level v = 0; v < kNumVertebrae; ++v) {
-      const Eigen::Vector3d com_V = CalcMeshCentreOfMass_V(meshes_V[v]);
       const VertebraError e = CalcVertebraError(v, predicted.X_G_V[v], reference.X_G_V[v],
-                                                meshes_V[v], com_V, options.point_to_surface);
+                                                meshes_V[v], com_V[v], options.point_to_surface);
       score.vertebrae.push_back(e);
       ScoreTableRow row;
       row.name = LevelName(v);

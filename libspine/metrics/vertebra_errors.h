@@ -105,4 +105,13 @@ SpineScore ScoreSpinePose(const SpinePose& predicted, const SpinePose& reference
                           const std::optional<Eigen::Matrix3Xd>& markers_pred_G_m = std::nullopt,
                           const std::optional<Eigen::Matrix3Xd>& markers_ref_G_m = std::nullopt);
 
+/// The same with each mesh's centre of mass given (CalcMeshCentreOfMass_V
+/// of meshes_V[v], computed once for several scores with the same meshes).
+SpineScore ScoreSpinePose(const SpinePose& predicted, const SpinePose& reference,
+                          const std::array<TriangleMesh, kNumVertebrae>& meshes_V,
+                          const std::array<Eigen::Vector3d, kNumVertebrae>& com_V,
+                          const SpineScoreOptions& options = {},
+                          const std::optional<Eigen::Matrix3Xd>& markers_pred_G_m = std::nullopt,
+                          const std::optional<Eigen::Matrix3Xd>& markers_ref_G_m = std::nullopt);
+
 }  // namespace spine

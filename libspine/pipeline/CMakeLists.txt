@@ -7,5 +7,7 @@ target_sources(libspine PRIVATE
   render_step.cc
   manifest.cc
   content_hash.cc
+  patient_chain.cc
+  cohort_report.cc
   batch_runner.cc
 )

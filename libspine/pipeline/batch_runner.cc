@@ -26,12 +26,14 @@
 #include "core/error.h"
 #include "core/file_lock.h"
 #include "core/output_dir.h"
+#include "core/provenance.h"
 #include "core/staging.h"
 #include "core/version.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
+#include "pipeline/cohort_report.h"
 #include "pipeline/content_hash.h"
-#include "pipeline/steps.h"
+#include "pipeline/patient_chain.h"
 
 namespace spine {
 namespace {
@@ -72,8 +74,18 @@ std::string ShardLockPath(const BatchOptions& o) {
 std::vector<std::string> PatientInputs(const ManifestEntry& e, const std::string& stiffness,
                                        const std::string& morphometry) {
   std::vector<std::string> inputs = {e.patient_dir, stiffness, morphometry};
-  inputs.insert(inputs.end(), e.trials.begin(), e.trials.end());
+  const std::vector<std::string> trials = FindPatientTrials(e.patient_dir, e.trials);
+  inputs.insert(inputs.end(), trials.begin(), trials.end());
   return inputs;
+}
+
+// `steps` in pipeline order, each once.
+std::vector<std::string> InPipelineOrder(const std::vector<std::string>& steps) {
+  std::vector<std::string> ordered;
+  for (const std::string& s : KnownBatchSteps()) {
+    if (std::find(steps.begin(), steps.end(), s) != steps.end()) ordered.push_back(s);
+  }
+  return ordered;
 }
 
 std::string JoinSteps(const std::vector<std::string>& steps) {
@@ -90,15 +102,64 @@ std::string HashOf(const ManifestEntry& e, const BatchOptions& o, const std::str
   h.AddFile((fs::path(e.patient_dir) / "patient.json").string());
   // Read by ReadPatient beside patient.json when present (docs/formats.md).
   h.AddFile((fs::path(e.patient_dir) / "scan" / "markers.json").string());
+  h.AddFile((fs::path(e.patient_dir) / "scan" / "back_surface_S.ply").string());
   for (const char* side : {"left", "right"}) {
     for (const char* file : {"_reconstruction.csv", "_xray_markers.csv"}) {
       h.AddFile((fs::path(e.patient_dir) / "bending" / (std::string(side) + file)).string());
     }
   }
-  for (const auto& trial : e.trials) h.AddFile(trial);
+  for (const auto& trial : FindPatientTrials(e.patient_dir, e.trials)) {
+    h.Add(fs::path(trial).filename().string());
+    h.AddFile(trial);
+  }
   h.AddFile(stiffness);
   h.AddFile(morphometry);
   return h.Hex();
+}
+
+// A summary cell: 6 significant digits (the numbers' own precision is far
+// less), integers as integers.
+std::string FormatSummaryNumber(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+// The chain's details of an outcome as status.json and summary.json hold
+// them (`at`: the object's place in the file, for messages).
+json OutcomeDetailsToJson(const PatientOutcome& o) {
+  json numbers = json::object(), labels = json::object(), steps = json::object();
+  for (const auto& [k, v] : o.numbers) numbers[k] = v;
+  for (const auto& [k, v] : o.labels) labels[k] = v;
+  for (const auto& [k, v] : o.step_seconds) steps[k] = v;
+  return {{"skipped_steps", o.skipped_steps},
+          {"step_seconds", steps},
+          {"numbers", numbers},
+          {"labels", labels}};
+}
+
+void ReadOutcomeDetails(const json& doc, const JsonReader& rd, const std::string& at,
+                        PatientOutcome* o) {
+  const std::string prefix = at.empty() ? "" : at + ".";
+  if (doc.contains("skipped_steps")) {
+    const json& a = rd.Array(doc["skipped_steps"], prefix + "skipped_steps");
+    for (size_t i = 0; i < a.size(); ++i)
+      o->skipped_steps.push_back(
+          rd.String(a[i], prefix + "skipped_steps[" + std::to_string(i) + "]"));
+  }
+  auto numbers = [&](const char* key, std::map<std::string, double>* out) {
+    if (!doc.contains(key)) return;
+    const json& obj = rd.Object(doc[key], prefix + key);
+    for (auto it = obj.begin(); it != obj.end(); ++it)
+      (*out)[it.key()] = rd.Number(it.value(), prefix + key + "." + it.key());
+  };
+  numbers("numbers", &o->numbers);
+  numbers("step_seconds", &o->step_seconds);
+  if (doc.contains("labels")) {
+    const json& obj = rd.Object(doc["labels"], prefix + "labels");
+    for (auto it = obj.begin(); it != obj.end(); ++it)
+      o->labels[it.key()] = rd.String(it.value(), prefix + "labels." + it.key());
+  }
 }
 
 // The outcome recorded by a previous run, if any (none if unreadable).
@@ -115,6 +176,7 @@ std::optional<PatientOutcome> ReadStatus(const std::string& dir) {
     if (doc.contains("error")) o.error = text("error");
     o.hash = text("hash");
     if (doc.contains("seconds")) o.seconds = rd.Number(doc["seconds"], "seconds");
+    ReadOutcomeDetails(doc, rd, "", &o);
     return o;
   } catch (const std::exception&) {
     return std::nullopt;
@@ -154,38 +216,26 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o,
     OutputDirectory out(PatientOutputDir(o, e.patient_id), policy);
     const OutputPolicy step_policy = policy.Nested();
     std::string step = "read";
-    // The "render" step asks every other step for its pictures.
-    const bool render = std::find(o.steps.begin(), o.steps.end(), "render") != o.steps.end();
     try {
-      const StepInputs inputs = LoadStepInputs(e.patient_dir, stiffness_path, morphometry_path);
-      for (const std::string& s : o.steps) {
-        step = s;
-        if (s == "bend") {
-          for (Side side : {Side::kLeft, Side::kRight}) {
-            if (!inputs.patient.bending(side)) continue;
-            const BendingReport r =
-                RunBendStep(inputs, side, std::nullopt, out.PathOf("bend-" + SideName(side)),
-                            step_policy, render);
-            log << "bend " << SideName(side) << ": " << r.summary.message << "\n";
-            if (!r.summary.IsSolutionUsable())
-              throw std::runtime_error("bending did not converge: " + r.summary.message);
-          }
-        } else if (s == "personalize") {
-          const PersonalisationResult r =
-              RunPersonalizeStep(inputs, {}, 0, 0, out.PathOf("personalize"), step_policy, render);
-          log << "personalize: " << r.message << "\n";
-          if (r.status == PersonalisationStatus::kNoData) throw std::runtime_error(r.message);
-        } else if (s == "discover") {
-          const DiscoveryResult r =
-              RunDiscoverStep(inputs, {}, out.PathOf("discover"), step_policy, render);
-          log << "discover: " << r.message << "\n";
-          if (r.status != DiscoveryStatus::kCompleted) throw std::runtime_error(r.message);
-        } else if (s == "render") {
-          // Pictures are written by the other steps; alone it changes nothing.
+      PatientChainOptions chain;
+      chain.steps = InPipelineOrder(o.steps);
+      chain.stiffness_path = stiffness_path;
+      chain.morphometry_path = morphometry_path;
+      chain.trials = FindPatientTrials(e.patient_dir, e.trials);
+      // The "render" step asks every other step for its pictures.
+      chain.snapshot = std::find(o.steps.begin(), o.steps.end(), "render") != o.steps.end();
+      const PatientChainResult r =
+          RunPatientChain(e.patient_dir, chain, out, step_policy, log, &step);
+      for (const ChainStepRecord& rec : r.steps) {
+        if (rec.skipped) {
+          outcome.skipped_steps.push_back(rec.step + ": " + rec.reason);
+          log << rec.step << ": skipped: " << rec.reason << "\n";
         } else {
-          throw std::logic_error("step '" + s + "' is not available in this build");
+          outcome.step_seconds[rec.step] = rec.seconds;
         }
       }
+      outcome.numbers = r.numbers;
+      outcome.labels = r.labels;
       outcome.status = "done";
     } catch (const std::exception& ex) {
       outcome.status = "failed";
@@ -195,13 +245,17 @@ PatientOutcome ProcessPatient(const ManifestEntry& e, const BatchOptions& o,
     }
     outcome.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     out.WriteFile("log.txt", log.str());
-    const json status = {{"patient_id", outcome.patient_id},
+    const json status = {{"format", "libspine-batch-patient-status"},
+                         {"patient_id", outcome.patient_id},
                          {"status", outcome.status},
                          {"failed_step", outcome.failed_step},
                          {"error", outcome.error},
                          {"hash", outcome.hash},
+                         {"seconds", outcome.seconds},
                          {"program_version", Version()}};
-    out.WriteFile(kStatusFile, status.dump(2) + "\n");
+    json full = status;
+    full.update(OutcomeDetailsToJson(outcome));
+    out.WriteFile(kStatusFile, full.dump(2) + "\n");
     out.Commit();
   } catch (const std::exception& ex) {
     outcome.status = "failed";
@@ -243,7 +297,11 @@ std::unique_ptr<FileLock> OpenBatchFolder(const BatchOptions& o, const OutputPol
 
 }  // namespace
 
-std::vector<std::string> KnownBatchSteps() { return {"bend", "personalize", "discover", "render"}; }
+std::vector<std::string> KnownBatchSteps() { return PatientChainSteps(); }
+
+std::vector<std::string> DefaultBatchSteps() {
+  return {"bend", "personalize", "avatar", "ik", "score"};
+}
 
 bool BatchOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& what) {
@@ -379,16 +437,40 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
   }
   while (!running.empty()) reap();
 
+  // The summaries' provenance: the manifest and tables (each patient's
+  // result.json files record what its steps read).
+  SetRunInputs({manifest.path, stiffness, morphometry}, o.out_dir);
   WriteFileAtomically(CheckOutputFile(stem + ".csv", policy, true), BatchSummaryToCsv(summary));
   WriteFileAtomically(CheckOutputFile(stem + ".json", policy, true), BatchSummaryToJson(summary));
+  // A shard's table would cover part of the cohort: merge writes it.
+  if (o.shard_count == 1) WriteCohortReport(summary, o.out_dir, policy, true);
   return summary;
 }
 
 std::string BatchSummaryToCsv(const BatchSummary& s) {
   std::ostringstream out;
-  out << "patient_id,status,failed_step,error,hash\n";
+  const std::vector<std::string> columns = PatientChainSummaryColumns();
+  // Wall times are in summary.json (seconds, step_seconds): the table is
+  // the same for the same inputs, the IK's frames/s aside.
+  std::vector<std::string> header = {"patient_id", "status", "failed_step",
+                                     "error",      "hash",   "skipped_steps"};
+  header.insert(header.end(), columns.begin(), columns.end());
+  out << CsvRow(header);
   for (const auto& p : s.patients) {
-    out << CsvRow({p.patient_id, p.status, p.failed_step, p.error, p.hash}) << '\n';
+    std::string skipped;
+    for (const std::string& why : p.skipped_steps) skipped += (skipped.empty() ? "" : "; ") + why;
+    std::vector<std::string> row = {p.patient_id, p.status, p.failed_step,
+                                    p.error,      p.hash,   skipped};
+    for (const std::string& c : columns) {
+      if (IsChainLabel(c)) {
+        const auto it = p.labels.find(c);
+        row.push_back(it == p.labels.end() ? "" : it->second);
+      } else {
+        const auto it = p.numbers.find(c);
+        row.push_back(it == p.numbers.end() ? "" : FormatSummaryNumber(it->second));
+      }
+    }
+    out << CsvRow(row);
   }
   return out.str();
 }
@@ -396,11 +478,11 @@ std::string BatchSummaryToCsv(const BatchSummary& s) {
 std::string BatchSummaryToJson(const BatchSummary& s) {
   json patients = json::array();
   for (const auto& p : s.patients) {
-    patients.push_back({{"patient_id", p.patient_id},
-                        {"status", p.status},
-                        {"failed_step", p.failed_step},
-                        {"error", p.error},
-                        {"hash", p.hash}});
+    json entry = {
+        {"patient_id", p.patient_id}, {"status", p.status}, {"failed_step", p.failed_step},
+        {"error", p.error},           {"hash", p.hash},     {"seconds", p.seconds}};
+    entry.update(OutcomeDetailsToJson(p));
+    patients.push_back(entry);
   }
   json doc = ResultEnvelope("libspine-batch-summary", 1, Version());
   doc["counts"] = {
@@ -426,8 +508,16 @@ BatchSummary ReadBatchSummaryJson(const std::string& path) {
     auto text = [&](const char* key) {
       return rd.String(rd.Child(patients[i], key, at), at + "." + key);
     };
-    s.patients.push_back({text("patient_id"), text("status"), text("failed_step"), text("error"),
-                          text("hash"), 0.0});
+    PatientOutcome p;
+    p.patient_id = text("patient_id");
+    p.status = text("status");
+    p.failed_step = text("failed_step");
+    p.error = text("error");
+    p.hash = text("hash");
+    if (patients[i].contains("seconds"))
+      p.seconds = rd.Number(patients[i]["seconds"], at + ".seconds");
+    ReadOutcomeDetails(patients[i], rd, at, &p);
+    s.patients.push_back(std::move(p));
   }
   static const std::regex kShardFileName(R"(summary-shard-([0-9]{1,9})-of-([0-9]{1,9})\.json)");
   std::smatch m;
@@ -559,6 +649,7 @@ BatchSummary RunBatchMerge(const std::vector<std::string>& summary_paths,
   for (const auto& path : summary_paths) shards.push_back(ReadBatchSummaryJson(path));
   const std::vector<int> missing = CheckShardSet(summary_paths, shards, options.allow_incomplete);
   BatchSummary merged = MergeBatchSummaries(shards);
+  SetRunInputs(summary_paths, out_dir);
   merged.missing_shards = missing;
   if (!existed) {
     fs::create_directories(out_dir, ec);
@@ -569,6 +660,7 @@ BatchSummary RunBatchMerge(const std::vector<std::string>& summary_paths,
   }
   WriteFileAtomically(CheckOutputFile(csv.string(), policy, own), BatchSummaryToCsv(merged));
   WriteFileAtomically(CheckOutputFile(json_path.string(), policy, own), BatchSummaryToJson(merged));
+  WriteCohortReport(merged, out_dir, policy, own);
   return merged;
 }
 

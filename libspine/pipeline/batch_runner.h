@@ -6,8 +6,8 @@
 // number of machines: staging names carry host and process id, a lock per
 // shard and per patient keeps runs from interleaving. See docs/batch.md.
 
+#include <map>
 #include <string>
-
 #include <vector>
 
 #include "pipeline/manifest.h"
@@ -16,11 +16,15 @@ namespace spine {
 
 /// Steps spine-batch knows, in pipeline order.
 std::vector<std::string> KnownBatchSteps();
+/// The steps run when none are given: bend, personalize, avatar, ik, score
+/// (each skipped with its reason where a patient lacks its data).
+std::vector<std::string> DefaultBatchSteps();
 
 struct BatchOptions {
   std::string out_dir;
   int jobs = 1;
-  std::vector<std::string> steps = {"bend", "personalize"};
+  /// Run in pipeline order (KnownBatchSteps) whatever the order given.
+  std::vector<std::string> steps = DefaultBatchSteps();
   int shard_index = 0;  ///< 0-based
   int shard_count = 1;
   std::string stiffness_path;    ///< empty: the default table
@@ -38,6 +42,13 @@ struct PatientOutcome {
   std::string error;
   std::string hash;
   double seconds = 0.0;
+  /// Steps skipped for want of data, "step: reason".
+  std::vector<std::string> skipped_steps;
+  /// Wall time of each step that ran, s.
+  std::map<std::string, double> step_seconds;
+  /// The chain's numbers and texts (PatientChainResult).
+  std::map<std::string, double> numbers;
+  std::map<std::string, std::string> labels;
 };
 
 struct BatchSummary {

@@ -84,12 +84,31 @@ ScorePoses SelectIkFrame(const IkTrialPoses& trial, const std::string& trial_pat
 
 }  // namespace
 
+ScoreTemplates MakeScoreTemplates(const ScoreStepOptions& options) {
+  ScoreTemplates t;
+  t.morphometry_path =
+      options.morphometry_path.empty() ? DefaultMorphometryPath() : options.morphometry_path;
+  const MorphometryTable morphometry = LoadMorphometryTable(t.morphometry_path);
+  TemplateMeshOptions mesh_options;
+  mesh_options.grid_spacing_m = options.mesh_spacing_m;
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    t.meshes_V[v] = GenerateVertebraTemplate(v, morphometry[v], mesh_options);
+    t.com_V[v] = CalcMeshCentreOfMass_V(t.meshes_V[v]);
+  }
+  return t;
+}
+
 ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::string& reference_path,
                              const ScoreStepOptions& options, const std::string& out_dir,
                              const OutputPolicy& policy) {
-  const std::string morphometry_path =
-      options.morphometry_path.empty() ? DefaultMorphometryPath() : options.morphometry_path;
-  std::vector<std::string> inputs = {prediction_path, reference_path, morphometry_path};
+  return RunScoreStep(prediction_path, reference_path, options, MakeScoreTemplates(options),
+                      out_dir, policy);
+}
+
+ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::string& reference_path,
+                             const ScoreStepOptions& options, const ScoreTemplates& templates,
+                             const std::string& out_dir, const OutputPolicy& policy) {
+  std::vector<std::string> inputs = {prediction_path, reference_path, templates.morphometry_path};
   // A reconstruction is read with its patient folder: never an output in it.
   if (std::filesystem::path(reference_path).extension() == ".csv")
     inputs.push_back(std::filesystem::path(reference_path).parent_path().parent_path().string());
@@ -104,16 +123,10 @@ ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::stri
     step.prediction = ReadScorePoses(prediction_path, options.side);
     step.reference = ReadScorePoses(reference_path, step.prediction.side);
   }
-  const MorphometryTable morphometry = LoadMorphometryTable(morphometry_path);
-  TemplateMeshOptions mesh_options;
-  mesh_options.grid_spacing_m = options.mesh_spacing_m;
-  std::array<TriangleMesh, kNumVertebrae> meshes_V;
-  for (Level v = 0; v < kNumVertebrae; ++v) {
-    meshes_V[v] = GenerateVertebraTemplate(v, morphometry[v], mesh_options);
-  }
   SpineScoreOptions score_options;
   score_options.point_to_surface = options.point_to_surface;
-  step.score = ScoreSpinePose(step.prediction.pose, step.reference.pose, meshes_V, score_options);
+  step.score = ScoreSpinePose(step.prediction.pose, step.reference.pose, templates.meshes_V,
+                              templates.com_V, score_options);
   if (step.score.status != ScoreStatus::kOk) return step;
   out.WriteFile("score.json", ScoreToJson(step.score, step.prediction, step.reference, Version()));
   out.WriteFile("vertebrae.csv", ScoreToCsv(step.score));

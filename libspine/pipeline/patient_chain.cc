@@ -1,0 +1,339 @@
+#include "pipeline/patient_chain.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+
+#include "anatomy/curve_segment.h"
+#include "core/units.h"
+#include "personalisation/flexibility.h"
+#include "pipeline/avatar_step.h"
+#include "pipeline/score_step.h"
+#include "pipeline/steps.h"
+
+namespace spine {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+/// Template mesh sampling step of the chain's scores: the paper's 1 mm (the
+/// centres of mass it places depend on it at the 0.01 mm level).
+constexpr double kChainMeshSpacing_m = 1e-3;
+
+std::string ToLower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// A folder-name-safe form of a trial's file stem ([A-Za-z0-9_.-]).
+std::string SafeStem(const std::string& path) {
+  std::string stem = fs::path(path).stem().string();
+  for (char& c : stem) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') c = '_';
+  }
+  if (stem.empty() || stem[0] == '.') stem = "trial" + stem;
+  return stem;
+}
+
+// A score row's cells as chain numbers named <prefix>_<metric>.
+void AddScoreRow(const ScoreTableRow& row, const std::string& prefix,
+                 std::map<std::string, double>* numbers) {
+  const std::vector<std::string> metrics = ChainScoreMetrics();
+  for (int c = 0; c < static_cast<int>(metrics.size()); ++c) {
+    const double si = row.cells[c].mae;
+    (*numbers)[prefix + "_" + metrics[c]] =
+        IsAngleColumn(static_cast<ScoreColumn>(c)) ? units::RadToDeg(si) : units::MToMm(si);
+  }
+}
+
+// Runs one step, timing it and recording it done or skipped.
+class StepClock {
+ public:
+  StepClock(PatientChainResult* result, std::string* current, const std::string& step)
+      : result_(result), t0_(Clock::now()) {
+    *current = step;
+    record_.step = step;
+  }
+  void Skip(const std::string& reason) {
+    record_.skipped = true;
+    record_.reason = reason;
+  }
+  ~StepClock() {
+    record_.seconds = std::chrono::duration<double>(Clock::now() - t0_).count();
+    result_->steps.push_back(record_);
+  }
+
+ private:
+  PatientChainResult* result_;
+  Clock::time_point t0_;
+  ChainStepRecord record_;
+};
+
+}  // namespace
+
+std::vector<std::string> PatientChainSteps() {
+  return {"bend", "personalize", "avatar", "ik", "score", "discover", "render"};
+}
+
+std::vector<std::string> FindPatientTrials(const std::string& patient_dir,
+                                           const std::vector<std::string>& listed) {
+  if (!listed.empty()) return listed;
+  std::vector<std::string> trials;
+  std::error_code ec;
+  const fs::path dir = fs::path(patient_dir) / "trials";
+  if (!fs::is_directory(dir, ec)) return trials;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string ext = ToLower(e.path().extension().string());
+    if ((ext == ".trc" || ext == ".c3d") && e.is_regular_file(ec)) {
+      trials.push_back(e.path().string());
+    }
+  }
+  std::sort(trials.begin(), trials.end());
+  return trials;
+}
+
+std::vector<std::string> ChainScoreTargets() { return {"ik", "bend", "bend_personalised"}; }
+
+std::vector<std::string> ChainScoreMetrics() {
+  return {"3d_mm", "ap_mm", "ml_mm", "is_mm", "coronal_deg", "sagittal_deg", "axial_deg"};
+}
+
+std::vector<std::string> PatientChainSummaryColumns() {
+  std::vector<std::string> c;
+  for (int k = 0; k < kNumSegmentKinds; ++k) {
+    const std::string seg = SegmentAbbreviation(static_cast<SegmentKind>(k));
+    for (const char* field : {"", "_sd", "_class", "_well_determined"})
+      c.push_back("alpha_" + seg + field);
+  }
+  for (const char* name :
+       {"ferguson_cost_before_deg2", "ferguson_cost_after_deg2", "avatar_marker_before_mm",
+        "avatar_marker_after_mm", "ik_frames_converged", "ik_frames_failed", "ik_frames_per_s",
+        "ik_marker_rms_mm"}) {
+    c.push_back(name);
+  }
+  for (const std::string& target : ChainScoreTargets()) {
+    for (const char* side : {"left", "right"}) {
+      for (const std::string& metric : ChainScoreMetrics())
+        c.push_back(target + "_" + side + "_" + metric);
+    }
+  }
+  for (const char* name : {"discover_effects", "discover_chi2_before", "discover_chi2_after"})
+    c.push_back(name);
+  return c;
+}
+
+bool IsChainLabel(const std::string& column) {
+  return column == "discover_effects" || (column.rfind("alpha_", 0) == 0 && column.size() > 6 &&
+                                          column.compare(column.size() - 6, 6, "_class") == 0);
+}
+
+PatientChainResult RunPatientChain(const std::string& patient_dir, const PatientChainOptions& o,
+                                   const OutputDirectory& out, const OutputPolicy& step_policy,
+                                   std::ostream& log, std::string* current_step) {
+  PatientChainResult result;
+  *current_step = "read";
+  const StepInputs inputs = LoadStepInputs(patient_dir, o.stiffness_path, o.morphometry_path);
+  const fs::path patient(patient_dir);
+  // Step outputs by kind and side, as they are written (for the score).
+  std::map<std::string, std::string> bend_dirs;  // "bend_left", "bend_personalised_right"
+  std::string avatar_json;
+  std::vector<std::pair<std::string, std::string>> ik_dirs;  // (trial stem, folder)
+  std::string why_no_avatar = "the avatar step was not run";
+  std::string why_no_ik = "the ik step was not run";
+  std::string why_no_personalised = "the personalize step was not run";
+
+  auto bend = [&](const StepInputs& in, const std::string& kind) {
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      if (!in.patient.bending(side)) continue;
+      const std::string name = kind + "-" + SideName(side);
+      const BendingReport r =
+          RunBendStep(in, side, std::nullopt, out.PathOf(name), step_policy, o.snapshot);
+      log << name << ": " << r.summary.message << "\n";
+      if (!r.summary.IsSolutionUsable())
+        throw std::runtime_error(name + " did not converge: " + r.summary.message);
+      bend_dirs[kind == "bend" ? "bend_" + SideName(side) : "bend_personalised_" + SideName(side)] =
+          out.PathOf(name);
+    }
+  };
+  const bool any_film = inputs.patient.bending(Side::kLeft) || inputs.patient.bending(Side::kRight);
+
+  for (const std::string& s : o.steps) {
+    StepClock clock(&result, current_step, s);
+    if (s == "bend") {
+      if (!any_film) {
+        clock.Skip("patient.json has no bending film");
+        continue;
+      }
+      bend(inputs, "bend");
+    } else if (s == "personalize") {
+      if (!any_film) {
+        clock.Skip("patient.json has no bending film");
+        why_no_personalised = "no bending film";
+        continue;
+      }
+      const PersonalisationResult r =
+          RunPersonalizeStep(inputs, {}, 0, 0, out.PathOf("personalize"), step_policy, o.snapshot);
+      log << "personalize: " << r.message << "\n";
+      if (r.status == PersonalisationStatus::kNoData) throw std::runtime_error(r.message);
+      for (const SegmentFit& f : r.segments) {
+        if (!f.fitted) continue;
+        const std::string seg = "alpha_" + SegmentAbbreviation(f.kind);
+        result.numbers[seg] = f.alpha;
+        result.numbers[seg + "_sd"] = f.alpha_sd;
+        result.numbers[seg + "_well_determined"] = f.well_determined ? 1.0 : 0.0;
+        result.labels[seg + "_class"] = FlexibilityName(f.flexibility);
+      }
+      result.numbers["ferguson_cost_before_deg2"] = units::Rad2ToDeg2(r.total_cost_before_rad2);
+      result.numbers["ferguson_cost_after_deg2"] = units::Rad2ToDeg2(r.total_cost_after_rad2);
+      // The personalised model, bent to each film.
+      StepInputs personalised = inputs;
+      AddPersonalisedModel(out.PathOf("personalize"), &personalised);
+      bend(personalised, "bend-personalised");
+    } else if (s == "avatar") {
+      std::string absent;
+      for (const char* file : {"back_surface_S.ply", "markers.json"}) {
+        if (!fs::is_regular_file(patient / "scan" / file)) absent = std::string("scan/") + file;
+      }
+      if (!absent.empty()) {
+        clock.Skip("no back-surface scan (" + absent + " is absent)");
+        why_no_avatar = "no back-surface scan";
+        continue;
+      }
+      AvatarStepOptions options;
+      options.snapshot = o.snapshot;
+      const AvatarStepResult r =
+          RunAvatarStep(patient_dir, options, out.PathOf("avatar"), step_policy);
+      log << "avatar: " << r.build.message << "\n";
+      if (!r.build.ok()) throw std::runtime_error("the avatar was not built: " + r.build.message);
+      result.numbers["avatar_marker_before_mm"] = units::MToMm(r.build.mean_before_m);
+      result.numbers["avatar_marker_after_mm"] = units::MToMm(r.build.mean_after_m);
+      avatar_json = (fs::path(out.PathOf("avatar")) / "avatar.json").string();
+    } else if (s == "ik") {
+      if (avatar_json.empty()) {
+        clock.Skip("no avatar (" + why_no_avatar + ")");
+        why_no_ik = "no avatar";
+        continue;
+      }
+      if (o.trials.empty()) {
+        clock.Skip("no trial (the manifest lists none and PATIENT/trials has no .trc or .c3d)");
+        why_no_ik = "no trial";
+        continue;
+      }
+      std::set<std::string> used;
+      int converged = 0, failed = 0;
+      double seconds = 0.0, rms_sum_m = 0.0;
+      for (const std::string& trial : o.trials) {
+        std::string stem = SafeStem(trial);
+        for (int k = 2; !used.insert(stem).second; ++k)
+          stem = SafeStem(trial) + "-" + std::to_string(k);
+        const std::string name = "ik-" + stem;
+        IkStepOptions options;
+        options.snapshot = o.snapshot;
+        const IkStepResult r =
+            RunIkStep(avatar_json, trial, options, out.PathOf(name), step_policy);
+        const int n = static_cast<int>(r.run.result.frames.size());
+        // (frames/s are in the step's result.json: the log is the same
+        // for the same inputs)
+        log << name << ": " << r.run.result.message << "; mean marker RMS "
+            << units::MToMm(r.run.mean_rms_m) << " mm\n";
+        if (!r.Succeeded()) {
+          throw std::runtime_error(name + ": " + std::to_string(n - r.run.result.num_converged) +
+                                   " of " + std::to_string(n) + " frames not solved");
+        }
+        converged += r.run.result.num_converged;
+        failed += n - r.run.result.num_converged;
+        seconds += r.run.wall_time_s;
+        rms_sum_m += r.run.mean_rms_m * r.run.result.num_converged;
+        ik_dirs.emplace_back(stem, out.PathOf(name));
+      }
+      result.numbers["ik_frames_converged"] = converged;
+      result.numbers["ik_frames_failed"] = failed;
+      if (seconds > 0.0) result.numbers["ik_frames_per_s"] = (converged + failed) / seconds;
+      if (converged > 0) result.numbers["ik_marker_rms_mm"] = units::MToMm(rms_sum_m / converged);
+    } else if (s == "score") {
+      ScoreStepOptions options;
+      options.morphometry_path = o.morphometry_path;
+      options.mesh_spacing_m = kChainMeshSpacing_m;
+      // The summary's errors are positions and angles; the shape column is
+      // left to spine-score (it costs ~10 s per score at 1 mm).
+      options.point_to_surface = false;
+      options.snapshot = o.snapshot;
+      std::optional<ScoreTemplates> templates;
+      std::vector<std::string> skipped;
+      int scored = 0;
+      for (Side side : {Side::kLeft, Side::kRight}) {
+        const std::string side_name = SideName(side);
+        const fs::path reference = patient / "bending" / (side_name + "_reconstruction.csv");
+        if (!fs::is_regular_file(reference)) {
+          skipped.push_back("no " + side_name + " reconstruction (bending/" + side_name +
+                            "_reconstruction.csv)");
+          continue;
+        }
+        // (folder name, prediction, summary prefix or empty)
+        std::vector<std::tuple<std::string, std::string, std::string>> jobs;
+        for (size_t k = 0; k < ik_dirs.size(); ++k) {
+          jobs.emplace_back("score-ik-" + ik_dirs[k].first + "-" + side_name, ik_dirs[k].second,
+                            k == 0 ? "ik_" + side_name : "");
+        }
+        if (ik_dirs.empty()) skipped.push_back("IK at the " + side_name + " film: " + why_no_ik);
+        for (const char* kind : {"bend", "bend_personalised"}) {
+          const auto it = bend_dirs.find(std::string(kind) + "_" + side_name);
+          if (it == bend_dirs.end()) {
+            if (std::string(kind) == "bend_personalised")
+              skipped.push_back("personalised bend " + side_name + ": " + why_no_personalised);
+            continue;
+          }
+          std::string folder = "score-" + std::string(kind) + "-" + side_name;
+          std::replace(folder.begin(), folder.end(), '_', '-');
+          jobs.emplace_back(folder, it->second, std::string(kind) + "_" + side_name);
+        }
+        for (const auto& [folder, prediction, prefix] : jobs) {
+          if (!templates) templates = MakeScoreTemplates(options);
+          options.side = side_name;
+          const ScoreStepResult r = RunScoreStep(prediction, reference.string(), options,
+                                                 *templates, out.PathOf(folder), step_policy);
+          if (r.score.status != ScoreStatus::kOk)
+            throw std::runtime_error(folder + ": " + r.score.message);
+          const ScoreTableRow& all = r.score.table.back();
+          log << folder << ": 3D " << units::MToMm(all.cells[0].mae) << " mm"
+              << (r.prediction.frame_rule.empty() ? "" : "; " + r.prediction.frame_rule) << "\n";
+          ++scored;
+          if (prefix.empty()) continue;
+          for (const ScoreTableRow& row : r.score.table)
+            AddScoreRow(row, row.name == "All" ? prefix : prefix + "_" + row.name, &result.numbers);
+        }
+      }
+      std::string reasons;
+      for (const std::string& why : skipped) reasons += (reasons.empty() ? "" : "; ") + why;
+      if (scored == 0) {
+        clock.Skip(reasons.empty() ? "nothing to score" : reasons);
+      } else if (!reasons.empty()) {
+        log << "score: not scored: " << reasons << "\n";
+      }
+    } else if (s == "discover") {
+      if (!any_film) {
+        clock.Skip("patient.json has no bending film");
+        continue;
+      }
+      const DiscoveryResult r =
+          RunDiscoverStep(inputs, {}, out.PathOf("discover"), step_policy, o.snapshot);
+      log << "discover: " << r.message << "\n";
+      if (r.status != DiscoveryStatus::kCompleted) throw std::runtime_error(r.message);
+      std::string effects;
+      for (const NamedEffect& e : r.named_effects) effects += (effects.empty() ? "" : ";") + e.name;
+      result.labels["discover_effects"] = effects.empty() ? "none" : effects;
+      result.numbers["discover_chi2_before"] = r.gap_before.chi2;
+      result.numbers["discover_chi2_after"] = r.gap_after.chi2;
+    } else if (s == "render") {
+      // Pictures are written by the other steps (o.snapshot).
+    } else {
+      throw std::logic_error("step '" + s + "' is not available in this build");
+    }
+  }
+  return result;
+}
+
+}  // namespace spine
