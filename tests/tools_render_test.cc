@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <utility>
+#include <vector>
 
 #include "rendering/png_reader.h"
 #include "test_support.h"
@@ -161,6 +163,89 @@ TEST_F(SpineRender, BadInputExitsTwoNamingTheProblemAndWritesNothing) {
   for (const auto& e : fs::directory_iterator(dir))
     entries += e.path().filename().string()[0] == '.';
   EXPECT_EQ(entries, 0);
+  fs::remove_all(dir);
+}
+
+// Every other result kind: a spine-ik output (one frame, a filmstrip), a
+// spine-avatar output and a spine-score output of the bundled phantom.
+class SpineRenderKinds : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    work_ = testing::MakeTempDir("render-kinds");
+    const std::string patient = testing::SourceDir() + "/share/examples/phantom01";
+    for (const auto& [tool, args] : std::vector<std::pair<std::string, std::string>>{
+             {LIBSPINE_SPINE_AVATAR, patient + " --out " + work_ + "/avatar"},
+             {LIBSPINE_SPINE_IK, work_ + "/avatar/avatar.json --markers " + patient +
+                                     "/trials/lateral_bending.trc --out " + work_ + "/ik"},
+             {LIBSPINE_SPINE_SCORE, work_ + "/ik --reference " + patient +
+                                        "/bending/left_reconstruction.csv --no-shape --out " +
+                                        work_ + "/score"},
+             {LIBSPINE_SPINE_PERSONALIZE, patient + " --out " + work_ + "/personalize"}}) {
+      const ToolRun run = RunCommand(tool, args, work_);
+      ASSERT_EQ(run.exit_code, 0) << tool << ": " << run.stderr_text;
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(work_); }
+  static std::string work_;
+};
+std::string SpineRenderKinds::work_;
+
+// Pixels of `image` in columns [x0, x1) that are not the white background.
+int Ink(const RgbaImage& image, int x0, int x1) {
+  int n = 0;
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = x0; x < x1; ++x) n += !(image.At(x, y) == Rgba8{255, 255, 255, 255});
+  }
+  return n;
+}
+
+TEST_F(SpineRenderKinds, IkFrameFilmstripAvatarAndScoreAreDrawn) {
+  const std::string dir = testing::MakeTempDir("render-kinds-out");
+  // One IK frame: by default the frame of largest bending amplitude.
+  ToolRun run = Render(work_ + "/ik --out " + dir + "/ik.png", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("(ik-frame): frame "), std::string::npos) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("largest bending amplitude"), std::string::npos);
+  run = Render(work_ + "/ik --frame 1 --out " + dir + "/ik1.png", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_NE(Read(dir + "/ik.png"), Read(dir + "/ik1.png"));  // another pose
+  EXPECT_EQ(Render(work_ + "/ik --frame 99999 --out " + dir + "/no.png", dir).exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir + "/no.png"));
+
+  // A filmstrip of 4 frames at one scale: 4 panels of 256 px, each inked,
+  // the bent ones unlike the first.
+  run =
+      Render(work_ + "/ik --filmstrip 4 --width 1024 --height 512 --out " + dir + "/film.png", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const RgbaImage film = ReadPng(dir + "/film.png");
+  ASSERT_EQ(film.width, 1024);
+  ASSERT_EQ(film.height, 512);
+  for (int k = 0; k < 4; ++k) EXPECT_GT(Ink(film, 256 * k, 256 * (k + 1)), 2000) << "panel " << k;
+  int differing = 0;
+  for (int y = 0; y < 512; ++y) {
+    for (int x = 0; x < 256; ++x) differing += !(film.At(x, y) == film.At(256 + x, y));
+  }
+  EXPECT_GT(differing, 1000);
+
+  // The avatar: vertebra meshes and skin fill much of the image.
+  run = Render(work_ + "/avatar --out " + dir + "/avatar.png", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const RgbaImage avatar = ReadPng(dir + "/avatar.png");
+  EXPECT_GT(Ink(avatar, 0, avatar.width), avatar.width * avatar.height / 4);
+
+  // A score: predicted over reference; the same bytes twice.
+  run = Render(work_ + "/score --out " + dir + "/score.png", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("(score)"), std::string::npos) << run.stderr_text;
+  run = Render(work_ + "/score/score.json --out " + dir + "/score2.png", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_EQ(Read(dir + "/score.png"), Read(dir + "/score2.png"));
+
+  // A result it does not draw: exit 2 naming the format, nothing written.
+  run = Render(work_ + "/personalize --out " + dir + "/p.png", dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("libspine-personalize-result"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir + "/p.png"));
   fs::remove_all(dir);
 }
 

@@ -1,6 +1,7 @@
-// spine-render RESULT_JSON --view coronal|sagittal|axial|perspective --out FILE.png
-// Renders the bent spine of a spine-bend result with the standing spine
-// overlaid, headless (OSMesa), to a PNG written whole or not at all.
+// spine-render RESULT --view coronal|sagittal|axial|perspective --out FILE.png
+//   [--frame N | --filmstrip N]
+// Draws a saved result (spine-bend, spine-ik, spine-avatar or spine-score
+// output) headless (OSMesa), to a PNG written whole or not at all.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -11,12 +12,22 @@
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "Render the bent spine of a spine-bend result (result.json and poses.csv beside it) "
-      "with the standing spine overlaid, as a PNG. Headless: needs no display."};
+      "Draw a saved result as a PNG: a spine-bend result (bent over standing), a spine-ik output "
+      "(one frame, or a filmstrip), a spine-avatar output (vertebra meshes and skin) or a "
+      "spine-score output (predicted over reference). Headless: needs no display."};
   std::string result_path, view_name = "coronal", out_path;
   spine::RenderStepOptions options;
   bool no_labels = false;
-  app.add_option("result", result_path, "result.json written by spine-bend")->required();
+  app.add_option("result", result_path,
+                 "Output folder of spine-bend, spine-ik, spine-avatar or spine-score (or its "
+                 "result.json / score.json)")
+      ->required();
+  app.add_option("--frame", options.frame,
+                 "spine-ik output: the trial frame number to draw (default: the frame of largest "
+                 "bending amplitude)");
+  app.add_option("--filmstrip", options.filmstrip_frames,
+                 "spine-ik output: N solved frames evenly spaced over the trial, side by side")
+      ->check(CLI::Range(2, 16));
   app.add_option("--view", view_name, "View (docs/rendering.md)")
       ->check(CLI::IsMember({"coronal", "sagittal", "axial", "perspective"}))
       ->capture_default_str();
@@ -41,8 +52,8 @@ int main(int argc, char** argv) {
       std::cerr << "spine-render: failed: " << step.render.message << "\n";
       return spine::tools::kExitFailure;
     }
-    std::cerr << "spine-render: " << step.poses.patient_id << " " << step.poses.side << ": "
-              << step.render.message << " -> " << out_path << "\n";
+    std::cerr << "spine-render: " << step.patient_id << " (" << step.kind
+              << "): " << step.description << " -> " << out_path << "\n";
     return spine::tools::kExitOk;
   });
 }

@@ -176,12 +176,13 @@ std::string IkMarkerErrorsToCsv(const AvatarModel& model, const MarkerTrial& tri
 }
 
 std::string IkRunToJson(const AvatarModel& model, const MarkerTrial& trial, const IkTrialRun& run,
-                        const std::string& program_version) {
+                        const std::string& program_version, const std::string& avatar_path) {
   const IkTrialResult& r = run.result;
   const std::string status =
       r.num_converged == trial.num_frames() ? "ok" : (r.num_converged > 0 ? "partial" : "failed");
   json doc = ResultEnvelope("libspine-ik-result", 1, program_version, model.patient_id(), status);
   doc["trial"] = PathRelativeToOutput(trial.source);
+  if (!avatar_path.empty()) doc["avatar"] = PathRelativeToOutput(avatar_path);
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
   doc["frames"] = trial.num_frames();
   doc["frames_converged"] = r.num_converged;

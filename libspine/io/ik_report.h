@@ -29,8 +29,10 @@ std::string IkPosesToSto(const AvatarModel& model, const MarkerTrial& trial, con
 /// max_mm, then one column per avatar marker (mm, empty when unused).
 std::string IkMarkerErrorsToCsv(const AvatarModel& model, const MarkerTrial& trial,
                                 const IkTrialRun& run);
-/// spine-ik's result.json: frames solved/failed, mean RMS, timing, names.
+/// spine-ik's result.json: frames solved/failed, mean RMS, timing, names,
+/// the trial and the avatar file it drove (`avatar_path`, if not empty),
+/// both relative to the output folder.
 std::string IkRunToJson(const AvatarModel& model, const MarkerTrial& trial, const IkTrialRun& run,
-                        const std::string& program_version);
+                        const std::string& program_version, const std::string& avatar_path = "");
 
 }  // namespace spine

@@ -129,7 +129,7 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   out.WriteFile("poses.csv", IkPosesToCsv(model, trial, step.run));
   out.WriteFile("poses.sto", IkPosesToSto(model, trial, step.run));
   out.WriteFile("marker_errors.csv", IkMarkerErrorsToCsv(model, trial, step.run));
-  out.WriteFile("result.json", IkRunToJson(model, trial, step.run, Version()));
+  out.WriteFile("result.json", IkRunToJson(model, trial, step.run, Version(), avatar_path));
   if (options.snapshot) {
     for (const NamedPng& png : RenderIkMarkerRmsPlot(step.run.result, trial.frame_numbers))
       out.WriteFile(png.file_name, png.png);

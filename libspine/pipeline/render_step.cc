@@ -1,32 +1,313 @@
 #include "pipeline/render_step.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "anatomy/vertebral_frame.h"
+#include "core/error.h"
+#include "core/units.h"
+#include "io/avatar_file.h"
+#include "io/bend_result_poses.h"
+#include "io/internal/json_reader.h"
+#include "io/patient_json.h"
+#include "io/score_report.h"
 #include "io/tables.h"
+#include "mesh/mesh_io.h"
+#include "metrics/curve_angles.h"
 #include "rendering/png_writer.h"
 #include "rendering/spine_scene.h"
 
 namespace spine {
+namespace {
 
-RenderStepResult RunRenderStep(const std::string& result_json_path,
-                               const RenderStepOptions& options, const std::string& out_png,
-                               const OutputPolicy& policy) {
-  RenderStepResult step;
-  step.poses = ReadBendResultPoses(result_json_path);
-  const std::string morphometry_path = DefaultMorphometryPath();
-  const std::string target = CheckOutputFile(
-      out_png, policy.WithInputs({result_json_path, step.poses.poses_csv_path, morphometry_path}));
-  SpineSceneInput input;
-  input.pose = step.poses.bent;
-  input.overlay_pose = step.poses.standing;
-  SpineSceneOptions scene_options;
-  scene_options.primary.labels = options.labels && options.view != ViewKind::kAxial;
-  const Scene scene = BuildSpineScene(input, LoadMorphometryTable(morphometry_path), scene_options);
+namespace fs = std::filesystem;
+
+/// Meshes written by spine-avatar are in millimetres.
+constexpr double kAvatarMeshUnit_m = 1e-3;
+/// Most frames a filmstrip holds: beyond, each frame is too narrow to read.
+constexpr int kMaxFilmstripFrames = 16;
+constexpr int kMinImageSide_px = 16;
+constexpr int kMaxImageSide_px = 4096;
+
+// The result file of `path` and its format ("" if none is recognised).
+std::pair<fs::path, std::string> ResolveResult(const std::string& path) {
+  const fs::path p(path);
+  std::vector<fs::path> candidates;
+  if (fs::is_directory(p)) {
+    for (const char* name : {"result.json", "score.json"}) candidates.push_back(p / name);
+  } else {
+    candidates.push_back(p);
+  }
+  for (const fs::path& file : candidates) {
+    if (!fs::is_regular_file(file)) continue;
+    fs::path f = file;
+    // avatar.json is the avatar; its result.json sits beside it.
+    if (f.filename() == "avatar.json") f = f.parent_path() / "result.json";
+    const nlohmann::json doc = ParseJsonFile(f.string());
+    const std::string format =
+        doc.is_object() && doc.contains("format") && doc["format"].is_string()
+            ? doc["format"].get<std::string>()
+            : "";
+    return {f, format};
+  }
+  throw InputError(path, "", "not a result: no result.json or score.json in it");
+}
+
+RenderResult Render(const Scene& scene, const RenderStepOptions& o, int width_px) {
   RenderOptions render_options;
-  render_options.view.kind = options.view;
-  render_options.view.width_px = options.width_px;
-  render_options.view.height_px = options.height_px;
-  step.render = RenderScene(scene, render_options);
-  if (step.render.ok()) WritePng(step.render.image, target);
-  return step;
+  render_options.view.kind = o.view;
+  render_options.view.width_px = width_px;
+  render_options.view.height_px = o.height_px;
+  return RenderScene(scene, render_options);
+}
+
+SpineSceneOptions SceneOptions(const RenderStepOptions& o) {
+  SpineSceneOptions scene_options;
+  scene_options.primary.labels = o.labels && o.view != ViewKind::kAxial;
+  return scene_options;
+}
+
+// The solved frames to draw of an IK trial, and the frame rule.
+std::vector<int> PickIkFrames(const IkTrialPoses& trial, const Patient& patient,
+                              const RenderStepOptions& o, std::string* rule) {
+  std::vector<int> solved;
+  for (int f = 0; f < static_cast<int>(trial.poses.size()); ++f) {
+    if (trial.converged[f]) solved.push_back(f);
+  }
+  if (solved.empty()) throw InputError(trial.file, "status", "no frame of the trial was solved");
+  if (o.filmstrip_frames > 1) {
+    const int n = std::min<int>(o.filmstrip_frames, static_cast<int>(solved.size()));
+    std::vector<int> picked;
+    for (int k = 0; k < n; ++k) {
+      const double at = n == 1 ? 0.0 : k * (solved.size() - 1.0) / (n - 1.0);
+      picked.push_back(solved[static_cast<size_t>(std::lround(at))]);
+    }
+    *rule = std::to_string(n) + " solved frames evenly spaced over the trial";
+    return picked;
+  }
+  if (o.frame) {
+    for (int f = 0; f < static_cast<int>(trial.poses.size()); ++f) {
+      if (trial.frame_numbers[f] != *o.frame) continue;
+      if (!trial.converged[f])
+        throw InputError("--frame", std::to_string(*o.frame), "that frame was not solved");
+      *rule = "frame " + std::to_string(*o.frame) + ", given by --frame";
+      return {f};
+    }
+    throw InputError("--frame", std::to_string(*o.frame), "no such frame in " + trial.file);
+  }
+  int best = solved[0];
+  double best_rad = -1.0;
+  for (int f : solved) {
+    const double a = std::abs(CalcBendingAmplitude(trial.poses[f], patient.pelvis));
+    if (a > best_rad) {
+      best_rad = a;
+      best = f;
+    }
+  }
+  char text[120];
+  std::snprintf(text, sizeof text, "frame %d, the largest bending amplitude (%.1f deg)",
+                trial.frame_numbers[best], units::RadToDeg(best_rad));
+  *rule = text;
+  return {best};
+}
+
+// Frames side by side, left to right.
+RgbaImage Tile(const std::vector<RgbaImage>& images) {
+  int width = 0;
+  for (const RgbaImage& i : images) width += i.width;
+  RgbaImage out(width, images.empty() ? 0 : images[0].height, Rgba8{255, 255, 255, 255});
+  int x0 = 0;
+  for (const RgbaImage& i : images) {
+    for (int y = 0; y < i.height; ++y) {
+      for (int x = 0; x < i.width; ++x) out.Set(x0 + x, y, i.At(x, y));
+    }
+    x0 += i.width;
+  }
+  return out;
+}
+
+}  // namespace
+
+bool RenderStepOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  for (int side : {width_px, height_px}) {
+    if (side < kMinImageSide_px || side > kMaxImageSide_px)
+      return fail("image sides must be 16..4096 px, got " + std::to_string(side));
+  }
+  if (filmstrip_frames < 0 || filmstrip_frames > kMaxFilmstripFrames)
+    return fail("a filmstrip holds 2..16 frames, got " + std::to_string(filmstrip_frames));
+  if (filmstrip_frames > 1 && width_px / filmstrip_frames < kMinImageSide_px)
+    return fail("filmstrip frames would be narrower than 16 px");
+  return true;
+}
+
+RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepOptions& o,
+                               const std::string& out_png, const OutputPolicy& policy) {
+  std::string error;
+  if (!o.IsValid(&error)) throw std::invalid_argument("RenderStepOptions: " + error);
+  const auto [file, format] = ResolveResult(result_path);
+  const std::string morphometry_path = DefaultMorphometryPath();
+  const MorphometryTable morphometry = LoadMorphometryTable(morphometry_path);
+  RenderStepResult step;
+  std::vector<std::string> inputs = {result_path, morphometry_path};
+  if (format == "libspine-bend-result") {
+    const BendResultPoses poses = ReadBendResultPoses(file.string());
+    step.kind = "bend-result";
+    step.patient_id = poses.patient_id;
+    step.description = poses.side + " bend over the standing spine";
+    inputs.push_back(poses.poses_csv_path);
+    const std::string target = CheckOutputFile(out_png, policy.WithInputs(inputs));
+    SpineSceneInput input;
+    input.pose = poses.bent;
+    input.overlay_pose = poses.standing;
+    step.render = Render(BuildSpineScene(input, morphometry, SceneOptions(o)), o, o.width_px);
+    if (step.render.ok()) WritePng(step.render.image, target);
+    return step;
+  }
+  if (format == "libspine-ik-result") {
+    const IkTrialPoses trial = ReadIkTrialPoses(file.string());
+    // The patient the avatar was built on: its standing spine is drawn
+    // under each frame (the IK result names the avatar it drove).
+    const nlohmann::json doc = ParseJsonFile(file.string());
+    const JsonReader rd(file.string());
+    const std::string avatar_file =
+        (file.parent_path() / rd.String(rd.Child(doc, "avatar", ""), "avatar")).string();
+    const AvatarFile avatar = ReadAvatarFile(avatar_file);
+    const Patient patient = ReadPatient(avatar.patient_path);
+    inputs.insert(inputs.end(), {trial.file, avatar_file, avatar.patient_path});
+    const std::string target = CheckOutputFile(out_png, policy.WithInputs(inputs));
+    const std::vector<int> frames = PickIkFrames(trial, patient, o, &step.description);
+    step.kind = frames.size() > 1 ? "ik-filmstrip" : "ik-frame";
+    step.patient_id = trial.patient_id;
+    SpinePose standing;
+    for (Level v = 0; v < kNumVertebrae; ++v)
+      standing.X_G_V[v] = CalcVertebralFrame(patient.vertebrae[v]);
+    std::vector<RgbaImage> images;
+    const int width = frames.size() > 1 ? o.width_px / static_cast<int>(frames.size()) : o.width_px;
+    SpineSceneOptions scene_options = SceneOptions(o);
+    if (frames.size() > 1) scene_options.primary.labels = false;
+    std::vector<Scene> scenes;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    for (int f : frames) {
+      SpineSceneInput input;
+      input.pose = trial.poses[f];
+      input.overlay_pose = standing;
+      scenes.push_back(BuildSpineScene(input, morphometry, scene_options));
+      for (const SceneMesh& m : scenes.back().meshes) {
+        lo = lo.cwiseMin(m.vertices_m.rowwise().minCoeff());
+        hi = hi.cwiseMax(m.vertices_m.rowwise().maxCoeff());
+      }
+    }
+    std::optional<ViewExtent> extent;
+    if (frames.size() > 1) {
+      // One scale and centre for every frame (the motion reads across the
+      // strip); the frame number and time above each.
+      const Eigen::Vector3d size = hi - lo;
+      const double aspect = static_cast<double>(o.height_px) / width;
+      // Image across: Y (left) in a coronal view, X (anterior) in a
+      // sagittal one; the larger of both otherwise.
+      const double across = o.view == ViewKind::kCoronal    ? size.y()
+                            : o.view == ViewKind::kSagittal ? size.x()
+                                                            : size.head<2>().maxCoeff();
+      extent = ViewExtent{0.5 * (lo + hi) + Eigen::Vector3d(0, 0, 0.04 * size.z()),
+                          1.15 * std::max(1.1 * size.z(), across * aspect)};
+      for (size_t k = 0; k < frames.size(); ++k) {
+        char text[64];
+        std::snprintf(text, sizeof text, "FRAME %d  %.2f S", trial.frame_numbers[frames[k]],
+                      trial.times_s[frames[k]]);
+        SceneLabel label;
+        label.anchor_m = Eigen::Vector3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()),
+                                         hi.z() + 0.06 * size.z());
+        label.text = text;
+        label.scale = 1;
+        scenes[k].labels.push_back(label);
+      }
+    }
+    for (const Scene& scene : scenes) {
+      RenderOptions render_options;
+      render_options.view.kind = o.view;
+      render_options.view.width_px = width;
+      render_options.view.height_px = o.height_px;
+      render_options.view.extent = extent;
+      step.render = RenderScene(scene, render_options);
+      if (!step.render.ok()) return step;
+      images.push_back(step.render.image);
+    }
+    step.render.image = Tile(images);
+    WritePng(step.render.image, target);
+    return step;
+  }
+  if (format == "libspine-avatar-result") {
+    const fs::path folder = file.parent_path();
+    const AvatarFile avatar = ReadAvatarFile((folder / "avatar.json").string());
+    step.kind = "avatar";
+    step.patient_id = avatar.patient_id;
+    step.description = "patient-specific vertebra meshes and the pose-corrected skin, frame G";
+    const std::string target = CheckOutputFile(out_png, policy.WithInputs(inputs));
+    Scene scene;
+    for (Level v = 0; v < kNumVertebrae; ++v) {
+      const TriangleMesh mesh =
+          ReadMesh((folder / "meshes" / (LevelName(v) + ".stl")).string(), kAvatarMeshUnit_m);
+      scene.meshes.push_back(
+          {LevelName(v), mesh.vertices_m, mesh.faces, colours::kBone, Shading::kFlat, true});
+    }
+    const TriangleMesh skin = ReadMesh((folder / "skin_G.ply").string(), kAvatarMeshUnit_m);
+    scene.meshes.push_back(
+        {"skin", skin.vertices_m, skin.faces, colours::kSkin, Shading::kSmooth, true});
+    step.render = Render(scene, o, o.width_px);
+    if (step.render.ok()) WritePng(step.render.image, target);
+    return step;
+  }
+  if (format == "libspine-score") {
+    const nlohmann::json doc = ParseJsonFile(file.string());
+    const JsonReader rd(file.string());
+    using nlohmann::json;
+    const json& prediction = rd.Object(rd.Child(doc, "prediction", ""), "prediction");
+    const json& reference = rd.Object(rd.Child(doc, "reference", ""), "reference");
+    const std::string side = rd.String(rd.Child(reference, "side", "reference"), "reference.side");
+    // Paths in score.json are relative to its folder (docs/outputs.md).
+    auto resolve = [&](const json& node, const std::string& at) {
+      const fs::path p(rd.String(rd.Child(node, "path", at), at + ".path"));
+      return (p.is_absolute() ? p : file.parent_path() / p).lexically_normal().string();
+    };
+    const std::string prediction_path = resolve(prediction, "prediction");
+    const std::string reference_path = resolve(reference, "reference");
+    step.kind = "score";
+    step.patient_id =
+        rd.String(rd.Child(prediction, "patient_id", "prediction"), "prediction.patient_id");
+    SpinePose predicted;
+    if (prediction.contains("frame") && prediction["frame"].is_number_integer()) {
+      // An IK frame: poses.csv of the spine-ik output.
+      const IkTrialPoses trial = ReadIkTrialPoses(fs::path(prediction_path).parent_path().string());
+      const int frame = prediction["frame"].get<int>();
+      const auto it = std::find(trial.frame_numbers.begin(), trial.frame_numbers.end(), frame);
+      if (it == trial.frame_numbers.end())
+        throw InputError(file.string(), "prediction.frame", "no frame " + std::to_string(frame));
+      predicted = trial.poses[static_cast<size_t>(it - trial.frame_numbers.begin())];
+    } else {
+      predicted = ReadScorePoses(prediction_path, side).pose;
+    }
+    const ScorePoses ref = ReadScorePoses(reference_path, side);
+    inputs.insert(inputs.end(), {prediction_path, reference_path});
+    const std::string target = CheckOutputFile(out_png, policy.WithInputs(inputs));
+    step.description = "predicted (bone) over reference (blue), " + side + " film";
+    SpineSceneInput input;
+    input.pose = predicted;
+    input.overlay_pose = ref.pose;
+    step.render = Render(BuildSpineScene(input, morphometry, SceneOptions(o)), o, o.width_px);
+    if (step.render.ok()) WritePng(step.render.image, target);
+    return step;
+  }
+  throw InputError(file.string(), "format",
+                   "'" + format +
+                       "' is not drawn by spine-render (it draws spine-bend, spine-ik, "
+                       "spine-avatar and spine-score outputs)");
 }
 
 }  // namespace spine
