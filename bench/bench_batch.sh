@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Benchmark: patients per minute of spine-batch (bend + personalize) on a
+# Benchmark: patients per minute of spine-batch (--steps bend,personalize) on a
 # 100-patient phantom cohort at --jobs 1 and --jobs 2, and their ratio.
 #   bash bench/bench_batch.sh [BUILD_DIR] [N]
 set -euo pipefail
@@ -13,7 +13,7 @@ tail -n +2 "$work/cohort/manifest.csv" | awk -F, 'BEGIN {print "patient_id,patie
 declare -A rate
 for jobs in 1 2; do
   start=$(date +%s.%N)
-  "$build/tools/spine-batch" "$work/manifest.csv" --out "$work/out-$jobs" --jobs "$jobs" --quiet 2>/dev/null
+  "$build/tools/spine-batch" "$work/manifest.csv" --out "$work/out-$jobs" --jobs "$jobs" --steps bend,personalize --quiet 2>/dev/null
   end=$(date +%s.%N)
   rate[$jobs]=$(awk -v n="$n" -v a="$start" -v b="$end" 'BEGIN {print n * 60 / (b - a)}')
   awk -v j="$jobs" -v n="$n" -v a="$start" -v b="$end" -v r="${rate[$jobs]}" \
