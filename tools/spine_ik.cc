@@ -1,8 +1,10 @@
 // spine-ik AVATAR.json --markers TRIAL.trc --out OUT_DIR [--exclude NAME ...] [--snapshot]
+//          [--quiet] [--progress-interval S]
 // Drives the avatar written by spine-avatar with a marker trial: the
 // regularised marker IK (equation 1 of the 2023 multimodal paper) frame by
 // frame with warm start; per-frame status, the trial goes on past failures.
-// See docs/avatar.md.
+// Frames are streamed from the trial to the outputs; a long trial prints
+// its progress on stderr. See docs/avatar.md.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -33,14 +35,23 @@ int main(int argc, char** argv) {
   app.add_option("--exclude", options.excluded_markers,
                  "Avatar marker never used (repeatable), e.g. T4_LL T4_RR");
   app.add_flag("--snapshot", options.snapshot, "Also write marker_rms.png (marker RMS per frame)");
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "No progress lines");
+  app.add_option("--progress-interval", options.progress_interval_s,
+                 "Seconds between progress lines, and of solving before the first (0: a line "
+                 "after every frame)")
+      ->check(CLI::NonNegativeNumber);
   spine::OutputPolicy policy;
   policy.tool = "spine-ik";
   spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
+  if (!quiet) {
+    options.progress = [](const std::string& line) { std::cerr << "spine-ik: " << line << "\n"; };
+  }
   return spine::tools::RunTool("spine-ik", [&]() {
     const spine::IkStepResult step =
         spine::RunIkStep(avatar_path, trc_path, options, out_dir, policy);
-    const spine::IkTrialResult& r = step.run.result;
+    const spine::IkTrialSummary& r = step.summary;
     if (!r.trial_markers_unused.empty()) {
       std::cerr << "spine-ik: warning: trial markers not on the avatar, ignored: "
                 << JoinNames(r.trial_markers_unused) << "\n";
@@ -50,19 +61,21 @@ int main(int argc, char** argv) {
           << "spine-ik: warning: avatar markers absent from the trial (missing in every frame): "
           << JoinNames(r.model_markers_absent) << "\n";
     }
-    for (std::size_t f = 0; f < r.frames.size(); ++f) {
-      if (r.frames[f].IsSolutionUsable()) continue;
-      std::cerr << "spine-ik: frame " << step.frame_numbers[f] << ": "
-                << spine::IkFrameStatusName(r.frames[f].status) << ": " << r.frames[f].message
-                << "\n";
+    for (const spine::IkFrameFailure& f : r.failures) {
+      std::cerr << "spine-ik: frame " << f.frame_number << ": "
+                << spine::IkFrameStatusName(f.status) << ": " << f.message << "\n";
+    }
+    if (r.num_unlisted_failures() > 0) {
+      std::cerr << "spine-ik: and " << r.num_unlisted_failures()
+                << " more frames not converged (marker_errors.csv gives every frame's status)\n";
     }
     std::cerr << "spine-ik: " << r.message << "; mean marker RMS "
-              << spine::units::MToMm(step.run.mean_rms_m) << " mm; " << step.run.frames_per_second
+              << spine::units::MToMm(r.mean_rms_m) << " mm; " << r.frames_per_second
               << " frames/s\n";
     if (!step.Succeeded()) {
-      std::cerr << "spine-ik: failed: " << static_cast<int>(r.frames.size()) - r.num_converged
-                << " of " << r.frames.size() << " frames not solved (at most "
-                << 100.0 * (1.0 - spine::kMinSolvedFrameFraction) << "% may fail)\n";
+      std::cerr << "spine-ik: failed: " << r.num_not_converged() << " of " << r.num_frames
+                << " frames not solved (at most " << 100.0 * (1.0 - spine::kMinSolvedFrameFraction)
+                << "% may fail)\n";
       return spine::tools::kExitFailure;
     }
     return spine::tools::kExitOk;

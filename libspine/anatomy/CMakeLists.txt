@@ -1,5 +1,6 @@
 # libspine/anatomy: levels, landmarks, curve segments, the patient and its
-# measurements (including marker trials), vertebral frames.
+# measurements (including marker trials, whole or as streams of frames),
+# vertebral frames.
 target_sources(libspine PRIVATE
   level.cc
   curve_segment.cc
@@ -7,4 +8,5 @@ target_sources(libspine PRIVATE
   vertebral_frame.cc
   parametric_spine.cc
   marker_trial.cc
+  marker_trial_stream.cc
 )

@@ -23,6 +23,12 @@ int TrialMarkerMatch::num_matched() const {
 
 TrialMarkerMatch MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& trial,
                                    const std::vector<std::string>& excluded) {
+  return MatchTrialMarkerNames(model, trial.marker_names, excluded);
+}
+
+TrialMarkerMatch MatchTrialMarkerNames(const AvatarModel& model,
+                                       const std::vector<std::string>& trial_marker_names,
+                                       const std::vector<std::string>& excluded) {
   std::vector<bool> is_excluded(model.num_markers(), false);
   for (const std::string& name : excluded) {
     const auto i = model.FindMarker(name);
@@ -36,14 +42,18 @@ TrialMarkerMatch MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& 
   TrialMarkerMatch match;
   match.trial_column.resize(model.num_markers());
   for (int i = 0; i < model.num_markers(); ++i) {
-    const auto c = trial.FindMarker(model.markers()[i].name);
+    const auto name =
+        std::find(trial_marker_names.begin(), trial_marker_names.end(), model.markers()[i].name);
+    const auto c = name == trial_marker_names.end()
+                       ? std::nullopt
+                       : std::optional<int>(static_cast<int>(name - trial_marker_names.begin()));
     if (!c) {
       match.model_markers_absent.push_back(model.markers()[i].name);
     } else if (!is_excluded[i]) {
       match.trial_column[i] = *c;
     }
   }
-  for (const std::string& name : trial.marker_names) {
+  for (const std::string& name : trial_marker_names) {
     if (!model.FindMarker(name)) match.trial_markers_unused.push_back(name);
   }
   return match;
@@ -91,6 +101,19 @@ void CheckTrialMarkerScale(const AvatarModel& model, const MarkerTrial& trial,
                          "values are not in the units the header gives (millimetres labelled "
                          "metres, or metres labelled millimetres?)");
   }
+}
+
+void CheckTrialMarkerScale(const AvatarModel& model, MarkerTrialLookahead* trial,
+                           const TrialMarkerMatch& match, const std::string& trial_file) {
+  const auto every_matched_marker_seen = [&match](const MarkerTrialFrame& frame) {
+    for (const std::optional<int>& c : match.trial_column) {
+      if (c && !(*c < static_cast<int>(frame.p_m.size()) && frame.p_m[*c].allFinite()))
+        return false;
+    }
+    return true;
+  };
+  CheckTrialMarkerScale(model, trial->ReadAhead(kMaxScaleCheckFrames, every_matched_marker_seen),
+                        match, trial_file);
 }
 
 std::vector<MarkerFrame> TrialMarkerFrames(const MarkerTrial& trial,

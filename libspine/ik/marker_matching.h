@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "anatomy/marker_trial.h"
+#include "anatomy/marker_trial_stream.h"
 #include "ik/avatar_model.h"
 #include "ik/ik_frame.h"
 
@@ -38,6 +39,10 @@ struct TrialMarkerMatch {
 /// the message of spine-ik's --exclude.
 TrialMarkerMatch MatchTrialMarkers(const AvatarModel& model, const MarkerTrial& trial,
                                    const std::vector<std::string>& excluded = {});
+/// MatchTrialMarkers on the trial's marker names alone (a stream's header).
+TrialMarkerMatch MatchTrialMarkerNames(const AvatarModel& model,
+                                       const std::vector<std::string>& trial_marker_names,
+                                       const std::vector<std::string>& excluded = {});
 
 /// Largest ratio (either way) between the trial's marker spacing and the
 /// avatar's accepted by CheckTrialMarkerScale: a patient bending moves skin
@@ -56,6 +61,19 @@ double CalcTrialMarkerScale(const AvatarModel& model, const MarkerTrial& trial,
 /// beyond kMaxMarkerSpacingRatio either way: the trial's values are not in
 /// the units its header says (e.g. millimetres labelled metres).
 void CheckTrialMarkerScale(const AvatarModel& model, const MarkerTrial& trial,
+                           const TrialMarkerMatch& match, const std::string& trial_file);
+
+/// Most frames the check of a stream reads ahead (~1 MB for 41 markers).
+constexpr int kMaxScaleCheckFrames = 1000;
+
+/// CheckTrialMarkerScale on the first frames of a stream, read ahead and
+/// left in it for what follows: the frames up to and including the first in
+/// which every matched marker is present, at most kMaxScaleCheckFrames.
+/// Every pair's first common frame lies among them when such a frame exists
+/// within the limit, so the check then equals the check of the whole trial;
+/// otherwise pairs first seen together later are left out of the median.
+/// @throws InputError as CheckTrialMarkerScale, or as the stream's Next().
+void CheckTrialMarkerScale(const AvatarModel& model, MarkerTrialLookahead* trial,
                            const TrialMarkerMatch& match, const std::string& trial_file);
 
 /// The trial's frames in avatar marker order: each avatar marker's position

@@ -7,6 +7,7 @@ target_sources(libspine PRIVATE
   internal/result_envelope.cc
   tables.cc
   trc.cc
+  marker_trial_stream.cc
   patient_json.cc
   bending_report_json.cc
   personalisation_report.cc

@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +19,7 @@
 namespace spine {
 namespace {
 
+namespace fs = std::filesystem;
 using nlohmann::json;
 
 /// Fixed decimals of the text tables: 1e-6 mm and 1e-6 deg.
@@ -102,30 +106,30 @@ std::string AvatarMarkerErrorsToCsv(const AvatarBuildResult& r) {
   return out.str();
 }
 
-std::string IkPosesToCsv(const AvatarModel& /*model*/, const MarkerTrial& trial,
-                         const IkTrialRun& run) {
-  std::ostringstream out;
+namespace {
+
+// The rows of spine-ik's tables, shared by the whole-trial strings and the
+// streamed files so that both are the same bytes.
+
+void WritePosesCsvHeader(std::ostream& out) {
   out << "frame,time_s,vertebra,x_mm,y_mm,z_mm,cardan_x_deg,cardan_y_deg,cardan_z_deg,status\n";
-  for (std::size_t f = 0; f < run.result.frames.size(); ++f) {
-    const IkFrameResult& fr = run.result.frames[f];
-    const std::string status = IkFrameStatusName(fr.status);
-    for (int v = 0; v < kNumVertebrae; ++v) {
-      const Eigen::Isometry3d& X = fr.X_G_B[v];
-      const Eigen::Vector3d a = CardanXYZ(X.linear());
-      out << trial.frame_numbers[f] << ',' << Fixed(trial.times_s[f]) << ',' << LevelName(v);
-      for (int k = 0; k < 3; ++k) out << ',' << Fixed(units::MToMm(X.translation()[k]));
-      for (int k = 0; k < 3; ++k) out << ',' << Fixed(units::RadToDeg(a[k]));
-      out << ',' << status << '\n';
-    }
-  }
-  return out.str();
 }
 
-std::string IkPosesToSto(const AvatarModel& /*model*/, const MarkerTrial& trial,
-                         const IkTrialRun& run) {
-  const int rows = static_cast<int>(run.result.frames.size());
+void WritePosesCsvRows(std::ostream& out, int frame_number, double time_s,
+                       const IkFrameResult& fr) {
+  const std::string status = IkFrameStatusName(fr.status);
+  for (int v = 0; v < kNumVertebrae; ++v) {
+    const Eigen::Isometry3d& X = fr.X_G_B[v];
+    const Eigen::Vector3d a = CardanXYZ(X.linear());
+    out << frame_number << ',' << Fixed(time_s) << ',' << LevelName(v);
+    for (int k = 0; k < 3; ++k) out << ',' << Fixed(units::MToMm(X.translation()[k]));
+    for (int k = 0; k < 3; ++k) out << ',' << Fixed(units::RadToDeg(a[k]));
+    out << ',' << status << '\n';
+  }
+}
+
+void WriteStoHeader(std::ostream& out, int rows) {
   const int columns = 1 + 6 * kNumAvatarBodies;
-  std::ostringstream out;
   out << "poses\n"
       << "version=1\n"
       << "nRows=" << rows << "\n"
@@ -139,68 +143,183 @@ std::string IkPosesToSto(const AvatarModel& /*model*/, const MarkerTrial& trial,
     for (const char* s : kSuffix) out << '\t' << AvatarBodyName(b) << s;
   }
   out << '\n';
-  for (int f = 0; f < rows; ++f) {
-    const IkFrameResult& fr = run.result.frames[f];
-    out << Fixed(trial.times_s[f]);
-    for (int b = 0; b < kNumAvatarBodies; ++b) {
-      const Eigen::Isometry3d& X = fr.X_G_B[b];
-      const Eigen::Vector3d a = CardanXYZ(X.linear());
-      for (int k = 0; k < 3; ++k) out << '\t' << Fixed(units::MToMm(X.translation()[k]));
-      for (int k = 0; k < 3; ++k) out << '\t' << Fixed(units::RadToDeg(a[k]));
-    }
-    out << '\n';
+}
+
+void WriteStoRow(std::ostream& out, double time_s, const IkFrameResult& fr) {
+  out << Fixed(time_s);
+  for (int b = 0; b < kNumAvatarBodies; ++b) {
+    const Eigen::Isometry3d& X = fr.X_G_B[b];
+    const Eigen::Vector3d a = CardanXYZ(X.linear());
+    for (int k = 0; k < 3; ++k) out << '\t' << Fixed(units::MToMm(X.translation()[k]));
+    for (int k = 0; k < 3; ++k) out << '\t' << Fixed(units::RadToDeg(a[k]));
   }
+  out << '\n';
+}
+
+void WriteMarkerErrorsHeader(std::ostream& out, const AvatarModel& model) {
+  out << "frame,time_s,status,markers_used,rms_mm,max_mm";
+  for (const AvatarMarker& m : model.markers()) out << ',' << m.name << "_mm";
+  out << '\n';
+}
+
+void WriteMarkerErrorsRow(std::ostream& out, const AvatarModel& model, int frame_number,
+                          double time_s, const IkFrameResult& fr) {
+  out << frame_number << ',' << Fixed(time_s) << ',' << IkFrameStatusName(fr.status) << ','
+      << fr.markers_used << ',' << Fixed(units::MToMm(fr.marker_rms_m)) << ','
+      << Fixed(units::MToMm(fr.marker_max_m));
+  for (int i = 0; i < model.num_markers(); ++i) {
+    const double e =
+        i < static_cast<int>(fr.marker_error_m.size()) ? fr.marker_error_m[i] : std::nan("");
+    out << ',' << Fixed(units::MToMm(e));
+  }
+  out << '\n';
+}
+
+}  // namespace
+
+std::string IkPosesToCsv(const AvatarModel& /*model*/, const MarkerTrial& trial,
+                         const IkTrialRun& run) {
+  std::ostringstream out;
+  WritePosesCsvHeader(out);
+  for (std::size_t f = 0; f < run.result.frames.size(); ++f)
+    WritePosesCsvRows(out, trial.frame_numbers[f], trial.times_s[f], run.result.frames[f]);
+  return out.str();
+}
+
+std::string IkPosesToSto(const AvatarModel& /*model*/, const MarkerTrial& trial,
+                         const IkTrialRun& run) {
+  const int rows = static_cast<int>(run.result.frames.size());
+  std::ostringstream out;
+  WriteStoHeader(out, rows);
+  for (int f = 0; f < rows; ++f) WriteStoRow(out, trial.times_s[f], run.result.frames[f]);
   return out.str();
 }
 
 std::string IkMarkerErrorsToCsv(const AvatarModel& model, const MarkerTrial& trial,
                                 const IkTrialRun& run) {
   std::ostringstream out;
-  out << "frame,time_s,status,markers_used,rms_mm,max_mm";
-  for (const AvatarMarker& m : model.markers()) out << ',' << m.name << "_mm";
-  out << '\n';
+  WriteMarkerErrorsHeader(out, model);
   for (std::size_t f = 0; f < run.result.frames.size(); ++f) {
-    const IkFrameResult& fr = run.result.frames[f];
-    out << trial.frame_numbers[f] << ',' << Fixed(trial.times_s[f]) << ','
-        << IkFrameStatusName(fr.status) << ',' << fr.markers_used << ','
-        << Fixed(units::MToMm(fr.marker_rms_m)) << ',' << Fixed(units::MToMm(fr.marker_max_m));
-    for (int i = 0; i < model.num_markers(); ++i) {
-      const double e =
-          i < static_cast<int>(fr.marker_error_m.size()) ? fr.marker_error_m[i] : std::nan("");
-      out << ',' << Fixed(units::MToMm(e));
-    }
-    out << '\n';
+    WriteMarkerErrorsRow(out, model, trial.frame_numbers[f], trial.times_s[f],
+                         run.result.frames[f]);
   }
   return out.str();
 }
 
-std::string IkRunToJson(const AvatarModel& model, const MarkerTrial& trial, const IkTrialRun& run,
-                        const std::string& program_version) {
-  const IkTrialResult& r = run.result;
+struct IkTableWriter::Impl {
+  Impl(const std::string& folder, const AvatarModel& m, std::optional<int> n)
+      : model(m),
+        num_frames(n),
+        csv_path((fs::path(folder) / "poses.csv").string()),
+        sto_path((fs::path(folder) / "poses.sto").string()),
+        sto_rows_path((fs::path(folder) / kIkStoRowsFile).string()),
+        errors_path((fs::path(folder) / "marker_errors.csv").string()) {}
+
+  void Open(std::ofstream* out, const std::string& path) {
+    out->open(path, std::ios::binary | std::ios::trunc);
+    Check(*out, path);
+  }
+  static void Check(const std::ostream& out, const std::string& path) {
+    if (!out) throw std::runtime_error("cannot write " + path);
+  }
+  const std::string& sto_target() const { return num_frames ? sto_path : sto_rows_path; }
+
+  const AvatarModel& model;
+  std::optional<int> num_frames;
+  std::string csv_path, sto_path, sto_rows_path, errors_path;
+  std::ofstream csv, sto, errors;
+  int rows = 0;
+  bool finished = false;
+};
+
+IkTableWriter::IkTableWriter(const std::string& folder, const AvatarModel& model,
+                             std::optional<int> num_frames)
+    : impl_(std::make_unique<Impl>(folder, model, num_frames)) {
+  Impl& s = *impl_;
+  s.Open(&s.csv, s.csv_path);
+  s.Open(&s.sto, s.sto_target());
+  s.Open(&s.errors, s.errors_path);
+  WritePosesCsvHeader(s.csv);
+  if (num_frames) WriteStoHeader(s.sto, *num_frames);
+  WriteMarkerErrorsHeader(s.errors, model);
+  Impl::Check(s.csv, s.csv_path);
+  Impl::Check(s.sto, s.sto_target());
+  Impl::Check(s.errors, s.errors_path);
+}
+
+IkTableWriter::~IkTableWriter() = default;
+
+void IkTableWriter::Add(int frame_number, double time_s, const IkFrameResult& result) {
+  Impl& s = *impl_;
+  if (s.finished) throw std::logic_error("IkTableWriter::Add after Finish");
+  WritePosesCsvRows(s.csv, frame_number, time_s, result);
+  WriteStoRow(s.sto, time_s, result);
+  WriteMarkerErrorsRow(s.errors, s.model, frame_number, time_s, result);
+  ++s.rows;
+  Impl::Check(s.csv, s.csv_path);
+  Impl::Check(s.sto, s.sto_target());
+  Impl::Check(s.errors, s.errors_path);
+}
+
+void IkTableWriter::Finish() {
+  Impl& s = *impl_;
+  if (s.finished) throw std::logic_error("IkTableWriter::Finish called twice");
+  s.finished = true;
+  if (s.num_frames && *s.num_frames != s.rows) {
+    throw std::logic_error("IkTableWriter: " + std::to_string(s.rows) + " frames written, " +
+                           std::to_string(*s.num_frames) + " announced in poses.sto");
+  }
+  s.csv.close();
+  Impl::Check(s.csv, s.csv_path);
+  s.sto.close();
+  Impl::Check(s.sto, s.sto_target());
+  s.errors.close();
+  Impl::Check(s.errors, s.errors_path);
+  if (s.num_frames) return;
+  // The header, now that the rows are counted, then the rows.
+  std::ofstream sto;
+  s.Open(&sto, s.sto_path);
+  WriteStoHeader(sto, s.rows);
+  std::ifstream rows(s.sto_rows_path, std::ios::binary);
+  if (!rows) throw std::runtime_error("cannot read " + s.sto_rows_path);
+  if (s.rows > 0) sto << rows.rdbuf();
+  sto.close();
+  Impl::Check(sto, s.sto_path);
+  rows.close();
+  std::error_code ec;
+  fs::remove(s.sto_rows_path, ec);
+  if (ec) throw std::runtime_error("cannot remove " + s.sto_rows_path + ": " + ec.message());
+}
+
+std::string IkTrialSummaryToJson(const AvatarModel& model, const std::string& trial_file,
+                                 const IkTrialSummary& r, const std::string& program_version) {
   const std::string status =
-      r.num_converged == trial.num_frames() ? "ok" : (r.num_converged > 0 ? "partial" : "failed");
+      r.num_converged == r.num_frames ? "ok" : (r.num_converged > 0 ? "partial" : "failed");
   json doc = ResultEnvelope("libspine-ik-result", 1, program_version, model.patient_id(), status);
-  doc["trial"] = trial.source;
+  doc["trial"] = trial_file;
   doc["units"] = {{"length", "mm"}, {"angle", "deg"}};
-  doc["frames"] = trial.num_frames();
+  doc["frames"] = r.num_frames;
   doc["frames_converged"] = r.num_converged;
   doc["frames_not_solved"] = r.num_not_solved;
   doc["frames_failed"] = r.num_failed;
+  json by_status = json::object();
+  for (const auto& [s, n] : r.num_by_status) by_status[IkFrameStatusName(s)] = n;
+  doc["frames_by_status"] = by_status;
   doc["message"] = r.message;
-  doc["mean_rms_mm"] = MmOrNull(run.mean_rms_m);
-  doc["max_marker_error_mm"] = units::MToMm(run.max_error_m);
-  doc["wall_time_s"] = run.wall_time_s;
-  doc["frames_per_second"] = run.frames_per_second;
+  doc["mean_rms_mm"] = MmOrNull(r.mean_rms_m);
+  doc["max_marker_error_mm"] = units::MToMm(r.max_error_m);
+  doc["wall_time_s"] = r.wall_time_s;
+  doc["frames_per_second"] = r.frames_per_second;
   doc["avatar_markers_absent_from_trial"] = r.model_markers_absent;
   doc["trial_markers_ignored"] = r.trial_markers_unused;
   json failed = json::array();
-  for (std::size_t f = 0; f < r.frames.size(); ++f) {
-    if (r.frames[f].IsSolutionUsable()) continue;
-    failed.push_back({{"frame", trial.frame_numbers[f]},
-                      {"status", IkFrameStatusName(r.frames[f].status)},
-                      {"message", r.frames[f].message}});
+  for (const IkFrameFailure& f : r.failures) {
+    failed.push_back({{"frame", f.frame_number},
+                      {"status", IkFrameStatusName(f.status)},
+                      {"message", f.message}});
   }
   doc["frames_not_converged"] = failed;
+  doc["frames_not_converged_unlisted"] = r.num_unlisted_failures();
   return doc.dump(2) + "\n";
 }
 

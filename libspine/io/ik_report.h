@@ -2,6 +2,8 @@
 // Output files of spine-avatar and spine-ik (docs/avatar.md): mm and degrees
 // in the files, SI in the structs.
 
+#include <memory>
+#include <optional>
 #include <string>
 
 #include "ik/avatar_builder.h"
@@ -29,8 +31,45 @@ std::string IkPosesToSto(const AvatarModel& model, const MarkerTrial& trial, con
 /// max_mm, then one column per avatar marker (mm, empty when unused).
 std::string IkMarkerErrorsToCsv(const AvatarModel& model, const MarkerTrial& trial,
                                 const IkTrialRun& run);
-/// spine-ik's result.json: frames solved/failed, mean RMS, timing, names.
-std::string IkRunToJson(const AvatarModel& model, const MarkerTrial& trial, const IkTrialRun& run,
-                        const std::string& program_version);
+
+/// spine-ik's three tables (poses.csv, poses.sto, marker_errors.csv, the
+/// bytes of IkPosesToCsv, IkPosesToSto and IkMarkerErrorsToCsv) written a
+/// row at a time as the frames are solved, in memory independent of the
+/// trial's length. poses.sto's header gives the row count: with the count
+/// known when opened it is written first; else the rows go to a temporary
+/// file beside it (kIkStoRowsFile) and Finish() writes the header and
+/// appends them.
+class IkTableWriter {
+ public:
+  /// Name of the temporary rows file of poses.sto, removed by Finish().
+  static constexpr const char* kIkStoRowsFile = ".poses.sto.rows";
+
+  /// Creates the three files in `folder` (an output's staging folder) and
+  /// writes their column headers. `num_frames`: the rows that will be
+  /// added, if known. @throws std::runtime_error("cannot write PATH").
+  IkTableWriter(const std::string& folder, const AvatarModel& model, std::optional<int> num_frames);
+  ~IkTableWriter();
+  IkTableWriter(const IkTableWriter&) = delete;
+  IkTableWriter& operator=(const IkTableWriter&) = delete;
+
+  /// Appends the rows of one frame. @throws std::runtime_error("cannot
+  /// write PATH") on an I/O error (a full disk).
+  void Add(int frame_number, double time_s, const IkFrameResult& result);
+  /// Completes and closes the files. @throws std::runtime_error on an I/O
+  /// error; std::logic_error if the rows added are not the count announced.
+  void Finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// spine-ik's result.json: frames solved/failed (and per status), mean RMS,
+/// timing, names, and the failures the summary lists (at most
+/// IkTrialRunOptions::max_listed_failures; `frames_not_converged_unlisted`
+/// counts the others, all in marker_errors.csv). `trial_file`: the trial's
+/// path as given.
+std::string IkTrialSummaryToJson(const AvatarModel& model, const std::string& trial_file,
+                                 const IkTrialSummary& summary, const std::string& program_version);
 
 }  // namespace spine

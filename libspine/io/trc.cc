@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -96,24 +97,111 @@ double MetresPerUnit(const std::string& units) {
   return kNaN;
 }
 
+const std::string kEmpty;
+
+// A file read line by line, as std::getline splits it (a last line without
+// a line break counts), each line at most kMaxTrcLineBytes and the file at
+// most `max_bytes` in all.
+class LineReader {
+ public:
+  LineReader(const std::string& path, std::uintmax_t max_bytes)
+      : path_(path), max_bytes_(max_bytes), file_(std::fopen(path.c_str(), "rb")) {
+    if (!file_) throw InputError(path, "", "cannot open file for reading");
+    buffer_.resize(kBufferBytes);
+  }
+  ~LineReader() { std::fclose(file_); }
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
+
+  /// The next line without its '\n' (and '\r'); false at the end.
+  bool Next(std::string* line) {
+    line->clear();
+    bool any = false;
+    while (true) {
+      if (begin_ == end_ && !Fill()) break;
+      any = true;
+      const char* start = buffer_.data() + begin_;
+      const void* newline = std::memchr(start, '\n', end_ - begin_);
+      const std::size_t n = newline ? static_cast<const char*>(newline) - start
+                                    : static_cast<std::size_t>(end_ - begin_);
+      if (line->size() + n > kMaxTrcLineBytes) {
+        throw InputError(
+            path_, Where(line_number_ + 1, 0, ""),
+            "longer than " + std::to_string(kMaxTrcLineBytes >> 20) + " MiB: not a TRC file");
+      }
+      line->append(start, n);
+      begin_ += n;
+      if (newline) {
+        ++begin_;
+        break;
+      }
+    }
+    if (!any) return false;
+    ++line_number_;
+    if (!line->empty() && line->back() == '\r') line->pop_back();
+    return true;
+  }
+  /// 1-based number of the line Next() gave last.
+  int line_number() const { return line_number_; }
+
+ private:
+  static constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
+
+  bool Fill() {
+    begin_ = 0;
+    end_ = std::fread(buffer_.data(), 1, buffer_.size(), file_);
+    if (end_ == 0 && std::ferror(file_)) throw InputError(path_, "", "cannot read the file");
+    bytes_read_ += end_;
+    if (bytes_read_ > max_bytes_) {
+      throw InputError(path_, "",
+                       "grew beyond the " + std::to_string(max_bytes_ >> 20) +
+                           " MiB accepted for this kind of file while it was read");
+    }
+    return end_ > 0;
+  }
+
+  std::string path_;
+  std::uintmax_t max_bytes_;
+  std::FILE* file_;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0, end_ = 0;
+  std::uintmax_t bytes_read_ = 0;
+  int line_number_ = 0;
+};
+
 }  // namespace
 
-MarkerTrial ReadTrc(const std::string& path) {
-  std::istringstream in(ReadInputFile(path, kMaxTrialFileBytes));
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(std::move(line));
-  }
-  if (lines.size() < static_cast<size_t>(kLabelsLine)) {
+struct TrcStream::Impl {
+  Impl(const std::string& p, std::uintmax_t max_bytes) : path(p), lines(p, max_bytes) {}
+
+  std::string path;
+  LineReader lines;
+  MarkerTrialHeader header;
+  double scale = 1.0;  // metres per file unit
+  int num_markers = 0;
+  int num_frames = 0;         // NumFrames
+  int num_frames_column = 0;  // of NumFrames on the values line, 1-based
+  int rows = 0;               // data rows read
+  bool ended = false;
+  std::string line;
+  std::vector<std::string> cells;
+
+  void ReadHeader();
+  // Parses the current line, a data row, into *frame.
+  void ParseRow(MarkerTrialFrame* frame);
+};
+
+void TrcStream::Impl::ReadHeader() {
+  std::vector<std::string> head;
+  while (static_cast<int>(head.size()) < kLabelsLine && lines.Next(&line)) head.push_back(line);
+  if (head.size() < static_cast<size_t>(kLabelsLine)) {
     throw InputError(
         path, "",
-        "truncated header: " + std::to_string(lines.size()) + " lines, a TRC header has 5");
+        "truncated header: " + std::to_string(head.size()) + " lines, a TRC header has 5");
   }
-  auto cells_of = [&](int line_number) { return SplitTabs(lines[line_number - 1]); };
+  auto cells_of = [&](int line_number) { return SplitTabs(head[line_number - 1]); };
 
-  MarkerTrial trial;
-  trial.source = path;
+  header.source = path;
   if (cells_of(1).front() != "PathFileType") {
     throw InputError(path, Where(1, 1, ""),
                      "expected 'PathFileType', got '" + cells_of(1).front() + "'");
@@ -126,7 +214,7 @@ MarkerTrial ReadTrc(const std::string& path) {
                      std::to_string(values.size()) + " header values for " +
                          std::to_string(keys.size()) + " keys on line 2");
   }
-  for (size_t i = 0; i < keys.size(); ++i) trial.header[keys[i]] = values[i];
+  for (size_t i = 0; i < keys.size(); ++i) header.header[keys[i]] = values[i];
   auto column_of = [&](const std::string& key) -> int {
     for (size_t i = 0; i < keys.size(); ++i)
       if (keys[i] == key) return static_cast<int>(i);
@@ -150,20 +238,21 @@ MarkerTrial ReadTrc(const std::string& path) {
     }
     return *v;
   };
-  trial.data_rate_Hz = header_number("DataRate");
-  if (!(trial.data_rate_Hz > 0.0)) {
+  header.data_rate_Hz = header_number("DataRate");
+  if (!(header.data_rate_Hz > 0.0)) {
     throw InputError(path, Where(kValuesLine, column_of("DataRate") + 1, "DataRate"),
                      "must be positive");
   }
-  trial.camera_rate_Hz =
-      trial.header.count("CameraRate") ? header_number("CameraRate") : trial.data_rate_Hz;
-  const int num_frames = header_count("NumFrames");
-  const int num_markers = header_count("NumMarkers");
-  trial.file_units = values[column_of("Units")];
-  const double scale = MetresPerUnit(trial.file_units);
+  header.camera_rate_Hz =
+      header.header.count("CameraRate") ? header_number("CameraRate") : header.data_rate_Hz;
+  num_frames = header_count("NumFrames");
+  num_frames_column = column_of("NumFrames") + 1;
+  num_markers = header_count("NumMarkers");
+  header.file_units = values[column_of("Units")];
+  scale = MetresPerUnit(header.file_units);
   if (std::isnan(scale)) {
     throw InputError(path, Where(kValuesLine, column_of("Units") + 1, "Units"),
-                     "unsupported units '" + trial.file_units + "' (expected mm, cm or m)");
+                     "unsupported units '" + header.file_units + "' (expected mm, cm or m)");
   }
 
   // Names: every non-empty cell after Frame# and Time. Writers differ in
@@ -180,12 +269,12 @@ MarkerTrial ReadTrc(const std::string& path) {
       throw InputError(path, Where(kNamesLine, static_cast<int>(c) + 1, ""),
                        "duplicate marker name '" + names[c] + "'");
     }
-    trial.marker_names.push_back(names[c]);
+    header.marker_names.push_back(names[c]);
   }
-  if (trial.num_markers() != num_markers) {
+  if (header.num_markers() != num_markers) {
     throw InputError(path, Where(kNamesLine, 0, ""),
                      "NumMarkers is " + std::to_string(num_markers) + " but " +
-                         std::to_string(trial.num_markers()) + " marker names are given");
+                         std::to_string(header.num_markers()) + " marker names are given");
   }
   int labels = 0;
   for (const std::string& cell : cells_of(kLabelsLine)) labels += !cell.empty();
@@ -194,71 +283,103 @@ MarkerTrial ReadTrc(const std::string& path) {
                      std::to_string(labels) + " coordinate labels (X1 Y1 Z1 ...), expected " +
                          std::to_string(3 * num_markers));
   }
+  header.num_frames = num_frames;
+}
 
-  const int cells_per_row = 2 + 3 * num_markers;
+void TrcStream::Impl::ParseRow(MarkerTrialFrame* out) {
   static const char* const kAxes[3] = {"X", "Y", "Z"};
-  for (size_t l = kLabelsLine; l < lines.size(); ++l) {
-    const int line = static_cast<int>(l) + 1;
-    std::vector<std::string> cells = SplitTabs(lines[l]);
-    if (IsBlank(cells)) continue;
-    DropTrailingEmpty(&cells);
-    if (static_cast<int>(cells.size()) > cells_per_row) {
-      throw InputError(path, Where(line, cells_per_row + 1, ""),
-                       std::to_string(cells.size()) + " cells, expected at most " +
-                           std::to_string(cells_per_row) + " (Frame#, Time, 3 per marker)");
-    }
-    const auto frame = ParseInt(cells[0]);
-    if (!frame)
-      throw InputError(path, Where(line, 1, "Frame#"),
-                       "expected an integer, got '" + cells[0] + "'");
-    const auto time = cells.size() > 1 ? ParseDouble(cells[1]) : std::nullopt;
-    if (!time || !std::isfinite(*time)) {
-      throw InputError(
-          path, Where(line, 2, "Time"),
-          "expected a finite number, got '" + (cells.size() > 1 ? cells[1] : "") + "'");
-    }
-    std::vector<Eigen::Vector3d> positions(num_markers);
-    for (int k = 0; k < num_markers; ++k) {
-      Eigen::Vector3d p;
-      bool missing = false;
-      for (int a = 0; a < 3; ++a) {
-        const size_t c = 2 + 3 * k + a;
-        const std::string cell = c < cells.size() ? cells[c] : "";
-        if (cell.empty() || IsNaNCell(cell)) {
-          missing = true;
-          continue;
-        }
-        const auto v = ParseDouble(cell);
-        if (!v || !std::isfinite(*v)) {
-          throw InputError(
-              path, Where(line, static_cast<int>(c) + 1, trial.marker_names[k] + " " + kAxes[a]),
-              "expected a number, an empty cell or NaN, got '" + cell + "'");
-        }
-        p[a] = scale * *v;
-        if (!(std::abs(p[a]) <= units::MmToM(kMaxCoordinate_mm))) {
-          throw InputError(
-              path, Where(line, static_cast<int>(c) + 1, trial.marker_names[k] + " " + kAxes[a]),
-              "implausible coordinate '" + cell + "': beyond " +
-                  std::to_string(static_cast<int>(kMaxCoordinate_mm / 1000)) +
-                  " m from the origin (are the units right?)");
-        }
-      }
-      positions[k] = missing ? Eigen::Vector3d::Constant(kNaN) : p;
-    }
-    trial.frame_numbers.push_back(*frame);
-    trial.times_s.push_back(*time);
-    trial.p_m.push_back(std::move(positions));
+  const int line_number = lines.line_number();
+  const int cells_per_row = 2 + 3 * num_markers;
+  if (static_cast<int>(cells.size()) > cells_per_row) {
+    throw InputError(path, Where(line_number, cells_per_row + 1, ""),
+                     std::to_string(cells.size()) + " cells, expected at most " +
+                         std::to_string(cells_per_row) + " (Frame#, Time, 3 per marker)");
   }
-  if (trial.num_frames() == 0) {
-    throw InputError(path, Where(kValuesLine, column_of("NumFrames") + 1, "NumFrames"),
+  const auto frame = ParseInt(cells[0]);
+  if (!frame)
+    throw InputError(path, Where(line_number, 1, "Frame#"),
+                     "expected an integer, got '" + cells[0] + "'");
+  const auto time = cells.size() > 1 ? ParseDouble(cells[1]) : std::nullopt;
+  if (!time || !std::isfinite(*time)) {
+    throw InputError(path, Where(line_number, 2, "Time"),
+                     "expected a finite number, got '" + (cells.size() > 1 ? cells[1] : "") + "'");
+  }
+  out->p_m.resize(num_markers);
+  for (int k = 0; k < num_markers; ++k) {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    bool missing = false;
+    for (int a = 0; a < 3; ++a) {
+      const size_t c = 2 + 3 * k + a;
+      const std::string& cell = c < cells.size() ? cells[c] : kEmpty;
+      if (cell.empty() || IsNaNCell(cell)) {
+        missing = true;
+        continue;
+      }
+      const auto v = ParseDouble(cell);
+      if (!v || !std::isfinite(*v)) {
+        throw InputError(
+            path,
+            Where(line_number, static_cast<int>(c) + 1, header.marker_names[k] + " " + kAxes[a]),
+            "expected a number, an empty cell or NaN, got '" + cell + "'");
+      }
+      p[a] = scale * *v;
+      if (!(std::abs(p[a]) <= units::MmToM(kMaxCoordinate_mm))) {
+        throw InputError(
+            path,
+            Where(line_number, static_cast<int>(c) + 1, header.marker_names[k] + " " + kAxes[a]),
+            "implausible coordinate '" + cell + "': beyond " +
+                std::to_string(static_cast<int>(kMaxCoordinate_mm / 1000)) +
+                " m from the origin (are the units right?)");
+      }
+    }
+    out->p_m[k] = missing ? Eigen::Vector3d::Constant(kNaN) : p;
+  }
+  out->frame_number = *frame;
+  out->time_s = *time;
+}
+
+TrcStream::TrcStream(const std::string& path, std::uintmax_t max_bytes) {
+  CheckInputFile(path, max_bytes);
+  impl_ = std::make_unique<Impl>(path, max_bytes);
+  impl_->ReadHeader();
+}
+
+TrcStream::~TrcStream() = default;
+
+const MarkerTrialHeader& TrcStream::header() const { return impl_->header; }
+
+bool TrcStream::Next(MarkerTrialFrame* frame) {
+  Impl& s = *impl_;
+  if (s.ended) return false;
+  // Rows beyond NumFrames are still checked and counted, then reported.
+  MarkerTrialFrame excess;
+  while (s.lines.Next(&s.line)) {
+    s.cells = SplitTabs(s.line);
+    if (IsBlank(s.cells)) continue;
+    DropTrailingEmpty(&s.cells);
+    ++s.rows;
+    if (s.rows <= s.num_frames) {
+      s.ParseRow(frame);
+      return true;
+    }
+    s.ParseRow(&excess);
+  }
+  s.ended = true;
+  if (s.rows == 0) {
+    throw InputError(s.path, Where(kValuesLine, s.num_frames_column, "NumFrames"),
                      "the trial holds no frames");
   }
-  if (trial.num_frames() != num_frames) {
-    throw InputError(path, Where(kValuesLine, column_of("NumFrames") + 1, "NumFrames"),
-                     "NumFrames is " + std::to_string(num_frames) + " but the file has " +
-                         std::to_string(trial.num_frames()) + " data rows");
+  if (s.rows != s.num_frames) {
+    throw InputError(s.path, Where(kValuesLine, s.num_frames_column, "NumFrames"),
+                     "NumFrames is " + std::to_string(s.num_frames) + " but the file has " +
+                         std::to_string(s.rows) + " data rows");
   }
-  return trial;
+  return false;
+}
+
+MarkerTrial ReadTrc(const std::string& path) {
+  TrcStream stream(path, kMaxTrialFileBytes);
+  return ReadWholeTrial(stream);
 }
 
 void WriteTrc(const std::string& path, const MarkerTrial& trial, TrcUnits units) {

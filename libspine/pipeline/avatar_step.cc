@@ -1,6 +1,10 @@
 #include "pipeline/avatar_step.h"
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,9 +18,9 @@
 #include "ik/shape_fit.h"
 #include "io/avatar_file.h"
 #include "io/ik_report.h"
+#include "io/marker_trial_stream.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
-#include "io/trc.h"
 #include "mesh/mesh_io.h"
 #include "rendering/snapshots.h"
 
@@ -27,6 +31,67 @@ namespace {
 constexpr double kScanLengthUnit_m = 1e-3;
 /// Meshes written by the avatar step are in millimetres.
 constexpr double kMeshFileUnit_m = 1e-3;
+
+// The bars of marker_rms.png: one per frame up to kMaxMarkerRmsBars, then
+// pairs of bars merged (and twice the frames a bar from then on) whenever
+// the limit is reached. A bar is the mean RMS of its converged frames (a gap
+// without one), labelled with its first frame number.
+class MarkerRmsBars {
+ public:
+  void Add(int frame_number, const IkFrameResult& r) {
+    if (bars_.empty() || bars_.back().frames == frames_per_bar_) {
+      if (static_cast<int>(bars_.size()) == kMaxMarkerRmsBars) MergePairs();
+      if (bars_.empty() || bars_.back().frames == frames_per_bar_) bars_.push_back({frame_number});
+    }
+    Bar& bar = bars_.back();
+    ++bar.frames;
+    if (r.IsSolutionUsable()) {
+      bar.rms_sum_m += r.marker_rms_m;
+      ++bar.converged;
+    }
+  }
+  std::vector<std::string> labels() const {
+    std::vector<std::string> labels;
+    for (const Bar& bar : bars_) labels.push_back(std::to_string(bar.first_frame));
+    return labels;
+  }
+  std::vector<double> rms_m() const {
+    std::vector<double> rms;
+    for (const Bar& bar : bars_)
+      rms.push_back(bar.converged > 0 ? bar.rms_sum_m / bar.converged : std::nan(""));
+    return rms;
+  }
+  std::string title() const {
+    return frames_per_bar_ == 1
+               ? "MARKER RMS PER FRAME"
+               : "MARKER RMS, MEAN OF " + std::to_string(frames_per_bar_) + " FRAMES A BAR";
+  }
+
+ private:
+  struct Bar {
+    int first_frame = 0;
+    int frames = 0;
+    int converged = 0;
+    double rms_sum_m = 0.0;
+  };
+  void MergePairs() {
+    std::vector<Bar> merged;
+    for (std::size_t i = 0; i < bars_.size(); i += 2) {
+      Bar bar = bars_[i];
+      if (i + 1 < bars_.size()) {
+        bar.frames += bars_[i + 1].frames;
+        bar.converged += bars_[i + 1].converged;
+        bar.rms_sum_m += bars_[i + 1].rms_sum_m;
+      }
+      merged.push_back(bar);
+    }
+    bars_ = std::move(merged);
+    frames_per_bar_ *= 2;
+  }
+
+  std::vector<Bar> bars_;
+  int frames_per_bar_ = 1;
+};
 
 }  // namespace
 
@@ -108,30 +173,54 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   OutputDirectory out(out_dir, policy.WithInputs({avatar_path, trc_path, avatar.patient_path,
                                                   avatar.stiffness_path}));
   const AvatarModel model = MakeAvatarModel(avatar);
-  const MarkerTrial trial = ReadTrc(trc_path);
+  const std::unique_ptr<MarkerTrialStream> source = OpenMarkerTrialStream(trc_path);
+  MarkerTrialLookahead trial(*source);
+  const MarkerTrialHeader& header = trial.header();
 
   IkTrialRunOptions run_options;
   run_options.ik = avatar.ik_options;
+  run_options.max_listed_failures = options.max_listed_failures;
   // Refuses an unknown --exclude name and a trial in other units than its
   // header says, before any frame is solved.
-  CheckTrialMarkerScale(model, trial, MatchTrialMarkers(model, trial, options.excluded_markers),
+  CheckTrialMarkerScale(model, &trial,
+                        MatchTrialMarkerNames(model, header.marker_names, options.excluded_markers),
                         trc_path);
   run_options.ik.excluded_markers.insert(run_options.ik.excluded_markers.end(),
                                          options.excluded_markers.begin(),
                                          options.excluded_markers.end());
+
+  const std::function<double()> clock_s = options.clock_s ? options.clock_s : []() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  };
+  std::optional<IkTrialProgress> progress;
+  if (options.progress) progress.emplace(header.num_frames, options.progress_interval_s, clock_s());
+  IkTableWriter tables(out.PathOf(""), model, header.num_frames);
+  MarkerRmsBars bars;
+  int frames_done = 0;
   IkStepResult step;
-  step.frame_numbers = trial.frame_numbers;
   try {
-    step.run = RunIkTrial(model, trial, run_options);
+    step.summary = RunIkTrialStream(
+        model, trial, run_options, [&](const MarkerTrialFrame& frame, const IkFrameResult& r) {
+          tables.Add(frame.frame_number, frame.time_s, r);
+          if (options.snapshot) bars.Add(frame.frame_number, r);
+          ++frames_done;
+          if (progress) {
+            const std::string line = progress->Update(frames_done, clock_s());
+            if (!line.empty()) options.progress(line);
+          }
+        });
   } catch (const std::invalid_argument& e) {
     throw InputError(trc_path, "markers", e.what());
   }
-  out.WriteFile("poses.csv", IkPosesToCsv(model, trial, step.run));
-  out.WriteFile("poses.sto", IkPosesToSto(model, trial, step.run));
-  out.WriteFile("marker_errors.csv", IkMarkerErrorsToCsv(model, trial, step.run));
-  out.WriteFile("result.json", IkRunToJson(model, trial, step.run, Version()));
+  if (progress) {
+    const std::string line = progress->Finish(frames_done, clock_s());
+    if (!line.empty()) options.progress(line);
+  }
+  tables.Finish();
+  out.WriteFile("result.json", IkTrialSummaryToJson(model, trc_path, step.summary, Version()));
   if (options.snapshot) {
-    for (const NamedPng& png : RenderIkMarkerRmsPlot(step.run.result, trial.frame_numbers))
+    for (const NamedPng& png : RenderIkMarkerRmsPlot(bars.labels(), bars.rms_m(), bars.title()))
       out.WriteFile(png.file_name, png.png);
   }
   out.Commit();

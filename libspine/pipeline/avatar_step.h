@@ -6,6 +6,7 @@
 // added), runs one capability and writes the folder whole or not at all;
 // spine-avatar, spine-ik and spine-batch call these.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,16 @@ AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepO
 struct IkStepOptions {
   std::vector<std::string> excluded_markers;  ///< avatar markers never used
   bool snapshot = false;                      ///< also write marker_rms.png
+  /// Receives the progress lines of a long trial (IkTrialProgress; no
+  /// newline); empty: none.
+  std::function<void(const std::string& line)> progress;
+  /// Seconds between progress lines, and of solving before the first, s.
+  double progress_interval_s = 5.0;
+  /// Monotonic clock of the progress lines, s; empty: std::chrono::steady_clock.
+  std::function<double()> clock_s;
+  /// IkStepResult lists at most this many failed frames (result.json too);
+  /// marker_errors.csv has every frame's status.
+  int max_listed_failures = IkTrialRunOptions().max_listed_failures;
 };
 
 /// Fraction of a trial's frames that must be solved for spine-ik to succeed
@@ -54,26 +65,38 @@ struct IkStepOptions {
 /// the trial or the avatar is wrong, and the motion cannot be read from it.
 constexpr double kMinSolvedFrameFraction = 0.9;
 
+/// Most bars of marker_rms.png: a longer trial's bars each average the
+/// converged frames of 2, 4, 8, ... consecutive frames (at least half this
+/// many bars), so the plot stays readable and its data bounded.
+constexpr int kMaxMarkerRmsBars = 800;
+
 struct IkStepResult {
-  IkTrialRun run;
-  std::vector<int> frame_numbers;  ///< the trial's frame number of each result frame
+  /// Counters, frames/s, mean marker RMS and the first failures (their trial
+  /// frame numbers and messages); no per-frame poses (they are in the files).
+  IkTrialSummary summary;
 
   /// At least kMinSolvedFrameFraction of the frames converged. The outputs
   /// are written either way, the failed frames marked in them.
   bool Succeeded() const {
-    const auto n = run.result.frames.size();
-    return n > 0 && run.result.num_converged >= kMinSolvedFrameFraction * static_cast<double>(n);
+    const int n = summary.num_frames;
+    return n > 0 && summary.num_converged >= kMinSolvedFrameFraction * static_cast<double>(n);
   }
 };
 
-/// Reads AVATAR.json (spine-avatar) and a TRC trial in the X-ray frame G,
-/// solves every frame and writes OUT/poses.csv, poses.sto,
-/// marker_errors.csv, result.json (and marker_rms.png with `snapshot`).
-/// @throws InputError for a bad avatar or trial file, an excluded name that
-/// is not an avatar marker, too few matching markers, a trial whose markers
-/// are spaced unlike the avatar's (CheckTrialMarkerScale: wrong units), or an `out_dir` that
-/// may not be written under `policy` (the avatar's patient folder and
-/// stiffness table are inputs too).
+/// Reads AVATAR.json (spine-avatar) and a marker trial in the X-ray frame G
+/// (OpenMarkerTrialStream: TRC), solves every frame and writes
+/// OUT/poses.csv, poses.sto, marker_errors.csv, result.json (and
+/// marker_rms.png with `snapshot`). Frames are read, solved and written one
+/// at a time: memory does not grow with the trial's length. Before any
+/// frame is solved, the trial's marker spacing is checked against the
+/// avatar's on its first frames (CheckTrialMarkerScale of a stream).
+/// @throws InputError for a bad avatar or trial file (a bad frame is found
+/// when it is reached; nothing is written then either), an excluded name
+/// that is not an avatar marker, too few matching markers, a trial whose
+/// markers are spaced unlike the avatar's (wrong units), or an `out_dir`
+/// that may not be written under `policy` (the avatar's patient folder and
+/// stiffness table are inputs too); std::runtime_error if an output cannot
+/// be written.
 IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_path,
                        const IkStepOptions& options, const std::string& out_dir,
                        const OutputPolicy& policy);

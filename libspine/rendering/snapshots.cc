@@ -190,15 +190,26 @@ std::vector<NamedPng> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
 
 std::vector<NamedPng> RenderIkMarkerRmsPlot(const IkTrialResult& result,
                                             const std::vector<int>& frame_numbers) {
-  ItemBarChart chart;
-  chart.title = "MARKER RMS PER FRAME";
-  chart.y_label = "mm";
+  std::vector<std::string> labels;
+  std::vector<double> rms_m;
   for (std::size_t f = 0; f < result.frames.size(); ++f) {
-    chart.items.push_back(std::to_string(frame_numbers[f]));
-    chart.values.push_back(result.frames[f].IsSolutionUsable()
-                               ? units::MToMm(result.frames[f].marker_rms_m)
-                               : std::nan(""));
+    labels.push_back(std::to_string(frame_numbers[f]));
+    rms_m.push_back(result.frames[f].IsSolutionUsable() ? result.frames[f].marker_rms_m
+                                                        : std::nan(""));
   }
+  return RenderIkMarkerRmsPlot(labels, rms_m, "MARKER RMS PER FRAME");
+}
+
+std::vector<NamedPng> RenderIkMarkerRmsPlot(const std::vector<std::string>& labels,
+                                            const std::vector<double>& marker_rms_m,
+                                            const std::string& title) {
+  if (labels.size() != marker_rms_m.size())
+    throw std::invalid_argument("RenderIkMarkerRmsPlot: as many labels as values needed");
+  ItemBarChart chart;
+  chart.title = title;
+  chart.y_label = "mm";
+  chart.items = labels;
+  for (double rms_m : marker_rms_m) chart.values.push_back(units::MToMm(rms_m));
   const PlotResult png = PlotItemBars(chart);
   if (!png.ok()) throw std::runtime_error("marker RMS plot: " + png.message);
   return {{"marker_rms.png", EncodePng(png.image)}};

@@ -50,5 +50,10 @@ std::vector<NamedPng> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
 /// frame f; frames without a usable solution are gaps).
 std::vector<NamedPng> RenderIkMarkerRmsPlot(const IkTrialResult& result,
                                             const std::vector<int>& frame_numbers);
+/// marker_rms.png from its bars: `marker_rms_m[i]` (m; NaN: a gap) above
+/// `labels[i]`, under `title` (a long trial's bars each cover several frames).
+std::vector<NamedPng> RenderIkMarkerRmsPlot(const std::vector<std::string>& labels,
+                                            const std::vector<double>& marker_rms_m,
+                                            const std::string& title);
 
 }  // namespace spine
