@@ -7,9 +7,14 @@ endforeach()
 # The Ipopt IK against its Simbody Assembler peer on a phantom trial.
 add_executable(bench_ik bench_ik.cc)
 target_link_libraries(bench_ik PRIVATE libspine_testing libspine_warnings)
+# spine-ik's peak memory and frames/s against the trial's length, streamed
+# and whole-trial (docs/ik.md, "Long trials").
+add_executable(bench_ik_stream bench_ik_stream.cc)
+target_link_libraries(bench_ik_stream PRIVATE libspine_testing libspine_warnings)
 
 if(LIBSPINE_BUILD_TESTS)
   # Smoke run only (30 frames: it runs and prints its table; never timed).
   # The 6000-frame run is `bench_ik` without arguments (docs/ik.md).
   add_test(NAME bench_ik_smoke COMMAND bench_ik --frames 30 --peer-accuracy 1e-3)
+  add_test(NAME bench_ik_stream_smoke COMMAND bench_ik_stream --frames 50)
 endif()

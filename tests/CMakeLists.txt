@@ -32,7 +32,7 @@ endfunction()
 
 libspine_test_suite(core core_rotation_test.cc core_output_dir_test.cc core_csv_test.cc
   core_input_file_test.cc core_sha256_test.cc)
-libspine_test_suite(anatomy anatomy_vertebral_frame_test.cc)
+libspine_test_suite(anatomy anatomy_vertebral_frame_test.cc anatomy_marker_trial_stream_test.cc)
 libspine_test_suite(mesh
   mesh_triangle_mesh_test.cc
   mesh_io_test.cc
@@ -62,7 +62,8 @@ libspine_test_suite(ik
   ik_marker_matching_test.cc
   ik_shape_fit_test.cc
   ik_avatar_skin_check_test.cc
-  ik_avatar_correction_test.cc)
+  ik_avatar_correction_test.cc
+  ik_trial_stream_test.cc)
 libspine_test_suite(testing testing_assembler_ik_test.cc)
 libspine_test_suite(phantom phantom_patient_test.cc phantom_skin_test.cc phantom_trial_test.cc)
 libspine_test_suite(rendering
@@ -78,6 +79,7 @@ libspine_test_suite(io
   io_tables_test.cc
   io_patient_json_test.cc
   io_trc_test.cc
+  io_ik_report_test.cc
   io_avatar_file_test.cc
   io_json_reader_test.cc
   io_fuzz_regressions_test.cc)
