@@ -2,7 +2,9 @@
 // share/examples/phantom01 (scan, markers, lateral-bending trial, truth).
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -15,9 +17,14 @@
 
 #include "core/csv.h"
 #include "core/units.h"
+#include "ik/ik_trial.h"
+#include "io/avatar_file.h"
+#include "io/ik_report.h"
 #include "io/patient_json.h"
 #include "io/trc.h"
+#include "pipeline/avatar_step.h"
 #include "test_support.h"
+#include "testing/long_trial.h"
 
 namespace spine {
 namespace {
@@ -349,6 +356,175 @@ TEST_F(AvatarTools, SpineScoreTakesTheIkFrameAtTheFilmsAmplitude) {
                 .exit_code,
             2);
   EXPECT_FALSE(fs::exists(dir_ + "/never"));
+}
+
+// spine-ik streams its tables; they are the bytes of the whole-trial path
+// (ReadTrc, RunIkTrial and the tables as strings), and result.json's
+// numbers are the in-memory run's.
+TEST_F(AvatarTools, SpineIkTablesAreTheBytesOfTheInMemoryPath) {
+  ASSERT_EQ(ik_run_.exit_code, 0) << ik_run_.stderr_text;
+  const AvatarFile avatar = ReadAvatarFile(dir_ + "/avatar/avatar.json");
+  const AvatarModel model = MakeAvatarModel(avatar);
+  const MarkerTrial trial = ReadTrc(dir_ + "/short.trc");
+  IkTrialRunOptions options;
+  options.ik = avatar.ik_options;
+  const IkTrialRun run = RunIkTrial(model, trial, options);
+  EXPECT_EQ(testing::Slurp(dir_ + "/ik/poses.csv"), IkPosesToCsv(model, trial, run));
+  EXPECT_EQ(testing::Slurp(dir_ + "/ik/poses.sto"), IkPosesToSto(model, trial, run));
+  EXPECT_EQ(testing::Slurp(dir_ + "/ik/marker_errors.csv"), IkMarkerErrorsToCsv(model, trial, run));
+  const json r = ReadJson(dir_ + "/ik/result.json");
+  EXPECT_EQ(r["frames_converged"], run.result.num_converged);
+  EXPECT_EQ(r["mean_rms_mm"].get<double>(), units::MToMm(run.mean_rms_m));
+  EXPECT_EQ(r["max_marker_error_mm"].get<double>(), units::MToMm(run.max_error_m));
+  EXPECT_EQ(r["message"], run.result.message);
+  EXPECT_EQ(r["frames_by_status"]["converged"], run.result.num_converged);
+  EXPECT_EQ(r["frames_not_converged_unlisted"], 0);
+  EXPECT_FALSE(fs::exists(dir_ + "/ik/" + IkTableWriter::kIkStoRowsFile));
+}
+
+// Progress lines from a given clock (never the time of the run): the clock
+// is read once at the start, once a frame and once at the end; a line every
+// 10 "seconds", then the last.
+TEST_F(AvatarTools, RunIkStepPrintsProgressAnIntervalApartByItsClock) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  std::vector<std::string> lines;
+  IkStepOptions options;
+  options.progress = [&](const std::string& line) { lines.push_back(line); };
+  options.progress_interval_s = 10.0;
+  double now_s = 0.0;
+  options.clock_s = [&]() { return now_s++; };
+  OutputPolicy policy;
+  policy.tool = "spine-ik";
+  const IkStepResult step = RunIkStep(dir_ + "/avatar/avatar.json", dir_ + "/short.trc", options,
+                                      dir_ + "/ik_progress", policy);
+  EXPECT_TRUE(step.Succeeded());
+  EXPECT_EQ(step.summary.num_frames, kTrialFrames);
+  ASSERT_EQ(lines.size(), 11u);
+  EXPECT_EQ(lines[0], "frames 10 of 100 (10%), 1 frames/s, 1 min 30 s left");
+  EXPECT_EQ(lines[9], "frames 100 of 100 (100%), 1 frames/s");
+  EXPECT_EQ(lines[10], "frames 100 of 100 (100%) in 1 min 41 s, 1 frames/s");
+  // The same tables as the tool's run.
+  EXPECT_EQ(testing::Slurp(dir_ + "/ik_progress/poses.csv"),
+            testing::Slurp(dir_ + "/ik/poses.csv"));
+}
+
+TEST_F(AvatarTools, SpineIkProgressLinesAtEveryFrameWithIntervalZeroNoneWithQuiet) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  auto progress_lines = [](const std::string& text) {
+    int n = 0;
+    for (std::size_t at = text.find("spine-ik: frames "); at != std::string::npos;
+         at = text.find("spine-ik: frames ", at + 1))
+      ++n;
+    return n;
+  };
+  const std::string args = dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out ";
+  const ToolRun every = RunTool(LIBSPINE_SPINE_IK, args + dir_ + "/ik_every --progress-interval 0",
+                                dir_ + "/every_stderr.txt");
+  ASSERT_EQ(every.exit_code, 0) << every.stderr_text;
+  EXPECT_EQ(progress_lines(every.stderr_text), kTrialFrames + 1) << every.stderr_text;
+  EXPECT_NE(every.stderr_text.find("spine-ik: frames 50 of 100 (50%)"), std::string::npos);
+  EXPECT_NE(every.stderr_text.find("spine-ik: frames 100 of 100 (100%) in "), std::string::npos);
+  const ToolRun quiet =
+      RunTool(LIBSPINE_SPINE_IK, args + dir_ + "/ik_quiet --progress-interval 0 --quiet",
+              dir_ + "/quiet_stderr.txt");
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.stderr_text;
+  EXPECT_EQ(progress_lines(quiet.stderr_text), 0) << quiet.stderr_text;
+  EXPECT_NE(quiet.stderr_text.find("100 of 100 frames converged"), std::string::npos);
+  EXPECT_EQ(RunTool(LIBSPINE_SPINE_IK, args + dir_ + "/ik_neg --progress-interval -1",
+                    dir_ + "/neg_stderr.txt")
+                .exit_code,
+            2);
+}
+
+// A bad row deep in the trial is found when it is reached: exit 2 naming
+// its line and column, nothing written.
+TEST_F(AvatarTools, SpineIkRefusesABadRowMidTrialAndWritesNothing) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  std::vector<std::string> lines = ReadLines(dir_ + "/short.trc");
+  ASSERT_GT(lines.size(), 60u);
+  // Frame 50 is line 56 (5 header lines, a blank line); its 5th cell is T1_mid's Z.
+  std::vector<std::string> cells = SplitCells(lines[55], '\t');
+  ASSERT_EQ(cells[0], "50");
+  cells[4] = "12.3.4";
+  std::string row;
+  for (std::size_t c = 0; c < cells.size(); ++c) row += (c ? "\t" : "") + cells[c];
+  lines[55] = row;
+  const std::string trc = dir_ + "/bad_row.trc";
+  {
+    std::ofstream out(trc);
+    for (const std::string& line : lines) out << line << "\n";
+  }
+  const ToolRun run =
+      RunTool(LIBSPINE_SPINE_IK,
+              dir_ + "/avatar/avatar.json --markers " + trc + " --out " + dir_ + "/ik_bad_row",
+              dir_ + "/bad_row_stderr.txt");
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find(trc + ": line 56, column 5 (T1_mid Z): expected a number"),
+            std::string::npos)
+      << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir_ + "/ik_bad_row"));
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().rfind(".ik_bad_row", 0), std::string::npos) << e.path();
+}
+
+// Peak resident memory of a spine-ik process (wait4's ru_maxrss), MB.
+double PeakRssOfSpineIk(const std::vector<std::string>& args, const std::string& err_file,
+                        int* exit_code) {
+  std::vector<std::string> argv = {LIBSPINE_SPINE_IK};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> c_argv;
+  for (std::string& a : argv) c_argv.push_back(a.data());
+  c_argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (!std::freopen(err_file.c_str(), "w", stderr)) ::_exit(127);
+    ::execv(c_argv[0], c_argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  struct rusage usage = {};
+  ::wait4(pid, &status, 0, &usage);
+  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return usage.ru_maxrss / 1024.0;  // kB on Linux
+}
+
+// Memory independent of the trial's length: phantom01's trial played forward
+// and back to N and 4N frames; the peak RSS of the longer run is within
+// 20 MB of the shorter's (the whole-trial path grew by ~7.5 kB a frame,
+// 110 MB over these 15,000 frames).
+TEST_F(AvatarTools, SpineIkPeakMemoryDoesNotGrowWithTheTrialsLength) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  constexpr int kN = 5000;
+  constexpr double kMaxGrowth_MB = 20.0;
+  double peak_MB[2] = {0.0, 0.0};
+  for (int k = 0; k < 2; ++k) {
+    const int frames = k == 0 ? kN : 4 * kN;
+    const std::string trc = dir_ + "/long_" + std::to_string(frames) + ".trc";
+    testing::WriteBackAndForthTrc(Phantom01() + "/trials/lateral_bending.trc", frames, trc);
+    const std::string out = dir_ + "/ik_long_" + std::to_string(frames);
+    int exit_code = -1;
+    peak_MB[k] = PeakRssOfSpineIk(
+        {dir_ + "/avatar/avatar.json", "--markers", trc, "--out", out, "--snapshot", "--quiet"},
+        out + "_stderr.txt", &exit_code);
+    ASSERT_EQ(exit_code, 0) << testing::Slurp(out + "_stderr.txt");
+    const json r = ReadJson(out + "/result.json");
+    EXPECT_EQ(r["frames"], frames);
+    EXPECT_EQ(r["frames_converged"], frames);
+    std::ifstream sto(out + "/poses.sto");
+    std::string line;
+    for (int i = 0; i < 3; ++i) std::getline(sto, line);
+    EXPECT_EQ(line, "nRows=" + std::to_string(frames));
+    EXPECT_TRUE(fs::exists(out + "/marker_rms.png"));
+    std::cerr << frames << " frames: peak RSS " << peak_MB[k] << " MB, "
+              << r["frames_per_second"].get<double>() << " frames/s\n";
+    fs::remove_all(out);
+    fs::remove(trc);
+  }
+  RecordProperty("peak_rss_N_MB", std::to_string(peak_MB[0]));
+  RecordProperty("peak_rss_4N_MB", std::to_string(peak_MB[1]));
+  EXPECT_LT(peak_MB[1] - peak_MB[0], kMaxGrowth_MB)
+      << "peak RSS " << peak_MB[0] << " MB at " << kN << " frames, " << peak_MB[1] << " MB at "
+      << 4 * kN;
 }
 
 TEST_F(AvatarTools, SpineAvatarMissingPatientIsBadInput) {

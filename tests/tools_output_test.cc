@@ -20,6 +20,7 @@
 
 #include "core/staging.h"
 #include "test_support.h"
+#include "testing/long_trial.h"
 
 namespace spine {
 namespace {
@@ -297,6 +298,64 @@ TEST_F(ToolOutput, SigtermDuringARunLeavesNothingVisibleAndTheRerunCleansItsStag
   ASSERT_EQ(Run(LIBSPINE_SPINE_PERSONALIZE, "patient --out out").exit_code, 0);
   EXPECT_TRUE(fs::exists(dir_ + "/out/result.json"));
   EXPECT_FALSE(staging()) << "the terminated run's staging was not cleaned";
+}
+
+// spine-ik streams its tables into the staging folder: a run terminated
+// while rows are being appended leaves no output, and its staging is
+// cleaned by the next run.
+TEST_F(ToolOutput, SigtermWhileSpineIkStreamsRowsLeavesNothingVisible) {
+  ASSERT_EQ(Run(LIBSPINE_SPINE_AVATAR, "patient --out avatar").exit_code, 0);
+  testing::WriteBackAndForthTrc(dir_ + "/trial.trc", 20000, dir_ + "/long.trc");
+  const auto inputs = Tree(patient_);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(dir_.c_str()) != 0) ::_exit(127);
+    if (!std::freopen("/dev/null", "w", stderr)) ::_exit(127);
+    ::execl(LIBSPINE_SPINE_IK, LIBSPINE_SPINE_IK, "avatar/avatar.json", "--markers", "long.trc",
+            "--out", "out", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Terminate once poses.csv in the staging folder holds rows (100 kB: ~60
+  // frames of 17 rows), long before the 20,000th frame.
+  auto staged_rows = [&]() -> std::uintmax_t {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir_, ec)) {
+      if (e.path().filename().string().rfind(".out.partial-", 0) != 0) continue;
+      const auto size = fs::file_size(e.path() / "poses.csv", ec);
+      return ec ? 0 : size;
+    }
+    return 0;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (staged_rows() < 100000 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_GE(staged_rows(), 100000u) << "the rows were not streamed into the staging folder";
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) GTEST_SKIP() << "finished before SIGTERM";
+  EXPECT_FALSE(fs::exists(dir_ + "/out")) << "a terminated run's output is visible";
+  EXPECT_EQ(Tree(patient_), inputs);
+  ASSERT_EQ(Run(LIBSPINE_SPINE_IK, "avatar/avatar.json --markers trial.trc --out out").exit_code,
+            0);
+  EXPECT_TRUE(fs::exists(dir_ + "/out/poses.sto"));
+  EXPECT_EQ(staged_rows(), 0u) << "the terminated run's staging was not cleaned";
+}
+
+TEST_F(ToolOutput, AFullDiskWhileSpineIkStreamsLeavesNothingAndTheRerunCompletes) {
+  ASSERT_EQ(Run(LIBSPINE_SPINE_AVATAR, "patient --out avatar").exit_code, 0);
+  const auto before = Tree(dir_);
+  // 2 KiB a file (see AFullDiskWhileWritingLeavesNothingAndTheRerunCompletes):
+  // poses.csv passes it within the first frames.
+  const std::string limited = "trap '' XFSZ; ulimit -f 4; exec " + std::string(LIBSPINE_SPINE_IK);
+  const ToolRun run = Run(limited, "avatar/avatar.json --markers trial.trc --out out");
+  EXPECT_EQ(run.exit_code, 1) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("cannot write"), std::string::npos) << run.stderr_text;
+  EXPECT_EQ(Tree(dir_), before) << "files changed or left behind";
+  ASSERT_EQ(Run(LIBSPINE_SPINE_IK, "avatar/avatar.json --markers trial.trc --out out").exit_code,
+            0);
+  EXPECT_TRUE(fs::exists(dir_ + "/out/poses.csv"));
 }
 
 }  // namespace
