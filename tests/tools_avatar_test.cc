@@ -490,8 +490,8 @@ double PeakRssOfSpineIk(const std::vector<std::string>& args, const std::string&
 
 // Memory independent of the trial's length: phantom01's trial played forward
 // and back to N and 4N frames; the peak RSS of the longer run is within
-// 20 MB of the shorter's (the whole-trial path grew by ~7.5 kB a frame,
-// 110 MB over these 15,000 frames).
+// 20 MB of the shorter's (the whole-trial path grows by ~7.2 kB a frame,
+// 108 MB over these 15,000 frames; docs/ik.md, "Long trials").
 TEST_F(AvatarTools, SpineIkPeakMemoryDoesNotGrowWithTheTrialsLength) {
   ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
   constexpr int kN = 5000;

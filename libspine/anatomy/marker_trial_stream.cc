@@ -1,6 +1,7 @@
 #include "anatomy/marker_trial_stream.h"
 
 #include <stdexcept>
+#include <utility>
 
 namespace spine {
 
@@ -56,14 +57,14 @@ MarkerTrial ReadWholeTrial(MarkerTrialStream& stream) {
   return trial;
 }
 
-MarkerTrialMemoryStream::MarkerTrialMemoryStream(const MarkerTrial& trial)
-    : trial_(trial), header_(HeaderOf(trial)) {
-  const auto n = static_cast<std::size_t>(trial.num_frames());
-  if (trial.times_s.size() != n ||
-      (!trial.frame_numbers.empty() && trial.frame_numbers.size() != n))
+MarkerTrialMemoryStream::MarkerTrialMemoryStream(MarkerTrial trial)
+    : trial_(std::move(trial)), header_(HeaderOf(trial_)) {
+  const auto n = static_cast<std::size_t>(trial_.num_frames());
+  if (trial_.times_s.size() != n ||
+      (!trial_.frame_numbers.empty() && trial_.frame_numbers.size() != n))
     throw std::invalid_argument("MarkerTrialMemoryStream: times_s, frame_numbers and p_m differ");
-  for (const auto& p : trial.p_m) {
-    if (static_cast<int>(p.size()) != trial.num_markers())
+  for (const auto& p : trial_.p_m) {
+    if (static_cast<int>(p.size()) != trial_.num_markers())
       throw std::invalid_argument(
           "MarkerTrialMemoryStream: a frame has another number of markers than marker_names");
   }

@@ -69,19 +69,20 @@ MarkerTrial EmptyTrial(const MarkerTrialHeader& header);
 /// @throws InputError as MarkerTrialStream::Next.
 MarkerTrial ReadWholeTrial(MarkerTrialStream& stream);
 
-/// A MarkerTrial in memory as a stream (the in-memory path of the tools'
-/// callers, and tests). The trial must outlive the stream.
+/// A MarkerTrial in memory as a stream: a reader that reads a whole file
+/// (e.g. a binary format) behind the stream interface, and tests. The
+/// stream holds the trial (std::move it in to avoid a copy).
 class MarkerTrialMemoryStream final : public MarkerTrialStream {
  public:
   /// Precondition: every frame has marker_names.size() positions and the
   /// trial as many frame numbers (or none: frames numbered 1, 2, ...) and
   /// times as frames; else std::invalid_argument.
-  explicit MarkerTrialMemoryStream(const MarkerTrial& trial);
+  explicit MarkerTrialMemoryStream(MarkerTrial trial);
   const MarkerTrialHeader& header() const override { return header_; }
   bool Next(MarkerTrialFrame* frame) override;
 
  private:
-  const MarkerTrial& trial_;
+  MarkerTrial trial_;
   MarkerTrialHeader header_;
   int next_ = 0;
 };

@@ -10,8 +10,8 @@
 namespace spine {
 
 /// Opens the marker trial file `path` as a stream, by its extension (any
-/// case): ".trc" is a TrcStream (io/trc.h). A trial already in memory is a
-/// MarkerTrialMemoryStream.
+/// case): ".trc" is a TrcStream (io/trc.h), read line by line. A format
+/// read whole joins as std::make_unique<MarkerTrialMemoryStream>(Reader(path)).
 /// @throws InputError for another extension, or as the stream's
 /// constructor (the file, the line and the column of a bad header).
 std::unique_ptr<MarkerTrialStream> OpenMarkerTrialStream(const std::string& path);
