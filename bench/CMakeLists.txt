@@ -11,10 +11,16 @@ target_link_libraries(bench_ik PRIVATE libspine_testing libspine_warnings)
 # and whole-trial (docs/ik.md, "Long trials").
 add_executable(bench_ik_stream bench_ik_stream.cc)
 target_link_libraries(bench_ik_stream PRIVATE libspine_testing libspine_warnings)
+# What the output-safety checks add to spine-bend, against the bend
+# (docs/reliability.md, "Cost of the output-safety checks").
+add_executable(bench_output_checks bench_output_checks.cc)
+target_link_libraries(bench_output_checks PRIVATE libspine nlohmann_json::nlohmann_json
+                                                  libspine_warnings)
 
 if(LIBSPINE_BUILD_TESTS)
   # Smoke run only (30 frames: it runs and prints its table; never timed).
   # The 6000-frame run is `bench_ik` without arguments (docs/ik.md).
   add_test(NAME bench_ik_smoke COMMAND bench_ik --frames 30 --peer-accuracy 1e-3)
   add_test(NAME bench_ik_stream_smoke COMMAND bench_ik_stream --frames 50)
+  add_test(NAME bench_output_checks_smoke COMMAND bench_output_checks --runs 1)
 endif()
