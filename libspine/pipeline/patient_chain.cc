@@ -234,19 +234,20 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
         options.snapshot = o.snapshot;
         const IkStepResult r =
             RunIkStep(avatar_json, trial, options, out.PathOf(name), step_policy);
-        const int n = static_cast<int>(r.run.result.frames.size());
-        // (frames/s are in the step's result.json: the log is the same
-        // for the same inputs)
-        log << name << ": " << r.run.result.message << "; mean marker RMS "
-            << units::MToMm(r.run.mean_rms_m) << " mm\n";
+        const IkTrialSummary& t = r.summary;
+        // (frames/s are in the step's result.json: the log is the same for
+        // the same inputs)
+        log << name << ": " << t.message;
+        if (t.num_converged > 0) log << "; mean marker RMS " << units::MToMm(t.mean_rms_m) << " mm";
+        log << "\n";
         if (!r.Succeeded()) {
-          throw std::runtime_error(name + ": " + std::to_string(n - r.run.result.num_converged) +
-                                   " of " + std::to_string(n) + " frames not solved");
+          throw std::runtime_error(name + ": " + std::to_string(t.num_not_converged()) + " of " +
+                                   std::to_string(t.num_frames) + " frames not solved");
         }
-        converged += r.run.result.num_converged;
-        failed += n - r.run.result.num_converged;
-        seconds += r.run.wall_time_s;
-        rms_sum_m += r.run.mean_rms_m * r.run.result.num_converged;
+        converged += t.num_converged;
+        failed += t.num_not_converged();
+        seconds += t.wall_time_s;
+        if (t.num_converged > 0) rms_sum_m += t.mean_rms_m * t.num_converged;
         ik_dirs.emplace_back(stem, out.PathOf(name));
       }
       result.numbers["ik_frames_converged"] = converged;
