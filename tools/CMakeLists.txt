@@ -4,7 +4,7 @@ add_library(libspine_tool_common STATIC tool_common.cc)
 target_link_libraries(libspine_tool_common PUBLIC libspine CLI11::CLI11 PRIVATE libspine_warnings)
 
 set(LIBSPINE_TOOLS spine-bend spine-personalize spine-phantom spine-batch spine-discover
-    spine-avatar spine-ik spine-render spine-score)
+    spine-avatar spine-ik spine-render spine-score spine-trial)
 foreach(tool IN LISTS LIBSPINE_TOOLS)
   string(REPLACE "-" "_" source ${tool})
   add_executable(${tool} ${source}.cc)

@@ -1,4 +1,4 @@
-// spine-ik AVATAR.json --markers TRIAL.trc --out OUT_DIR [--exclude NAME ...] [--snapshot]
+// spine-ik AVATAR.json --markers TRIAL.{trc,c3d} --out OUT_DIR [--exclude NAME ...] [--snapshot]
 // Drives the avatar written by spine-avatar with a marker trial: the
 // regularised marker IK (equation 1 of the 2023 multimodal paper) frame by
 // frame with warm start; per-frame status, the trial goes on past failures.
@@ -24,11 +24,12 @@ std::string JoinNames(const std::vector<std::string>& names) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "Solve the avatar's marker inverse kinematics (equation 1) for every frame of a TRC trial."};
+      "Solve the avatar's marker inverse kinematics (equation 1) for every frame of a TRC or C3D "
+      "trial."};
   std::string avatar_path, trc_path, out_dir;
   spine::IkStepOptions options;
   app.add_option("avatar", avatar_path, "avatar.json written by spine-avatar")->required();
-  app.add_option("--markers", trc_path, "Marker trial (TRC, frame G)")->required();
+  app.add_option("--markers", trc_path, "Marker trial (.trc or .c3d, frame G)")->required();
   app.add_option("--out", out_dir, "Output folder (written whole or not at all)")->required();
   app.add_option("--exclude", options.excluded_markers,
                  "Avatar marker never used (repeatable), e.g. T4_LL T4_RR");

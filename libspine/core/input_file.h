@@ -19,6 +19,10 @@ inline constexpr std::uintmax_t kMaxJsonFileBytes = 64 * kMiB;
 inline constexpr std::uintmax_t kMaxTableFileBytes = 64 * kMiB;
 /// TRC trials: 512 MiB is ~800,000 frames of 41 markers (an hour at 200 Hz).
 inline constexpr std::uintmax_t kMaxTrialFileBytes = 512 * kMiB;
+/// C3D trials (binary): 1 GiB is ~1.1 million float frames of 60 markers
+/// (3 hours at 100 Hz), or 1.7 hours of 60 markers and 64 analog channels
+/// at 1 kHz in integers.
+inline constexpr std::uintmax_t kMaxC3dFileBytes = 1024 * kMiB;
 /// Meshes (PLY, STL, OBJ): a 10-million-face scan is ~500 MB in binary STL.
 inline constexpr std::uintmax_t kMaxMeshFileBytes = 1024 * kMiB;
 /// PNG images read back.

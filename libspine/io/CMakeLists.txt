@@ -1,12 +1,18 @@
 # libspine/io: the top boundary of the library: readers of outside data
-# (patient folders, TRC trials, data tables, avatar files) and the writers of
-# every domain's results (JSON, CSV, Markdown). Includes every domain below.
+# (patient folders, TRC and C3D trials, data tables, avatar files) and the
+# writers of every domain's results (JSON, CSV, Markdown). Includes every
+# domain below.
 target_sources(libspine PRIVATE
+  internal/c3d_numbers.cc
   internal/json_reader.cc
   internal/plausible_values.cc
   internal/result_envelope.cc
   tables.cc
   trc.cc
+  c3d.cc
+  marker_trial_file.cc
+  trial_info.cc
+  trial_convert.cc
   patient_json.cc
   bending_report_json.cc
   personalisation_report.cc

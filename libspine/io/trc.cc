@@ -1,6 +1,7 @@
 #include "io/trc.h"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +27,8 @@ constexpr int kKeysLine = 2;
 constexpr int kValuesLine = 3;
 constexpr int kNamesLine = 4;
 constexpr int kLabelsLine = 5;
+/// Significant digits of the numbers written (a double to ~1e-9 relative).
+constexpr int kTrcSignificantDigits = 9;
 
 std::string Trim(const std::string& s) {
   const auto begin = s.find_first_not_of(" \t\r\n");
@@ -261,7 +264,7 @@ MarkerTrial ReadTrc(const std::string& path) {
   return trial;
 }
 
-void WriteTrc(const std::string& path, const MarkerTrial& trial, TrcUnits units) {
+std::string TrcText(const MarkerTrial& trial, TrcUnits units, const std::string& file_name) {
   const int n_frames = trial.num_frames();
   const int n_markers = trial.num_markers();
   if (static_cast<int>(trial.times_s.size()) != n_frames) {
@@ -276,39 +279,58 @@ void WriteTrc(const std::string& path, const MarkerTrial& trial, TrcUnits units)
           "WriteTrc: a frame has a different number of markers than marker_names");
     }
   }
-  std::ofstream out(path);
-  if (!out) throw InputError(path, "", "cannot open file for writing");
   const bool mm = units == TrcUnits::kMillimetres;
   const double per_metre = mm ? 1.0 / units::kMetresPerMillimetre : 1.0;
   const double camera_rate = trial.camera_rate_Hz > 0.0 ? trial.camera_rate_Hz : trial.data_rate_Hz;
   const int first_frame = trial.frame_numbers.empty() ? 1 : (n_frames ? trial.frame_numbers[0] : 1);
-  char buffer[64];
+  std::string out;
+  // %.9g, without printf's locale and parsing (a large trial has millions).
   auto number = [&](double v) {
-    std::snprintf(buffer, sizeof buffer, "%.9g", v);
-    return std::string(buffer);
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general,
+                                      kTrcSignificantDigits);
+    out.append(buffer, result.ptr);
   };
-  out << "PathFileType\t4\t(X/Y/Z)\t" << std::filesystem::path(path).filename().string() << "\n";
-  out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOri"
-         "gNumFrames\n";
-  out << number(trial.data_rate_Hz) << "\t" << number(camera_rate) << "\t" << n_frames << "\t"
-      << n_markers << "\t" << (mm ? "mm" : "m") << "\t" << number(trial.data_rate_Hz) << "\t"
-      << first_frame << "\t" << n_frames << "\n";
-  out << "Frame#\tTime";
-  for (const std::string& name : trial.marker_names) out << "\t" << name << "\t\t";
-  out << "\n\t";
-  for (int k = 1; k <= n_markers; ++k) out << "\tX" << k << "\tY" << k << "\tZ" << k;
-  out << "\n\n";
+  out += "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
+  out +=
+      "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOri"
+      "gNumFrames\n";
+  number(trial.data_rate_Hz);
+  out += "\t";
+  number(camera_rate);
+  out += "\t" + std::to_string(n_frames) + "\t" + std::to_string(n_markers) + "\t" +
+         (mm ? "mm" : "m") + "\t";
+  number(trial.data_rate_Hz);
+  out += "\t" + std::to_string(first_frame) + "\t" + std::to_string(n_frames) + "\n";
+  out += "Frame#\tTime";
+  for (const std::string& name : trial.marker_names) out += "\t" + name + "\t\t";
+  out += "\n\t";
+  for (int k = 1; k <= n_markers; ++k) {
+    const std::string i = std::to_string(k);
+    out += "\tX" + i + "\tY" + i + "\tZ" + i;
+  }
+  out += "\n\n";
   for (int f = 0; f < n_frames; ++f) {
-    out << (trial.frame_numbers.empty() ? f + 1 : trial.frame_numbers[f]) << "\t"
-        << number(trial.times_s[f]);
+    out += std::to_string(trial.frame_numbers.empty() ? f + 1 : trial.frame_numbers[f]);
+    out += '\t';
+    number(trial.times_s[f]);
     for (const Eigen::Vector3d& p : trial.p_m[f]) {
+      const bool present = p.allFinite();
       for (int a = 0; a < 3; ++a) {
-        out << "\t";
-        if (p.allFinite()) out << number(per_metre * p[a]);
+        out += '\t';
+        if (present) number(per_metre * p[a]);
       }
     }
-    out << "\n";
+    out += '\n';
   }
+  return out;
+}
+
+void WriteTrc(const std::string& path, const MarkerTrial& trial, TrcUnits units) {
+  const std::string text = TrcText(trial, units, std::filesystem::path(path).filename().string());
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path, "", "cannot open file for writing");
+  out << text;
   if (!out) throw InputError(path, "", "write failed");
 }
 

@@ -21,8 +21,13 @@ MarkerTrial ReadTrc(const std::string& path);
 /// Units a TRC file is written in.
 enum class TrcUnits { kMillimetres, kMetres };
 
-/// Writes `trial` as TRC (missing markers as empty cells, 9 significant
-/// digits). @throws InputError if the file cannot be written;
+/// The text of `trial` as a TRC file named `file_name` (its first line
+/// names it): missing markers as empty cells, 9 significant digits.
+/// @throws std::invalid_argument if the trial is inconsistent (sizes differ).
+std::string TrcText(const MarkerTrial& trial, TrcUnits units, const std::string& file_name);
+
+/// Writes TrcText(trial, units, file name of `path`) to `path`.
+/// @throws InputError if the file cannot be written;
 /// std::invalid_argument if the trial is inconsistent (sizes differ).
 void WriteTrc(const std::string& path, const MarkerTrial& trial,
               TrcUnits units = TrcUnits::kMillimetres);

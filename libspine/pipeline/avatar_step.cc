@@ -14,9 +14,9 @@
 #include "ik/shape_fit.h"
 #include "io/avatar_file.h"
 #include "io/ik_report.h"
+#include "io/marker_trial_file.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
-#include "io/trc.h"
 #include "mesh/mesh_io.h"
 #include "rendering/snapshots.h"
 
@@ -108,7 +108,7 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   OutputDirectory out(out_dir, policy.WithInputs({avatar_path, trc_path, avatar.patient_path,
                                                   avatar.stiffness_path}));
   const AvatarModel model = MakeAvatarModel(avatar);
-  const MarkerTrial trial = ReadTrc(trc_path);
+  const MarkerTrial trial = ReadMarkerTrial(trc_path);
 
   IkTrialRunOptions run_options;
   run_options.ik = avatar.ik_options;

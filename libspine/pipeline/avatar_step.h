@@ -66,7 +66,7 @@ struct IkStepResult {
   }
 };
 
-/// Reads AVATAR.json (spine-avatar) and a TRC trial in the X-ray frame G,
+/// Reads AVATAR.json (spine-avatar) and a TRC or C3D trial in the X-ray frame G,
 /// solves every frame and writes OUT/poses.csv, poses.sto,
 /// marker_errors.csv, result.json (and marker_rms.png with `snapshot`).
 /// @throws InputError for a bad avatar or trial file, an excluded name that
