@@ -78,6 +78,8 @@ libspine_test_suite(io
   io_tables_test.cc
   io_patient_json_test.cc
   io_trc_test.cc
+  io_c3d_test.cc
+  io_trial_test.cc
   io_avatar_file_test.cc
   io_json_reader_test.cc
   io_fuzz_regressions_test.cc)
@@ -89,7 +91,8 @@ libspine_test_suite(tools
   tools_score_test.cc
   tools_avatar_test.cc
   tools_output_test.cc
-  tools_model_test.cc)
+  tools_model_test.cc
+  tools_trial_test.cc)
 add_dependencies(tools_tests ${LIBSPINE_TOOLS})
 # Validation against the papers' published numbers (ctest -L validation).
 set(LIBSPINE_SUITE_PROPERTIES PROPERTIES LABELS validation)

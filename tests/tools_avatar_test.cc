@@ -15,6 +15,7 @@
 
 #include "core/csv.h"
 #include "core/units.h"
+#include "io/c3d.h"
 #include "io/patient_json.h"
 #include "io/trc.h"
 #include "test_support.h"
@@ -214,6 +215,47 @@ TEST_F(AvatarTools, TrialMarkerUnknownToAvatarIsIgnoredWithWarning) {
   const json r = ReadJson(dir_ + "/ik_extra/result.json");
   EXPECT_EQ(r["trial_markers_ignored"], json::array({"EXTRA_marker"}));
   EXPECT_EQ(r["avatar_markers_absent_from_trial"], json::array({renamed}));
+  EXPECT_EQ(r["frames"], kShort);
+}
+
+// The same frames as TRC and as C3D (WriteC3d: Intel floats, mm): the
+// same poses, within what the C3D's floats round (~3e-5 mm on these
+// coordinates) moves them.
+TEST_F(AvatarTools, SpineIkSolvesAC3dTrialAsItsTrc) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  constexpr int kShort = 10;
+  const MarkerTrial trial = FirstFrames(ReadTrc(dir_ + "/short.trc"), kShort);
+  WriteTrc(dir_ + "/twin.trc", trial);
+  WriteC3d(dir_ + "/twin.c3d", trial);
+  for (const char* ext : {"trc", "c3d"}) {
+    const ToolRun run = RunTool(LIBSPINE_SPINE_IK,
+                                dir_ + "/avatar/avatar.json --markers " + dir_ + "/twin." + ext +
+                                    " --out " + dir_ + "/ik_twin_" + ext,
+                                dir_ + "/twin_stderr.txt");
+    ASSERT_EQ(run.exit_code, 0) << ext << ": " << run.stderr_text;
+  }
+  const std::vector<std::string> a = ReadLines(dir_ + "/ik_twin_trc/poses.csv");
+  const std::vector<std::string> b = ReadLines(dir_ + "/ik_twin_c3d/poses.csv");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(static_cast<int>(a.size()), 1 + 17 * kShort);
+  EXPECT_EQ(a[0], b[0]);
+  constexpr double kTolerance = 1e-3;  // mm and degrees
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    const auto ca = SplitCells(a[i], ','), cb = SplitCells(b[i], ',');
+    ASSERT_EQ(ca.size(), cb.size()) << a[i];
+    for (std::size_t c = 0; c < ca.size(); ++c) {
+      char* end_a = nullptr;
+      char* end_b = nullptr;
+      const double va = std::strtod(ca[c].c_str(), &end_a);
+      const double vb = std::strtod(cb[c].c_str(), &end_b);
+      if (ca[c].empty() || *end_a != '\0' || *end_b != '\0') {
+        EXPECT_EQ(ca[c], cb[c]) << a[i];
+      } else {
+        EXPECT_NEAR(va, vb, kTolerance) << a[0] << "\n" << a[i] << "\n" << b[i];
+      }
+    }
+  }
+  const json r = ReadJson(dir_ + "/ik_twin_c3d/result.json");
   EXPECT_EQ(r["frames"], kShort);
 }
 

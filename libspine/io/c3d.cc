@@ -482,14 +482,18 @@ class C3dReader {
     };
     std::vector<Candidate> candidates;
     constexpr std::uint32_t kMaxFrames = std::numeric_limits<int>::max() / 2;
-    std::optional<std::uint32_t> frames = Count("POINT:FRAMES", kMaxFrames);
+    const std::optional<std::uint32_t> frames = Count("POINT:FRAMES", kMaxFrames);
+    // POINT:FRAMES at 65535 may mean "more": POINT:LONG_FRAMES or the TRIAL
+    // range then counts them.
+    const bool saturated = frames && *frames == kSaturatedU16;
     if (const auto long_frames = Count("POINT:LONG_FRAMES", kMaxFrames)) {
       candidates.push_back({"POINT:LONG_FRAMES", *long_frames});
-    } else if (frames && *frames == kSaturatedU16 && trial_first && trial_last &&
-               *trial_last >= *trial_first) {
+    } else if (saturated && trial_first && trial_last && *trial_last >= *trial_first) {
       candidates.push_back({"the TRIAL frame range", *trial_last - *trial_first + 1});
     }
-    if (frames) candidates.push_back({"POINT:FRAMES", *frames});
+    if (frames && !(saturated && !candidates.empty())) {
+      candidates.push_back({"POINT:FRAMES", *frames});
+    }
     if (header_first > 0 && header_last >= header_first && header_last < kSaturatedU16) {
       candidates.push_back({"the header's frame range " + std::to_string(header_first) + "-" +
                                 std::to_string(header_last),
