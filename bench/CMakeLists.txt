@@ -1,6 +1,7 @@
 # Benchmarks (never run as timed tests; each reports a ratio against a peer
 # or yardstick run in the same process, see the docs of each domain).
-foreach(bench bench_bending bench_personalise bench_discovery bench_identifiability bench_render)
+foreach(bench bench_bending bench_personalise bench_discovery bench_identifiability bench_render
+              bench_c3d)
   add_executable(${bench} ${bench}.cc)
   target_link_libraries(${bench} PRIVATE libspine libspine_warnings)
 endforeach()
@@ -12,4 +13,7 @@ if(LIBSPINE_BUILD_TESTS)
   # Smoke run only (30 frames: it runs and prints its table; never timed).
   # The 6000-frame run is `bench_ik` without arguments (docs/ik.md).
   add_test(NAME bench_ik_smoke COMMAND bench_ik --frames 30 --peer-accuracy 1e-3)
+  # The C3D generator of bench_trial.sh writes (never timed here).
+  add_test(NAME bench_c3d_smoke COMMAND bench_c3d ${CMAKE_CURRENT_BINARY_DIR}/bench_c3d_smoke.c3d
+                                        4 50 100 dec integer)
 endif()

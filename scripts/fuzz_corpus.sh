@@ -2,9 +2,10 @@
 # Fills the libFuzzer corpora: DEST/HARNESS/ for every harness of fuzz/,
 # from the hand-made seeds (fuzz/seeds/), the examples (share/examples/,
 # share/templates/) and the third-party data of ../shared/data (real CT
-# meshes, an OpenSim TRC; see its README). Large meshes are cut to a few
-# hundred faces (the real bytes of their start, a consistent header), so
-# that each execution stays short. Nothing here is committed.
+# meshes, an OpenSim TRC, C3D files; see its README). Large meshes are cut
+# to a few hundred faces and C3D files to 3 frames (the real bytes of their
+# start, a consistent header), so that each execution stays short.
+# Nothing here is committed.
 # Usage: scripts/fuzz_corpus.sh DEST
 set -euo pipefail
 dest=${1:?usage: fuzz_corpus.sh DEST}
@@ -69,6 +70,26 @@ slice_ply() {
     }' "$1"
 }
 
+# The header and first N frames of the Intel C3D $1 (analog samples
+# included), its header's last frame set to match, to $2: the reader takes
+# the frame count the file's size bears out (docs/formats.md).
+cut_c3d() {
+  local n=$3 word
+  word() { od -An -tu2 -j $((2 * ($1 - 1))) -N2 "$2" | tr -d ' '; }
+  local points analog first start float
+  points=$(word 2 "$1")
+  analog=$(word 3 "$1")
+  first=$(word 4 "$1")
+  start=$(word 9 "$1")
+  # The sign bit of the header's scale (words 7-8): floats if set.
+  float=$(( $(od -An -tu1 -j 15 -N1 "$1" | tr -d ' ') >= 128 ))
+  local frame_bytes=$(((4 * points + analog) * (float ? 4 : 2)))
+  head -c $(((start - 1) * 512 + n * frame_bytes)) "$1" > "$2"
+  local last=$((first + n - 1))
+  printf "$(printf '\\x%02x\\x%02x' $((last & 255)) $((last >> 8 & 255)))" |
+    dd of="$2" bs=1 seek=8 conv=notrunc status=none
+}
+
 for dir in "$seeds"/*/; do
   harness=$(basename "$dir")
   for f in "$dir"*; do [ -f "$f" ] && put "$harness" "$f"; done
@@ -110,6 +131,10 @@ if [ -d "$shared" ]; then
     slice_stl "$f" "$dest/mesh_stl/${name}_${large_facets}.stl" "$large_facets"
   done
   for f in "$shared"/opensim-trc/*.trc; do put trc "$f"; done
+  mkdir -p "$dest/c3d"
+  for f in "$shared"/c3d/*.c3d; do
+    cut_c3d "$f" "$dest/c3d/$(basename "$f" .c3d)_3frames.c3d" 3
+  done
 else
   echo "fuzz_corpus: $shared absent: corpora without the third-party data" >&2
 fi

@@ -284,6 +284,8 @@ std::string TrcText(const MarkerTrial& trial, TrcUnits units, const std::string&
   const double camera_rate = trial.camera_rate_Hz > 0.0 ? trial.camera_rate_Hz : trial.data_rate_Hz;
   const int first_frame = trial.frame_numbers.empty() ? 1 : (n_frames ? trial.frame_numbers[0] : 1);
   std::string out;
+  // Frame#, time and ~13 characters per coordinate.
+  out.reserve(static_cast<std::size_t>(n_frames) * (24 + 39 * static_cast<std::size_t>(n_markers)));
   // %.9g, without printf's locale and parsing (a large trial has millions).
   auto number = [&](double v) {
     char buffer[32];

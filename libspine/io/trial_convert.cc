@@ -3,6 +3,7 @@
 #include <cctype>
 #include <filesystem>
 #include <stdexcept>
+#include <utility>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -65,15 +66,16 @@ std::string AxisMapText(const AxisMap& axes) {
   return s;
 }
 
-MarkerTrial Reoriented(const MarkerTrial& trial, const AxisMap& axes) {
-  MarkerTrial out = trial;
-  for (auto& frame : out.p_m) {
+MarkerTrial Reoriented(MarkerTrial trial, const AxisMap& axes) {
+  const AxisMap identity;
+  if (axes.axis == identity.axis && axes.sign == identity.sign) return trial;
+  for (auto& frame : trial.p_m) {
     for (Eigen::Vector3d& p : frame) {
       const Eigen::Vector3d in = p;
       for (int i = 0; i < 3; ++i) p[i] = axes.sign[i] * in[axes.axis[i]];
     }
   }
-  return out;
+  return trial;
 }
 
 TrialConvertResult ConvertMarkerTrial(const std::string& in, const std::string& out,
@@ -91,7 +93,7 @@ TrialConvertResult ConvertMarkerTrial(const std::string& in, const std::string& 
   } else {
     trial = ReadMarkerTrial(in);
   }
-  trial = Reoriented(trial, options.axes);
+  trial = Reoriented(std::move(trial), options.axes);
   const TrcUnits units =
       options.units ? *options.units
                     : (trial.file_units == "m" ? TrcUnits::kMetres : TrcUnits::kMillimetres);

@@ -32,7 +32,7 @@ AxisMap ParseAxisMap(const std::string& text);
 std::string AxisMapText(const AxisMap& axes);
 
 /// `trial` with every position mapped by `axes` (missing stays missing).
-MarkerTrial Reoriented(const MarkerTrial& trial, const AxisMap& axes);
+MarkerTrial Reoriented(MarkerTrial trial, const AxisMap& axes);
 
 struct TrialConvertOptions {
   /// Units of a TRC output; none: the input's (mm if it was cm).
