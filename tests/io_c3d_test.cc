@@ -487,6 +487,9 @@ TEST(C3d, RefusesAbsurdCountsBadUnitsAndBadBytes) {
     (*b)[at + 2 + 1] = '1';  // "M2" -> "M1" (labels are 2 characters wide)
   });
   EXPECT_NE(twice.find("point 2 has the label 'M1' of point 1"), std::string::npos) << twice;
+  // No points and no analog samples: frames of 0 bytes.
+  EXPECT_NE(ReadError(C3dBytes(Synthetic(0, 5))).find("the frames hold nothing"),
+            std::string::npos);
   // POINT:SCALE 0 with integer data.
   std::string integer = SmallFile(true);
   const std::size_t scale = ParameterData(integer, "SCALE", 1, 0);

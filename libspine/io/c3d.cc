@@ -40,6 +40,12 @@ constexpr std::size_t kMaxLabelsPerParameter = 255;
 /// Integer data: the user guide's POINT:SCALE is the largest coordinate / 32000.
 constexpr double kIntegerScaleDivisor = 32000.0;
 constexpr int kMaxInt16 = 32767;
+/// Memory of a MarkerTrial: per frame (a vector, a frame number, a time)
+/// and per point (3 doubles).
+constexpr std::uint64_t kTrialBytesPerFrame = 40, kTrialBytesPerPoint = 24;
+/// Largest trial built from a C3D file: 4 GiB, ~2.7 times what a 1 GiB
+/// file of float points makes.
+constexpr std::uint64_t kMaxTrialMemoryBytes = std::uint64_t{4} << 30;
 
 constexpr std::size_t HeaderOffset(std::size_t word) { return 2 * (word - 1); }
 
@@ -109,7 +115,12 @@ class C3dReader {
     ReadDataStart(&info);
     frame_bytes_ =
         (4 * static_cast<std::size_t>(info.num_points) + analog_words_) * (info.float_data ? 4 : 2);
+    if (frame_bytes_ == 0) {
+      Fail("parameter POINT:USED", Find("POINT:USED")->data_offset,
+           "no points and no analog samples: the frames hold nothing");
+    }
     ReadFrameRange(&info);
+    CheckTrialMemory(info);
     info.labels = ReadLabels(info.num_points, &info.warnings);
     file.trial = ReadFrames(info);
     return file;
@@ -567,6 +578,21 @@ class C3dReader {
     info->num_frames = static_cast<int>(chosen->frames);
     info->first_frame = static_cast<int>(first);
     info->last_frame = static_cast<int>(first + chosen->frames - 1);
+  }
+
+  /// The trial built from the frames is larger than their bytes (24 bytes
+  /// a point, a vector a frame): refuse one beyond kMaxTrialMemoryBytes
+  /// (an analog-only file of a gigabyte, read as millions of empty frames).
+  void CheckTrialMemory(const C3dInfo& info) const {
+    const std::uint64_t bytes =
+        static_cast<std::uint64_t>(info.num_frames) *
+        (kTrialBytesPerFrame + kTrialBytesPerPoint * static_cast<std::uint64_t>(info.num_points));
+    if (bytes > kMaxTrialMemoryBytes) {
+      Fail("data frame 1", data_start_,
+           std::to_string(info.num_frames) + " frames of " + std::to_string(info.num_points) +
+               " points would take " + std::to_string(bytes >> 20) + " MiB in memory, more than " +
+               std::to_string(kMaxTrialMemoryBytes >> 20) + " MiB");
+    }
   }
 
   std::vector<std::string> ReadLabels(int num_points, std::vector<std::string>* warnings) const {
