@@ -3,20 +3,25 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <stdexcept>
 
 #include "core/error.h"
+#include "io/c3d.h"
+#include "io/marker_trial_file.h"
 #include "io/trc.h"
 
 namespace spine {
 
 std::unique_ptr<MarkerTrialStream> OpenMarkerTrialStream(const std::string& path) {
-  std::string extension = std::filesystem::path(path).extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (extension == ".trc") return std::make_unique<TrcStream>(path);
-  throw InputError(path, "",
-                   "unsupported marker trial format: expected a .trc file, got " +
-                       (extension.empty() ? std::string("no extension") : "'" + extension + "'"));
+  // TRC is read a line at a time; a C3D file is read whole (its frames are
+  // fixed-size records: a streaming reader is possible, not yet written).
+  switch (MarkerTrialFormatOf(path)) {
+    case MarkerTrialFormat::kTrc:
+      return std::make_unique<TrcStream>(path);
+    case MarkerTrialFormat::kC3d:
+      return std::make_unique<MarkerTrialMemoryStream>(ReadC3d(path));
+  }
+  throw std::logic_error("OpenMarkerTrialStream: unknown format");
 }
 
 }  // namespace spine

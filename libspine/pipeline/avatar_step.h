@@ -84,7 +84,7 @@ struct IkStepResult {
 };
 
 /// Reads AVATAR.json (spine-avatar) and a marker trial in the X-ray frame G
-/// (OpenMarkerTrialStream: TRC), solves every frame and writes
+/// (OpenMarkerTrialStream: TRC streamed, C3D read whole), solves every frame and writes
 /// OUT/poses.csv, poses.sto, marker_errors.csv, result.json (and
 /// marker_rms.png with `snapshot`). Frames are read, solved and written one
 /// at a time: memory does not grow with the trial's length. Before any
