@@ -422,7 +422,9 @@ TEST(Trc, OpenMarkerTrialStreamChoosesTheReaderByExtension) {
   const std::string upper = dir.File("TRIAL.TRC");
   std::ofstream(upper) << kHeader << "1\t0.00\t1\t2\t3\t4\t5\t6\n2\t0.01\t1\t2\t3\t4\t5\t6\n";
   EXPECT_EQ(ReadWholeTrial(*OpenMarkerTrialStream(upper)).num_frames(), 2);
-  for (const std::string name : {"trial.c3d", "trial"}) {
+  // A .c3d name goes to the C3D reader (which refuses TRC bytes); any
+  // other extension is refused by name.
+  for (const std::string name : {"trial.c3d", "trial", "trial.csv"}) {
     const std::string path = dir.File(name);
     std::filesystem::copy_file(upper, path);
     try {
@@ -430,7 +432,9 @@ TEST(Trc, OpenMarkerTrialStreamChoosesTheReaderByExtension) {
       FAIL() << name << " was opened";
     } catch (const InputError& e) {
       EXPECT_EQ(e.file(), path);
-      EXPECT_NE(std::string(e.what()).find("expected a .trc file, got "), std::string::npos)
+      const bool c3d = name == "trial.c3d";
+      EXPECT_NE(std::string(e.what()).find(c3d ? "header" : "expected a .trc or .c3d file"),
+                std::string::npos)
           << e.what();
     }
   }
