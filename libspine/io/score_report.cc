@@ -197,6 +197,16 @@ IkTrialPoses ReadIkTrialPoses(const std::string& path) {
   return out;
 }
 
+int FindSolvedIkFrame(const IkTrialPoses& trial, int frame_number) {
+  for (int f = 0; f < static_cast<int>(trial.poses.size()); ++f) {
+    if (trial.frame_numbers[f] != frame_number) continue;
+    if (!trial.converged[f])
+      throw InputError("--frame", std::to_string(frame_number), "that frame was not solved");
+    return f;
+  }
+  throw InputError("--frame", std::to_string(frame_number), "no such frame in " + trial.file);
+}
+
 ScorePoses ReadScorePoses(const std::string& path, const std::string& side) {
   ScorePoses out;
   const fs::path p(path);

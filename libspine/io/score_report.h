@@ -47,6 +47,12 @@ bool IsIkResult(const std::string& path);
 /// @throws InputError naming the file, line and column.
 IkTrialPoses ReadIkTrialPoses(const std::string& path);
 
+/// Index in `trial` of the solved frame with trial frame number
+/// `frame_number` (a user's --frame).
+/// @throws InputError (--frame) if no frame has that number or it was not
+/// solved.
+int FindSolvedIkFrame(const IkTrialPoses& trial, int frame_number);
+
 /// The bent poses of `side` ("left" or "right") in a phantom truth.json:
 /// bending.<side>.vertebra_poses[] with vertebra, centre_G_mm and
 /// cardan_xyz_deg (X-Y'-Z'').

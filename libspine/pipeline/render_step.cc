@@ -32,8 +32,15 @@ constexpr int kMaxFilmstripFrames = 16;
 constexpr int kMinImageSide_px = 16;
 constexpr int kMaxImageSide_px = 4096;
 
-// The result file of `path` and its format ("" if none is recognised).
-std::pair<fs::path, std::string> ResolveResult(const std::string& path) {
+// A result file as read: its path, document and format ("" if it names
+// none).
+struct ResultFile {
+  fs::path file;
+  nlohmann::json doc;
+  std::string format;
+};
+
+ResultFile ResolveResult(const std::string& path) {
   const fs::path p(path);
   std::vector<fs::path> candidates;
   if (fs::is_directory(p)) {
@@ -46,21 +53,22 @@ std::pair<fs::path, std::string> ResolveResult(const std::string& path) {
     fs::path f = file;
     // avatar.json is the avatar; its result.json sits beside it.
     if (f.filename() == "avatar.json") f = f.parent_path() / "result.json";
-    const nlohmann::json doc = ParseJsonFile(f.string());
-    const std::string format =
-        doc.is_object() && doc.contains("format") && doc["format"].is_string()
-            ? doc["format"].get<std::string>()
-            : "";
-    return {f, format};
+    ResultFile r{f, ParseJsonFile(f.string()), ""};
+    if (r.doc.is_object() && r.doc.contains("format") && r.doc["format"].is_string())
+      r.format = r.doc["format"].get<std::string>();
+    return r;
   }
   throw InputError(path, "", "not a result: no result.json or score.json in it");
 }
 
-RenderResult Render(const Scene& scene, const RenderStepOptions& o, int width_px) {
+// `extent`: none frames the scene automatically.
+RenderResult Render(const Scene& scene, const RenderStepOptions& o, int width_px,
+                    const std::optional<ViewExtent>& extent = std::nullopt) {
   RenderOptions render_options;
   render_options.view.kind = o.view;
   render_options.view.width_px = width_px;
   render_options.view.height_px = o.height_px;
+  render_options.view.extent = extent;
   return RenderScene(scene, render_options);
 }
 
@@ -89,14 +97,9 @@ std::vector<int> PickIkFrames(const IkTrialPoses& trial, const Patient& patient,
     return picked;
   }
   if (o.frame) {
-    for (int f = 0; f < static_cast<int>(trial.poses.size()); ++f) {
-      if (trial.frame_numbers[f] != *o.frame) continue;
-      if (!trial.converged[f])
-        throw InputError("--frame", std::to_string(*o.frame), "that frame was not solved");
-      *rule = "frame " + std::to_string(*o.frame) + ", given by --frame";
-      return {f};
-    }
-    throw InputError("--frame", std::to_string(*o.frame), "no such frame in " + trial.file);
+    const int f = FindSolvedIkFrame(trial, *o.frame);
+    *rule = "frame " + std::to_string(*o.frame) + ", given by --frame";
+    return {f};
   }
   int best = solved[0];
   double best_rad = -1.0;
@@ -151,7 +154,9 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
                                const std::string& out_png, const OutputPolicy& policy) {
   std::string error;
   if (!o.IsValid(&error)) throw std::invalid_argument("RenderStepOptions: " + error);
-  const auto [file, format] = ResolveResult(result_path);
+  const ResultFile result = ResolveResult(result_path);
+  const fs::path& file = result.file;
+  const std::string& format = result.format;
   const std::string morphometry_path = DefaultMorphometryPath();
   const MorphometryTable morphometry = LoadMorphometryTable(morphometry_path);
   RenderStepResult step;
@@ -174,10 +179,9 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
     const IkTrialPoses trial = ReadIkTrialPoses(file.string());
     // The patient the avatar was built on: its standing spine is drawn
     // under each frame (the IK result names the avatar it drove).
-    const nlohmann::json doc = ParseJsonFile(file.string());
     const JsonReader rd(file.string());
     const std::string avatar_file =
-        (file.parent_path() / rd.String(rd.Child(doc, "avatar", ""), "avatar")).string();
+        (file.parent_path() / rd.String(rd.Child(result.doc, "avatar", ""), "avatar")).string();
     const AvatarFile avatar = ReadAvatarFile(avatar_file);
     const Patient patient = ReadPatient(avatar.patient_path);
     inputs.insert(inputs.end(), {trial.file, avatar_file, avatar.patient_path});
@@ -230,12 +234,7 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
       }
     }
     for (const Scene& scene : scenes) {
-      RenderOptions render_options;
-      render_options.view.kind = o.view;
-      render_options.view.width_px = width;
-      render_options.view.height_px = o.height_px;
-      render_options.view.extent = extent;
-      step.render = RenderScene(scene, render_options);
+      step.render = Render(scene, o, width, extent);
       if (!step.render.ok()) return step;
       images.push_back(step.render.image);
     }
@@ -265,7 +264,7 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
     return step;
   }
   if (format == "libspine-score") {
-    const nlohmann::json doc = ParseJsonFile(file.string());
+    const nlohmann::json& doc = result.doc;
     const JsonReader rd(file.string());
     using nlohmann::json;
     const json& prediction = rd.Object(rd.Child(doc, "prediction", ""), "prediction");

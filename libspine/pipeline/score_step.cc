@@ -34,18 +34,13 @@ ScorePoses SelectIkFrame(const IkTrialPoses& trial, const std::string& trial_pat
   const int n = static_cast<int>(trial.poses.size());
   char text[200];
   if (frame) {
-    for (int f = 0; f < n; ++f) {
-      if (trial.frame_numbers[f] != *frame) continue;
-      if (!trial.converged[f])
-        throw InputError("--frame", std::to_string(*frame), "that frame was not solved");
-      out.frame = *frame;
-      out.pose = trial.poses[f];
-      std::snprintf(text, sizeof text, "frame %d (t = %.3f s), given by --frame", *frame,
-                    trial.times_s[f]);
-      out.frame_rule = text;
-      return out;
-    }
-    throw InputError("--frame", std::to_string(*frame), "no such frame in " + trial.file);
+    const int f = FindSolvedIkFrame(trial, *frame);
+    out.frame = *frame;
+    out.pose = trial.poses[f];
+    std::snprintf(text, sizeof text, "frame %d (t = %.3f s), given by --frame", *frame,
+                  trial.times_s[f]);
+    out.frame_rule = text;
+    return out;
   }
   if (reference.patient_dir.empty()) {
     throw InputError("--frame", "",
