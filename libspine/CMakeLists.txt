@@ -3,6 +3,15 @@
 # simulation/internal/simbody_guard.h first); other third-party libraries
 # stay behind the domain that needs them, in headers under internal/ that are
 # not installed.
+# The figures' typeface (rendering/figure), loaded by file so that no other
+# font can stand in for it.
+find_file(LIBSPINE_DEJAVU_SANS DejaVuSans.ttf PATHS /usr/share/fonts/truetype/dejavu NO_DEFAULT_PATH)
+find_file(LIBSPINE_DEJAVU_SANS_BOLD DejaVuSans-Bold.ttf PATHS /usr/share/fonts/truetype/dejavu
+          NO_DEFAULT_PATH)
+if(NOT LIBSPINE_DEJAVU_SANS OR NOT LIBSPINE_DEJAVU_SANS_BOLD)
+  message(FATAL_ERROR "DejaVu Sans not found in /usr/share/fonts/truetype/dejavu: "
+                      "install fonts-dejavu-core (scripts/setup.sh)")
+endif()
 configure_file(libspine_paths.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/libspine_paths.h" @ONLY)
 
 add_library(libspine)

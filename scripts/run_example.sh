@@ -39,10 +39,12 @@ $T/spine-discover "$PATIENT" --out "$OUT/discover" --snapshot
 # 5. A saved result drawn again, from another view.
 $T/spine-render "$OUT/bend-personalised-left" --view perspective \
   --out "$OUT/bend-personalised-left-perspective.png" --overwrite
-# 6. The same chain as a cohort of one: spine-batch and its cohort table.
+# 6. The same chain as a cohort of one: spine-batch, its cohort table and the
+#    patient's one-page summary (out/cohort/patients/phantom01/summary.pdf).
 mkdir -p out
 printf 'patient_id,patient_dir\nphantom01,../%s\n' "$PATIENT" > out/manifest.csv
-$T/spine-batch out/manifest.csv --out out/cohort --quiet
+$T/spine-batch out/manifest.csv --out out/cohort --quiet \
+  --steps bend,personalize,avatar,ik,score,discover,render
 echo
 echo "Results in $OUT:"
 find "$OUT" -type f | sort

@@ -17,6 +17,8 @@ PACKAGES=(
   libpcl-dev              # RANSAC registration, kd-trees (registration/)
   libosmesa6-dev          # headless OpenGL rendering (rendering/)
   libpng-dev              # PNG output (rendering/)
+  libcairo2-dev           # 2D figures: PNG, SVG, PDF (rendering/figure)
+  fonts-dejavu-core       # the figures' typeface (rendering/figure)
 )
 
 SUDO=""

@@ -69,13 +69,14 @@ libspine_test_suite(testing testing_assembler_ik_test.cc)
 libspine_test_suite(phantom phantom_patient_test.cc phantom_skin_test.cc phantom_trial_test.cc)
 libspine_test_suite(rendering
   rendering_image_test.cc
-  rendering_bitmap_font_test.cc
+  rendering_figure_test.cc
   rendering_png_test.cc
   rendering_camera_test.cc
   rendering_offscreen_test.cc
   rendering_spine_scene_test.cc
   rendering_bend_result_test.cc
-  rendering_plot_test.cc)
+  rendering_plot_test.cc
+  rendering_patient_summary_test.cc)
 libspine_test_suite(io
   io_tables_test.cc
   io_patient_json_test.cc

@@ -2,10 +2,11 @@
 // occlusion, translucency, overlays, determinism.
 #include <gtest/gtest.h>
 
-#include <bitset>
+#include <cmath>
 #include <cstdlib>
 
 #include "anatomy/vertebral_frame.h"
+#include "rendering/figure.h"
 #include "rendering/mesh_primitives.h"
 #include "rendering/offscreen_renderer.h"
 #include "rendering/png_writer.h"
@@ -96,7 +97,7 @@ Scene IdSpineScene(const SpinePose& pose) {
   SpineSceneOptions options;
   options.primary.labels = false;
   Scene scene =
-      BuildSpineScene({pose, std::nullopt, std::nullopt}, testing::Morphometry(), options);
+      BuildSpineScene({pose, std::nullopt, std::nullopt, std::nullopt}, testing::Morphometry(), options);
   scene.scale_bar.visible = false;
   for (SceneMesh& mesh : scene.meshes) {
     mesh.lit = false;
@@ -288,7 +289,7 @@ TEST_F(RenderOffscreen, LitSphereIsShadedAndLabelsPointsAndScaleBarAreDrawn) {
   Scene scene;
   scene.spheres.push_back({Eigen::Vector3d::Zero(), 0.05, kRed});
   scene.points.push_back({Eigen::Vector3d(0, 0.1, 0.1), kGreen, PointStyle::kCross, 9.0, 3.0});
-  scene.labels.push_back({Eigen::Vector3d(0, -0.1, -0.1), "T12", 0.0, kBlue, 2});
+  scene.labels.push_back({Eigen::Vector3d(0, -0.1, -0.1), "T12", 0.0, kBlue, 16.0});
   scene.scale_bar.length_m = 0.1;
   RenderOptions o = Exact(ViewKind::kCoronal, 400, 400);
   o.view.extent = ViewExtent{Eigen::Vector3d::Zero(), 0.4};  // 1000 px/m
@@ -303,14 +304,18 @@ TEST_F(RenderOffscreen, LitSphereIsShadedAndLabelsPointsAndScaleBarAreDrawn) {
   EXPECT_EQ(r.image.At(static_cast<int>(cross.x()), static_cast<int>(cross.y())), ToRgba8(kGreen));
   // The label right of its anchor, vertically centred on it.
   const Eigen::Vector2d anchor = r.camera.Project(scene.labels[0].anchor_m);
-  const PixelStats label = FindColour(r.image, kBlue);
-  int glyph_bits = 0;
-  for (char c : std::string("T12")) {
-    for (std::uint8_t bits : Glyph(c)) glyph_bits += static_cast<int>(std::bitset<8>(bits).count());
-  }
-  EXPECT_EQ(label.count, glyph_bits * 2 * 2);  // font scale 2
+  // Blue ink (anti-aliased over white) lies in the text's box and covers a
+  // share of it, like glyphs and unlike a filled box.
+  const PixelStats label = Find(r.image, [](const Rgba8& p) { return p.b > p.r + 40; });
+  const PixelRect box = TextRect("T12", anchor.x() + 4.0, anchor.y(), {16.0, false},
+                                 TextAnchor::kCentreLeft);
   EXPECT_GT(label.min_x, anchor.x());
-  EXPECT_NEAR(0.5 * (label.min_y + label.max_y + 1), anchor.y(), 1.0);
+  EXPECT_GE(label.min_x, std::floor(box.x0));
+  EXPECT_LE(label.max_x, std::ceil(box.x1));
+  EXPECT_GE(label.min_y, std::floor(box.y0));
+  EXPECT_LE(label.max_y, std::ceil(box.y1));
+  EXPECT_GT(label.count, 0.1 * box.width() * box.height());
+  EXPECT_LT(label.count, 0.6 * box.width() * box.height());
   // Scale bar: 100 mm = 100 px long, from x = 16, in the dark text colour.
   const Rgba8 ink = ToRgba8(colours::kText);
   const int row = 400 - 16 - 2;
@@ -323,7 +328,7 @@ TEST_F(RenderOffscreen, LitSphereIsShadedAndLabelsPointsAndScaleBarAreDrawn) {
 TEST_F(RenderOffscreen, SameSceneSameBytes) {
   SpinePose pose = StraightPose();
   pose.X_G_V[0].translation().y() += 0.03;
-  const Scene scene = BuildSpineScene({pose, StraightPose(), testing::StraightSpine().pelvis},
+  const Scene scene = BuildSpineScene({pose, StraightPose(), testing::StraightSpine().pelvis, std::nullopt},
                                       testing::Morphometry());
   RenderOptions o;
   o.view.width_px = 256;
@@ -342,8 +347,7 @@ TEST_F(RenderOffscreen, SameSceneSameBytes) {
 }
 
 TEST_F(RenderOffscreen, EveryViewRendersTheSpine) {
-  const Scene scene = BuildSpineScene(
-      {StraightPose(), std::nullopt, testing::StraightSpine().pelvis}, testing::Morphometry());
+  const Scene scene = BuildSpineScene({StraightPose(), std::nullopt, testing::StraightSpine().pelvis, std::nullopt}, testing::Morphometry());
   const Rgba8 background = ToRgba8(colours::kBackground);
   for (ViewKind kind :
        {ViewKind::kCoronal, ViewKind::kSagittal, ViewKind::kAxial, ViewKind::kPerspective}) {

@@ -89,7 +89,7 @@ TEST(PlotLevelResiduals, SignedBarPerLevelWithNarrowLabels) {
     chart.levels.push_back("U" + std::to_string(j));
     chart.residuals.push_back(j % 2 == 0 ? 0.1 * j : -0.05 * j);
   }
-  const PlotResult r = PlotLevelResiduals(chart, PlotOptions{480, 360, 1, colours::kBackground});
+  const PlotResult r = PlotLevelResiduals(chart, PlotOptions{480, 360, 9.0, colours::kBackground});
   ASSERT_TRUE(r.ok()) << r.message;
   ASSERT_EQ(r.bars.size(), 16u);
   const DrawnPanel& panel = r.panels[0];
@@ -158,7 +158,7 @@ TEST(PlotCharts, InvalidDataIsReported) {
   chart = Ferguson();
   chart.series[0].values[0] = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(PlotGroupedBars(chart).ok());
-  EXPECT_FALSE(PlotGroupedBars(Ferguson(), PlotOptions{100, 600, 2, colours::kBackground}).ok());
+  EXPECT_FALSE(PlotGroupedBars(Ferguson(), PlotOptions{100, 600, 16.0, colours::kBackground}).ok());
   EXPECT_FALSE(PlotItemBars(ItemBarChart{}).ok());
   LevelProfileChart profile;
   EXPECT_FALSE(PlotLevelProfiles(profile).ok());
@@ -259,10 +259,11 @@ TEST(AlphaIntervalChart, OneIntervalPerFittedSegmentWithItsClass) {
   ll.alpha_low = 0.0;
   ll.alpha_high = std::numeric_limits<double>::infinity();
   ll.flexibility = Flexibility::kUndetermined;
+  ll.at_bound = true;
   const LogIntervalChart chart = AlphaIntervalChart(result);
   ASSERT_EQ(chart.items.size(), 2u);
-  EXPECT_EQ(chart.items[0], "LT FLEXIBLE");
-  EXPECT_EQ(chart.items[1], "LL UNDETERMINED");
+  EXPECT_EQ(chart.items[0], "LT: flexible");
+  EXPECT_EQ(chart.items[1], "LL: undetermined, at a bound");
   EXPECT_EQ(chart.low[0], 0.3);
   EXPECT_EQ(chart.high[0], 0.7);
   EXPECT_TRUE(std::isinf(chart.high[1]));
@@ -272,6 +273,79 @@ TEST(AlphaIntervalChart, OneIntervalPerFittedSegmentWithItsClass) {
   const PlotResult r = PlotLogIntervals(chart);
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_TRUE(r.intervals[1].open_high && r.intervals[1].open_low);
+}
+
+TEST(PlotLines, PointsSitOnTheLinearAxesAndNaNIsAGap) {
+  LineChart chart;
+  chart.title = "Marker RMS";
+  chart.x_label = "Time (s)";
+  chart.y_label = "RMS (mm)";
+  chart.x = {0.0, 0.5, 1.0, 1.5, 2.0};
+  chart.series = {{"", {1.0, 2.0, kNaN, 3.0, 2.5}, {}, {}, colours::kSeries[0]}};
+  const PlotResult r = PlotLines(chart);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.points.size(), 4u);  // the NaN is no point
+  const DrawnPanel& p = r.panels[0];
+  EXPECT_EQ(p.x_min, 0.0);  // the axis spans the data exactly
+  EXPECT_EQ(p.x_max, 2.0);
+  EXPECT_LE(p.y_min, 0.0);  // errors read from zero
+  for (const DrawnPoint& d : r.points) {
+    const double x =
+        p.area_px.x0 + (d.value.x() - p.x_min) / (p.x_max - p.x_min) * p.area_px.width();
+    const double y =
+        p.area_px.y1 - (d.value.y() - p.y_min) / (p.y_max - p.y_min) * p.area_px.height();
+    EXPECT_NEAR(d.pixel_px.x(), x, kMappingTolerance_px);
+    EXPECT_NEAR(d.pixel_px.y(), y, kMappingTolerance_px);
+  }
+  // The anti-aliased line covers most of the pixel under an inner point.
+  const Rgba8 line = ToRgba8(colours::kSeries[0]);
+  for (int k : {1, 2}) {
+    const Rgba8 p = PixelAt(r.image, r.points[k].pixel_px);
+    EXPECT_LT(std::abs(p.r - line.r) + std::abs(p.g - line.g) + std::abs(p.b - line.b),
+              0.5 * ((255 - line.r) + (255 - line.g) + (255 - line.b)))
+        << "point " << k;
+  }
+  // Halfway between the points around the gap the line is absent; halfway
+  // between two joined points it is drawn.
+  auto blue_ink = [&](const Eigen::Vector2d& p) {
+    const Rgba8 c = PixelAt(r.image, p);
+    return c.b - c.r;  // the series is blue: 0 on white and grey
+  };
+  EXPECT_LT(blue_ink(0.5 * (r.points[1].pixel_px + r.points[2].pixel_px)), 10);
+  EXPECT_GT(blue_ink(0.5 * (r.points[2].pixel_px + r.points[3].pixel_px)), 80);
+
+  LineChart bad = chart;
+  bad.x = {0.0, 1.0, 1.0, 2.0, 3.0};
+  EXPECT_FALSE(PlotLines(bad).ok());
+  bad = chart;
+  bad.series[0].band_low = {0.0};
+  bad.series[0].band_high = {0.0};
+  EXPECT_FALSE(PlotLines(bad).ok());
+}
+
+TEST(PlotLines, ABandShadesTheRangeOfEachPoint) {
+  LineChart chart;
+  chart.x = {0.0, 1.0, 2.0};
+  chart.series = {{"mean", {2.0, 2.0, 2.0}, {1.0, 1.0, 1.0}, {3.0, 3.0, 3.0}, colours::kSeries[2]}};
+  const PlotResult r = PlotLines(chart);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const DrawnPanel& p = r.panels[0];
+  auto y_of = [&](double v) {
+    return p.area_px.y1 - (v - p.y_min) / (p.y_max - p.y_min) * p.area_px.height();
+  };
+  const double x = r.points[1].pixel_px.x() + 20.0;
+  const Rgba8 inside = PixelAt(r.image, {x, y_of(2.6)});
+  const Rgba8 outside = PixelAt(r.image, {x, y_of(0.5)});  // below the band
+  EXPECT_NE(inside, outside);
+  // A quarter of the series colour over white.
+  EXPECT_NEAR(inside.g, 255 - 0.25 * (255 - ToRgba8(colours::kSeries[2]).g), 2.0);
+}
+
+TEST(CranialToCaudal, OrdersMarkersByTheVertebraTheirNameStartsWith) {
+  const std::vector<std::string> names = {"L3_L", "T10_mid", "SCAP_L", "T1_R", "T4", "L1"};
+  std::vector<std::string> ordered;
+  for (size_t i : CranialToCaudal(names)) ordered.push_back(names[i]);
+  EXPECT_EQ(ordered, (std::vector<std::string>{"T1_R", "T4", "T10_mid", "L1", "L3_L", "SCAP_L"}));
 }
 
 }  // namespace

@@ -9,6 +9,7 @@ target_sources(libspine PRIVATE
   csv.cc
   line_reader.cc
   input_file.cc
+  font_files.cc
   share_directory.cc
   atomic_file.cc
   staging.cc

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -34,65 +35,75 @@ constexpr double kScanLengthUnit_m = 1e-3;
 /// Meshes written by the avatar step are in millimetres.
 constexpr double kMeshFileUnit_m = 1e-3;
 
-// The bars of marker_rms.png: one per frame up to kMaxMarkerRmsBars, then
-// pairs of bars merged (and twice the frames a bar from then on) whenever
-// the limit is reached. A bar is the mean RMS of its converged frames (a gap
-// without one), labelled with its first frame number.
-class MarkerRmsBars {
+// The points of marker_rms.png, in bounded memory: one per frame up to
+// kMaxMarkerRmsPoints, then pairs of points merged (and twice the frames a
+// point from then on) whenever the limit is reached. A point is the mean RMS
+// of its usable frames (a gap without one) at the mean time of its frames,
+// with their smallest and largest RMS.
+class MarkerRmsPoints {
  public:
-  void Add(int frame_number, const IkFrameResult& r) {
-    if (bars_.empty() || bars_.back().frames == frames_per_bar_) {
-      if (static_cast<int>(bars_.size()) == kMaxMarkerRmsBars) MergePairs();
-      if (bars_.empty() || bars_.back().frames == frames_per_bar_) bars_.push_back({frame_number});
+  void Add(double time_s, const IkFrameResult& r) {
+    if (points_.empty() || points_.back().frames == frames_per_point_) {
+      if (static_cast<int>(points_.size()) == kMaxMarkerRmsPoints) MergePairs();
+      if (points_.empty() || points_.back().frames == frames_per_point_) points_.emplace_back();
     }
-    Bar& bar = bars_.back();
-    ++bar.frames;
+    Point& p = points_.back();
+    ++p.frames;
+    p.time_sum_s += time_s;
     if (r.IsSolutionUsable()) {
-      bar.rms_sum_m += r.marker_rms_m;
-      ++bar.converged;
+      p.rms_sum_m += r.marker_rms_m;
+      p.min_m = std::min(p.min_m, r.marker_rms_m);
+      p.max_m = std::max(p.max_m, r.marker_rms_m);
+      ++p.usable;
     }
   }
-  std::vector<std::string> labels() const {
-    std::vector<std::string> labels;
-    for (const Bar& bar : bars_) labels.push_back(std::to_string(bar.first_frame));
-    return labels;
-  }
-  std::vector<double> rms_m() const {
-    std::vector<double> rms;
-    for (const Bar& bar : bars_)
-      rms.push_back(bar.converged > 0 ? bar.rms_sum_m / bar.converged : std::nan(""));
-    return rms;
-  }
-  std::string title() const {
-    return frames_per_bar_ == 1
-               ? "MARKER RMS PER FRAME"
-               : "MARKER RMS, MEAN OF " + std::to_string(frames_per_bar_) + " FRAMES A BAR";
+  /// At least two points are needed for a line.
+  bool Drawable() const { return points_.size() >= 2; }
+  MarkerRmsSeries Series() const {
+    MarkerRmsSeries series;
+    series.frames_per_point = frames_per_point_;
+    for (const Point& p : points_) {
+      const double nan = std::nan("");
+      series.time_s.push_back(p.time_sum_s / p.frames);
+      series.rms_m.push_back(p.usable > 0 ? p.rms_sum_m / p.usable : nan);
+      if (frames_per_point_ > 1) {
+        series.min_rms_m.push_back(p.usable > 0 ? p.min_m : nan);
+        series.max_rms_m.push_back(p.usable > 0 ? p.max_m : nan);
+      }
+    }
+    return series;
   }
 
  private:
-  struct Bar {
-    int first_frame = 0;
+  struct Point {
     int frames = 0;
-    int converged = 0;
+    int usable = 0;
+    double time_sum_s = 0.0;
     double rms_sum_m = 0.0;
+    double min_m = std::numeric_limits<double>::infinity();
+    double max_m = -std::numeric_limits<double>::infinity();
   };
   void MergePairs() {
-    std::vector<Bar> merged;
-    for (std::size_t i = 0; i < bars_.size(); i += 2) {
-      Bar bar = bars_[i];
-      if (i + 1 < bars_.size()) {
-        bar.frames += bars_[i + 1].frames;
-        bar.converged += bars_[i + 1].converged;
-        bar.rms_sum_m += bars_[i + 1].rms_sum_m;
+    std::vector<Point> merged;
+    for (std::size_t i = 0; i < points_.size(); i += 2) {
+      Point p = points_[i];
+      if (i + 1 < points_.size()) {
+        const Point& q = points_[i + 1];
+        p.frames += q.frames;
+        p.usable += q.usable;
+        p.time_sum_s += q.time_sum_s;
+        p.rms_sum_m += q.rms_sum_m;
+        p.min_m = std::min(p.min_m, q.min_m);
+        p.max_m = std::max(p.max_m, q.max_m);
       }
-      merged.push_back(bar);
+      merged.push_back(p);
     }
-    bars_ = std::move(merged);
-    frames_per_bar_ *= 2;
+    points_ = std::move(merged);
+    frames_per_point_ *= 2;
   }
 
-  std::vector<Bar> bars_;
-  int frames_per_bar_ = 1;
+  std::vector<Point> points_;
+  int frames_per_point_ = 1;
 };
 
 }  // namespace
@@ -161,8 +172,8 @@ AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepO
   WriteMesh(result.skin_corrected_G, out.PathOf("skin_G.ply"), MeshFileFormat::kPlyAscii,
             kScanLengthUnit_m);
   if (options.snapshot) {
-    for (const NamedPng& png : RenderAvatarMarkerPlot(result, patient.id))
-      out.WriteFile(png.file_name, png.png);
+    for (const NamedFile& f : RenderAvatarMarkerPlot(result, patient.id))
+      out.WriteFile(f.file_name, f.bytes);
   }
   out.Commit();
   return step;
@@ -178,8 +189,8 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   OutputDirectory out(out_dir, policy.WithInputs(inputs));
   const AvatarModel model = MakeAvatarModel(avatar);
   const std::unique_ptr<MarkerTrialStream> source = OpenMarkerTrialStream(trc_path);
-  PreparedTrialFrame prepared = PrepareTrialFrame(
-      model, trc_path, source->header().marker_names, options.excluded_markers, options.frame);
+  PreparedTrialFrame prepared = PrepareTrialFrame(model, trc_path, source->header().marker_names,
+                                                  options.excluded_markers, options.frame);
   MarkerTrialView view(*source, prepared.frame.X_GL, prepared.labels.marker_names);
   MarkerTrialLookahead trial(view);
   const MarkerTrialHeader& header = trial.header();
@@ -207,14 +218,14 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   std::optional<IkTrialProgress> progress;
   if (options.progress) progress.emplace(header.num_frames, options.progress_interval_s, clock_s());
   IkTableWriter tables(out.PathOf(""), model, header.num_frames);
-  MarkerRmsBars bars;
+  MarkerRmsPoints rms_points;
   int frames_done = 0;
   IkStepResult step;
   try {
     step.summary = RunIkTrialStream(
         model, trial, run_options, [&](const MarkerTrialFrame& frame, const IkFrameResult& r) {
           tables.Add(frame.frame_number, frame.time_s, r);
-          if (options.snapshot) bars.Add(frame.frame_number, r);
+          if (options.snapshot) rms_points.Add(frame.time_s, r);
           ++frames_done;
           if (progress) {
             const std::string line = progress->Update(frames_done, clock_s());
@@ -236,8 +247,10 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
                                      &prepared.frame, &prepared.labels, prepared.marker_map_path));
   out.WriteFile("lab_to_xray.txt", LabToXrayText(prepared.frame.X_GL, prepared.frame.how));
   if (options.snapshot) {
-    for (const NamedPng& png : RenderIkMarkerRmsPlot(bars.labels(), bars.rms_m(), bars.title()))
-      out.WriteFile(png.file_name, png.png);
+    if (rms_points.Drawable()) {
+      for (const NamedFile& f : RenderIkMarkerRmsPlot(rms_points.Series()))
+        out.WriteFile(f.file_name, f.bytes);
+    }
   }
   out.Commit();
   return step;

@@ -50,7 +50,7 @@ struct IkStepOptions {
   std::vector<std::string> excluded_markers;  ///< avatar markers never used
   /// The trial's frame (registered, given or checked to be G) and labels.
   TrialFrameOptions frame;
-  bool snapshot = false;                      ///< also write marker_rms.png
+  bool snapshot = false;                      ///< also write marker_rms.png and .svg
   /// Receives the progress lines of a long trial (IkTrialProgress; no
   /// newline); empty: none.
   std::function<void(const std::string& line)> progress;
@@ -68,10 +68,10 @@ struct IkStepOptions {
 /// the trial or the avatar is wrong, and the motion cannot be read from it.
 constexpr double kMinSolvedFrameFraction = 0.9;
 
-/// Most bars of marker_rms.png: a longer trial's bars each average the
-/// converged frames of 2, 4, 8, ... consecutive frames (at least half this
-/// many bars), so the plot stays readable and its data bounded.
-constexpr int kMaxMarkerRmsBars = 800;
+/// Most points of marker_rms.png: in a longer trial each point averages the
+/// usable frames of 2, 4, 8, ... consecutive frames (at least half this many
+/// points, their range shaded), so the plot's data stay bounded.
+constexpr int kMaxMarkerRmsPoints = 800;
 
 struct IkStepResult {
   /// Counters, frames/s, mean marker RMS and the first failures (their trial

@@ -1,20 +1,24 @@
 #include "pipeline/patient_chain.h"
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
 
 #include "anatomy/curve_segment.h"
+#include "anatomy/level.h"
 #include "core/error.h"
 #include "core/units.h"
+#include "core/version.h"
 #include "io/marker_trial_file.h"
 #include "personalisation/flexibility.h"
 #include "pipeline/avatar_step.h"
 #include "pipeline/score_step.h"
 #include "pipeline/steps.h"
+#include "rendering/patient_summary.h"
+#include "rendering/png_reader.h"
 
 namespace spine {
 namespace {
@@ -121,12 +125,16 @@ TrialFrameOptions FindPatientTrialFrame(const std::string& patient_dir) {
   std::vector<std::string> statics;
   for (const std::string& f : PatientTrialFrameFiles(patient_dir)) {
     const std::string name = ToLower(fs::path(f).filename().string());
-    if (name == "marker_map.csv") o.marker_map_path = f;
-    else if (name == "lab_to_xray.txt") o.lab_to_xray = f;
-    else statics.push_back(f);
+    if (name == "marker_map.csv")
+      o.marker_map_path = f;
+    else if (name == "lab_to_xray.txt")
+      o.lab_to_xray = f;
+    else
+      statics.push_back(f);
   }
   if (statics.size() > 1)
-    throw InputError(dir.string(), "static trial", "two static trials (static.trc, static.c3d): give one");
+    throw InputError(dir.string(), "static trial",
+                     "two static trials (static.trc, static.c3d): give one");
   if (!statics.empty()) o.static_trial_path = statics.front();
   if (!o.static_trial_path.empty() && !o.lab_to_xray.empty()) {
     throw InputError(dir.string(), "lab frame",
@@ -185,6 +193,10 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
   std::string why_no_avatar = "the avatar step was not run";
   std::string why_no_ik = "the ik step was not run";
   std::string why_no_personalised = "the personalize step was not run";
+  // The one-page summary, filled as the steps run (drawn by "render").
+  PatientSummary summary;
+  summary.patient_id = inputs.patient.id;
+  summary.software = "libspine " + Version();
 
   auto bend = [&](const StepInputs& in, const std::string& kind) {
     for (Side side : {Side::kLeft, Side::kRight}) {
@@ -197,6 +209,13 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
         throw std::runtime_error(name + " did not converge: " + r.summary.message);
       bend_dirs[kind == "bend" ? "bend_" + SideName(side) : "bend_personalised_" + SideName(side)] =
           out.PathOf(name);
+      if (o.snapshot) {
+        const int k = side == Side::kLeft ? 0 : 1;
+        summary.bend_coronal[k] = ReadPng((fs::path(out.PathOf(name)) / "coronal.png").string());
+        summary.bend_caption[k] = SideName(side) + " bend, " +
+                                  (kind == "bend" ? "initial" : "personalised") +
+                                  " model (bone), standing (blue), PA view";
+      }
     }
   };
   const bool any_film = inputs.patient.bending(Side::kLeft) || inputs.patient.bending(Side::kRight);
@@ -217,9 +236,8 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
       }
       PersonalisationOptions personalisation;
       personalisation.protocol = kDefaultStepProtocol;
-      const PersonalisationResult r = RunPersonalizeStep(inputs, personalisation, 0, 0,
-                                                         out.PathOf("personalize"), step_policy,
-                                                         o.snapshot);
+      const PersonalisationResult r = RunPersonalizeStep(
+          inputs, personalisation, 0, 0, out.PathOf("personalize"), step_policy, o.snapshot);
       log << "personalize: " << r.message << "\n";
       if (r.status == PersonalisationStatus::kNoData) throw std::runtime_error(r.message);
       for (const SegmentFit& f : r.segments) {
@@ -233,6 +251,7 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
       }
       result.numbers["ferguson_cost_before_deg2"] = units::Rad2ToDeg2(r.total_cost_before_rad2);
       result.numbers["ferguson_cost_after_deg2"] = units::Rad2ToDeg2(r.total_cost_after_rad2);
+      summary.personalisation = r;
       // The personalised model, bent to each film.
       StepInputs personalised = inputs;
       AddPersonalisedModel(out.PathOf("personalize"), &personalised);
@@ -255,6 +274,8 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
       if (!r.build.ok()) throw std::runtime_error("the avatar was not built: " + r.build.message);
       result.numbers["avatar_marker_before_mm"] = units::MToMm(r.build.mean_before_m);
       result.numbers["avatar_marker_after_mm"] = units::MToMm(r.build.mean_after_m);
+      summary.avatar_marker_before_m = r.build.mean_before_m;
+      summary.avatar_marker_after_m = r.build.mean_after_m;
       avatar_json = (fs::path(out.PathOf("avatar")) / "avatar.json").string();
     } else if (s == "ik") {
       if (avatar_json.empty()) {
@@ -295,6 +316,9 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
         seconds += t.wall_time_s;
         if (t.num_converged > 0) rms_sum_m += t.mean_rms_m * t.num_converged;
         ik_dirs.emplace_back(stem, out.PathOf(name));
+        if (summary.ik_trial.empty()) summary.ik_trial = fs::path(trial).filename().string();
+        summary.ik_frames += t.num_frames;
+        summary.ik_frames_solved += t.num_converged;
       }
       result.numbers["ik_frames_converged"] = converged;
       result.numbers["ik_frames_failed"] = failed;
@@ -348,6 +372,13 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
           log << folder << ": 3D " << units::MToMm(all.cells[0].mae) << " mm"
               << (r.prediction.frame_rule.empty() ? "" : "; " + r.prediction.frame_rule) << "\n";
           ++scored;
+          if (prefix.rfind("ik_", 0) == 0) {
+            std::vector<double>& errors = summary.ik_error_m[side == Side::kLeft ? 0 : 1];
+            errors.assign(kNumVertebrae, std::nan(""));
+            for (const ScoreTableRow& row : r.score.table) {
+              if (const auto level = ParseLevel(row.name)) errors[*level] = row.cells[0].mae;
+            }
+          }
           if (prefix.empty()) continue;
           for (const ScoreTableRow& row : r.score.table)
             AddScoreRow(row, row.name == "All" ? prefix : prefix + "_" + row.name, &result.numbers);
@@ -372,10 +403,20 @@ PatientChainResult RunPatientChain(const std::string& patient_dir, const Patient
       std::string effects;
       for (const NamedEffect& e : r.named_effects) effects += (effects.empty() ? "" : ";") + e.name;
       result.labels["discover_effects"] = effects.empty() ? "none" : effects;
+      summary.named_effects = effects.empty() ? "none" : effects;
+      summary.unexplained_residual = r.unexplained_residual;
       result.numbers["discover_chi2_before"] = r.gap_before.chi2;
       result.numbers["discover_chi2_after"] = r.gap_after.chi2;
     } else if (s == "render") {
-      // Pictures are written by the other steps (o.snapshot).
+      // The steps' pictures are written by the steps (o.snapshot); the
+      // summary page gathers them.
+      if (!o.snapshot) {
+        clock.Skip("no pictures asked for (--snapshot)");
+        continue;
+      }
+      const Figure page = DrawPatientSummary(summary);
+      out.WriteFile("summary.png", page.EncodePng(kSummaryPngScale));
+      out.WriteFile("summary.pdf", page.EncodePdf());
     } else {
       throw std::logic_error("step '" + s + "' is not available in this build");
     }

@@ -236,13 +236,13 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
                           1.15 * std::max(1.1 * size.z(), across * aspect)};
       for (size_t k = 0; k < frames.size(); ++k) {
         char text[64];
-        std::snprintf(text, sizeof text, "FRAME %d  %.2f S", frames[k].frame_number,
+        std::snprintf(text, sizeof text, "frame %d, %.2f s", frames[k].frame_number,
                       frames[k].time_s);
         SceneLabel label;
         label.anchor_m = Eigen::Vector3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()),
                                          hi.z() + 0.06 * size.z());
         label.text = text;
-        label.scale = 1;
+        label.size_px = 12.0;
         scenes[k].labels.push_back(label);
       }
     }

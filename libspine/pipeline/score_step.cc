@@ -129,9 +129,9 @@ ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::stri
   out.WriteFile("vertebrae.csv", ScoreToCsv(step.score));
   out.WriteFile("table.md", ScoreToMarkdown(step.score, step.prediction, step.reference));
   if (options.snapshot) {
-    for (const NamedPng& png :
-         RenderPositionPlots(step.prediction.pose, step.reference.pose, "PREDICTED", "REFERENCE")) {
-      out.WriteFile(png.file_name, png.png);
+    for (const NamedFile& png :
+         RenderPositionPlots(step.prediction.pose, step.reference.pose, "predicted", "reference")) {
+      out.WriteFile(png.file_name, png.bytes);
     }
   }
   out.Commit();

@@ -73,8 +73,9 @@ BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double>
   out.WriteFile("result.json", BendingReportToJson(model, report, Version(), source));
   out.WriteFile("poses.csv", BendingPosesToCsv(model, report));
   if (snapshot) {
-    for (const NamedPng& png : RenderBendSnapshots(model, report, in.morphometry))
-      out.WriteFile(png.file_name, png.png);
+    for (const NamedFile& png : RenderBendSnapshots(model, report, in.morphometry,
+                                                    {in.patient.id, in.patient.segments, true}))
+      out.WriteFile(png.file_name, png.bytes);
   }
   out.Commit();
   return report;
@@ -112,8 +113,8 @@ PersonalisationResult RunPersonalizeStep(const StepInputs& in,
     out.WriteFile("sensitivity.json", SensitivityResultToJson(sensitivity, so));
   }
   if (snapshot) {
-    for (const NamedPng& png : RenderPersonalisationPlots(result))
-      out.WriteFile(png.file_name, png.png);
+    for (const NamedFile& png : RenderPersonalisationPlots(result))
+      out.WriteFile(png.file_name, png.bytes);
   }
   out.Commit();
   return result;
@@ -132,7 +133,8 @@ DiscoveryResult RunDiscoverStep(const StepInputs& in, const DiscoveryOptions& op
   out.WriteFile("result.json", DiscoveryResultToJson(in.patient.id, result, Version()));
   out.WriteFile("residuals.csv", DiscoveryResidualsCsv(result));
   if (snapshot && result.status == DiscoveryStatus::kCompleted) {
-    for (const NamedPng& png : RenderDiscoveryPlots(result)) out.WriteFile(png.file_name, png.png);
+    for (const NamedFile& png : RenderDiscoveryPlots(result))
+      out.WriteFile(png.file_name, png.bytes);
   }
   out.Commit();
   return result;

@@ -11,7 +11,7 @@
 #include <numeric>
 #include <vector>
 
-#include "rendering/canvas.h"
+#include "rendering/figure.h"
 #include "rendering/mesh_primitives.h"
 
 namespace spine {
@@ -196,29 +196,34 @@ std::string FormatMm(double length_m) {
   const double mm = length_m * 1e3;
   char buffer[32];
   if (std::abs(mm - std::round(mm)) < 1e-9) {
-    std::snprintf(buffer, sizeof(buffer), "%.0f MM", mm);
+    std::snprintf(buffer, sizeof(buffer), "%.0f mm", mm);
   } else {
-    std::snprintf(buffer, sizeof(buffer), "%g MM", mm);
+    std::snprintf(buffer, sizeof(buffer), "%g mm", mm);
   }
   return buffer;
 }
 
 void DrawOverlays(const Scene& scene, const Camera& camera, RgbaImage* image) {
+  if (scene.points.empty() && scene.labels.empty() &&
+      !(scene.scale_bar.visible && camera.orthographic)) {
+    return;
+  }
+  Figure fig(*image);
   for (const ScenePoint& p : scene.points) {
     if (camera.Depth(p.position_m) <= camera.near_m) continue;
     const Eigen::Vector2d px = camera.Project(p.position_m);
     if (p.style == PointStyle::kDot) {
-      FillDisc(px, 0.5 * p.size_px, p.colour, image);
+      fig.FillDisc(px, 0.5 * p.size_px, p.colour);
     } else {
-      DrawCross(px, 0.5 * p.size_px, p.stroke_px, p.colour, image);
+      fig.DrawCross(px, 0.5 * p.size_px, p.stroke_px, p.colour);
     }
   }
   for (const SceneLabel& l : scene.labels) {
     if (camera.Depth(l.anchor_m) <= camera.near_m) continue;
     const Eigen::Vector2d px = camera.Project(l.anchor_m);
     const double clearance_px = l.clearance_m * camera.PixelsPerMetre(l.anchor_m);
-    DrawText(l.text, px.x() + clearance_px + kLabelGap_px, px.y(), l.scale, l.colour, image,
-             TextAnchor::kCentreLeft);
+    fig.DrawText(l.text, px.x() + clearance_px + kLabelGap_px, px.y(), {l.size_px, false}, l.colour,
+                 TextAnchor::kCentreLeft);
   }
   if (scene.scale_bar.visible && camera.orthographic) {
     const double ppm = camera.PixelsPerMetre(Eigen::Vector3d::Zero());
@@ -228,13 +233,14 @@ void DrawOverlays(const Scene& scene, const Camera& camera, RgbaImage* image) {
     const double x0 = kScaleBarInset_px, x1 = x0 + length_m * ppm;
     const double y = camera.height_px - kScaleBarInset_px;
     const Rgba& c = colours::kText;
-    FillRect({x0, y - kScaleBarThickness_px, x1, y}, c, image);
-    FillRect({x0, y - kScaleBarTick_px, x0 + 2.0, y}, c, image);
-    FillRect({x1 - 2.0, y - kScaleBarTick_px, x1, y}, c, image);
-    const int scale = camera.height_px >= 512 ? 2 : 1;
-    DrawText(FormatMm(length_m), x0 + 6.0, y - kScaleBarTick_px - 3.0, scale, c, image,
-             TextAnchor::kBottomLeft);
+    fig.FillRect({x0, y - kScaleBarThickness_px, x1, y}, c);
+    fig.FillRect({x0, y - kScaleBarTick_px, x0 + 2.0, y}, c);
+    fig.FillRect({x1 - 2.0, y - kScaleBarTick_px, x1, y}, c);
+    const double size_px = camera.height_px >= 512 ? 16.0 : 11.0;
+    fig.DrawText(FormatMm(length_m), x0 + 6.0, y - kScaleBarTick_px - 3.0, {size_px, false}, c,
+                 TextAnchor::kBottomLeft);
   }
+  *image = fig.Rasterise();
 }
 
 RenderResult Fail(RenderStatus status, const std::string& message) {

@@ -5,8 +5,6 @@
 #include <cstdio>
 #include <limits>
 
-#include "rendering/bitmap_font.h"
-
 namespace spine {
 namespace {
 
@@ -22,6 +20,10 @@ constexpr double kMinProfileSpan_mm = 20.0;
 constexpr double kMmPerM = 1e3;
 /// Smallest data area that still shows bars or points, px.
 constexpr double kMinArea_px = 24.0;
+constexpr double kMinFontSize_px = 6.0;
+constexpr double kMaxFontSize_px = 64.0;
+/// Titles are set this much larger than the other text, in bold.
+constexpr double kTitleScale = 1.25;
 
 PlotResult Invalid(const std::string& message) {
   PlotResult r;
@@ -30,7 +32,10 @@ PlotResult Invalid(const std::string& message) {
   return r;
 }
 
-double TextHeight(int scale) { return kGlyphHeight * scale; }
+Font TextFont(const PlotOptions& o) { return {o.font_size_px, false}; }
+Font TitleFont(const PlotOptions& o) { return {kTitleScale * o.font_size_px, true}; }
+double TextHeight(const Font& f) { return MeasureText("Ag", f).height_px; }
+double TextWidth(const std::string& text, const Font& f) { return MeasureText(text, f).width_px; }
 
 std::string FormatTick(double v, double step) {
   const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
@@ -65,18 +70,18 @@ double MapY(const Axis& a, const PixelRect& r, double v) {
   return r.y1 - (v - a.lo) / (a.hi - a.lo) * r.height();
 }
 
-int TickLabelWidth(const Axis& a, int scale) {
-  int w = 0;
-  for (double t : a.ticks) w = std::max(w, MeasureText(FormatTick(t, a.step()), scale).width_px);
+double TickLabelWidth(const Axis& a, const Font& font) {
+  double w = 0.0;
+  for (double t : a.ticks) w = std::max(w, TextWidth(FormatTick(t, a.step()), font));
   return w;
 }
 
 // Title centred at the top; returns the y below it.
-double DrawTitle(const std::string& title, int scale, RgbaImage* image) {
+double DrawTitle(const std::string& title, const Font& font, Figure* fig) {
   if (title.empty()) return kPad_px;
-  DrawText(title, 0.5 * image->width, kPad_px, scale, colours::kText, image,
-           TextAnchor::kTopCentre);
-  return 2.0 * kPad_px + TextHeight(scale);
+  fig->DrawText(title, 0.5 * fig->width_px(), kPad_px, font, colours::kText,
+                TextAnchor::kTopCentre);
+  return 2.0 * kPad_px + TextHeight(font);
 }
 
 struct LegendEntry {
@@ -85,57 +90,66 @@ struct LegendEntry {
 };
 
 // A centred row of swatches and names at y; returns the y below it.
-double DrawLegend(const std::vector<LegendEntry>& entries, double y, int scale, RgbaImage* image) {
-  const double swatch = TextHeight(scale);
+double DrawLegend(const std::vector<LegendEntry>& entries, double y, const Font& font,
+                  Figure* fig) {
+  const double swatch = TextHeight(font);
   double total = 0.0;
   for (const LegendEntry& e : entries)
-    total += swatch + 6.0 + MeasureText(e.name, scale).width_px + 3.0 * kPad_px;
-  double x = 0.5 * (image->width - total);
+    total += swatch + 6.0 + TextWidth(e.name, font) + 3.0 * kPad_px;
+  double x = 0.5 * (fig->width_px() - total);
   for (const LegendEntry& e : entries) {
-    FillRect({x, y, x + swatch, y + swatch}, e.colour, image);
+    fig->FillRect({x, y + 0.15 * swatch, x + 0.7 * swatch, y + 0.85 * swatch}, e.colour);
     x += swatch + 6.0;
-    DrawText(e.name, x, y, scale, colours::kText, image);
-    x += MeasureText(e.name, scale).width_px + 3.0 * kPad_px;
+    fig->DrawText(e.name, x - 0.3 * swatch, y, font, colours::kText);
+    x += TextWidth(e.name, font) + 3.0 * kPad_px;
   }
   return y + swatch + kPad_px;
 }
 
 // Tick marks of a vertical axis and their labels (one per tick).
 void DrawYTicks(const Axis& a, const PixelRect& area, const std::vector<std::string>& labels,
-                int scale, RgbaImage* image) {
+                const Font& font, Figure* fig) {
   for (size_t i = 0; i < a.ticks.size(); ++i) {
     const double y = std::round(MapY(a, area, a.ticks[i]));
-    FillRect({area.x0 - kTickLength_px, y - 0.5, area.x0, y + 0.5}, colours::kText, image);
-    DrawText(labels[i], area.x0 - kTickLength_px - kTickLabelGap_px, y, scale, colours::kText,
-             image, TextAnchor::kCentreRight);
+    fig->FillRect({area.x0 - kTickLength_px, y - 0.5, area.x0, y + 0.5}, colours::kText);
+    fig->DrawText(labels[i], area.x0 - kTickLength_px - kTickLabelGap_px, y, font, colours::kText,
+                  TextAnchor::kCentreRight);
   }
 }
 
 // Horizontal grid lines, tick marks and labels of a vertical axis.
-void DrawYAxis(const Axis& a, const PixelRect& area, int scale, RgbaImage* image) {
+void DrawYAxis(const Axis& a, const PixelRect& area, const Font& font, Figure* fig) {
   std::vector<std::string> labels;
   for (double t : a.ticks) {
     const double y = std::round(MapY(a, area, t));
-    FillRect({area.x0, y - 0.5, area.x1, y + 0.5}, colours::kGrid, image);
+    fig->FillRect({area.x0, y - 0.5, area.x1, y + 0.5}, colours::kGrid);
     labels.push_back(FormatTick(t, a.step()));
   }
-  DrawYTicks(a, area, labels, scale, image);
+  DrawYTicks(a, area, labels, font, fig);
 }
 
 // Vertical grid lines, tick marks and labels of a horizontal axis.
-void DrawXAxis(const Axis& a, const PixelRect& area, int scale, RgbaImage* image) {
+void DrawXAxis(const Axis& a, const PixelRect& area, const Font& font, Figure* fig) {
   for (double t : a.ticks) {
     const double x = std::round(MapX(a, area, t));
-    FillRect({x - 0.5, area.y0, x + 0.5, area.y1}, colours::kGrid, image);
-    FillRect({x - 0.5, area.y1, x + 0.5, area.y1 + kTickLength_px}, colours::kText, image);
-    DrawText(FormatTick(t, a.step()), x, area.y1 + kTickLength_px + kTickLabelGap_px, scale,
-             colours::kText, image, TextAnchor::kTopCentre);
+    fig->FillRect({x - 0.5, area.y0, x + 0.5, area.y1}, colours::kGrid);
+    fig->FillRect({x - 0.5, area.y1, x + 0.5, area.y1 + kTickLength_px}, colours::kText);
+    fig->DrawText(FormatTick(t, a.step()), x, area.y1 + kTickLength_px + kTickLabelGap_px, font,
+                  colours::kText, TextAnchor::kTopCentre);
   }
 }
 
-void DrawFrame(const PixelRect& area, RgbaImage* image) {
-  StrokeRect({area.x0 - 1.0, area.y0 - 1.0, area.x1 + 1.0, area.y1 + 1.0}, 1.0, colours::kText,
-             image);
+void DrawFrame(const PixelRect& area, Figure* fig) {
+  fig->StrokeRect({area.x0 - 1.0, area.y0 - 1.0, area.x1 + 1.0, area.y1 + 1.0}, 1.0,
+                  colours::kText);
+}
+
+// The figure and its raster into `result`, marked OK.
+void Finish(Figure&& fig, std::string message, PlotResult* result) {
+  result->image = fig.Rasterise();
+  result->figure = std::make_shared<Figure>(std::move(fig));
+  result->status = PlotStatus::kOk;
+  result->message = std::move(message);
 }
 
 DrawnPanel Describe(const std::string& title, const PixelRect& area, const Axis& x, const Axis& y) {
@@ -170,13 +184,12 @@ struct BarInput {
 PlotResult DrawBars(const BarInput& in, const PlotOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) return Invalid("PlotOptions: " + error);
-  const int s = options.text_scale;
+  const Font s = TextFont(options);
   PlotResult result;
-  result.image = RgbaImage(options.width_px, options.height_px, ToRgba8(options.background));
-  RgbaImage* image = &result.image;
+  Figure fig(options.width_px, options.height_px, options.background);
   const double W = options.width_px, H = options.height_px;
 
-  double top = DrawTitle(in.title, s + 1, image);
+  double top = DrawTitle(in.title, TitleFont(options), &fig);
   std::vector<LegendEntry> legend;
   if (in.legend) {
     for (const BarSeries& series : in.series) legend.push_back({series.name, series.colour});
@@ -201,9 +214,8 @@ PlotResult DrawBars(const BarInput& in, const PlotOptions& options) {
   const double right = 2.0 * kPad_px;
   const int n = static_cast<int>(in.categories.size());
   const double slot = (W - left - right) / n;
-  int label_w = 0;
-  for (const std::string& c : in.categories)
-    label_w = std::max(label_w, MeasureText(c, s).width_px);
+  double label_w = 0.0;
+  for (const std::string& c : in.categories) label_w = std::max(label_w, TextWidth(c, s));
   const bool upright = label_w <= slot - 4.0;
   const double bottom =
       kTickLength_px + kTickLabelGap_px + (upright ? TextHeight(s) : label_w) + kPad_px;
@@ -214,7 +226,7 @@ PlotResult DrawBars(const BarInput& in, const PlotOptions& options) {
                    " px leaves no room for the data next to the labels");
   }
 
-  DrawYAxis(y_axis, area, s, image);
+  DrawYAxis(y_axis, area, s, &fig);
   const int ns = static_cast<int>(in.series.size());
   const double bar_w = kGroupFill * slot / ns;
   const double gap = ns > 1 && bar_w >= 4.0 ? 1.0 : 0.0;
@@ -227,33 +239,32 @@ PlotResult DrawBars(const BarInput& in, const PlotOptions& options) {
       const double x0 = group_x0 + k * bar_w;
       const double y_v = MapY(y_axis, area, v);
       const PixelRect rect{x0, std::min(y_zero, y_v), x0 + bar_w - gap, std::max(y_zero, y_v)};
-      FillRect(rect, in.series[k].colour, image);
+      fig.FillRect(rect, in.series[k].colour);
       result.bars.push_back({c, k, v, rect});
     }
     const double cx = area.x0 + (c + 0.5) * slot;
     if (upright) {
-      DrawText(in.categories[c], cx, area.y1 + kTickLength_px + kTickLabelGap_px, s, colours::kText,
-               image, TextAnchor::kTopCentre);
+      fig.DrawText(in.categories[c], cx, area.y1 + kTickLength_px + kTickLabelGap_px, s,
+                   colours::kText, TextAnchor::kTopCentre);
     } else {
-      DrawText(in.categories[c], cx, area.y1 + kTickLength_px + kTickLabelGap_px, s, colours::kText,
-               image, TextAnchor::kTopCentre, TextDirection::kUpward);
+      fig.DrawText(in.categories[c], cx, area.y1 + kTickLength_px + kTickLabelGap_px, s,
+                   colours::kText, TextAnchor::kTopCentre, TextDirection::kUpward);
     }
-    FillRect({cx - 0.5, area.y1, cx + 0.5, area.y1 + kTickLength_px}, colours::kText, image);
+    fig.FillRect({cx - 0.5, area.y1, cx + 0.5, area.y1 + kTickLength_px}, colours::kText);
   }
   const double zero_w = in.emphasise_zero ? 2.0 : 1.0;
-  FillRect({area.x0, y_zero - 0.5 * zero_w, area.x1, y_zero + 0.5 * zero_w}, colours::kText, image);
-  DrawFrame(area, image);
+  fig.FillRect({area.x0, y_zero - 0.5 * zero_w, area.x1, y_zero + 0.5 * zero_w}, colours::kText);
+  DrawFrame(area, &fig);
   if (!in.y_label.empty()) {
-    DrawText(in.y_label, kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText, image,
-             TextAnchor::kCentreLeft, TextDirection::kUpward);
+    fig.DrawText(in.y_label, kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText,
+                 TextAnchor::kCentreLeft, TextDirection::kUpward);
   }
-  if (!legend.empty()) DrawLegend(legend, legend_y, s, image);
+  if (!legend.empty()) DrawLegend(legend, legend_y, s, &fig);
   Axis x_axis;
   x_axis.lo = 0.0;
   x_axis.hi = n;
   result.panels.push_back(Describe(in.title, area, x_axis, y_axis));
-  result.status = PlotStatus::kOk;
-  result.message = std::to_string(result.bars.size()) + " bars";
+  Finish(std::move(fig), std::to_string(result.bars.size()) + " bars", &result);
   return result;
 }
 
@@ -270,17 +281,18 @@ bool ValuesValid(const std::vector<double>& values, size_t expected, const std::
 }
 
 // Marker of series k: disc, cross, square, then again.
-void DrawMarker(int k, const Eigen::Vector2d& p, int scale, const Rgba& colour, RgbaImage* image) {
-  const double r = 2.0 * scale + 1.0;
+void DrawMarker(int k, const Eigen::Vector2d& p, const Font& font, const Rgba& colour,
+                Figure* fig) {
+  const double r = 0.25 * font.size_px + 1.0;
   switch (k % 3) {
     case 0:
-      FillDisc(p, r, colour, image);
+      fig->FillDisc(p, r, colour);
       break;
     case 1:
-      DrawCross(p, r + 1.0, scale + 1.0, colour, image);
+      fig->DrawCross(p, r + 1.0, 0.125 * font.size_px + 1.0, colour);
       break;
     default:
-      FillRect({p.x() - r + 0.5, p.y() - r + 0.5, p.x() + r - 0.5, p.y() + r - 0.5}, colour, image);
+      fig->FillRect({p.x() - r + 0.5, p.y() - r + 0.5, p.x() + r - 0.5, p.y() + r - 0.5}, colour);
   }
 }
 
@@ -312,8 +324,8 @@ bool PlotOptions::IsValid(std::string* error) const {
     return Fail(error, "width_px and height_px must lie in [240, 8192], got " +
                            std::to_string(width_px) + " x " + std::to_string(height_px));
   }
-  if (text_scale < 1 || text_scale > 4) {
-    return Fail(error, "text_scale must lie in [1, 4], got " + std::to_string(text_scale));
+  if (!(font_size_px >= kMinFontSize_px && font_size_px <= kMaxFontSize_px)) {
+    return Fail(error, "font_size_px must lie in [6, 64], got " + std::to_string(font_size_px));
   }
   if (!background.IsValid()) return Fail(error, "background colour channels must lie in [0, 1]");
   return true;
@@ -377,25 +389,24 @@ PlotResult PlotLevelProfiles(const LevelProfileChart& chart, const PlotOptions& 
   std::string error;
   if (!chart.IsValid(&error)) return Invalid("LevelProfileChart: " + error);
   if (!options.IsValid(&error)) return Invalid("PlotOptions: " + error);
-  const int s = options.text_scale;
+  const Font s = TextFont(options);
   PlotResult result;
-  result.image = RgbaImage(options.width_px, options.height_px, ToRgba8(options.background));
-  RgbaImage* image = &result.image;
+  Figure fig(options.width_px, options.height_px, options.background);
   const double W = options.width_px, H = options.height_px;
 
-  double top = DrawTitle(chart.title, s + 1, image);
+  double top = DrawTitle(chart.title, TitleFont(options), &fig);
   std::vector<LegendEntry> legend;
   for (const LevelSeries& series : chart.series) legend.push_back({series.name, series.colour});
-  top = DrawLegend(legend, top, s, image);
+  top = DrawLegend(legend, top, s, &fig);
   const double panel_title_y = top;
   top += TextHeight(s) + kPad_px;
 
   // Panel 0: coronal (Y horizontal), panel 1: sagittal (X horizontal); both
   // reversed so the views' left sides match (docs/rendering.md).
   const int horizontal_coordinate[2] = {1, 0};
-  const std::string panel_titles[2] = {"CORONAL (PA VIEW)", "SAGITTAL (FROM LEFT)"};
-  const std::string x_labels[2] = {"Y (MM), PATIENT LEFT ON THE LEFT",
-                                   "X (MM), ANTERIOR ON THE LEFT"};
+  const std::string panel_titles[2] = {"Coronal (PA view)", "Sagittal (from the left)"};
+  const std::string x_labels[2] = {"Y (mm), patient's left on the left",
+                                   "X (mm), anterior on the left"};
   double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
   double h_lo[2] = {z_lo, z_lo}, h_hi[2] = {z_hi, z_hi};
   for (const LevelSeries& series : chart.series) {
@@ -424,9 +435,8 @@ PlotResult PlotLevelProfiles(const LevelProfileChart& chart, const PlotOptions& 
     h_axis[k].reversed = true;
   }
 
-  int names_w = 0;
-  for (const std::string& name : chart.level_names)
-    names_w = std::max(names_w, MeasureText(name, s).width_px);
+  double names_w = 0.0;
+  for (const std::string& name : chart.level_names) names_w = std::max(names_w, TextWidth(name, s));
   // The names start clear of the last x tick label, centred on the panel's edge.
   const double names_gap =
       0.5 * std::max(TickLabelWidth(h_axis[0], s), TickLabelWidth(h_axis[1], s)) + kTickLabelGap_px;
@@ -445,15 +455,15 @@ PlotResult PlotLevelProfiles(const LevelProfileChart& chart, const PlotOptions& 
   for (int k = 0; k < 2; ++k) {
     const double x0 = left + k * (panel_w + left + right);
     const PixelRect area{x0, area_y0, x0 + panel_w, H - bottom};
-    DrawYAxis(z_axis, area, s, image);
-    DrawXAxis(h_axis[k], area, s, image);
-    DrawFrame(area, image);
-    DrawText(panel_titles[k], 0.5 * (area.x0 + area.x1), panel_title_y, s, colours::kText, image,
-             TextAnchor::kTopCentre);
-    DrawText(x_labels[k], 0.5 * (area.x0 + area.x1), H - kPad_px, s, colours::kText, image,
-             TextAnchor::kBottomCentre);
-    DrawText("Z (MM)", x0 - left + kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText, image,
-             TextAnchor::kCentreLeft, TextDirection::kUpward);
+    DrawYAxis(z_axis, area, s, &fig);
+    DrawXAxis(h_axis[k], area, s, &fig);
+    DrawFrame(area, &fig);
+    fig.DrawText(panel_titles[k], 0.5 * (area.x0 + area.x1), panel_title_y, s, colours::kText,
+                 TextAnchor::kTopCentre);
+    fig.DrawText(x_labels[k], 0.5 * (area.x0 + area.x1), H - kPad_px, s, colours::kText,
+                 TextAnchor::kBottomCentre);
+    fig.DrawText("Z (mm)", x0 - left + kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText,
+                 TextAnchor::kCentreLeft, TextDirection::kUpward);
     for (int series = 0; series < static_cast<int>(chart.series.size()); ++series) {
       const LevelSeries& ls = chart.series[series];
       std::vector<Eigen::Vector2d> pixels;
@@ -465,19 +475,22 @@ PlotResult PlotLevelProfiles(const LevelProfileChart& chart, const PlotOptions& 
         result.points.push_back({k, series, i, value, px});
       }
       for (size_t i = 1; i < pixels.size(); ++i)
-        DrawLine(pixels[i - 1], pixels[i], 1.5, ls.colour, image);
-      for (const Eigen::Vector2d& px : pixels) DrawMarker(series, px, s, ls.colour, image);
+        fig.DrawLine(pixels[i - 1], pixels[i], 1.5, ls.colour);
+      for (const Eigen::Vector2d& px : pixels) DrawMarker(series, px, s, ls.colour, &fig);
       if (series == 0) {
+        // A name that would overlap the previous one drawn is left out.
+        double last_y = -std::numeric_limits<double>::infinity();
         for (size_t i = 0; i < chart.level_names.size(); ++i) {
-          DrawText(chart.level_names[i], area.x1 + names_gap, pixels[i].y(), s, colours::kText,
-                   image, TextAnchor::kCentreLeft);
+          if (std::abs(pixels[i].y() - last_y) < TextHeight(s)) continue;
+          fig.DrawText(chart.level_names[i], area.x1 + names_gap, pixels[i].y(), s, colours::kText,
+                       TextAnchor::kCentreLeft);
+          last_y = pixels[i].y();
         }
       }
     }
     result.panels.push_back(Describe(panel_titles[k], area, h_axis[k], z_axis));
   }
-  result.status = PlotStatus::kOk;
-  result.message = std::to_string(result.points.size()) + " points";
+  Finish(std::move(fig), std::to_string(result.points.size()) + " points", &result);
   return result;
 }
 
@@ -503,12 +516,11 @@ PlotResult PlotLogIntervals(const LogIntervalChart& chart, const PlotOptions& op
   std::string error;
   if (!options.IsValid(&error)) return Invalid("PlotOptions: " + error);
   if (!chart.IsValid(&error)) return Invalid("plot: " + error);
-  const int s = options.text_scale;
+  const Font s = TextFont(options);
   PlotResult result;
-  result.image = RgbaImage(options.width_px, options.height_px, ToRgba8(options.background));
-  RgbaImage* image = &result.image;
+  Figure fig(options.width_px, options.height_px, options.background);
   const double W = options.width_px, H = options.height_px;
-  const double top = DrawTitle(chart.title, s + 1, image);
+  const double top = DrawTitle(chart.title, TitleFont(options), &fig);
 
   // The axis in log10 units; ticks at 1, 2 and 5 times each decade.
   Axis y_axis;
@@ -527,10 +539,10 @@ PlotResult PlotLogIntervals(const LogIntervalChart& chart, const PlotOptions& op
       labels.push_back(b);
     }
   }
-  int tick_w = 0;
-  for (const std::string& l : labels) tick_w = std::max(tick_w, MeasureText(l, s).width_px);
-  int band_w = 0;
-  for (const auto& b : chart.bands) band_w = std::max(band_w, MeasureText(b.name, s).width_px);
+  double tick_w = 0.0;
+  for (const std::string& l : labels) tick_w = std::max(tick_w, TextWidth(l, s));
+  double band_w = 0.0;
+  for (const auto& b : chart.bands) band_w = std::max(band_w, TextWidth(b.name, s));
 
   const double y_label_w = chart.y_label.empty() ? 0.0 : TextHeight(s) + kPad_px;
   const double left = kPad_px + y_label_w + tick_w + kTickLabelGap_px + kTickLength_px;
@@ -547,15 +559,15 @@ PlotResult PlotLogIntervals(const LogIntervalChart& chart, const PlotOptions& op
     const double y0 = std::max(area.y0, y_of(std::min(b.hi, chart.axis_max)));
     const double y1 = std::min(area.y1, y_of(std::max(b.lo, chart.axis_min)));
     if (y1 <= y0) continue;
-    FillRect({area.x0, y0, area.x1, y1}, b.colour, image);
-    DrawText(b.name, area.x1 + kPad_px, 0.5 * (y0 + y1), s, colours::kText, image,
-             TextAnchor::kCentreLeft);
+    fig.FillRect({area.x0, y0, area.x1, y1}, b.colour);
+    fig.DrawText(b.name, area.x1 + kPad_px, 0.5 * (y0 + y1), s, colours::kText,
+                 TextAnchor::kCentreLeft);
   }
-  DrawYTicks(y_axis, area, labels, s, image);
+  DrawYTicks(y_axis, area, labels, s, &fig);
   const int n = static_cast<int>(chart.items.size());
   const double slot = area.width() / n;
   const double cap = std::min(0.15 * slot, 12.0);
-  const double line_w = std::max(2.0, 0.5 * s + 1.0);
+  const double line_w = std::max(2.0, 0.0625 * s.size_px + 1.0);
   for (int i = 0; i < n; ++i) {
     DrawnInterval d;
     d.item = i;
@@ -568,29 +580,144 @@ PlotResult PlotLogIntervals(const LogIntervalChart& chart, const PlotOptions& op
     d.value_y_px = y_of(std::clamp(d.value, chart.axis_min, chart.axis_max));
     d.low_y_px = y_of(d.low);
     d.high_y_px = y_of(d.high);
-    DrawLine({d.x_px, d.low_y_px}, {d.x_px, d.high_y_px}, line_w, chart.colour, image);
+    fig.DrawLine({d.x_px, d.low_y_px}, {d.x_px, d.high_y_px}, line_w, chart.colour);
     // Closed ends get a cap; an open end (beyond the axis) none.
     if (!d.open_low)
-      DrawLine({d.x_px - cap, d.low_y_px}, {d.x_px + cap, d.low_y_px}, line_w, chart.colour, image);
+      fig.DrawLine({d.x_px - cap, d.low_y_px}, {d.x_px + cap, d.low_y_px}, line_w, chart.colour);
     if (!d.open_high)
-      DrawLine({d.x_px - cap, d.high_y_px}, {d.x_px + cap, d.high_y_px}, line_w, chart.colour,
-               image);
-    FillDisc({d.x_px, d.value_y_px}, 2.0 * line_w, chart.colour, image);
-    DrawText(chart.items[i], d.x_px, area.y1 + kTickLength_px + kTickLabelGap_px, s, colours::kText,
-             image, TextAnchor::kTopCentre);
+      fig.DrawLine({d.x_px - cap, d.high_y_px}, {d.x_px + cap, d.high_y_px}, line_w, chart.colour);
+    fig.FillDisc({d.x_px, d.value_y_px}, 2.0 * line_w, chart.colour);
+    fig.DrawText(chart.items[i], d.x_px, area.y1 + kTickLength_px + kTickLabelGap_px, s,
+                 colours::kText, TextAnchor::kTopCentre);
     result.intervals.push_back(d);
   }
-  DrawFrame(area, image);
+  DrawFrame(area, &fig);
   if (!chart.y_label.empty()) {
-    DrawText(chart.y_label, kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText, image,
-             TextAnchor::kCentreLeft, TextDirection::kUpward);
+    fig.DrawText(chart.y_label, kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText,
+                 TextAnchor::kCentreLeft, TextDirection::kUpward);
   }
   Axis x_axis;
   x_axis.lo = 0.0;
   x_axis.hi = n;
   result.panels.push_back(Describe(chart.title, area, x_axis, y_axis));
-  result.status = PlotStatus::kOk;
-  result.message = std::to_string(n) + " intervals";
+  Finish(std::move(fig), std::to_string(n) + " intervals", &result);
+  return result;
+}
+
+bool LineChart::IsValid(std::string* error) const {
+  if (x.size() < 2) return Fail(error, "at least two x values needed");
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i])) return Fail(error, "x values must be finite");
+    if (i > 0 && !(x[i] > x[i - 1])) return Fail(error, "x values must increase");
+  }
+  if (series.empty()) return Fail(error, "no series");
+  for (const LineSeries& s : series) {
+    if (!ValuesValid(s.y, x.size(), "series '" + s.name + "'", error)) return false;
+    const bool band = !s.band_low.empty() || !s.band_high.empty();
+    if (band && (!ValuesValid(s.band_low, x.size(), "band of '" + s.name + "'", error) ||
+                 !ValuesValid(s.band_high, x.size(), "band of '" + s.name + "'", error))) {
+      return false;
+    }
+    if (!s.colour.IsValid())
+      return Fail(error, "series '" + s.name + "': colour channels must lie in [0, 1]");
+  }
+  return true;
+}
+
+PlotResult PlotLines(const LineChart& chart, const PlotOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) return Invalid("PlotOptions: " + error);
+  if (!chart.IsValid(&error)) return Invalid("LineChart: " + error);
+  const Font s = TextFont(options);
+  PlotResult result;
+  Figure fig(options.width_px, options.height_px, options.background);
+  const double W = options.width_px, H = options.height_px;
+  double top = DrawTitle(chart.title, TitleFont(options), &fig);
+  std::vector<LegendEntry> legend;
+  for (const LineSeries& series : chart.series) {
+    if (!series.name.empty()) legend.push_back({series.name, series.colour});
+  }
+  if (!legend.empty()) top = DrawLegend(legend, top, s, &fig);
+
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const LineSeries& series : chart.series) {
+    for (const std::vector<double>* v : {&series.y, &series.band_low, &series.band_high}) {
+      for (double y : *v) {
+        if (std::isnan(y)) continue;
+        lo = std::min(lo, y);
+        hi = std::max(hi, y);
+      }
+    }
+  }
+  if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
+  lo = std::min(lo, 0.0);  // values such as errors read against zero
+  if (hi == lo) hi = lo + 1.0;
+  const Axis y_axis = MakeAxis(lo, hi);
+  Axis x_axis = MakeAxis(chart.x.front(), chart.x.back());
+  // The horizontal axis spans the data exactly; ticks inside it.
+  x_axis.lo = chart.x.front();
+  x_axis.hi = chart.x.back();
+  x_axis.ticks.erase(std::remove_if(x_axis.ticks.begin(), x_axis.ticks.end(),
+                                    [&](double t) {
+                                      return t < x_axis.lo - 1e-9 * (x_axis.hi - x_axis.lo) ||
+                                             t > x_axis.hi + 1e-9 * (x_axis.hi - x_axis.lo);
+                                    }),
+                     x_axis.ticks.end());
+
+  const double y_label_w = chart.y_label.empty() ? 0.0 : TextHeight(s) + kPad_px;
+  const double left =
+      kPad_px + y_label_w + TickLabelWidth(y_axis, s) + kTickLabelGap_px + kTickLength_px;
+  const double right = 2.0 * kPad_px + 0.5 * TickLabelWidth(x_axis, s);
+  const double bottom = kTickLength_px + kTickLabelGap_px + TextHeight(s) +
+                        (chart.x_label.empty() ? 0.0 : TextHeight(s) + kPad_px) + kPad_px;
+  const PixelRect area{left, top + 0.5 * TextHeight(s), W - right, H - bottom};
+  if (area.width() < kMinArea_px || area.height() < kMinArea_px) {
+    return Invalid("plot: " + std::to_string(options.width_px) + " x " +
+                   std::to_string(options.height_px) +
+                   " px leaves no room for the data next to the labels");
+  }
+  DrawYAxis(y_axis, area, s, &fig);
+  DrawXAxis(x_axis, area, s, &fig);
+  const double line_w = std::max(1.5, 0.1 * s.size_px);
+  for (int k = 0; k < static_cast<int>(chart.series.size()); ++k) {
+    const LineSeries& series = chart.series[k];
+    if (!series.band_low.empty()) {
+      // The band as one bar per x interval, so gaps stay gaps.
+      Rgba band = series.colour;
+      band.a = 0.25;
+      for (size_t i = 0; i < chart.x.size(); ++i) {
+        if (std::isnan(series.band_low[i]) || std::isnan(series.band_high[i])) continue;
+        const double xa = i > 0 ? 0.5 * (chart.x[i - 1] + chart.x[i]) : chart.x[i];
+        const double xb = i + 1 < chart.x.size() ? 0.5 * (chart.x[i] + chart.x[i + 1]) : chart.x[i];
+        fig.FillRect({MapX(x_axis, area, xa), MapY(y_axis, area, series.band_high[i]),
+                      MapX(x_axis, area, xb), MapY(y_axis, area, series.band_low[i])},
+                     band);
+      }
+    }
+    std::vector<Eigen::Vector2d> pixels;
+    for (int i = 0; i < static_cast<int>(chart.x.size()); ++i) {
+      const double y = series.y[i];
+      if (std::isnan(y)) {
+        pixels.push_back(Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+        continue;
+      }
+      const Eigen::Vector2d px(MapX(x_axis, area, chart.x[i]), MapY(y_axis, area, y));
+      pixels.push_back(px);
+      result.points.push_back({0, k, i, Eigen::Vector2d(chart.x[i], y), px});
+    }
+    fig.DrawPolyline(pixels, line_w, series.colour);
+  }
+  DrawFrame(area, &fig);
+  if (!chart.y_label.empty()) {
+    fig.DrawText(chart.y_label, kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText,
+                 TextAnchor::kCentreLeft, TextDirection::kUpward);
+  }
+  if (!chart.x_label.empty()) {
+    fig.DrawText(chart.x_label, 0.5 * (area.x0 + area.x1), H - kPad_px, s, colours::kText,
+                 TextAnchor::kBottomCentre);
+  }
+  result.panels.push_back(Describe(chart.title, area, x_axis, y_axis));
+  Finish(std::move(fig), std::to_string(result.points.size()) + " points", &result);
   return result;
 }
 

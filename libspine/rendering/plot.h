@@ -1,5 +1,5 @@
 #pragma once
-// Charts as images, drawn on the CPU with the bitmap font (no OpenGL):
+// Charts as figures (rendering/figure: PNG, SVG and PDF from one drawing):
 // grouped bars, bars per item, positions per level on the coronal and
 // sagittal planes, and residuals per level. Every plot returns what it drew
 // (bar rectangles, point positions, panels) next to the image. Deterministic:
@@ -8,13 +8,14 @@
 // Bar values are drawn as given, in the unit the y label names (e.g.
 // degrees, mm); positions are taken in metres and drawn in millimetres.
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "rendering/canvas.h"
 #include "rendering/colour.h"
+#include "rendering/figure.h"
 #include "rendering/image.h"
 
 namespace spine {
@@ -22,10 +23,11 @@ namespace spine {
 struct PlotOptions {
   int width_px = 960;
   int height_px = 600;
-  int text_scale = 2;  ///< font scale of tick and axis labels; titles are one step larger
+  /// Em size of tick and axis labels, px; titles are 1.25 times larger, bold.
+  double font_size_px = 16.0;
   Rgba background = colours::kBackground;
-  /// False (and *error set) if a size is outside [240, 8192] px or the text
-  /// scale outside [1, 4].
+  /// False (and *error set) if a size is outside [240, 8192] px or the font
+  /// size outside [6, 64] px.
   bool IsValid(std::string* error) const;
 };
 
@@ -99,12 +101,32 @@ struct LogIntervalChart {
   std::string title;
   std::string y_label;
   std::vector<std::string> items;
-  std::vector<double> values;  ///< > 0 and finite
-  std::vector<double> low;     ///< >= 0 (0: unbounded below), <= value
-  std::vector<double> high;    ///< >= value, may be infinite
+  std::vector<double> values;              ///< > 0 and finite
+  std::vector<double> low;                 ///< >= 0 (0: unbounded below), <= value
+  std::vector<double> high;                ///< >= value, may be infinite
   double axis_min = 0.1, axis_max = 10.0;  ///< 0 < axis_min < axis_max
   std::vector<Band> bands;
   Rgba colour = colours::kSeries[0];
+  bool IsValid(std::string* error) const;
+};
+
+/// One series of a line chart: a value per x (NaN: a gap in the line) and,
+/// optionally, a shaded band [band_low, band_high] per x (e.g. the range of
+/// the frames a point summarises; empty: no band).
+struct LineSeries {
+  std::string name;
+  std::vector<double> y;
+  std::vector<double> band_low, band_high;
+  Rgba colour = colours::kSeries[0];
+};
+
+/// Lines against a continuous horizontal axis (e.g. time in a trial).
+struct LineChart {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  std::vector<double> x;  ///< finite, increasing
+  std::vector<LineSeries> series;
   bool IsValid(std::string* error) const;
 };
 
@@ -152,7 +174,8 @@ struct DrawnInterval {
 struct PlotResult {
   PlotStatus status = PlotStatus::kInvalidInput;
   std::string message;
-  RgbaImage image;
+  RgbaImage image;                       ///< the figure rasterised
+  std::shared_ptr<const Figure> figure;  ///< for SVG and PDF; null unless ok()
   std::vector<DrawnPanel> panels;
   std::vector<DrawnBar> bars;
   std::vector<DrawnPoint> points;
@@ -170,6 +193,8 @@ PlotResult PlotLevelProfiles(const LevelProfileChart& chart,
                              const PlotOptions& options = PlotOptions());
 PlotResult PlotLogIntervals(const LogIntervalChart& chart,
                             const PlotOptions& options = PlotOptions());
+/// Points are reported for every finite value (panel 0, series, index).
+PlotResult PlotLines(const LineChart& chart, const PlotOptions& options = PlotOptions());
 
 /// "Nice" tick values (1, 2 or 5 x 10^k apart) covering [lo, hi] with about
 /// `target` intervals; the first and last ticks enclose the range.

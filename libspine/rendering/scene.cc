@@ -77,10 +77,10 @@ bool Scene::IsValid(std::string* error) const {
   for (size_t i = 0; i < labels.size(); ++i) {
     const SceneLabel& l = labels[i];
     if (!Finite(l.anchor_m) || !(l.clearance_m >= 0.0) || !std::isfinite(l.clearance_m) ||
-        l.scale < 1 || l.scale > 16 || !l.colour.IsValid()) {
+        !(l.size_px >= 4.0 && l.size_px <= 256.0) || !l.colour.IsValid()) {
       return Fail(error, "label '" + l.text +
-                             "': needs a finite anchor, a clearance >= 0, a scale in "
-                             "[1, 16] and colour channels in [0, 1]");
+                             "': needs a finite anchor, a clearance >= 0, a size in "
+                             "[4, 256] px and colour channels in [0, 1]");
     }
   }
   if (!std::isfinite(scale_bar.length_m) || scale_bar.length_m < 0.0) {

@@ -9,7 +9,6 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "rendering/bitmap_font.h"
 #include "rendering/colour.h"
 
 namespace spine {
@@ -72,7 +71,7 @@ struct SceneLabel {
   std::string text;
   double clearance_m = 0.0;
   Rgba colour = colours::kText;
-  int scale = 2;  ///< font scale: 7 * scale pixels high
+  double size_px = 16.0;  ///< em size of the text
 };
 
 /// A scale bar (orthographic views only: a perspective image has no single

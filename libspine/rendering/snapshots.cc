@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <stdexcept>
@@ -19,44 +20,176 @@ namespace spine {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double DegOrNaN(const std::optional<double>& rad) { return rad ? units::RadToDeg(*rad) : kNaN; }
+
+// STEM.png and STEM.svg of one drawing; throws naming the chart if it failed.
+void AddFigure(const PlotResult& plot, const std::string& stem, std::vector<NamedFile>* out) {
+  if (!plot.ok()) throw std::runtime_error(stem + " plot: " + plot.message);
+  out->push_back({stem + ".png", EncodePng(plot.image)});
+  out->push_back({stem + ".svg", plot.figure->EncodeSvg()});
+}
+
 }  // namespace
 
-std::vector<NamedPng> RenderBendSnapshots(const SpineModel& model, const BendingReport& report,
-                                          const MorphometryTable& morphometry) {
+namespace {
+
+constexpr int kSnapshotWidth_px = 768;
+constexpr int kSnapshotHeight_px = 1024;
+/// Room above the render for the title, px.
+constexpr double kSnapshotTitleBand_px = 60.0;
+constexpr double kAnnotationLine_px = 2.0;
+constexpr double kDash_px = 8.0;
+/// The construction lines' colours: T1-L5 line, iliac-crest line.
+constexpr Rgba kAmplitudeLine{0.80, 0.10, 0.10, 1.0};
+constexpr Rgba kStandingLine{0.15, 0.30, 0.75, 1.0};
+constexpr Rgba kCrestLine{0.20, 0.20, 0.20, 1.0};
+
+// Projected point moved down by the title band.
+Eigen::Vector2d OnPage(const Camera& camera, const Eigen::Vector3d& p_G) {
+  return camera.Project(p_G) + Eigen::Vector2d(0.0, kSnapshotTitleBand_px);
+}
+
+void DrawLegendRow(Figure* fig, double x, double y, const Rgba& colour, const std::string& text,
+                   bool line) {
+  const Font font{14.0, false};
+  if (line) {
+    fig->DrawDashedPolyline({{x, y + 9.0}, {x + 22.0, y + 9.0}}, kAnnotationLine_px, 4.0, colour);
+  } else {
+    fig->FillRect({x + 4.0, y + 2.0, x + 18.0, y + 16.0}, colour);
+  }
+  fig->DrawText(text, x + 28.0, y, font, colours::kText);
+}
+
+}  // namespace
+
+std::vector<NamedFile> RenderBendSnapshots(const SpineModel& model, const BendingReport& report,
+                                           const MorphometryTable& morphometry,
+                                           const BendSnapshotOptions& options) {
   SpineSceneInput input;
   input.pose = report.summary.pose;
   SpinePose standing;
   standing.X_G_V = model.X_G_V;
   input.overlay_pose = standing;
   input.pelvis = model.pelvis;
-  std::vector<NamedPng> out;
+  VertebraTemplates templates;
+  if (options.anatomical_meshes) {
+    AnatomicalMeshes meshes = MakeAnatomicalMeshes(morphometry, model.pelvis);
+    templates = std::move(meshes.vertebrae_V);
+    input.pelvis_mesh_G = std::move(meshes.pelvis_G);
+  }
+  const std::string side = report.side == Side::kLeft ? "left" : "right";
+  char amplitude[160];
+  std::snprintf(amplitude, sizeof amplitude, "amplitude %.1f° (film %.1f°, standing %.1f°)",
+                units::RadToDeg(report.summary.amplitude_rad),
+                units::RadToDeg(report.target_amplitude_rad),
+                units::RadToDeg(report.standing_amplitude_rad));
+  std::vector<NamedFile> out;
   OffscreenRenderer renderer;
+  const Scene scene = BuildSpineScene(input, morphometry, SpineSceneOptions(), templates);
   for (ViewKind view : {ViewKind::kCoronal, ViewKind::kSagittal}) {
-    SpineSceneOptions scene_options;
-    const Scene scene = BuildSpineScene(input, morphometry, scene_options);
-    RenderOptions options;
-    options.view.kind = view;
-    const RenderResult r = renderer.Render(scene, options);
+    RenderOptions render;
+    render.view.kind = view;
+    render.view.width_px = kSnapshotWidth_px;
+    render.view.height_px = kSnapshotHeight_px;
+    const RenderResult r = renderer.Render(scene, render);
     if (!r.ok()) throw std::runtime_error("snapshot " + ViewName(view) + ": " + r.message);
-    out.push_back({ViewName(view) + ".png", EncodePng(r.image)});
+    const bool coronal = view == ViewKind::kCoronal;
+    Figure fig(kSnapshotWidth_px, kSnapshotHeight_px + static_cast<int>(kSnapshotTitleBand_px),
+               colours::kBackground);
+    fig.DrawImage(r.image, 0.0, kSnapshotTitleBand_px);
+    const std::string who = options.patient_id.empty() ? "" : options.patient_id + ": ";
+    fig.DrawText(who + side + " bend, simulated, " + (coronal ? "PA view" : "seen from the left"),
+                 0.5 * kSnapshotWidth_px, 8.0, {18.0, true}, colours::kText,
+                 TextAnchor::kTopCentre);
+    fig.DrawText(amplitude, 0.5 * kSnapshotWidth_px, 34.0, {14.0, false}, colours::kText,
+                 TextAnchor::kTopCentre);
+    double legend_y = kSnapshotTitleBand_px + 8.0;
+    const double legend_x = kSnapshotWidth_px - 250.0;
+    DrawLegendRow(&fig, legend_x, legend_y, colours::kBone, "bent (simulated)", false);
+    legend_y += 20.0;
+    Rgba standing_colour = colours::kOverlaySpine;
+    standing_colour.a = 0.8;
+    DrawLegendRow(&fig, legend_x, legend_y, standing_colour, "standing (reconstruction)", false);
+    legend_y += 20.0;
+    if (coronal) {
+      const SpinePose& bent = report.summary.pose;
+      const Eigen::Vector3d t1 = bent.X_G_V[0].translation();
+      const Eigen::Vector3d l5 = bent.X_G_V[kNumVertebrae - 1].translation();
+      fig.DrawDashedPolyline({OnPage(r.camera, t1), OnPage(r.camera, l5)}, kAnnotationLine_px,
+                             kDash_px, kAmplitudeLine);
+      fig.DrawDashedPolyline({OnPage(r.camera, standing.X_G_V[0].translation()),
+                              OnPage(r.camera, standing.X_G_V[kNumVertebrae - 1].translation())},
+                             kAnnotationLine_px, kDash_px, kStandingLine);
+      DrawLegendRow(&fig, legend_x, legend_y, kAmplitudeLine, "T1–L5 line, bent", true);
+      legend_y += 20.0;
+      DrawLegendRow(&fig, legend_x, legend_y, kStandingLine, "T1–L5 line, standing", true);
+      legend_y += 20.0;
+      {
+        const Eigen::Vector3d& a = model.pelvis.iliac_crest_left;
+        const Eigen::Vector3d& b = model.pelvis.iliac_crest_right;
+        fig.DrawPolyline({OnPage(r.camera, a), OnPage(r.camera, b)}, kAnnotationLine_px,
+                         kCrestLine);
+        // The cephalad normal to the crest line through its midpoint, in the
+        // frontal plane: the amplitude's zero.
+        const Eigen::Vector3d mid = 0.5 * (a + b);
+        Eigen::Vector3d across = b - a;
+        across.x() = 0.0;
+        const Eigen::Vector3d up =
+            Eigen::Vector3d(0.0, -across.z(), across.y()).normalized() * (t1 - l5).norm();
+        const Eigen::Vector3d normal_end = mid + (up.z() < 0.0 ? -up : up);
+        fig.DrawDashedPolyline({OnPage(r.camera, mid), OnPage(r.camera, normal_end)}, 1.0, 4.0,
+                               kCrestLine);
+        DrawLegendRow(&fig, legend_x, legend_y, kCrestLine, "iliac-crest line, its normal", true);
+        legend_y += 20.0;
+      }
+      for (int k = 0; k < kNumSegmentKinds; ++k) {
+        const auto& seg = options.segments[k];
+        if (!seg || !report.bent[k]) continue;
+        const Rgba colour = colours::kSeries[k % colours::kSeries.size()];
+        const Eigen::Vector2d apex = OnPage(r.camera, bent.X_G_V[seg->apex].translation());
+        fig.DrawPolyline({OnPage(r.camera, bent.X_G_V[seg->upper_end].translation()), apex,
+                          OnPage(r.camera, bent.X_G_V[seg->lower_end].translation())},
+                         kAnnotationLine_px, colour);
+        fig.FillDisc(apex, 4.0, colour);
+        char label[64];
+        std::snprintf(label, sizeof label, "%s Ferguson %.1f°",
+                      SegmentAbbreviation(static_cast<SegmentKind>(k)).c_str(),
+                      units::RadToDeg(report.bent[k]->ferguson_rad));
+        fig.DrawText(label, apex.x() - 12.0, apex.y(), {14.0, true}, colour,
+                     TextAnchor::kCentreRight);
+      }
+    }
+    out.push_back({ViewName(view) + ".png", fig.EncodePng()});
   }
   return out;
 }
 
+std::vector<size_t> CranialToCaudal(const std::vector<std::string>& names) {
+  std::vector<size_t> order(names.size());
+  std::vector<int> key(names.size(), kNumVertebrae);
+  for (size_t i = 0; i < names.size(); ++i) {
+    order[i] = i;
+    const std::string& n = names[i];
+    size_t end = 0;
+    while (end < n.size() && std::isalnum(static_cast<unsigned char>(n[end]))) ++end;
+    if (const auto level = ParseLevel(n.substr(0, end))) key[i] = *level;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key[a] < key[b]; });
+  return order;
+}
+
 LogIntervalChart AlphaIntervalChart(const PersonalisationResult& result) {
   LogIntervalChart chart;
-  chart.title = "STIFFNESS FACTOR ALPHA PER SEGMENT, 2 SD INTERVAL";
-  chart.y_label = "ALPHA (LOG SCALE)";
+  chart.title = "Segment stiffness factor α with its 2 SD interval";
+  chart.y_label = "α (log scale)";
   chart.axis_min = kAlphaAxisMin;
   chart.axis_max = kAlphaAxisMax;
-  chart.bands = {{kAlphaAxisMin, kFlexibleBelow, "FLEXIBLE", {0.86, 0.92, 1.00, 1.0}},
-                 {kFlexibleBelow, kRigidAbove, "NOMINAL", {0.93, 0.93, 0.93, 1.0}},
-                 {kRigidAbove, kAlphaAxisMax, "RIGID", {1.00, 0.90, 0.84, 1.0}}};
+  chart.bands = {{kAlphaAxisMin, kFlexibleBelow, "flexible", {0.86, 0.92, 1.00, 1.0}},
+                 {kFlexibleBelow, kRigidAbove, "nominal", {0.93, 0.93, 0.93, 1.0}},
+                 {kRigidAbove, kAlphaAxisMax, "rigid", {1.00, 0.90, 0.84, 1.0}}};
   for (const SegmentFit& f : result.segments) {
     if (!f.fitted) continue;
-    std::string label = SegmentAbbreviation(f.kind) + " " + FlexibilityName(f.flexibility);
-    for (char& c : label) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    chart.items.push_back(label);
+    chart.items.push_back(SegmentAbbreviation(f.kind) + ": " + FlexibilityName(f.flexibility) +
+                          (f.at_bound ? ", at a bound" : ""));
     chart.values.push_back(f.alpha);
     chart.low.push_back(std::min(f.alpha, std::max(0.0, f.alpha_low)));
     chart.high.push_back(std::isnan(f.alpha_high) ? std::numeric_limits<double>::infinity()
@@ -65,46 +198,41 @@ LogIntervalChart AlphaIntervalChart(const PersonalisationResult& result) {
   return chart;
 }
 
-std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& result) {
-  std::vector<NamedPng> out;
+std::vector<NamedFile> RenderPersonalisationPlots(const PersonalisationResult& result) {
+  std::vector<NamedFile> out;
   GroupedBarChart ferguson;
-  ferguson.title = "FERGUSON ANGLES: MEASURED VS SIMULATED";
-  ferguson.y_label = "DEG";
-  BarSeries measured{"MEASURED", {}, colours::kSeries[0]};
-  BarSeries before{"INITIAL", {}, colours::kSeries[1]};
-  BarSeries after{"PERSONALISED", {}, colours::kSeries[2]};
+  ferguson.title = "Ferguson angles on the bending films: measured and simulated";
+  ferguson.y_label = "Ferguson angle (°)";
+  BarSeries measured{"measured", {}, colours::kSeries[0]};
+  BarSeries before{"initial model", {}, colours::kSeries[1]};
+  BarSeries after{"personalised", {}, colours::kSeries[2]};
   for (const auto& side : result.sides) {
     if (!side) continue;
     for (int k = 0; k < kNumSegmentKinds; ++k) {
       if (!side->ferguson_before_rad[k]) continue;
-      ferguson.categories.push_back(std::string(side->side == Side::kLeft ? "L " : "R ") +
-                                    SegmentAbbreviation(static_cast<SegmentKind>(k)));
+      ferguson.categories.push_back(SegmentAbbreviation(static_cast<SegmentKind>(k)) +
+                                    (side->side == Side::kLeft ? ", left bend" : ", right bend"));
       measured.values.push_back(DegOrNaN(side->measured_ferguson_rad[k]));
       before.values.push_back(DegOrNaN(side->ferguson_before_rad[k]));
       after.values.push_back(DegOrNaN(side->ferguson_after_rad[k]));
     }
   }
   ferguson.series = {measured, before, after};
-  const PlotResult fp = PlotGroupedBars(ferguson);
-  if (!fp.ok()) throw std::runtime_error("ferguson plot: " + fp.message);
-  out.push_back({"ferguson.png", EncodePng(fp.image)});
-
-  const PlotResult ap = PlotLogIntervals(AlphaIntervalChart(result));
-  if (!ap.ok()) throw std::runtime_error("alpha plot: " + ap.message);
-  out.push_back({"alpha.png", EncodePng(ap.image)});
+  AddFigure(PlotGroupedBars(ferguson), "ferguson", &out);
+  AddFigure(PlotLogIntervals(AlphaIntervalChart(result)), "alpha", &out);
 
   GroupedBarChart moments;
-  moments.title = "FRONTAL MOMENTS AT TABLE 3 LEVELS";
-  moments.y_label = "N*M";
-  BarSeries m_before{"INITIAL", {}, colours::kSeries[1]};
-  BarSeries m_after{"PERSONALISED", {}, colours::kSeries[2]};
-  const char* names[5] = {"LT APEX", "T LIM", "RT APEX", "TL LIM", "LL APEX"};
+  moments.title = "Frontal moment at the curves' apices and junctions (Petit 2004, Table 3)";
+  moments.y_label = "Frontal moment (N·m)";
+  BarSeries m_before{"initial model", {}, colours::kSeries[1]};
+  BarSeries m_after{"personalised", {}, colours::kSeries[2]};
+  const char* names[5] = {"LT apex", "T junction", "RT apex", "TL junction", "LL apex"};
   for (const auto& side : result.sides) {
     if (!side) continue;
     const Table3Moments* m[2] = {&side->moments_before_Nm, &side->moments_after_Nm};
     for (int level = 0; level < 5; ++level) {
-      moments.categories.push_back(std::string(side->side == Side::kLeft ? "L " : "R ") +
-                                   names[level]);
+      moments.categories.push_back(std::string(names[level]) +
+                                   (side->side == Side::kLeft ? ", left" : ", right"));
       for (int pass = 0; pass < 2; ++pass) {
         const std::optional<double>* v[5] = {&m[pass]->lt_apex, &m[pass]->t_limit,
                                              &m[pass]->rt_apex, &m[pass]->tl_limit,
@@ -116,17 +244,15 @@ std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& re
   moments.series = {m_before, m_after};
   PlotOptions wide;
   wide.width_px = 1280;
-  const PlotResult mp = PlotGroupedBars(moments, wide);
-  if (!mp.ok()) throw std::runtime_error("moment plot: " + mp.message);
-  out.push_back({"moments.png", EncodePng(mp.image)});
+  AddFigure(PlotGroupedBars(moments, wide), "moments", &out);
   return out;
 }
 
-std::vector<NamedPng> RenderPositionPlots(const SpinePose& predicted, const SpinePose& reference,
-                                          const std::string& predicted_name,
-                                          const std::string& reference_name) {
+std::vector<NamedFile> RenderPositionPlots(const SpinePose& predicted, const SpinePose& reference,
+                                           const std::string& predicted_name,
+                                           const std::string& reference_name) {
   LevelProfileChart chart;
-  chart.title = "VERTEBRAL BODY CENTRES";
+  chart.title = "Vertebral body centres";
   LevelSeries p{predicted_name, {}, colours::kSeries[0]};
   LevelSeries r{reference_name, {}, colours::kSeries[1]};
   for (Level v = 0; v < kNumVertebrae; ++v) {
@@ -135,12 +261,12 @@ std::vector<NamedPng> RenderPositionPlots(const SpinePose& predicted, const Spin
     chart.level_names.push_back(LevelName(v));
   }
   chart.series = {p, r};
-  const PlotResult plot = PlotLevelProfiles(chart);
-  if (!plot.ok()) throw std::runtime_error("position plot: " + plot.message);
-  return {{"positions.png", EncodePng(plot.image)}};
+  std::vector<NamedFile> out;
+  AddFigure(PlotLevelProfiles(chart), "positions", &out);
+  return out;
 }
 
-std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result) {
+std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result) {
   std::array<double, kNumVertebrae> before2{}, after2{};
   std::array<int, kNumVertebrae> count{};
   for (const ObservableResidual& r : result.residuals) {
@@ -152,10 +278,10 @@ std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result) {
     ++count[*level];
   }
   GroupedBarChart chart;
-  chart.title = "HELD-OUT MIDPOINT RESIDUAL PER LEVEL";
-  chart.y_label = "RMS MM";
-  BarSeries before{"BASELINE", {}, colours::kSeries[1]};
-  BarSeries after{"WITH NAMED EFFECTS", {}, colours::kSeries[2]};
+  chart.title = "Held-out endplate-midpoint residual per vertebra";
+  chart.y_label = "RMS residual (mm)";
+  BarSeries before{"current model", {}, colours::kSeries[1]};
+  BarSeries after{"with the named effects", {}, colours::kSeries[2]};
   for (Level v = 0; v < kNumVertebrae; ++v) {
     chart.categories.push_back(LevelName(v));
     before.values.push_back(count[v] ? std::sqrt(before2[v] / count[v]) : kNaN);
@@ -164,9 +290,8 @@ std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result) {
   chart.series = {before, after};
   PlotOptions wide;
   wide.width_px = 1280;
-  const PlotResult p = PlotGroupedBars(chart, wide);
-  if (!p.ok()) throw std::runtime_error("residual plot: " + p.message);
-  std::vector<NamedPng> pngs = {{"residuals.png", EncodePng(p.image)}};
+  std::vector<NamedFile> pngs;
+  AddFigure(PlotGroupedBars(chart, wide), "residuals", &pngs);
 
   // Markers on the bending radiographs, when the patient has them: RMS over
   // both sides and the three axes per marker.
@@ -180,31 +305,35 @@ std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result) {
   }
   if (!markers.empty()) {
     GroupedBarChart mchart;
-    mchart.title = "HELD-OUT MARKER RESIDUAL";
-    mchart.y_label = "RMS MM";
-    BarSeries mb{"BASELINE", {}, colours::kSeries[1]};
-    BarSeries ma{"WITH NAMED EFFECTS", {}, colours::kSeries[2]};
-    for (const auto& [name, m] : markers) {
-      mchart.categories.push_back(name);
+    mchart.title = "Held-out residual of the skin markers on the bending films";
+    mchart.y_label = "RMS residual (mm)";
+    BarSeries mb{"current model", {}, colours::kSeries[1]};
+    BarSeries ma{"with the named effects", {}, colours::kSeries[2]};
+    std::vector<std::string> names;
+    for (const auto& entry : markers) names.push_back(entry.first);
+    for (size_t i : CranialToCaudal(names)) {
+      const std::array<double, 3>& m = markers.at(names[i]);
+      mchart.categories.push_back(names[i]);
       mb.values.push_back(std::sqrt(m[0] / m[2]));
       ma.values.push_back(std::sqrt(m[1] / m[2]));
     }
     mchart.series = {mb, ma};
-    const PlotResult mp = PlotGroupedBars(mchart, wide);
-    if (!mp.ok()) throw std::runtime_error("marker residual plot: " + mp.message);
-    pngs.push_back({"marker_residuals.png", EncodePng(mp.image)});
+    AddFigure(PlotGroupedBars(mchart, wide), "marker_residuals", &pngs);
   }
   return pngs;
 }
 
-std::vector<NamedPng> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
-                                             const std::string& patient_id) {
+std::vector<NamedFile> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
+                                              const std::string& patient_id) {
   GroupedBarChart chart;
-  chart.title = "MARKER DISTANCE ERROR, " + patient_id;
-  chart.y_label = "mm";
-  BarSeries before{"RIGID (RANSAC)", {}, colours::kSeries[0]};
-  BarSeries after{"POSE CORRECTED", {}, colours::kSeries[1]};
-  for (const AvatarMarkerError& e : result.markers) {
+  chart.title = "Radio-opaque marker error of the avatar, " + patient_id;
+  chart.y_label = "Distance to the X-ray marker (mm)";
+  BarSeries before{"rigid registration (RANSAC)", {}, colours::kSeries[0]};
+  BarSeries after{"pose corrected", {}, colours::kSeries[1]};
+  std::vector<std::string> names;
+  for (const AvatarMarkerError& e : result.markers) names.push_back(e.name);
+  for (size_t i : CranialToCaudal(names)) {
+    const AvatarMarkerError& e = result.markers[i];
     chart.categories.push_back(e.name);
     before.values.push_back(units::MToMm(e.before_m));
     after.values.push_back(units::MToMm(e.after_m));
@@ -212,36 +341,52 @@ std::vector<NamedPng> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
   chart.series = {before, after};
   PlotOptions plot;
   plot.width_px = 1400;
-  const PlotResult png = PlotGroupedBars(chart, plot);
-  if (!png.ok()) throw std::runtime_error("marker error plot: " + png.message);
-  return {{"marker_errors.png", EncodePng(png.image)}};
+  std::vector<NamedFile> out;
+  AddFigure(PlotGroupedBars(chart, plot), "marker_errors", &out);
+  return out;
 }
 
-std::vector<NamedPng> RenderIkMarkerRmsPlot(const IkTrialResult& result,
-                                            const std::vector<int>& frame_numbers) {
-  std::vector<std::string> labels;
-  std::vector<double> rms_m;
-  for (std::size_t f = 0; f < result.frames.size(); ++f) {
-    labels.push_back(std::to_string(frame_numbers[f]));
-    rms_m.push_back(result.frames[f].IsSolutionUsable() ? result.frames[f].marker_rms_m
-                                                        : std::nan(""));
+std::vector<NamedFile> RenderIkMarkerRmsPlot(const MarkerRmsSeries& series) {
+  const size_t n = series.time_s.size();
+  const bool band = !series.min_rms_m.empty();
+  if (series.rms_m.size() != n ||
+      (band && (series.min_rms_m.size() != n || series.max_rms_m.size() != n))) {
+    throw std::invalid_argument("RenderIkMarkerRmsPlot: one RMS (and range) per time needed");
   }
-  return RenderIkMarkerRmsPlot(labels, rms_m, "MARKER RMS PER FRAME");
+  LineChart chart;
+  chart.title = series.frames_per_point == 1 ? "Marker RMS of the inverse kinematics, per frame"
+                                             : "Marker RMS of the inverse kinematics, mean of " +
+                                                   std::to_string(series.frames_per_point) +
+                                                   " frames a point (their range shaded)";
+  chart.x_label = "Time in the trial (s)";
+  chart.y_label = "Marker RMS (mm)";
+  chart.x = series.time_s;
+  LineSeries line{"", {}, {}, {}, colours::kSeries[0]};
+  for (size_t i = 0; i < n; ++i) {
+    line.y.push_back(units::MToMm(series.rms_m[i]));
+    if (band) {
+      line.band_low.push_back(units::MToMm(series.min_rms_m[i]));
+      line.band_high.push_back(units::MToMm(series.max_rms_m[i]));
+    }
+  }
+  chart.series = {line};
+  PlotOptions options;
+  options.width_px = 1280;
+  options.height_px = 480;
+  std::vector<NamedFile> out;
+  AddFigure(PlotLines(chart, options), "marker_rms", &out);
+  return out;
 }
 
-std::vector<NamedPng> RenderIkMarkerRmsPlot(const std::vector<std::string>& labels,
-                                            const std::vector<double>& marker_rms_m,
-                                            const std::string& title) {
-  if (labels.size() != marker_rms_m.size())
-    throw std::invalid_argument("RenderIkMarkerRmsPlot: as many labels as values needed");
-  ItemBarChart chart;
-  chart.title = title;
-  chart.y_label = "mm";
-  chart.items = labels;
-  for (double rms_m : marker_rms_m) chart.values.push_back(units::MToMm(rms_m));
-  const PlotResult png = PlotItemBars(chart);
-  if (!png.ok()) throw std::runtime_error("marker RMS plot: " + png.message);
-  return {{"marker_rms.png", EncodePng(png.image)}};
+std::vector<NamedFile> RenderIkMarkerRmsPlot(const IkTrialResult& result,
+                                             const std::vector<double>& time_s) {
+  if (time_s.size() != result.frames.size())
+    throw std::invalid_argument("RenderIkMarkerRmsPlot: one time per frame needed");
+  MarkerRmsSeries series;
+  series.time_s = time_s;
+  for (const IkFrameResult& f : result.frames)
+    series.rms_m.push_back(f.IsSolutionUsable() ? f.marker_rms_m : kNaN);
+  return RenderIkMarkerRmsPlot(series);
 }
 
 }  // namespace spine

@@ -1,12 +1,14 @@
 #pragma once
-// The pictures the tools leave beside their numbers (`--snapshot`): PNG
-// bytes with their file names, for io/ to write.
+// The pictures the tools leave beside their numbers (`--snapshot`): encoded
+// files with their names, for io/ to write. Every chart is written twice
+// from one drawing: NAME.png (raster) and NAME.svg (vector, for papers).
 
 #include <string>
 #include <vector>
 
 #include "rendering/plot.h"
 
+#include "anatomy/curve_segment.h"
 #include "anatomy/morphometry.h"
 #include "discovery/discover.h"
 #include "ik/avatar_builder.h"
@@ -17,16 +19,38 @@
 
 namespace spine {
 
-struct NamedPng {
+struct NamedFile {
   std::string file_name;  ///< e.g. "coronal.png"
-  std::string png;        ///< encoded bytes
+  std::string bytes;      ///< encoded PNG, SVG or PDF
 };
 
-/// coronal.png and sagittal.png: the bent spine with the standing spine
-/// overlaid (translucent blue) and the pelvis, labelled, 768 x 1024.
+/// What the bending snapshots show beyond the two poses.
+struct BendSnapshotOptions {
+  std::string patient_id;  ///< in the title
+  /// The curves whose Ferguson construction (upper end vertebra - apex -
+  /// lower end vertebra, body centres of the bent pose) the coronal view
+  /// draws, labelled with the bent Ferguson angle.
+  CurveSegments segments;
+  /// Template vertebrae and pelvis (MakeAnatomicalMeshes); false: proxies.
+  bool anatomical_meshes = true;
+};
+
+/// coronal.png and sagittal.png (raster only), 768 x 1084: a title (patient,
+/// side, amplitude reached and target, view), the bent spine (bone) over the
+/// standing one (translucent blue) and the pelvis, a legend, a scale bar;
+/// on the coronal (PA) view also the T1-L5 body-centre line of both poses,
+/// the iliac-crest line with its cephalad normal (the amplitude's
+/// reference), the amplitude, and each curve's Ferguson construction.
 /// @throws std::runtime_error if rendering fails (no OSMesa context).
-std::vector<NamedPng> RenderBendSnapshots(const SpineModel& model, const BendingReport& report,
-                                          const MorphometryTable& morphometry);
+std::vector<NamedFile> RenderBendSnapshots(const SpineModel& model, const BendingReport& report,
+                                           const MorphometryTable& morphometry,
+                                           const BendSnapshotOptions& options = {});
+
+/// The order in which marker charts list `names`: cranial to caudal by the
+/// vertebra a name starts with ("T4", "T4_L", "L1_R"; letters and digits up
+/// to the first other character); names without one keep their order after
+/// them.
+std::vector<size_t> CranialToCaudal(const std::vector<std::string>& names);
 
 /// The alpha chart's axis: the personalisation's default bounds.
 inline constexpr double kAlphaAxisMin = 0.1;
@@ -38,34 +62,43 @@ inline constexpr double kAlphaAxisMax = 10.0;
 /// thresholds, each labelled with its segment and class.
 LogIntervalChart AlphaIntervalChart(const PersonalisationResult& result);
 
-/// ferguson.png: Ferguson angles per side and segment, measured vs simulated
-/// before and after personalisation; alpha.png: AlphaIntervalChart;
-/// moments.png: Table 3 frontal moments before and after, per side.
-std::vector<NamedPng> RenderPersonalisationPlots(const PersonalisationResult& result);
+/// ferguson: Ferguson angles per side and segment, measured vs simulated
+/// before and after personalisation; alpha: AlphaIntervalChart;
+/// moments: Table 3 frontal moments before and after, per side.
+std::vector<NamedFile> RenderPersonalisationPlots(const PersonalisationResult& result);
 
 /// positions.png: predicted vs reference vertebral body centres on the
 /// coronal and sagittal planes (the 2023 paper's Figure 4 layout).
-std::vector<NamedPng> RenderPositionPlots(const SpinePose& predicted, const SpinePose& reference,
-                                          const std::string& predicted_name,
-                                          const std::string& reference_name);
+std::vector<NamedFile> RenderPositionPlots(const SpinePose& predicted, const SpinePose& reference,
+                                           const std::string& predicted_name,
+                                           const std::string& reference_name);
 
 /// residuals.png: held-out endplate-midpoint residual RMS per vertebra
 /// (both sides), before and after the named effects.
-std::vector<NamedPng> RenderDiscoveryPlots(const DiscoveryResult& result);
+std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result);
 
 /// marker_errors.png: each radio-opaque marker's distance error after the
 /// rigid (RANSAC) registration and after pose correction, 1400 px wide.
-std::vector<NamedPng> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
-                                             const std::string& patient_id);
+std::vector<NamedFile> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
+                                              const std::string& patient_id);
 
-/// marker_rms.png: the IK's marker RMS per frame (`frame_numbers[f]` names
-/// frame f; frames without a usable solution are gaps).
-std::vector<NamedPng> RenderIkMarkerRmsPlot(const IkTrialResult& result,
-                                            const std::vector<int>& frame_numbers);
-/// marker_rms.png from its bars: `marker_rms_m[i]` (m; NaN: a gap) above
-/// `labels[i]`, under `title` (a long trial's bars each cover several frames).
-std::vector<NamedPng> RenderIkMarkerRmsPlot(const std::vector<std::string>& labels,
-                                            const std::vector<double>& marker_rms_m,
-                                            const std::string& title);
+/// The IK's marker RMS against time, as a line, one point per frame or, in a
+/// long trial, per run of frames (their mean, with their range shaded).
+struct MarkerRmsSeries {
+  std::vector<double> time_s;     ///< increasing
+  std::vector<double> rms_m;      ///< NaN: no usable frame (a gap)
+  std::vector<double> min_rms_m;  ///< empty, or the range of each point's frames
+  std::vector<double> max_rms_m;
+  int frames_per_point = 1;
+};
+
+/// marker_rms.png and .svg: `series` under a title naming the frames a
+/// point averages. @throws std::invalid_argument if the sizes disagree, or
+///   std::runtime_error if the chart cannot be drawn (fewer than two times,
+///   times not increasing).
+std::vector<NamedFile> RenderIkMarkerRmsPlot(const MarkerRmsSeries& series);
+/// The same from a whole trial's result (`time_s[f]` is frame f's time).
+std::vector<NamedFile> RenderIkMarkerRmsPlot(const IkTrialResult& result,
+                                             const std::vector<double>& time_s);
 
 }  // namespace spine

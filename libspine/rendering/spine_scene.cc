@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mesh/vertebra_template.h"
 #include "rendering/mesh_primitives.h"
 
 namespace spine {
@@ -123,6 +124,35 @@ void AddSpineToScene(const SpinePose& pose, const MorphometryTable& morphometry,
   }
 }
 
+namespace {
+SceneMesh ToSceneMesh(const TriangleMesh& mesh, const std::string& name) {
+  SceneMesh m;
+  m.name = name;
+  m.vertices_m = mesh.vertices_m;
+  m.faces = mesh.faces;
+  m.shading = Shading::kSmooth;
+  return m;
+}
+}  // namespace
+
+AnatomicalMeshes MakeAnatomicalMeshes(const MorphometryTable& morphometry,
+                                      const std::optional<PelvisLandmarks>& pelvis,
+                                      double spacing_m) {
+  AnatomicalMeshes out;
+  TemplateMeshOptions options;
+  options.grid_spacing_m = spacing_m;
+  for (Level v = 0; v < kNumVertebrae; ++v) {
+    out.vertebrae_V[v] =
+        ToSceneMesh(GenerateVertebraTemplate(v, morphometry[v], options), LevelName(v));
+  }
+  if (pelvis) {
+    PelvisTemplateOptions pelvis_options;
+    pelvis_options.grid_spacing_m = std::max(spacing_m, pelvis_options.grid_spacing_m);
+    out.pelvis_G = ToSceneMesh(GeneratePelvisTemplate(*pelvis, pelvis_options), "pelvis");
+  }
+  return out;
+}
+
 Scene BuildSpineScene(const SpineSceneInput& input, const MorphometryTable& morphometry,
                       const SpineSceneOptions& options, const VertebraTemplates& templates) {
   std::string error;
@@ -134,7 +164,11 @@ Scene BuildSpineScene(const SpineSceneInput& input, const MorphometryTable& morp
     AddSpineToScene(*input.overlay_pose, morphometry, templates, options.overlay, &scene,
                     options.body_segments);
   }
-  if (input.pelvis) {
+  if (input.pelvis_mesh_G) {
+    SceneMesh pelvis = *input.pelvis_mesh_G;
+    pelvis.colour = options.pelvis_colour;
+    scene.meshes.push_back(std::move(pelvis));
+  } else if (input.pelvis) {
     SceneMesh pelvis = MakeProxyPelvisMesh(*input.pelvis);
     pelvis.colour = options.pelvis_colour;
     scene.meshes.push_back(std::move(pelvis));

@@ -61,7 +61,23 @@ struct SpineSceneInput {
   SpinePose pose;                         ///< drawn with options.primary (e.g. bent)
   std::optional<SpinePose> overlay_pose;  ///< drawn with options.overlay (e.g. standing)
   std::optional<PelvisLandmarks> pelvis;
+  /// The pelvis drawn instead of the proxy of `pelvis` (global frame, m).
+  std::optional<SceneMesh> pelvis_mesh_G;
 };
+
+/// Anatomical meshes for a spine scene: each level's template vertebra
+/// (GenerateVertebraTemplate of its dimensions and default shape, in V) and,
+/// given the landmarks, the template pelvis (GeneratePelvisTemplate, in G),
+/// sampled every `spacing_m` (3 mm: about 140k triangles for the 17
+/// vertebrae, 0.1 s), smooth-shaded.
+struct AnatomicalMeshes {
+  VertebraTemplates vertebrae_V;
+  std::optional<SceneMesh> pelvis_G;
+};
+/// @throws std::invalid_argument for invalid dimensions or landmarks.
+AnatomicalMeshes MakeAnatomicalMeshes(const MorphometryTable& morphometry,
+                                      const std::optional<PelvisLandmarks>& pelvis,
+                                      double spacing_m = 3.0e-3);
 
 /// Adds the 17 vertebrae of `pose` to `scene` (meshes named
 /// style.name_prefix + LevelName), plus labels and joint centres as styled.
