@@ -96,8 +96,8 @@ SpinePose StraightPose() {
 Scene IdSpineScene(const SpinePose& pose) {
   SpineSceneOptions options;
   options.primary.labels = false;
-  Scene scene =
-      BuildSpineScene({pose, std::nullopt, std::nullopt, std::nullopt}, testing::Morphometry(), options);
+  Scene scene = BuildSpineScene({pose, std::nullopt, std::nullopt, std::nullopt},
+                                testing::Morphometry(), options);
   scene.scale_bar.visible = false;
   for (SceneMesh& mesh : scene.meshes) {
     mesh.lit = false;
@@ -307,8 +307,8 @@ TEST_F(RenderOffscreen, LitSphereIsShadedAndLabelsPointsAndScaleBarAreDrawn) {
   // Blue ink (anti-aliased over white) lies in the text's box and covers a
   // share of it, like glyphs and unlike a filled box.
   const PixelStats label = Find(r.image, [](const Rgba8& p) { return p.b > p.r + 40; });
-  const PixelRect box = TextRect("T12", anchor.x() + 4.0, anchor.y(), {16.0, false},
-                                 TextAnchor::kCentreLeft);
+  const PixelRect box =
+      TextRect("T12", anchor.x() + 4.0, anchor.y(), {16.0, false}, TextAnchor::kCentreLeft);
   EXPECT_GT(label.min_x, anchor.x());
   EXPECT_GE(label.min_x, std::floor(box.x0));
   EXPECT_LE(label.max_x, std::ceil(box.x1));
@@ -328,8 +328,9 @@ TEST_F(RenderOffscreen, LitSphereIsShadedAndLabelsPointsAndScaleBarAreDrawn) {
 TEST_F(RenderOffscreen, SameSceneSameBytes) {
   SpinePose pose = StraightPose();
   pose.X_G_V[0].translation().y() += 0.03;
-  const Scene scene = BuildSpineScene({pose, StraightPose(), testing::StraightSpine().pelvis, std::nullopt},
-                                      testing::Morphometry());
+  const Scene scene =
+      BuildSpineScene({pose, StraightPose(), testing::StraightSpine().pelvis, std::nullopt},
+                      testing::Morphometry());
   RenderOptions o;
   o.view.width_px = 256;
   o.view.height_px = 384;
@@ -347,7 +348,9 @@ TEST_F(RenderOffscreen, SameSceneSameBytes) {
 }
 
 TEST_F(RenderOffscreen, EveryViewRendersTheSpine) {
-  const Scene scene = BuildSpineScene({StraightPose(), std::nullopt, testing::StraightSpine().pelvis, std::nullopt}, testing::Morphometry());
+  const Scene scene =
+      BuildSpineScene({StraightPose(), std::nullopt, testing::StraightSpine().pelvis, std::nullopt},
+                      testing::Morphometry());
   const Rgba8 background = ToRgba8(colours::kBackground);
   for (ViewKind kind :
        {ViewKind::kCoronal, ViewKind::kSagittal, ViewKind::kAxial, ViewKind::kPerspective}) {

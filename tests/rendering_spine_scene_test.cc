@@ -52,8 +52,8 @@ TEST(RenderSpineScene, SceneHoldsPosedVertebraeOverlayPelvisAndLabels) {
   bent.X_G_V[0].translation().y() += 0.05;
   SpineSceneOptions options;
   options.primary.joint_centres = true;
-  const Scene scene =
-      BuildSpineScene({bent, standing, patient.pelvis, std::nullopt}, testing::Morphometry(), options);
+  const Scene scene = BuildSpineScene({bent, standing, patient.pelvis, std::nullopt},
+                                      testing::Morphometry(), options);
   ASSERT_TRUE(scene.IsValid(nullptr));
   ASSERT_EQ(scene.meshes.size(), 2u * kNumVertebrae + 1u);
   EXPECT_EQ(scene.meshes[0].name, "T1");
@@ -84,8 +84,8 @@ TEST(RenderSpineScene, TemplateMeshReplacesTheProxyOfItsLevel) {
   const SpinePose pose = PoseOf(testing::StraightSpine());
   VertebraTemplates templates;
   templates[4] = MakeBox(Eigen::Vector3d(0.01, 0.02, 0.005));  // T5, in its frame V
-  const Scene scene = BuildSpineScene({pose, std::nullopt, std::nullopt, std::nullopt}, testing::Morphometry(),
-                                      SpineSceneOptions(), templates);
+  const Scene scene = BuildSpineScene({pose, std::nullopt, std::nullopt, std::nullopt},
+                                      testing::Morphometry(), SpineSceneOptions(), templates);
   ASSERT_EQ(scene.meshes.size(), static_cast<size_t>(kNumVertebrae));
   EXPECT_EQ(scene.meshes[4].num_vertices(), templates[4]->num_vertices());
   EXPECT_NE(scene.meshes[3].num_vertices(), templates[4]->num_vertices());
@@ -110,9 +110,10 @@ TEST(RenderSpineScene, InvalidOptionsThrow) {
   std::string error;
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("body_segments"), std::string::npos);
-  EXPECT_THROW(BuildSpineScene({PoseOf(testing::StraightSpine()), std::nullopt, std::nullopt, std::nullopt},
-                               testing::Morphometry(), options),
-               std::invalid_argument);
+  EXPECT_THROW(
+      BuildSpineScene({PoseOf(testing::StraightSpine()), std::nullopt, std::nullopt, std::nullopt},
+                      testing::Morphometry(), options),
+      std::invalid_argument);
 }
 
 }  // namespace

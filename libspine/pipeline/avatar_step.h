@@ -50,7 +50,7 @@ struct IkStepOptions {
   std::vector<std::string> excluded_markers;  ///< avatar markers never used
   /// The trial's frame (registered, given or checked to be G) and labels.
   TrialFrameOptions frame;
-  bool snapshot = false;                      ///< also write marker_rms.png and .svg
+  bool snapshot = false;  ///< also write marker_rms.png and .svg
   /// Receives the progress lines of a long trial (IkTrialProgress; no
   /// newline); empty: none.
   std::function<void(const std::string& line)> progress;
