@@ -325,6 +325,53 @@ TEST_F(RenderOffscreen, LitSphereIsShadedAndLabelsPointsAndScaleBarAreDrawn) {
   EXPECT_EQ(r.image.At(16, row), ink);
 }
 
+TEST_F(RenderOffscreen, TemplateMeshesShowTheProcessesTheProxiesLack) {
+  // The same straight spine, unlit, as proxies and as template meshes: in
+  // the PA view the templates' transverse processes reach beyond the proxy's
+  // body and posterior box on each side, and nothing differs far from the
+  // spine.
+  const SpinePose pose = StraightPose();
+  SpineSceneOptions options;
+  options.primary.labels = false;
+  options.primary.colour = Rgba{0.5, 0.5, 0.5, 1.0};
+  Scene proxy = BuildSpineScene({pose, std::nullopt, std::nullopt, std::nullopt},
+                                testing::Morphometry(), options);
+  const AnatomicalMeshes meshes = MakeAnatomicalMeshes(testing::Morphometry(), std::nullopt);
+  Scene anatomy = BuildSpineScene({pose, std::nullopt, std::nullopt, std::nullopt},
+                                  testing::Morphometry(), options, meshes.vertebrae_V);
+  for (Scene* scene : {&proxy, &anatomy}) {
+    for (SceneMesh& m : scene->meshes) m.lit = false;
+    scene->scale_bar.visible = false;
+  }
+  RenderOptions o = Exact(ViewKind::kCoronal, 300, 600);
+  o.view.extent = ViewExtent{pose.X_G_V[8].translation(), 0.6};  // 500 px/m, both alike
+  const RenderResult a = RenderScene(proxy, o), b = RenderScene(anatomy, o);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+  const Rgba8 bone = ToRgba8(options.primary.colour);
+  // The widest row of bone within 10 px (20 mm) of T6's body centre.
+  const int centre = static_cast<int>(a.camera.Project(pose.X_G_V[5].translation()).y());
+  auto span = [&](const RgbaImage& image) {
+    int widest = 0;
+    for (int row = centre - 10; row <= centre + 10; ++row) {
+      int lo = image.width, hi = -1;
+      for (int x = 0; x < image.width; ++x) {
+        if (image.At(x, row) == bone) lo = std::min(lo, x), hi = std::max(hi, x);
+      }
+      widest = std::max(widest, hi - lo + 1);
+    }
+    return widest;
+  };
+  const int proxy_px = span(a.image), mesh_px = span(b.image);
+  // T6: endplate width ~29 mm (proxy, ~15 px); transverse processes span
+  // ~60 mm or more.
+  EXPECT_GT(mesh_px, 1.5 * proxy_px) << "proxy " << proxy_px << " px, templates " << mesh_px << " px";
+  int far_differences = 0;
+  for (int y = 0; y < 600; ++y) {
+    for (int x : {0, 1, 2, 297, 298, 299}) far_differences += a.image.At(x, y) != b.image.At(x, y);
+  }
+  EXPECT_EQ(far_differences, 0);
+}
+
 TEST_F(RenderOffscreen, SameSceneSameBytes) {
   SpinePose pose = StraightPose();
   pose.X_G_V[0].translation().y() += 0.03;

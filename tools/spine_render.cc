@@ -39,12 +39,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(16, 4096))
       ->capture_default_str();
   app.add_flag("--no-labels", no_labels, "Do not write the vertebra names");
+  bool proxies = false;
+  app.add_flag("--proxies", proxies,
+               "Draw each vertebra as a cylinder and a box instead of its template mesh");
   spine::OutputPolicy policy;
   policy.tool = "spine-render";
   spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   return spine::tools::RunTool("spine-render", [&]() {
     options.view = *spine::ParseView(view_name);
+    options.anatomical_meshes = !proxies;
     options.labels = !no_labels;
     const spine::RenderStepResult step =
         spine::RunRenderStep(result_path, options, out_path, policy);

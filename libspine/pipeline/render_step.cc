@@ -170,6 +170,11 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
   const std::string& format = result.format;
   const std::string morphometry_path = DefaultMorphometryPath();
   const MorphometryTable morphometry = LoadMorphometryTable(morphometry_path);
+  // The vertebrae drawn (made only for the results that draw a spine).
+  const auto templates_for = [&]() {
+    return o.anatomical_meshes ? MakeAnatomicalMeshes(morphometry, std::nullopt).vertebrae_V
+                               : VertebraTemplates();
+  };
   RenderStepResult step;
   std::vector<std::string> inputs = {result_path, morphometry_path};
   if (format == "libspine-bend-result") {
@@ -182,7 +187,8 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
     SpineSceneInput input;
     input.pose = poses.bent;
     input.overlay_pose = poses.standing;
-    step.render = Render(BuildSpineScene(input, morphometry, SceneOptions(o)), o, o.width_px);
+    step.render = Render(BuildSpineScene(input, morphometry, SceneOptions(o), templates_for()), o,
+                         o.width_px);
     if (step.render.ok()) WritePng(step.render.image, target);
     return step;
   }
@@ -210,12 +216,13 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
     SpineSceneOptions scene_options = SceneOptions(o);
     if (frames.size() > 1) scene_options.primary.labels = false;
     std::vector<Scene> scenes;
+    const VertebraTemplates templates = templates_for();
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
     for (const IkPoseFrame& f : frames) {
       SpineSceneInput input;
       input.pose = f.pose;
       input.overlay_pose = standing;
-      scenes.push_back(BuildSpineScene(input, morphometry, scene_options));
+      scenes.push_back(BuildSpineScene(input, morphometry, scene_options, templates));
       for (const SceneMesh& m : scenes.back().meshes) {
         lo = lo.cwiseMin(m.vertices_m.rowwise().minCoeff());
         hi = hi.cwiseMax(m.vertices_m.rowwise().maxCoeff());
@@ -315,7 +322,8 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
     SpineSceneInput input;
     input.pose = predicted;
     input.overlay_pose = ref.pose;
-    step.render = Render(BuildSpineScene(input, morphometry, SceneOptions(o)), o, o.width_px);
+    step.render = Render(BuildSpineScene(input, morphometry, SceneOptions(o), templates_for()), o,
+                         o.width_px);
     if (step.render.ok()) WritePng(step.render.image, target);
     return step;
   }

@@ -22,6 +22,9 @@ struct RenderStepOptions {
   int width_px = 768;
   int height_px = 1024;
   bool labels = true;  ///< vertebra names (never in the axial view, where they pile up)
+  /// Template vertebrae (MakeAnatomicalMeshes: body, pedicles, processes)
+  /// instead of the proxies (a cylinder and a box per vertebra).
+  bool anatomical_meshes = true;
   /// spine-ik output: the trial frame number to draw; none: the solved
   /// frame of largest bending amplitude (either side).
   std::optional<int> frame;
