@@ -133,6 +133,9 @@ ScoreStepResult RunScoreStep(const std::string& prediction_path, const std::stri
          RenderPositionPlots(step.prediction.pose, step.reference.pose, "predicted", "reference")) {
       out.WriteFile(png.file_name, png.bytes);
     }
+    for (const NamedFile& f :
+         RenderScoreProfilePlots(step.score, ", " + step.prediction.side + " film"))
+      out.WriteFile(f.file_name, f.bytes);
   }
   out.Commit();
   return step;

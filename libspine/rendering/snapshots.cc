@@ -266,6 +266,51 @@ std::vector<NamedFile> RenderPositionPlots(const SpinePose& predicted, const Spi
   return out;
 }
 
+std::vector<NamedFile> RenderScoreProfilePlots(const SpineScore& score,
+                                               const std::string& title_suffix) {
+  struct Group {
+    const char* stem;
+    const char* title;
+    const char* y_label;
+    std::vector<ScoreColumn> columns;
+    std::vector<std::string> names;
+  };
+  const std::vector<Group> groups = {
+      {"position_errors",
+       "Position error per vertebra",
+       "Mean absolute error (mm)",
+       {ScoreColumn::k3dDistance, ScoreColumn::kAnteroPosterior, ScoreColumn::kMedioLateral,
+        ScoreColumn::kInferoSuperior},
+       {"3D distance", "anteroposterior (X)", "mediolateral (Y)", "inferosuperior (Z)"}},
+      {"angle_errors",
+       "Orientation error per vertebra (ISB angles)",
+       "Mean absolute error (°)",
+       {ScoreColumn::kCoronal, ScoreColumn::kSagittal, ScoreColumn::kAxial},
+       {"coronal", "sagittal", "axial"}}};
+  std::vector<NamedFile> out;
+  for (const Group& g : groups) {
+    GroupedBarChart chart;
+    chart.title = std::string(g.title) + title_suffix;
+    chart.y_label = g.y_label;
+    for (size_t c = 0; c < g.columns.size(); ++c) {
+      BarSeries series{g.names[c], {}, colours::kSeries[c % colours::kSeries.size()]};
+      for (const ScoreTableRow& row : score.table) {
+        if (!ParseLevel(row.name)) continue;  // the "All" row
+        if (c == 0) chart.categories.push_back(row.name);
+        const MeanSd& cell = row.cells[static_cast<int>(g.columns[c])];
+        series.values.push_back(cell.count == 0               ? kNaN
+                                : IsAngleColumn(g.columns[c]) ? units::RadToDeg(cell.mae)
+                                                              : units::MToMm(cell.mae));
+      }
+      chart.series.push_back(series);
+    }
+    PlotOptions wide;
+    wide.width_px = 1280;
+    AddFigure(PlotGroupedBars(chart, wide), g.stem, &out);
+  }
+  return out;
+}
+
 std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result) {
   std::array<double, kNumVertebrae> before2{}, after2{};
   std::array<int, kNumVertebrae> count{};

@@ -13,6 +13,7 @@
 #include "discovery/discover.h"
 #include "ik/avatar_builder.h"
 #include "ik/ik_trial.h"
+#include "metrics/vertebra_errors.h"
 #include "model/spine_model.h"
 #include "personalisation/personalisation.h"
 #include "simulation/bend_patient.h"
@@ -72,6 +73,13 @@ std::vector<NamedFile> RenderPersonalisationPlots(const PersonalisationResult& r
 std::vector<NamedFile> RenderPositionPlots(const SpinePose& predicted, const SpinePose& reference,
                                            const std::string& predicted_name,
                                            const std::string& reference_name);
+
+/// position_errors and angle_errors (.png, .svg): the score's mean error per
+/// vertebra along the spine, T1 to L5: 3D, anteroposterior, mediolateral and
+/// inferosuperior distances (mm); coronal, sagittal and axial ISB angles
+/// (degrees). @throws std::runtime_error if the score has no table.
+std::vector<NamedFile> RenderScoreProfilePlots(const SpineScore& score,
+                                               const std::string& title_suffix);
 
 /// residuals.png: held-out endplate-midpoint residual RMS per vertebra
 /// (both sides), before and after the named effects.
