@@ -740,7 +740,8 @@ TEST_F(AvatarTools, SpineIkPeakMemoryDoesNotGrowWithTheTrialsLength) {
     std::string line;
     for (int i = 0; i < 3; ++i) std::getline(sto, line);
     EXPECT_EQ(line, "nRows=" + std::to_string(frames));
-    EXPECT_TRUE(fs::exists(out + "/marker_rms.png"));
+    for (const char* f : {"marker_rms.png", "marker_rms.svg", "angles.png", "angles.svg"})
+      EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
     std::cerr << frames << " frames: peak RSS " << peak_MB[k] << " MB, "
               << r["frames_per_second"].get<double>() << " frames/s\n";
     fs::remove_all(out);

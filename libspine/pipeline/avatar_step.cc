@@ -1,5 +1,6 @@
 #include "pipeline/avatar_step.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "anatomy/marker_trial_view.h"
 #include "anatomy/vertebral_frame.h"
@@ -25,6 +27,7 @@
 #include "io/tables.h"
 #include "io/trial_frame_files.h"
 #include "mesh/mesh_io.h"
+#include "metrics/curve_angles.h"
 #include "rendering/snapshots.h"
 
 namespace spine {
@@ -35,53 +38,72 @@ constexpr double kScanLengthUnit_m = 1e-3;
 /// Meshes written by the avatar step are in millimetres.
 constexpr double kMeshFileUnit_m = 1e-3;
 
-// The points of marker_rms.png, in bounded memory: one per frame up to
+// Per-frame values of the trial's charts (marker RMS, bending amplitude,
+// Ferguson angles), in bounded memory: one point per frame up to
 // kMaxMarkerRmsPoints, then pairs of points merged (and twice the frames a
-// point from then on) whenever the limit is reached. A point is the mean RMS
-// of its usable frames (a gap without one) at the mean time of its frames,
-// with their smallest and largest RMS.
-class MarkerRmsPoints {
+// point from then on) whenever the limit is reached. A point holds, per
+// channel, the mean of its finite values (NaN without one: a gap) and
+// their range, at the mean time of its frames.
+class FramePoints {
  public:
-  void Add(double time_s, const IkFrameResult& r) {
+  explicit FramePoints(int channels) : channels_(channels) {}
+
+  /// `values` has one entry per channel; NaN: no value in this frame.
+  void Add(double time_s, const std::vector<double>& values) {
     if (points_.empty() || points_.back().frames == frames_per_point_) {
       if (static_cast<int>(points_.size()) == kMaxMarkerRmsPoints) MergePairs();
-      if (points_.empty() || points_.back().frames == frames_per_point_) points_.emplace_back();
+      if (points_.empty() || points_.back().frames == frames_per_point_)
+        points_.emplace_back(channels_);
     }
     Point& p = points_.back();
     ++p.frames;
     p.time_sum_s += time_s;
-    if (r.IsSolutionUsable()) {
-      p.rms_sum_m += r.marker_rms_m;
-      p.min_m = std::min(p.min_m, r.marker_rms_m);
-      p.max_m = std::max(p.max_m, r.marker_rms_m);
-      ++p.usable;
-    }
+    for (int c = 0; c < channels_; ++c) p.channels[c].Add(values[c]);
   }
   /// At least two points are needed for a line.
   bool Drawable() const { return points_.size() >= 2; }
-  MarkerRmsSeries Series() const {
-    MarkerRmsSeries series;
-    series.frames_per_point = frames_per_point_;
-    for (const Point& p : points_) {
-      const double nan = std::nan("");
-      series.time_s.push_back(p.time_sum_s / p.frames);
-      series.rms_m.push_back(p.usable > 0 ? p.rms_sum_m / p.usable : nan);
-      if (frames_per_point_ > 1) {
-        series.min_rms_m.push_back(p.usable > 0 ? p.min_m : nan);
-        series.max_rms_m.push_back(p.usable > 0 ? p.max_m : nan);
-      }
-    }
-    return series;
+  int frames_per_point() const { return frames_per_point_; }
+  std::vector<double> Times() const {
+    std::vector<double> t;
+    for (const Point& p : points_) t.push_back(p.time_sum_s / p.frames);
+    return t;
+  }
+  /// Means (which = 0), smallest (1) or largest (2) value of channel c.
+  std::vector<double> Values(int c, int which) const {
+    std::vector<double> v;
+    for (const Point& p : points_) v.push_back(p.channels[c].Get(which));
+    return v;
   }
 
  private:
+  struct Channel {
+    int count = 0;
+    double sum = 0.0;
+    double min = std::numeric_limits<double>::infinity();
+    double max = -std::numeric_limits<double>::infinity();
+    void Add(double v) {
+      if (std::isnan(v)) return;
+      ++count;
+      sum += v;
+      min = std::min(min, v);
+      max = std::max(max, v);
+    }
+    void Merge(const Channel& o) {
+      count += o.count;
+      sum += o.sum;
+      min = std::min(min, o.min);
+      max = std::max(max, o.max);
+    }
+    double Get(int which) const {
+      if (count == 0) return std::nan("");
+      return which == 0 ? sum / count : which == 1 ? min : max;
+    }
+  };
   struct Point {
+    explicit Point(int n) : channels(n) {}
     int frames = 0;
-    int usable = 0;
     double time_sum_s = 0.0;
-    double rms_sum_m = 0.0;
-    double min_m = std::numeric_limits<double>::infinity();
-    double max_m = -std::numeric_limits<double>::infinity();
+    std::vector<Channel> channels;
   };
   void MergePairs() {
     std::vector<Point> merged;
@@ -90,11 +112,8 @@ class MarkerRmsPoints {
       if (i + 1 < points_.size()) {
         const Point& q = points_[i + 1];
         p.frames += q.frames;
-        p.usable += q.usable;
         p.time_sum_s += q.time_sum_s;
-        p.rms_sum_m += q.rms_sum_m;
-        p.min_m = std::min(p.min_m, q.min_m);
-        p.max_m = std::max(p.max_m, q.max_m);
+        for (int c = 0; c < channels_; ++c) p.channels[c].Merge(q.channels[c]);
       }
       merged.push_back(p);
     }
@@ -102,6 +121,7 @@ class MarkerRmsPoints {
     frames_per_point_ *= 2;
   }
 
+  int channels_ = 0;
   std::vector<Point> points_;
   int frames_per_point_ = 1;
 };
@@ -218,14 +238,36 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   std::optional<IkTrialProgress> progress;
   if (options.progress) progress.emplace(header.num_frames, options.progress_interval_s, clock_s());
   IkTableWriter tables(out.PathOf(""), model, header.num_frames);
-  MarkerRmsPoints rms_points;
+  // The charts' channels: marker RMS (m), the bending amplitude (rad) and
+  // the Ferguson angle of each curve of the patient (rad).
+  std::optional<Patient> patient;
+  std::vector<int> curves;
+  if (options.snapshot) {
+    patient = ReadPatient(avatar.patient_path);
+    for (int k = 0; k < kNumSegmentKinds; ++k) {
+      if (patient->segments[k]) curves.push_back(k);
+    }
+  }
+  FramePoints points(2 + static_cast<int>(curves.size()));
   int frames_done = 0;
   IkStepResult step;
   try {
     step.summary = RunIkTrialStream(
         model, trial, run_options, [&](const MarkerTrialFrame& frame, const IkFrameResult& r) {
           tables.Add(frame.frame_number, frame.time_s, r);
-          if (options.snapshot) rms_points.Add(frame.time_s, r);
+          if (options.snapshot) {
+            const double nan = std::nan("");
+            std::vector<double> v(2 + curves.size(), nan);
+            if (r.IsSolutionUsable()) {
+              SpinePose pose;
+              for (Level b = 0; b < kNumVertebrae; ++b) pose.X_G_V[b] = r.X_G_B[b];
+              v[0] = r.marker_rms_m;
+              v[1] = CalcBendingAmplitude(pose, patient->pelvis);
+              for (size_t k = 0; k < curves.size(); ++k)
+                v[2 + k] = CalcFergusonAngle(pose, *patient->segments[curves[k]]);
+            }
+            points.Add(frame.time_s, v);
+          }
           ++frames_done;
           if (progress) {
             const std::string line = progress->Update(frames_done, clock_s());
@@ -247,9 +289,25 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
                                      &prepared.frame, &prepared.labels, prepared.marker_map_path));
   out.WriteFile("lab_to_xray.txt", LabToXrayText(prepared.frame.X_GL, prepared.frame.how));
   if (options.snapshot) {
-    if (rms_points.Drawable()) {
-      for (const NamedFile& f : RenderIkMarkerRmsPlot(rms_points.Series()))
-        out.WriteFile(f.file_name, f.bytes);
+    if (points.Drawable()) {
+      MarkerRmsSeries rms;
+      rms.time_s = points.Times();
+      rms.rms_m = points.Values(0, 0);
+      rms.frames_per_point = points.frames_per_point();
+      if (rms.frames_per_point > 1) {
+        rms.min_rms_m = points.Values(0, 1);
+        rms.max_rms_m = points.Values(0, 2);
+      }
+      for (const NamedFile& f : RenderIkMarkerRmsPlot(rms)) out.WriteFile(f.file_name, f.bytes);
+      TrialAngleSeries angles;
+      angles.time_s = rms.time_s;
+      angles.frames_per_point = rms.frames_per_point;
+      angles.amplitude_rad = points.Values(1, 0);
+      for (size_t k = 0; k < curves.size(); ++k) {
+        angles.curves.push_back(static_cast<SegmentKind>(curves[k]));
+        angles.ferguson_rad.push_back(points.Values(2 + static_cast<int>(k), 0));
+      }
+      for (const NamedFile& f : RenderIkAnglePlot(angles)) out.WriteFile(f.file_name, f.bytes);
     }
   }
   out.Commit();

@@ -423,6 +423,43 @@ std::vector<NamedFile> RenderIkMarkerRmsPlot(const MarkerRmsSeries& series) {
   return out;
 }
 
+std::vector<NamedFile> RenderIkAnglePlot(const TrialAngleSeries& series) {
+  const size_t n = series.time_s.size();
+  if (series.amplitude_rad.size() != n || series.ferguson_rad.size() != series.curves.size())
+    throw std::invalid_argument("RenderIkAnglePlot: one value per time and curve needed");
+  LineChart chart;
+  chart.title = series.frames_per_point == 1
+                    ? "Bending amplitude and Ferguson angles through the trial"
+                    : "Bending amplitude and Ferguson angles, mean of " +
+                          std::to_string(series.frames_per_point) + " frames a point";
+  chart.x_label = "Time in the trial (s)";
+  chart.y_label = "Angle (°)";
+  chart.x = series.time_s;
+  auto degrees = [&](const std::vector<double>& rad) {
+    if (rad.size() != n)
+      throw std::invalid_argument("RenderIkAnglePlot: one value per time and curve needed");
+    std::vector<double> deg;
+    for (double v : rad) deg.push_back(units::RadToDeg(v));
+    return deg;
+  };
+  chart.series.push_back(
+      {"amplitude (+: toward the left)", degrees(series.amplitude_rad), {}, {}, colours::kText});
+  for (size_t k = 0; k < series.curves.size(); ++k) {
+    chart.series.push_back(
+        {SegmentAbbreviation(series.curves[k]) + " Ferguson",
+         degrees(series.ferguson_rad[k]),
+         {},
+         {},
+         colours::kSeries[static_cast<int>(series.curves[k]) % colours::kSeries.size()]});
+  }
+  PlotOptions options;
+  options.width_px = 1280;
+  options.height_px = 560;
+  std::vector<NamedFile> out;
+  AddFigure(PlotLines(chart, options), "angles", &out);
+  return out;
+}
+
 std::vector<NamedFile> RenderIkMarkerRmsPlot(const IkTrialResult& result,
                                              const std::vector<double>& time_s) {
   if (time_s.size() != result.frames.size())

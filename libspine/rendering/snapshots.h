@@ -105,6 +105,21 @@ struct MarkerRmsSeries {
 ///   std::runtime_error if the chart cannot be drawn (fewer than two times,
 ///   times not increasing).
 std::vector<NamedFile> RenderIkMarkerRmsPlot(const MarkerRmsSeries& series);
+/// The spine's angles through a trial: the bending amplitude and each
+/// curve's Ferguson angle per frame (or run of frames: their mean).
+struct TrialAngleSeries {
+  std::vector<double> time_s;                     ///< increasing
+  std::vector<double> amplitude_rad;              ///< NaN: no usable frame
+  std::vector<SegmentKind> curves;                ///< the patient's curves
+  std::vector<std::vector<double>> ferguson_rad;  ///< per curve, per point
+  int frames_per_point = 1;
+};
+
+/// angles.png and .svg: the amplitude (T1-L5 line against the iliac-crest
+/// normal, positive to the patient's left) and the Ferguson angles against
+/// time, degrees. @throws std::invalid_argument if the sizes disagree.
+std::vector<NamedFile> RenderIkAnglePlot(const TrialAngleSeries& series);
+
 /// The same from a whole trial's result (`time_s[f]` is frame f's time).
 std::vector<NamedFile> RenderIkMarkerRmsPlot(const IkTrialResult& result,
                                              const std::vector<double>& time_s);
