@@ -227,6 +227,25 @@ TEST_F(SpineRenderKinds, IkFrameFilmstripAvatarAndScoreAreDrawn) {
   }
   EXPECT_GT(differing, 1000);
 
+  // A sequence of 3 frames: numbered whole images in a folder of its own,
+  // each inked, the last bent unlike the first; a second --sequence with
+  // --filmstrip is refused.
+  run = Render(work_ + "/ik --sequence 3 --width 256 --height 384 --out " + dir + "/seq", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("(ik-sequence)"), std::string::npos) << run.stderr_text;
+  std::vector<RgbaImage> seq;
+  for (const char* f : {"frame_0001.png", "frame_0002.png", "frame_0003.png"}) {
+    seq.push_back(ReadPng(dir + "/seq/" + f));
+    ASSERT_EQ(seq.back().width, 256) << f;
+    ASSERT_EQ(seq.back().height, 384) << f;
+    EXPECT_GT(Ink(seq.back(), 0, 256), 1000) << f;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/seq/frame_0004.png"));
+  EXPECT_NE(seq[0].pixels, seq[2].pixels);
+  EXPECT_EQ(
+      Render(work_ + "/ik --sequence 3 --filmstrip 2 --out " + dir + "/seq2", dir).exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir + "/seq2"));
+
   // The avatar: vertebra meshes and skin fill much of the image.
   run = Render(work_ + "/avatar --out " + dir + "/avatar.png", dir);
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;

@@ -1,5 +1,5 @@
 // spine-render RESULT --view coronal|sagittal|axial|perspective --out FILE.png
-//   [--frame N | --filmstrip N]
+//   [--frame N | --filmstrip N | --sequence N]
 // Draws a saved result (spine-bend, spine-ik, spine-avatar or spine-score
 // output) headless (OSMesa), to a PNG written whole or not at all.
 #include <CLI/CLI.hpp>
@@ -25,13 +25,21 @@ int main(int argc, char** argv) {
   app.add_option("--frame", options.frame,
                  "spine-ik output: the trial frame number to draw (default: the frame of largest "
                  "bending amplitude)");
-  app.add_option("--filmstrip", options.filmstrip_frames,
-                 "spine-ik output: N solved frames evenly spaced over the trial, side by side")
-      ->check(CLI::Range(2, 16));
+  CLI::Option* filmstrip =
+      app.add_option("--filmstrip", options.filmstrip_frames,
+                     "spine-ik output: N solved frames evenly spaced over the trial, side by side")
+          ->check(CLI::Range(2, 16));
+  app.add_option("--sequence", options.sequence_frames,
+                 "spine-ik output: N solved frames evenly spaced over the trial as numbered PNGs "
+                 "(frame_0001.png ...) in the folder --out, one scale for all (an animation)")
+      ->check(CLI::Range(2, 1000))
+      ->excludes(filmstrip);
   app.add_option("--view", view_name, "View (docs/rendering.md)")
       ->check(CLI::IsMember({"coronal", "sagittal", "axial", "perspective"}))
       ->capture_default_str();
-  app.add_option("--out", out_path, "PNG file to write (whole or not at all)")->required();
+  app.add_option("--out", out_path,
+                 "PNG file to write (whole or not at all); with --sequence, the folder")
+      ->required();
   app.add_option("--width", options.width_px, "Image width, px")
       ->check(CLI::Range(16, 4096))
       ->capture_default_str();

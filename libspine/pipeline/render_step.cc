@@ -9,6 +9,7 @@
 
 #include "anatomy/vertebral_frame.h"
 #include "core/error.h"
+#include "core/output_dir.h"
 #include "core/units.h"
 #include "io/avatar_file.h"
 #include "io/bend_result_poses.h"
@@ -30,6 +31,7 @@ namespace fs = std::filesystem;
 constexpr double kAvatarMeshUnit_m = 1e-3;
 /// Most frames a filmstrip holds: beyond, each frame is too narrow to read.
 constexpr int kMaxFilmstripFrames = 16;
+constexpr int kMaxSequenceFrames = 1000;
 constexpr int kMinImageSide_px = 16;
 constexpr int kMaxImageSide_px = 4096;
 
@@ -158,6 +160,10 @@ bool RenderStepOptions::IsValid(std::string* error) const {
     return fail("a filmstrip holds 2..16 frames, got " + std::to_string(filmstrip_frames));
   if (filmstrip_frames > 1 && width_px / filmstrip_frames < kMinImageSide_px)
     return fail("filmstrip frames would be narrower than 16 px");
+  if (sequence_frames < 0 || sequence_frames > kMaxSequenceFrames)
+    return fail("a sequence holds 2..1000 frames, got " + std::to_string(sequence_frames));
+  if (sequence_frames > 0 && filmstrip_frames > 0)
+    return fail("a filmstrip or a sequence, not both");
   return true;
 }
 
@@ -202,17 +208,27 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
     const Patient patient = ReadPatient(avatar.patient_path);
     const std::string poses_csv = (file.parent_path() / "poses.csv").string();
     inputs.insert(inputs.end(), {poses_csv, avatar_file, avatar.patient_path});
-    const std::string target = CheckOutputFile(out_png, policy.WithInputs(inputs));
+    const bool sequence = o.sequence_frames > 1;
+    std::optional<OutputDirectory> folder;
+    std::string target;
+    if (sequence) {
+      folder.emplace(out_png, policy.WithInputs(inputs));
+    } else {
+      target = CheckOutputFile(out_png, policy.WithInputs(inputs));
+    }
     IkTrialPosesInfo trial;
+    RenderStepOptions picked = o;
+    if (sequence) picked.filmstrip_frames = o.sequence_frames;
     const std::vector<IkPoseFrame> frames =
-        PickIkFrames(file.string(), patient, o, &trial, &step.description);
-    step.kind = frames.size() > 1 ? "ik-filmstrip" : "ik-frame";
+        PickIkFrames(file.string(), patient, picked, &trial, &step.description);
+    step.kind = sequence ? "ik-sequence" : frames.size() > 1 ? "ik-filmstrip" : "ik-frame";
     step.patient_id = trial.patient_id;
     SpinePose standing;
     for (Level v = 0; v < kNumVertebrae; ++v)
       standing.X_G_V[v] = CalcVertebralFrame(patient.vertebrae[v]);
     std::vector<RgbaImage> images;
-    const int width = frames.size() > 1 ? o.width_px / static_cast<int>(frames.size()) : o.width_px;
+    const int width =
+        frames.size() > 1 && !sequence ? o.width_px / static_cast<int>(frames.size()) : o.width_px;
     SpineSceneOptions scene_options = SceneOptions(o);
     if (frames.size() > 1) scene_options.primary.labels = false;
     std::vector<Scene> scenes;
@@ -253,10 +269,20 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
         scenes[k].labels.push_back(label);
       }
     }
-    for (const Scene& scene : scenes) {
-      step.render = Render(scene, o, width, extent);
+    for (size_t k = 0; k < scenes.size(); ++k) {
+      step.render = Render(scenes[k], o, width, extent);
       if (!step.render.ok()) return step;
-      images.push_back(step.render.image);
+      if (sequence) {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%04zu.png", k + 1);
+        folder->WriteFile(name, EncodePng(step.render.image));
+      } else {
+        images.push_back(step.render.image);
+      }
+    }
+    if (sequence) {
+      folder->Commit();
+      return step;
     }
     step.render.image = Tile(images);
     WritePng(step.render.image, target);

@@ -31,8 +31,13 @@ struct RenderStepOptions {
   /// spine-ik output: N > 1 draws N solved frames evenly spaced over the
   /// trial side by side, each width_px / N wide (a filmstrip).
   int filmstrip_frames = 0;
+  /// spine-ik output: N > 1 draws N solved frames evenly spaced over the
+  /// trial, each a whole image, as numbered PNGs frame_0001.png ... in the
+  /// output folder (an animation's frames), at one scale and centre.
+  int sequence_frames = 0;
   /// False (and *error set) for sizes outside 16..4096 px, a filmstrip of
-  /// more than 16 frames or frames narrower than 16 px.
+  /// more than 16 frames or frames narrower than 16 px, a sequence of more
+  /// than 1000 frames, or a filmstrip and a sequence at once.
   bool IsValid(std::string* error) const;
 };
 
@@ -46,7 +51,9 @@ struct RenderStepResult {
 
 /// Reads the result at `result_path` (an output folder, or its result.json
 /// / score.json / avatar.json), checks `out_png` against `policy` (every
-/// file read is an input), renders and writes the PNG.
+/// file read is an input), renders and writes the PNG (with
+/// sequence_frames: `out_png` is the folder of the numbered PNGs, written
+/// whole or not at all under the output-folder rules).
 /// @throws InputError naming the file, field and value of bad input (or a
 /// result of a kind it does not draw), or why `out_png` may not be written;
 /// std::invalid_argument for invalid options.
