@@ -1,9 +1,14 @@
 #include "discovery/discover.h"
 
 #include <cmath>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
+#include "io/discovery_report.h"
 #include "phantom/marker_trial.h"
 #include "phantom/phantom_patient.h"
 #include "test_support.h"
@@ -178,6 +183,24 @@ TEST(Discovery, MobilePelvisIsNamedAndTheGapShrinks) {
       }
     }
     EXPECT_EQ(checked, 5) << "every candidate but the named pelvis";
+    // Each candidate says whether one patient's films can identify it: the
+    // four stiffness profiles cannot (with the measured median gain), the
+    // pelvis and the scapular slide can; result.json carries it.
+    const std::set<std::string> profiles = {"preload_stiffening", "apex_concentration",
+                                            "sagittal_stiffness", "nonlinear_spring"};
+    const nlohmann::json doc = nlohmann::json::parse(DiscoveryResultToJson("p", r, "test"));
+    ASSERT_EQ(doc["candidate_scores"][0].size(), r.rounds[0].size());
+    for (size_t i = 0; i < r.rounds[0].size(); ++i) {
+      const CandidateScore& c = r.rounds[0][i];
+      const nlohmann::json& j = doc["candidate_scores"][0][i];
+      const bool profile = profiles.count(c.name) > 0;
+      EXPECT_EQ(c.not_identifiable.empty(), !profile) << c.name;
+      EXPECT_EQ(j["identifiable_from_one_patient"].get<bool>(), !profile) << c.name;
+      if (profile) {
+        EXPECT_NE(c.not_identifiable.find("absorbs it"), std::string::npos) << c.name;
+        EXPECT_EQ(j["why_not_identifiable"].get<std::string>(), c.not_identifiable);
+      }
+    }
   }
 }
 
@@ -306,8 +329,7 @@ TEST(Discovery, AnEffectOutsideTheLibraryIsReportedNotRenamed) {
     ASSERT_EQ(r.status, DiscoveryStatus::kCompleted) << r.message;
     EXPECT_TRUE(r.named_effects.empty()) << seed << ": " << r.message;
     const double per_observation = r.gap_after.chi2 / r.gap_after.observations;
-    EXPECT_EQ(r.unexplained_residual,
-              per_observation > options.unexplained_chi2_per_observation)
+    EXPECT_EQ(r.unexplained_residual, per_observation > options.unexplained_chi2_per_observation)
         << seed << ": " << per_observation;
     reported += r.unexplained_residual;
   }

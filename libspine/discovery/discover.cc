@@ -207,6 +207,7 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
     for (const auto& effect : library) {
       CandidateScore c;
       c.name = effect->Name();
+      c.not_identifiable = effect->NotIdentifiableFromOnePatient();
       c.applicable = effect->Applicable(patient) &&
                      std::find(active.begin(), active.end(), effect.get()) == active.end();
       if (c.applicable) {

@@ -100,6 +100,9 @@ struct CandidateScore {
   double penalty = 0.0;
   double dispersion = 1.0;  ///< c_hat = max(1, held-out chi^2 / n of the current model)
   double score = 0.0;       ///< gain / dispersion - penalty
+  /// Effect::NotIdentifiableFromOnePatient: why this patient's films cannot
+  /// name it whatever its score (empty: they can).
+  std::string not_identifiable;
 };
 
 /// One observable's residual (simulated - measured), physical units, in the

@@ -67,6 +67,10 @@ class Effect {
   /// the mobile pelvis or the scapular slide (`bench_discovery --calibrate
   /// EFFECT`); none: CalibratedPenalty applies.
   virtual std::optional<double> CalibratedSecondRoundPenalty() const { return std::nullopt; }
+  /// Why one patient's two bending films cannot identify it, with the
+  /// measured reason (docs/discovery.md, "Identifiability"); empty when they
+  /// can. Such an effect is found across a cohort, not in one patient.
+  virtual std::string NotIdentifiableFromOnePatient() const { return ""; }
   /// False when the patient's data cannot inform it (e.g. marker effects
   /// without marker trials).
   virtual bool Applicable(const Patient&) const { return true; }
@@ -81,6 +85,12 @@ class Effect {
 /// T4 markers ("T4_LL" left, "T4_RR" right; ik/avatar_marker_sets.h).
 /// Returns +1 for the left one, -1 for the right one, 0 otherwise.
 int ScapulaBorneMarkerSide(const std::string& marker_name);
+
+/// The reason a stiffness-profile effect is not identifiable from one
+/// patient's films, with its measured median in-sample gain (chi^2) on ideal
+/// phantoms whose geometry is known exactly (bench_identifiability, seeds
+/// 200-209; docs/discovery.md, "Identifiability").
+std::string StiffnessProfileNotIdentifiable(double median_gain_chi2);
 
 /// A one-parameter vector (start values and bounds of one-parameter effects).
 inline Eigen::VectorXd OneParameter(double value) { return Eigen::VectorXd::Constant(1, value); }

@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <stdexcept>
 
 #include "discovery/effect.h"
@@ -17,6 +18,18 @@ int ScapulaBorneMarkerSide(const std::string& marker_name) {
   if (marker_name == "T4_LL") return +1;
   if (marker_name == "T4_RR") return -1;
   return 0;
+}
+
+std::string StiffnessProfileNotIdentifiable(double median_gain_chi2) {
+  char gain[32];
+  std::snprintf(gain, sizeof gain, "%.1f", median_gain_chi2);
+  return std::string(
+             "not identifiable from one patient's bending films: refitting the segment "
+             "factors alpha absorbs it; with perfect data and the geometry known exactly "
+             "its gain is a median of ") +
+         gain +
+         " chi^2 (ideal phantoms, seeds 200-209), below the 11-31 that patients without any "
+         "effect reach with the same candidates; look for it across a cohort";
 }
 
 std::unique_ptr<Effect> MakePreloadStiffeningEffect();

@@ -49,7 +49,10 @@ std::string DiscoveryResultToJson(const std::string& patient_id, const Discovery
                             {"gain_chi2", c.gain},
                             {"dispersion", c.dispersion},
                             {"penalty_chi2", c.penalty},
-                            {"score_chi2", c.score}});
+                            {"score_chi2", c.score},
+                            {"identifiable_from_one_patient", c.not_identifiable.empty()}});
+      if (!c.not_identifiable.empty())
+        candidates.back()["why_not_identifiable"] = c.not_identifiable;
     }
     rounds.push_back(candidates);
   }

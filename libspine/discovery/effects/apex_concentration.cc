@@ -24,6 +24,10 @@ class ApexConcentration : public Effect {
     return "residual kinks of the endplate midpoints at the apices with a correct overall Ferguson "
            "angle";
   }
+  // bench_identifiability 10: the median in-sample gain with one film per side.
+  std::string NotIdentifiableFromOnePatient() const override {
+    return StiffnessProfileNotIdentifiable(12.1);
+  }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 4.967, largest
   // gain 23.536, T s_c = 23.536 (T = 4.74); max of the two, rounded up to 0.1.

@@ -16,6 +16,10 @@ class NonlinearSpring : public Effect {
   std::string Signature() const override {
     return "residuals that grow with the bending amplitude, larger on the side that bends more";
   }
+  // bench_identifiability 10: the median in-sample gain with one film per side.
+  std::string NotIdentifiableFromOnePatient() const override {
+    return StiffnessProfileNotIdentifiable(10.1);
+  }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 5.587, largest
   // gain 30.521, T s_c = 26.476 (T = 4.74); max of the two, rounded up to 0.1.

@@ -19,6 +19,10 @@ class PreloadStiffening : public Effect {
            "grow "
            "caudally with opposite signs on left and right";
   }
+  // bench_identifiability 10: the median in-sample gain with one film per side.
+  std::string NotIdentifiableFromOnePatient() const override {
+    return StiffnessProfileNotIdentifiable(1.4);
+  }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 6.891, largest
   // gain 30.599, T s_c = 32.653 (T = 4.74); max of the two, rounded up to 0.1.

@@ -19,6 +19,10 @@ class SagittalStiffness : public Effect {
   std::string Signature() const override {
     return "small frontal residuals in the kyphotic and lordotic regions, same sign on both sides";
   }
+  // bench_identifiability 10: the median in-sample gain with one film per side.
+  std::string NotIdentifiableFromOnePatient() const override {
+    return StiffnessProfileNotIdentifiable(4.7);
+  }
   int NumParameters() const override { return 1; }
   // bench_discovery --calibrate, no-effect phantoms 300-329: s_c = 3.766, largest
   // gain 10.671, T s_c = 17.846 (T = 4.74); max of the two, rounded up to 0.1.
