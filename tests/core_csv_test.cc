@@ -367,6 +367,10 @@ TEST(CsvStream, ReadsWhatParseCsvReadsRowByRow) {
            "# it's \"odd\n\"h,1\",h2\nx,\"multi\nline # not a comment\",\n",
            "a,b\nx,\"q\"\"\n\"\"q\"\n# \"\ny,z",
            "\"a\nb\",c\n1,2\n3,\"4\n\n5\"\n",
+           // Byte-order-mark bytes after the start of the file are data
+           // (fuzz_csv: the stream took them for a UTF-16 file).
+           "# a comment\n\xFF\xFEmech,x\n1,2\n",
+           "# a comment\n\xEF\xBB\xBFid,x\np1,2\n",
            "a,b\n1,nan\n2,1e999\n3,abc\n",
        }) {
     ExpectStreamReadsAsParseCsv(text);

@@ -158,7 +158,7 @@ TEST_F(MeshIo, ClearErrorsNameTheFile) {
   WriteText("lines.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n");
   ExpectInputError(Path("lines.obj"), "");
   WriteText("mixed.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nl 1 4\n");
-  ExpectInputError(Path("mixed.obj"), "not a triangle");
+  ExpectInputError(Path("mixed.obj"), "not a polygon");
   WriteText("ok.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   EXPECT_THROW(ReadMesh(Path("ok.obj"), -1.0), InputError);
   EXPECT_EQ(ReadMesh(Path("ok.obj"), 1.0).NumFaces(), 1);

@@ -64,12 +64,16 @@ class Parser {
   /// row into `table` (header, header_line, separator); false if the text
   /// holds no header (only blank, comment or empty rows).
   bool ParseHeader(CsvTable* table) {
-    if (StartsWith(kUtf16LeBom) || StartsWith(kUtf16BeBom)) {
+    // Byte order marks exist only at the start of the file (a text that
+    // starts further on, e.g. a stream's record after comment lines, has
+    // none: those bytes are data there).
+    const bool file_start = i_ == 0 && line_ == 1;
+    if (file_start && (StartsWith(kUtf16LeBom) || StartsWith(kUtf16BeBom))) {
       Fail(1, 1, "UTF-16 text (a spreadsheet's \"Unicode text\"): save it as CSV UTF-8");
     }
     // Some tools add a BOM to a file that has one: an invisible prefix of
     // the first column's name otherwise.
-    while (text_.compare(i_, kUtf8Bom.size(), kUtf8Bom) == 0) i_ += kUtf8Bom.size();
+    while (file_start && text_.compare(i_, kUtf8Bom.size(), kUtf8Bom) == 0) i_ += kUtf8Bom.size();
     std::vector<std::string> cells;
     char separator = '\0';
     int row_line = 0;

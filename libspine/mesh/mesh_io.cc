@@ -224,10 +224,11 @@ TriangleMesh ReadMesh(const std::string& path, double length_unit_m) {
           aiComponent_TEXTURES | aiComponent_LIGHTS | aiComponent_CAMERAS | aiComponent_MATERIALS);
   // ValidateDataStructure runs before the other steps: they index vertices
   // through the faces unchecked, so a face index beyond the vertices (a
-  // broken PLY) would read outside assimp's arrays.
+  // broken PLY) would read outside assimp's arrays. Polygons are split here,
+  // not by aiProcess_Triangulate: on a malformed PLY that step aborts the
+  // process on an assertion (tests/data/fuzz_regressions/mesh_ply).
   const unsigned flags = aiProcess_ValidateDataStructure | aiProcess_RemoveComponent |
-                         aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                         aiProcess_PreTransformVertices;
+                         aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices;
   const aiScene* scene = importer.ReadFile(path, flags);
   if (scene == nullptr) {
     throw InputError(path, "", std::string("cannot read mesh: ") + importer.GetErrorString());
@@ -246,21 +247,25 @@ TriangleMesh ReadMesh(const std::string& path, double length_unit_m) {
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices != 3) {
+      if (face.mNumIndices < 3) {
         throw InputError(path, "face " + std::to_string(triangles.size()),
-                         "not a triangle after triangulation (" + std::to_string(face.mNumIndices) +
+                         "not a polygon (" + std::to_string(face.mNumIndices) +
                              " vertices: a point or line primitive)");
       }
-      for (unsigned k = 0; k < 3; ++k) {
+      for (unsigned k = 0; k < face.mNumIndices; ++k) {
         if (face.mIndices[k] >= mesh->mNumVertices) {
           throw InputError(path, "face " + std::to_string(triangles.size()),
                            "vertex index " + std::to_string(face.mIndices[k]) + " out of range (" +
                                std::to_string(mesh->mNumVertices) + " vertices)");
         }
       }
-      triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
-                             offset + static_cast<int>(face.mIndices[1]),
-                             offset + static_cast<int>(face.mIndices[2]));
+      // A polygon is split as a fan from its first vertex (exact for the
+      // convex quads and polygons of scanners and CAD exports).
+      for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {
+        triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
+                               offset + static_cast<int>(face.mIndices[k]),
+                               offset + static_cast<int>(face.mIndices[k + 1]));
+      }
     }
   }
   if (triangles.empty()) throw InputError(path, "", "the file holds no faces");
