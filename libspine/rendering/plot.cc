@@ -32,6 +32,12 @@ PlotResult Invalid(const std::string& message) {
   return r;
 }
 
+// The answer when the labels leave the data no room.
+PlotResult NoRoom(const PlotOptions& o) {
+  return Invalid("plot: " + std::to_string(o.width_px) + " x " + std::to_string(o.height_px) +
+                 " px leaves no room for the data next to the labels");
+}
+
 Font TextFont(const PlotOptions& o) { return {o.font_size_px, false}; }
 Font TitleFont(const PlotOptions& o) { return {kTitleScale * o.font_size_px, true}; }
 double TextHeight(const Font& f) { return MeasureText("Ag", f).height_px; }
@@ -221,9 +227,7 @@ PlotResult DrawBars(const BarInput& in, const PlotOptions& options) {
       kTickLength_px + kTickLabelGap_px + (upright ? TextHeight(s) : label_w) + kPad_px;
   const PixelRect area{left, top + 0.5 * TextHeight(s), W - right, H - bottom};
   if (area.width() < kMinArea_px || area.height() < kMinArea_px) {
-    return Invalid("plot: " + std::to_string(options.width_px) + " x " +
-                   std::to_string(options.height_px) +
-                   " px leaves no room for the data next to the labels");
+    return NoRoom(options);
   }
 
   DrawYAxis(y_axis, area, s, &fig);
@@ -448,9 +452,7 @@ PlotResult PlotLevelProfiles(const LevelProfileChart& chart, const PlotOptions& 
   const double panel_w = 0.5 * (W - 2.0 * (left + right));
   const double area_y0 = top + 0.5 * TextHeight(s);
   if (panel_w < kMinArea_px || H - bottom - area_y0 < kMinArea_px) {
-    return Invalid("plot: " + std::to_string(options.width_px) + " x " +
-                   std::to_string(options.height_px) +
-                   " px leaves no room for the data next to the labels");
+    return NoRoom(options);
   }
   for (int k = 0; k < 2; ++k) {
     const double x0 = left + k * (panel_w + left + right);
@@ -550,9 +552,7 @@ PlotResult PlotLogIntervals(const LogIntervalChart& chart, const PlotOptions& op
   const double bottom = kTickLength_px + kTickLabelGap_px + TextHeight(s) + kPad_px;
   const PixelRect area{left, top + 0.5 * TextHeight(s), W - right, H - bottom};
   if (area.width() < kMinArea_px || area.height() < kMinArea_px) {
-    return Invalid("plot: " + std::to_string(options.width_px) + " x " +
-                   std::to_string(options.height_px) +
-                   " px leaves no room for the data next to the labels");
+    return NoRoom(options);
   }
   auto y_of = [&](double v) { return MapY(y_axis, area, std::log10(v)); };
   for (const auto& b : chart.bands) {
@@ -672,9 +672,7 @@ PlotResult PlotLines(const LineChart& chart, const PlotOptions& options) {
                         (chart.x_label.empty() ? 0.0 : TextHeight(s) + kPad_px) + kPad_px;
   const PixelRect area{left, top + 0.5 * TextHeight(s), W - right, H - bottom};
   if (area.width() < kMinArea_px || area.height() < kMinArea_px) {
-    return Invalid("plot: " + std::to_string(options.width_px) + " x " +
-                   std::to_string(options.height_px) +
-                   " px leaves no room for the data next to the labels");
+    return NoRoom(options);
   }
   DrawYAxis(y_axis, area, s, &fig);
   DrawXAxis(x_axis, area, s, &fig);
