@@ -278,7 +278,7 @@ Figure DrawPatientSummary(const PatientSummary& s) {
                : " (interval beyond 0.1–10)") +
           ", " + FlexibilityName(f.flexibility));
     }
-    y3 = DrawBlock("Segment stiffness (2 SD interval)", alphas, col3, y3, col3_w, &page);
+    y3 = DrawBlock("Stiffness factors, 2 SD interval", alphas, col3, y3, col3_w, &page);
   }
   const std::vector<std::string> caveats = SummaryCaveats(s);
   DrawBlock("What is not known",
