@@ -460,15 +460,4 @@ std::vector<NamedFile> RenderIkAnglePlot(const TrialAngleSeries& series) {
   return out;
 }
 
-std::vector<NamedFile> RenderIkMarkerRmsPlot(const IkTrialResult& result,
-                                             const std::vector<double>& time_s) {
-  if (time_s.size() != result.frames.size())
-    throw std::invalid_argument("RenderIkMarkerRmsPlot: one time per frame needed");
-  MarkerRmsSeries series;
-  series.time_s = time_s;
-  for (const IkFrameResult& f : result.frames)
-    series.rms_m.push_back(f.IsSolutionUsable() ? f.marker_rms_m : kNaN);
-  return RenderIkMarkerRmsPlot(series);
-}
-
 }  // namespace spine

@@ -120,8 +120,4 @@ struct TrialAngleSeries {
 /// time, degrees. @throws std::invalid_argument if the sizes disagree.
 std::vector<NamedFile> RenderIkAnglePlot(const TrialAngleSeries& series);
 
-/// The same from a whole trial's result (`time_s[f]` is frame f's time).
-std::vector<NamedFile> RenderIkMarkerRmsPlot(const IkTrialResult& result,
-                                             const std::vector<double>& time_s);
-
 }  // namespace spine
