@@ -364,7 +364,8 @@ TEST_F(RenderOffscreen, TemplateMeshesShowTheProcessesTheProxiesLack) {
   const int proxy_px = span(a.image), mesh_px = span(b.image);
   // T6: endplate width ~29 mm (proxy, ~15 px); transverse processes span
   // ~60 mm or more.
-  EXPECT_GT(mesh_px, 1.5 * proxy_px) << "proxy " << proxy_px << " px, templates " << mesh_px << " px";
+  EXPECT_GT(mesh_px, 1.5 * proxy_px)
+      << "proxy " << proxy_px << " px, templates " << mesh_px << " px";
   int far_differences = 0;
   for (int y = 0; y < 600; ++y) {
     for (int x : {0, 1, 2, 297, 298, 299}) far_differences += a.image.At(x, y) != b.image.At(x, y);
@@ -392,6 +393,29 @@ TEST_F(RenderOffscreen, SameSceneSameBytes) {
   Scene moved = scene;
   moved.meshes[0].vertices_m.row(1).array() += 0.01;
   EXPECT_NE(EncodePng(renderer.Render(moved, o).image), EncodePng(a.image));
+}
+
+TEST_F(RenderOffscreen, EveryRendererDestroysItsContext) {
+  const Scene scene =
+      BuildSpineScene({StraightPose(), std::nullopt, testing::StraightSpine().pelvis, std::nullopt},
+                      testing::Morphometry());
+  RenderOptions o;
+  o.view.width_px = 64;
+  o.view.height_px = 96;
+  const int before = OffscreenRenderer::CountLiveContexts();
+  {
+    OffscreenRenderer unused;  // no context until the first render
+    EXPECT_EQ(OffscreenRenderer::CountLiveContexts(), before);
+    OffscreenRenderer first;
+    OffscreenRenderer second;
+    ASSERT_TRUE(first.Render(scene, o).ok());
+    ASSERT_TRUE(first.Render(scene, o).ok());  // reuses its context
+    ASSERT_TRUE(second.Render(scene, o).ok());
+    EXPECT_EQ(OffscreenRenderer::CountLiveContexts(), before + 2);
+    ASSERT_TRUE(RenderScene(scene, o).ok());  // a temporary renderer
+    EXPECT_EQ(OffscreenRenderer::CountLiveContexts(), before + 2);
+  }
+  EXPECT_EQ(OffscreenRenderer::CountLiveContexts(), before);
 }
 
 TEST_F(RenderOffscreen, EveryViewRendersTheSpine) {

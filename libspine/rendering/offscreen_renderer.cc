@@ -5,6 +5,7 @@
 #include <GL/osmesa.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -282,13 +283,20 @@ std::string RenderStatusName(RenderStatus status) {
   return "invalid_input";
 }
 
+namespace {
+std::atomic<int> live_contexts{0};
+}  // namespace
+
 struct OffscreenRenderer::Impl {
   OSMesaContext context = nullptr;
   std::vector<std::uint8_t> buffer;
   std::string gl_renderer;
 
   ~Impl() {
-    if (context != nullptr) OSMesaDestroyContext(context);
+    if (context != nullptr) {
+      OSMesaDestroyContext(context);
+      --live_contexts;
+    }
   }
 
   bool EnsureContext() {
@@ -310,7 +318,9 @@ struct OffscreenRenderer::Impl {
                               0};
     context = OSMesaCreateContextAttribs(attributes, nullptr);
     if (context == nullptr) context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-    return context != nullptr;
+    if (context == nullptr) return false;
+    ++live_contexts;
+    return true;
   }
 };
 
@@ -318,6 +328,8 @@ OffscreenRenderer::OffscreenRenderer() : impl_(std::make_unique<Impl>()) {}
 OffscreenRenderer::~OffscreenRenderer() = default;
 
 const std::string& OffscreenRenderer::gl_renderer() const { return impl_->gl_renderer; }
+
+int OffscreenRenderer::CountLiveContexts() { return live_contexts.load(); }
 
 RenderResult OffscreenRenderer::Render(const Scene& scene, const RenderOptions& options) {
   std::string error;

@@ -65,6 +65,12 @@ class OffscreenRenderer {
   /// empty before the first successful Render.
   const std::string& gl_renderer() const;
 
+  /// OSMesa contexts alive in this process, over all renderers. Every
+  /// renderer destroys its context with itself, so this is 0 once none is
+  /// alive; the sanitized suite relies on it to attribute what LeakSanitizer
+  /// finds inside libOSMesa to Mesa (docs/reliability.md).
+  static int CountLiveContexts();
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
