@@ -10,6 +10,9 @@
 #include <utility>
 #include <vector>
 
+#include "core/units.h"
+#include "io/bend_result_poses.h"
+#include "io/patient_json.h"
 #include "rendering/png_reader.h"
 #include "test_support.h"
 
@@ -83,10 +86,28 @@ TEST_F(SpineRender, EveryViewWritesAPngOfTheRequestedSize) {
   }
 }
 
+// Centroid column of the bone-coloured pixels (the bent spine and the
+// pelvis; not the blue standing spine, the black text or the white page) in
+// rows [y0, y1) and columns [0, x1).
+double BoneCentroidX(const RgbaImage& image, int y0, int y1, int x1) {
+  double sum = 0.0;
+  int n = 0;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = 0; x < x1; ++x) {
+      const Rgba8 c = image.At(x, y);
+      if (c.r < c.b + 40 || c.r < 100) continue;
+      sum += x + 0.5;
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : -1.0;
+}
+
 TEST_F(SpineRender, BendingTowardTheLeftShowsT1OnTheImageLeft) {
-  // The top fifth of the image holds T1 (bent and, translucent, standing);
-  // the bottom fifth L5, which does not move. A left bending moves T1 toward
-  // the patient's left: the image left in the PA coronal view.
+  // Below the title band, the upper rows hold T1 (bent and, translucent,
+  // standing; the legend at the right is left out); rows at two thirds of
+  // the height L5 and the pelvis, which do not move. A left bending moves T1
+  // toward the patient's left: the image left in the PA coronal view.
   double shift[2];
   int k = 0;
   for (const std::string side : {"left", "right"}) {
@@ -95,12 +116,72 @@ TEST_F(SpineRender, BendingTowardTheLeftShowsT1OnTheImageLeft) {
         Render(Result(side) + " --out " + out + " --no-labels --width 300 --height 400", work_);
     ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
     const RgbaImage image = ReadPng(out);
-    shift[k++] = InkCentroidX(image, 0, 80) - InkCentroidX(image, 320, 400);
+    shift[k++] = BoneCentroidX(image, 30, 120, 200) - BoneCentroidX(image, 250, 290, 300);
   }
-  // At ~700 px/m an 18-degree bending moves T1 by ~100 mm, ~70 px; 10 px is
+  // At ~300 px/m an 18-degree bending moves T1 by ~100 mm, ~30 px; 10 px is
   // far outside the rasterisation noise yet far below the expected shift.
   EXPECT_LT(shift[0], -10.0) << "left bending";
   EXPECT_GT(shift[1], shift[0] + 10.0) << "right bending";
+}
+
+TEST_F(SpineRender, BendResultIsDrawnAsSpineBendSnapshotDrawsIt) {
+  // spine-bend --snapshot draws from the live model; spine-render from the
+  // files it wrote (poses at 10 significant digits): the same scene.
+  const std::string dir = testing::MakeTempDir("render-snapshot");
+  ToolRun run = RunCommand(
+      LIBSPINE_SPINE_BEND,
+      testing::ExamplePatientDir() + " --side left --snapshot --out " + dir + "/bend", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  run = Render(dir + "/bend --width 768 --height 1084 --out " + dir + "/coronal.png", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const RgbaImage snapshot = ReadPng(dir + "/bend/coronal.png");
+  const RgbaImage rendered = ReadPng(dir + "/coronal.png");
+  ASSERT_EQ(snapshot.width, rendered.width);
+  ASSERT_EQ(snapshot.height, rendered.height);
+  int differ = 0;
+  for (int y = 0; y < snapshot.height; ++y) {
+    for (int x = 0; x < snapshot.width; ++x) differ += snapshot.At(x, y) != rendered.At(x, y);
+  }
+  // The pelvis saved is the patient's (result.json keeps 0.1 um).
+  const BendResultPoses poses = ReadBendResultPoses(dir + "/bend/result.json");
+  const Patient patient = ReadPatient(testing::ExamplePatientDir() + "/patient.json");
+  ASSERT_TRUE(poses.pelvis.has_value());
+  EXPECT_LT((poses.pelvis->iliac_crest_left - patient.pelvis.iliac_crest_left).norm(), 1e-7);
+  EXPECT_LT((poses.pelvis->acetabulum_right - patient.pelvis.acetabulum_right).norm(), 1e-7);
+  EXPECT_NEAR(units::RadToDeg(poses.amplitude_rad), units::RadToDeg(poses.target_amplitude_rad),
+              1e-6);
+  ASSERT_TRUE(poses.segments[0].has_value() && poses.bent_ferguson_rad[0].has_value());
+  // Read-back rounding moves a few edge pixels at most.
+  EXPECT_LT(differ, snapshot.width * snapshot.height / 1000) << differ << " pixels differ";
+  // The title is there: ink centred in the band above the render.
+  EXPECT_NEAR(InkCentroidX(rendered, 0, 60), 384.0, 40.0);
+
+  // A result without the pelvis (written before it was saved) is drawn
+  // without it; a malformed pelvis is refused naming the field.
+  const std::string json_path = dir + "/bend/result.json";
+  const std::string text = Read(json_path);
+  const std::string no_pelvis = std::regex_replace(text, std::regex("\"pelvis\": \\{[^}]*\\},"), "",
+                                                   std::regex_constants::format_first_only);
+  ASSERT_NE(no_pelvis, text);
+  std::ofstream(json_path) << no_pelvis;
+  run = Render(dir + "/bend --width 768 --height 1084 --out " + dir + "/no_pelvis.png", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const RgbaImage without = ReadPng(dir + "/no_pelvis.png");
+  differ = 0;
+  for (int y = 0; y < snapshot.height; ++y) {
+    for (int x = 0; x < snapshot.width; ++x) differ += without.At(x, y) != rendered.At(x, y);
+  }
+  // No pelvis mesh, and the spine framed alone.
+  EXPECT_GT(differ, snapshot.width * snapshot.height / 20);
+  std::ofstream(json_path) << std::regex_replace(
+      text, std::regex("\"iliac_crest_left_G_mm\": \\[[^\\]]*\\]"),
+      "\"iliac_crest_left_G_mm\": [1, \"x\", 3]", std::regex_constants::format_first_only);
+  run = Render(dir + "/bend --out " + dir + "/bad.png", dir);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("model.pelvis.iliac_crest_left_G_mm"), std::string::npos)
+      << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir + "/bad.png"));
+  fs::remove_all(dir);
 }
 
 TEST_F(SpineRender, SameInputSameBytes) {
@@ -242,8 +323,8 @@ TEST_F(SpineRenderKinds, IkFrameFilmstripAvatarAndScoreAreDrawn) {
   }
   EXPECT_FALSE(fs::exists(dir + "/seq/frame_0004.png"));
   EXPECT_NE(seq[0].pixels, seq[2].pixels);
-  EXPECT_EQ(
-      Render(work_ + "/ik --sequence 3 --filmstrip 2 --out " + dir + "/seq2", dir).exit_code, 2);
+  EXPECT_EQ(Render(work_ + "/ik --sequence 3 --filmstrip 2 --out " + dir + "/seq2", dir).exit_code,
+            2);
   EXPECT_FALSE(fs::exists(dir + "/seq2"));
 
   // The avatar: vertebra meshes and skin fill much of the image.

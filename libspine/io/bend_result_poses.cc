@@ -20,6 +20,10 @@ namespace {
 
 using nlohmann::json;
 
+/// An amplitude or a Ferguson angle is an angle between two lines of the
+/// frontal plane: within +-180 deg.
+constexpr double kMaxFrontalAngle_deg = 180.0;
+
 void CheckRotation(const Eigen::Matrix3d& R, const std::string& file, const std::string& field) {
   const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (off > kRotationFileTolerance || R.determinant() < 0.0) {
@@ -113,6 +117,69 @@ SpinePose ReadBent(const std::string& path) {
   return pose;
 }
 
+std::optional<PelvisLandmarks> ReadPelvis(const JsonReader& rd, const json& doc) {
+  if (!doc["model"].contains("pelvis")) return std::nullopt;
+  const json& node = rd.Object(doc["model"]["pelvis"], "model.pelvis");
+  PelvisLandmarks pelvis;
+  const std::pair<const char*, Eigen::Vector3d*> points[] = {
+      {"iliac_crest_left_G_mm", &pelvis.iliac_crest_left},
+      {"iliac_crest_right_G_mm", &pelvis.iliac_crest_right},
+      {"sacral_plateau_centre_G_mm", &pelvis.sacral_plateau_centre},
+      {"acetabulum_left_G_mm", &pelvis.acetabulum_left},
+      {"acetabulum_right_G_mm", &pelvis.acetabulum_right}};
+  for (const auto& [name, point] : points) {
+    const std::string field = std::string("model.pelvis.") + name;
+    const Eigen::Vector3d p_mm = rd.Vector<3>(rd.Child(node, name, "model.pelvis"), field);
+    CheckCoordinatesMm(rd.file(), field, p_mm);
+    *point = units::MmToM(1.0) * p_mm;
+  }
+  return pelvis;
+}
+
+void ReadAmplitudes(const JsonReader& rd, const json& doc, BendResultPoses* out) {
+  if (!doc.contains("amplitude")) return;
+  const json& node = rd.Object(doc["amplitude"], "amplitude");
+  const std::pair<const char*, double*> values[] = {{"reached_deg", &out->amplitude_rad},
+                                                    {"target_deg", &out->target_amplitude_rad},
+                                                    {"standing_deg", &out->standing_amplitude_rad}};
+  for (const auto& [name, value] : values) {
+    if (!node.contains(name)) continue;
+    const std::string field = std::string("amplitude.") + name;
+    const double deg = rd.Number(node[name], field);
+    if (std::abs(deg) > kMaxFrontalAngle_deg) {
+      rd.Fail(field, "implausible angle " + ShortJsonText(node[name]) + " deg");
+    }
+    *value = units::DegToRad(deg);
+  }
+}
+
+void ReadBentSegments(const JsonReader& rd, const json& doc, BendResultPoses* out) {
+  if (!doc.contains("segments_bent")) return;
+  const json& node = rd.Object(doc["segments_bent"], "segments_bent");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string at = "segments_bent." + it.key();
+    const std::optional<SegmentKind> kind = ParseSegment(it.key());
+    if (!kind) rd.Fail(at, "unknown segment '" + it.key() + "'");
+    const json& entry = rd.Object(it.value(), at);
+    CurveSegment seg;
+    seg.kind = *kind;
+    seg.upper_end = rd.Vertebra(rd.Child(entry, "upper_end", at), at + ".upper_end");
+    seg.apex = rd.Vertebra(rd.Child(entry, "apex", at), at + ".apex");
+    seg.lower_end = rd.Vertebra(rd.Child(entry, "lower_end", at), at + ".lower_end");
+    if (!(seg.upper_end < seg.apex && seg.apex < seg.lower_end)) {
+      rd.Fail(at, "expected upper_end < apex < lower_end, got " + LevelName(seg.upper_end) + ", " +
+                      LevelName(seg.apex) + ", " + LevelName(seg.lower_end));
+    }
+    const double deg = rd.Number(rd.Child(entry, "ferguson_deg", at), at + ".ferguson_deg");
+    if (std::abs(deg) > kMaxFrontalAngle_deg) {
+      rd.Fail(at + ".ferguson_deg", "implausible angle " + ShortJsonText(entry["ferguson_deg"]));
+    }
+    const int k = static_cast<int>(*kind);
+    out->segments[k] = seg;
+    out->bent_ferguson_rad[k] = units::DegToRad(deg);
+  }
+}
+
 }  // namespace
 
 BendResultPoses ReadBendResultPoses(const std::string& result_json_path) {
@@ -131,6 +198,9 @@ BendResultPoses ReadBendResultPoses(const std::string& result_json_path) {
     out.patient_id = doc["patient_id"];
   if (doc.contains("side") && doc["side"].is_string()) out.side = doc["side"];
   out.standing = ReadStanding(rd, doc);
+  out.pelvis = ReadPelvis(rd, doc);
+  ReadAmplitudes(rd, doc, &out);
+  ReadBentSegments(rd, doc, &out);
   out.poses_csv_path =
       (std::filesystem::path(result_json_path).parent_path() / "poses.csv").string();
   out.bent = ReadBent(out.poses_csv_path);

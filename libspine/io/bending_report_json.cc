@@ -113,6 +113,12 @@ std::string BendingReportToJson(const SpineModel& model, const BendingReport& re
                    "superior endplate of the inferior vertebra, M = K r with r the rotation "
                    "vector of R_FM in the joint frame F; L5 and pelvis fixed"},
                   {"vertebrae", vertebrae},
+                  {"pelvis",
+                   {{"iliac_crest_left_G_mm", Mm(model.pelvis.iliac_crest_left)},
+                    {"iliac_crest_right_G_mm", Mm(model.pelvis.iliac_crest_right)},
+                    {"sacral_plateau_centre_G_mm", Mm(model.pelvis.sacral_plateau_centre)},
+                    {"acetabulum_left_G_mm", Mm(model.pelvis.acetabulum_left)},
+                    {"acetabulum_right_G_mm", Mm(model.pelvis.acetabulum_right)}}},
                   {"joints", joints}};
   return doc.dump(2) + "\n";
 }

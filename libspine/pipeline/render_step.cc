@@ -20,6 +20,7 @@
 #include "mesh/mesh_io.h"
 #include "metrics/curve_angles.h"
 #include "rendering/png_writer.h"
+#include "rendering/snapshots.h"
 #include "rendering/spine_scene.h"
 
 namespace spine {
@@ -190,12 +191,36 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
     step.description = poses.side + " bend over the standing spine";
     inputs.push_back(poses.poses_csv_path);
     const std::string target = CheckOutputFile(out_png, policy.WithInputs(inputs));
-    SpineSceneInput input;
-    input.pose = poses.bent;
-    input.overlay_pose = poses.standing;
-    step.render = Render(BuildSpineScene(input, morphometry, SceneOptions(o), templates_for()), o,
-                         o.width_px);
-    if (step.render.ok()) WritePng(step.render.image, target);
+    // The scene of spine-bend --snapshot: title, legend, construction lines.
+    BendSnapshotScene scene;
+    scene.patient_id = poses.patient_id;
+    scene.side = poses.side;
+    scene.standing = poses.standing;
+    scene.bent = poses.bent;
+    scene.pelvis = poses.pelvis;
+    scene.amplitude_rad = poses.amplitude_rad;
+    scene.target_amplitude_rad = poses.target_amplitude_rad;
+    scene.standing_amplitude_rad = poses.standing_amplitude_rad;
+    scene.segments = poses.segments;
+    scene.bent_ferguson_rad = poses.bent_ferguson_rad;
+    BendSnapshotOptions snapshot;
+    snapshot.anatomical_meshes = o.anatomical_meshes;
+    snapshot.views = {o.view};
+    snapshot.labels = SceneOptions(o).primary.labels;
+    snapshot.width_px = o.width_px;
+    snapshot.height_px = o.height_px;
+    if (!snapshot.IsValid(&error)) throw std::invalid_argument("a bending snapshot: " + error);
+    try {
+      step.render.image = RenderBendSnapshotImages(scene, morphometry, snapshot).front();
+      step.render.status = RenderStatus::kOk;
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::runtime_error& e) {  // the render failed
+      step.render.status = RenderStatus::kNoContext;
+      step.render.message = e.what();
+      return step;
+    }
+    WritePng(step.render.image, target);
     return step;
   }
   if (format == "libspine-ik-result") {

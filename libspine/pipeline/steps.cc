@@ -73,8 +73,8 @@ BendingReport RunBendStep(const StepInputs& in, Side side, std::optional<double>
   out.WriteFile("result.json", BendingReportToJson(model, report, Version(), source));
   out.WriteFile("poses.csv", BendingPosesToCsv(model, report));
   if (snapshot) {
-    for (const NamedFile& png : RenderBendSnapshots(model, report, in.morphometry,
-                                                    {in.patient.id, in.patient.segments, true}))
+    for (const NamedFile& png :
+         RenderBendSnapshots(BendSnapshotSceneOf(model, report, in.patient.id), in.morphometry))
       out.WriteFile(png.file_name, png.bytes);
   }
   out.Commit();

@@ -32,8 +32,9 @@ void AddFigure(const PlotResult& plot, const std::string& stem, std::vector<Name
 
 namespace {
 
-constexpr int kSnapshotWidth_px = 768;
-constexpr int kSnapshotHeight_px = 1024;
+/// Image sides, px: those of spine-render.
+constexpr int kMinSnapshotSide_px = 16;
+constexpr int kMaxSnapshotSide_px = 4096;
 /// Room above the render for the title, px.
 constexpr double kSnapshotTitleBand_px = 60.0;
 constexpr double kAnnotationLine_px = 2.0;
@@ -43,10 +44,30 @@ constexpr Rgba kAmplitudeLine{0.80, 0.10, 0.10, 1.0};
 constexpr Rgba kStandingLine{0.15, 0.30, 0.75, 1.0};
 constexpr Rgba kCrestLine{0.20, 0.20, 0.20, 1.0};
 
-// Projected point moved down by the title band.
-Eigen::Vector2d OnPage(const Camera& camera, const Eigen::Vector3d& p_G) {
-  return camera.Project(p_G) + Eigen::Vector2d(0.0, kSnapshotTitleBand_px);
+/// The annotations are laid out on a page this wide and scaled with the
+/// image, so a smaller image keeps their arrangement.
+constexpr double kSnapshotLayoutWidth = 768.0;
+
+// The top `rows` rows of `image` (rows <= image.height).
+RgbaImage TopRows(const RgbaImage& image, int rows) {
+  RgbaImage out(image.width, rows, Rgba8{255, 255, 255, 255});
+  for (int y = 0; y < rows; ++y) {
+    for (int x = 0; x < image.width; ++x) out.Set(x, y, image.At(x, y));
+  }
+  return out;
 }
+
+// Where a bending snapshot's render sits on its page: the page is laid out
+// kSnapshotLayoutWidth units wide and rasterised at `scale` px per unit.
+struct SnapshotPage {
+  double scale = 1.0;
+  double title_band = kSnapshotTitleBand_px;  ///< page units, a whole number of px
+
+  // Projected point on the page (the render sits under the title band).
+  Eigen::Vector2d OnPage(const Camera& camera, const Eigen::Vector3d& p_G) const {
+    return camera.Project(p_G) / scale + Eigen::Vector2d(0.0, title_band);
+  }
+};
 
 void DrawLegendRow(Figure* fig, double x, double y, const Rgba& colour, const std::string& text,
                    bool line) {
@@ -61,49 +82,99 @@ void DrawLegendRow(Figure* fig, double x, double y, const Rgba& colour, const st
 
 }  // namespace
 
-std::vector<NamedFile> RenderBendSnapshots(const SpineModel& model, const BendingReport& report,
+bool BendSnapshotOptions::IsValid(std::string* error) const {
+  std::string problem;
+  if (views.empty()) problem = "no view";
+  for (int side : {width_px, height_px}) {
+    if (problem.empty() && (side < kMinSnapshotSide_px || side > kMaxSnapshotSide_px)) {
+      problem = "image sides must be " + std::to_string(kMinSnapshotSide_px) + ".." +
+                std::to_string(kMaxSnapshotSide_px) + " px, got " + std::to_string(side);
+    }
+  }
+  if (error != nullptr) *error = problem;
+  return problem.empty();
+}
+
+BendSnapshotScene BendSnapshotSceneOf(const SpineModel& model, const BendingReport& report,
+                                      const std::string& patient_id) {
+  BendSnapshotScene scene;
+  scene.patient_id = patient_id;
+  scene.side = report.side == Side::kLeft ? "left" : "right";
+  scene.standing.X_G_V = model.X_G_V;
+  scene.bent = report.summary.pose;
+  scene.pelvis = model.pelvis;
+  scene.amplitude_rad = report.summary.amplitude_rad;
+  scene.target_amplitude_rad = report.target_amplitude_rad;
+  scene.standing_amplitude_rad = report.standing_amplitude_rad;
+  scene.segments = model.segments;
+  for (int k = 0; k < kNumSegmentKinds; ++k) {
+    if (report.bent[k]) scene.bent_ferguson_rad[k] = report.bent[k]->ferguson_rad;
+  }
+  return scene;
+}
+
+std::vector<NamedFile> RenderBendSnapshots(const BendSnapshotScene& scene,
                                            const MorphometryTable& morphometry,
                                            const BendSnapshotOptions& options) {
+  const std::vector<RgbaImage> images = RenderBendSnapshotImages(scene, morphometry, options);
+  std::vector<NamedFile> out;
+  for (size_t k = 0; k < images.size(); ++k)
+    out.push_back({ViewName(options.views[k]) + ".png", EncodePng(images[k])});
+  return out;
+}
+
+std::vector<RgbaImage> RenderBendSnapshotImages(const BendSnapshotScene& in,
+                                                const MorphometryTable& morphometry,
+                                                const BendSnapshotOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("BendSnapshotOptions: " + error);
+  const int width_px = options.width_px;
+  SnapshotPage page;
+  page.scale = width_px / kSnapshotLayoutWidth;
+  const int band_px = static_cast<int>(std::lround(kSnapshotTitleBand_px * page.scale));
+  page.title_band = band_px / page.scale;
+  const int render_height_px = options.height_px - band_px;
+  const double page_height = options.height_px / page.scale;
   SpineSceneInput input;
-  input.pose = report.summary.pose;
-  SpinePose standing;
-  standing.X_G_V = model.X_G_V;
-  input.overlay_pose = standing;
-  input.pelvis = model.pelvis;
+  input.pose = in.bent;
+  input.overlay_pose = in.standing;
+  input.pelvis = in.pelvis;
   VertebraTemplates templates;
   if (options.anatomical_meshes) {
-    AnatomicalMeshes meshes = MakeAnatomicalMeshes(morphometry, model.pelvis);
+    AnatomicalMeshes meshes = MakeAnatomicalMeshes(morphometry, in.pelvis);
     templates = std::move(meshes.vertebrae_V);
     input.pelvis_mesh_G = std::move(meshes.pelvis_G);
   }
-  const std::string side = report.side == Side::kLeft ? "left" : "right";
   char amplitude[160];
   std::snprintf(amplitude, sizeof amplitude, "amplitude %.1f° (film %.1f°, standing %.1f°)",
-                units::RadToDeg(report.summary.amplitude_rad),
-                units::RadToDeg(report.target_amplitude_rad),
-                units::RadToDeg(report.standing_amplitude_rad));
-  std::vector<NamedFile> out;
+                units::RadToDeg(in.amplitude_rad), units::RadToDeg(in.target_amplitude_rad),
+                units::RadToDeg(in.standing_amplitude_rad));
+  std::vector<RgbaImage> out;
   OffscreenRenderer renderer;
-  const Scene scene = BuildSpineScene(input, morphometry, SpineSceneOptions(), templates);
-  for (ViewKind view : {ViewKind::kCoronal, ViewKind::kSagittal}) {
+  SpineSceneOptions scene_options;
+  scene_options.primary.labels = options.labels;
+  const Scene scene = BuildSpineScene(input, morphometry, scene_options, templates);
+  for (ViewKind view : options.views) {
     RenderOptions render;
     render.view.kind = view;
-    render.view.width_px = kSnapshotWidth_px;
-    render.view.height_px = kSnapshotHeight_px;
+    render.view.width_px = width_px;
+    render.view.height_px = render_height_px;
     const RenderResult r = renderer.Render(scene, render);
     if (!r.ok()) throw std::runtime_error("snapshot " + ViewName(view) + ": " + r.message);
     const bool coronal = view == ViewKind::kCoronal;
-    Figure fig(kSnapshotWidth_px, kSnapshotHeight_px + static_cast<int>(kSnapshotTitleBand_px),
+    Figure fig(static_cast<int>(kSnapshotLayoutWidth), static_cast<int>(std::ceil(page_height)),
                colours::kBackground);
-    fig.DrawImage(r.image, 0.0, kSnapshotTitleBand_px);
-    const std::string who = options.patient_id.empty() ? "" : options.patient_id + ": ";
-    fig.DrawText(who + side + " bend, simulated, " + (coronal ? "PA view" : "seen from the left"),
-                 0.5 * kSnapshotWidth_px, 8.0, {18.0, true}, colours::kText,
+    fig.DrawImage(r.image, 0.0, page.title_band, 1.0 / page.scale);
+    const std::string who = in.patient_id.empty() ? "" : in.patient_id + ": ";
+    const std::string seen = view == ViewKind::kCoronal    ? "PA view"
+                             : view == ViewKind::kSagittal ? "seen from the left"
+                                                           : ViewName(view) + " view";
+    fig.DrawText(who + in.side + " bend, simulated, " + seen, 0.5 * kSnapshotLayoutWidth, 8.0,
+                 {18.0, true}, colours::kText, TextAnchor::kTopCentre);
+    fig.DrawText(amplitude, 0.5 * kSnapshotLayoutWidth, 34.0, {14.0, false}, colours::kText,
                  TextAnchor::kTopCentre);
-    fig.DrawText(amplitude, 0.5 * kSnapshotWidth_px, 34.0, {14.0, false}, colours::kText,
-                 TextAnchor::kTopCentre);
-    double legend_y = kSnapshotTitleBand_px + 8.0;
-    const double legend_x = kSnapshotWidth_px - 250.0;
+    double legend_y = page.title_band + 8.0;
+    const double legend_x = kSnapshotLayoutWidth - 250.0;
     DrawLegendRow(&fig, legend_x, legend_y, colours::kBone, "bent (simulated)", false);
     legend_y += 20.0;
     Rgba standing_colour = colours::kOverlaySpine;
@@ -111,22 +182,23 @@ std::vector<NamedFile> RenderBendSnapshots(const SpineModel& model, const Bendin
     DrawLegendRow(&fig, legend_x, legend_y, standing_colour, "standing (reconstruction)", false);
     legend_y += 20.0;
     if (coronal) {
-      const SpinePose& bent = report.summary.pose;
+      const SpinePose& bent = in.bent;
       const Eigen::Vector3d t1 = bent.X_G_V[0].translation();
       const Eigen::Vector3d l5 = bent.X_G_V[kNumVertebrae - 1].translation();
-      fig.DrawDashedPolyline({OnPage(r.camera, t1), OnPage(r.camera, l5)}, kAnnotationLine_px,
-                             kDash_px, kAmplitudeLine);
-      fig.DrawDashedPolyline({OnPage(r.camera, standing.X_G_V[0].translation()),
-                              OnPage(r.camera, standing.X_G_V[kNumVertebrae - 1].translation())},
-                             kAnnotationLine_px, kDash_px, kStandingLine);
+      fig.DrawDashedPolyline({page.OnPage(r.camera, t1), page.OnPage(r.camera, l5)},
+                             kAnnotationLine_px, kDash_px, kAmplitudeLine);
+      fig.DrawDashedPolyline(
+          {page.OnPage(r.camera, in.standing.X_G_V[0].translation()),
+           page.OnPage(r.camera, in.standing.X_G_V[kNumVertebrae - 1].translation())},
+          kAnnotationLine_px, kDash_px, kStandingLine);
       DrawLegendRow(&fig, legend_x, legend_y, kAmplitudeLine, "T1–L5 line, bent", true);
       legend_y += 20.0;
       DrawLegendRow(&fig, legend_x, legend_y, kStandingLine, "T1–L5 line, standing", true);
       legend_y += 20.0;
-      {
-        const Eigen::Vector3d& a = model.pelvis.iliac_crest_left;
-        const Eigen::Vector3d& b = model.pelvis.iliac_crest_right;
-        fig.DrawPolyline({OnPage(r.camera, a), OnPage(r.camera, b)}, kAnnotationLine_px,
+      if (in.pelvis) {
+        const Eigen::Vector3d& a = in.pelvis->iliac_crest_left;
+        const Eigen::Vector3d& b = in.pelvis->iliac_crest_right;
+        fig.DrawPolyline({page.OnPage(r.camera, a), page.OnPage(r.camera, b)}, kAnnotationLine_px,
                          kCrestLine);
         // The cephalad normal to the crest line through its midpoint, in the
         // frontal plane: the amplitude's zero.
@@ -136,29 +208,31 @@ std::vector<NamedFile> RenderBendSnapshots(const SpineModel& model, const Bendin
         const Eigen::Vector3d up =
             Eigen::Vector3d(0.0, -across.z(), across.y()).normalized() * (t1 - l5).norm();
         const Eigen::Vector3d normal_end = mid + (up.z() < 0.0 ? -up : up);
-        fig.DrawDashedPolyline({OnPage(r.camera, mid), OnPage(r.camera, normal_end)}, 1.0, 4.0,
-                               kCrestLine);
+        fig.DrawDashedPolyline({page.OnPage(r.camera, mid), page.OnPage(r.camera, normal_end)}, 1.0,
+                               4.0, kCrestLine);
         DrawLegendRow(&fig, legend_x, legend_y, kCrestLine, "iliac-crest line, its normal", true);
         legend_y += 20.0;
       }
       for (int k = 0; k < kNumSegmentKinds; ++k) {
-        const auto& seg = options.segments[k];
-        if (!seg || !report.bent[k]) continue;
+        const auto& seg = in.segments[k];
+        if (!seg || !in.bent_ferguson_rad[k]) continue;
         const Rgba colour = colours::kSeries[k % colours::kSeries.size()];
-        const Eigen::Vector2d apex = OnPage(r.camera, bent.X_G_V[seg->apex].translation());
-        fig.DrawPolyline({OnPage(r.camera, bent.X_G_V[seg->upper_end].translation()), apex,
-                          OnPage(r.camera, bent.X_G_V[seg->lower_end].translation())},
+        const Eigen::Vector2d apex = page.OnPage(r.camera, bent.X_G_V[seg->apex].translation());
+        fig.DrawPolyline({page.OnPage(r.camera, bent.X_G_V[seg->upper_end].translation()), apex,
+                          page.OnPage(r.camera, bent.X_G_V[seg->lower_end].translation())},
                          kAnnotationLine_px, colour);
         fig.FillDisc(apex, 4.0, colour);
         char label[64];
         std::snprintf(label, sizeof label, "%s Ferguson %.1f°",
                       SegmentAbbreviation(static_cast<SegmentKind>(k)).c_str(),
-                      units::RadToDeg(report.bent[k]->ferguson_rad));
+                      units::RadToDeg(*in.bent_ferguson_rad[k]));
         fig.DrawText(label, apex.x() - 12.0, apex.y(), {14.0, true}, colour,
                      TextAnchor::kCentreRight);
       }
     }
-    out.push_back({ViewName(view) + ".png", fig.EncodePng()});
+    RgbaImage image = fig.Rasterise(page.scale);
+    out.push_back(image.height == options.height_px ? std::move(image)
+                                                    : TopRows(image, options.height_px));
   }
   return out;
 }

@@ -3,19 +3,24 @@
 // files with their names, for io/ to write. Every chart is written twice
 // from one drawing: NAME.png (raster) and NAME.svg (vector, for papers).
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "rendering/plot.h"
 
 #include "anatomy/curve_segment.h"
+#include "anatomy/landmarks.h"
 #include "anatomy/morphometry.h"
+#include "anatomy/spine_pose.h"
 #include "discovery/discover.h"
 #include "ik/avatar_builder.h"
 #include "ik/ik_trial.h"
 #include "metrics/vertebra_errors.h"
 #include "model/spine_model.h"
 #include "personalisation/personalisation.h"
+#include "rendering/camera.h"
 #include "simulation/bend_patient.h"
 
 namespace spine {
@@ -25,27 +30,59 @@ struct NamedFile {
   std::string bytes;      ///< encoded PNG, SVG or PDF
 };
 
-/// What the bending snapshots show beyond the two poses.
-struct BendSnapshotOptions {
+/// What a bending snapshot draws: the poses and numbers of one spine-bend
+/// run, from the live model and report (BendSnapshotSceneOf) or read back
+/// from its result.json (io/bend_result_poses.h).
+struct BendSnapshotScene {
   std::string patient_id;  ///< in the title
+  std::string side;        ///< "left" or "right"
+  SpinePose standing;      ///< the reconstruction, frame G
+  SpinePose bent;          ///< the simulated bend, frame G
+  /// The pelvis (its template mesh, the iliac-crest line); none: neither
+  /// is drawn.
+  std::optional<PelvisLandmarks> pelvis;
+  double amplitude_rad = 0.0;           ///< reached
+  double target_amplitude_rad = 0.0;    ///< the film's
+  double standing_amplitude_rad = 0.0;  ///< the reconstruction's
   /// The curves whose Ferguson construction (upper end vertebra - apex -
   /// lower end vertebra, body centres of the bent pose) the coronal view
-  /// draws, labelled with the bent Ferguson angle.
+  /// draws, labelled with the bent Ferguson angle (none: not drawn).
   CurveSegments segments;
-  /// Template vertebrae and pelvis (MakeAnatomicalMeshes); false: proxies.
-  bool anatomical_meshes = true;
+  std::array<std::optional<double>, kNumSegmentKinds> bent_ferguson_rad{};
 };
 
-/// coronal.png and sagittal.png (raster only), 768 x 1084: a title (patient,
-/// side, amplitude reached and target, view), the bent spine (bone) over the
-/// standing one (translucent blue) and the pelvis, a legend, a scale bar;
-/// on the coronal (PA) view also the T1-L5 body-centre line of both poses,
-/// the iliac-crest line with its cephalad normal (the amplitude's
-/// reference), the amplitude, and each curve's Ferguson construction.
-/// @throws std::runtime_error if rendering fails (no OSMesa context).
-std::vector<NamedFile> RenderBendSnapshots(const SpineModel& model, const BendingReport& report,
+/// The snapshot scene of `report`, simulated on `model`.
+BendSnapshotScene BendSnapshotSceneOf(const SpineModel& model, const BendingReport& report,
+                                      const std::string& patient_id);
+
+struct BendSnapshotOptions {
+  /// Template vertebrae and pelvis (MakeAnatomicalMeshes); false: proxies.
+  bool anatomical_meshes = true;
+  /// One image per view, named VIEW.png (e.g. coronal.png).
+  std::vector<ViewKind> views = {ViewKind::kCoronal, ViewKind::kSagittal};
+  int width_px = 768;    ///< of each image; at least 320
+  int height_px = 1084;  ///< of each image, title band included; at least 320
+  bool labels = true;    ///< the vertebra names
+
+  bool IsValid(std::string* error = nullptr) const;
+};
+
+/// One image per view (raster only): a title (patient, side, amplitude
+/// reached, the film's and the standing one, view), the bent spine (bone)
+/// over the standing one (translucent blue) and the pelvis, a legend, a
+/// scale bar; on the coronal (PA) view also the T1-L5 body-centre line of
+/// both poses, the iliac-crest line with its cephalad normal (the
+/// amplitude's reference) and each curve's Ferguson construction.
+/// @throws std::invalid_argument if !options.IsValid(); std::runtime_error if
+/// rendering fails (no OSMesa context).
+std::vector<NamedFile> RenderBendSnapshots(const BendSnapshotScene& scene,
                                            const MorphometryTable& morphometry,
                                            const BendSnapshotOptions& options = {});
+
+/// The images RenderBendSnapshots encodes, in the order of options.views.
+std::vector<RgbaImage> RenderBendSnapshotImages(const BendSnapshotScene& scene,
+                                                const MorphometryTable& morphometry,
+                                                const BendSnapshotOptions& options = {});
 
 /// The order in which marker charts list `names`: cranial to caudal by the
 /// vertebra a name starts with ("T4", "T4_L", "L1_R"; letters and digits up
