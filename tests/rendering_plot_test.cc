@@ -348,5 +348,76 @@ TEST(CranialToCaudal, OrdersMarkersByTheVertebraTheirNameStartsWith) {
   EXPECT_EQ(ordered, (std::vector<std::string>{"T1_R", "T4", "T10_mid", "L1", "L3_L", "SCAP_L"}));
 }
 
+// The frame numbers a picker fed frames 1..count (every `skip`-th left out,
+// as an unsolved frame is) returns.
+std::vector<int> PickedFrames(int n, int count, int skip = 0) {
+  FilmstripPicker picker(n);
+  for (int f = 1; f <= count; ++f) {
+    if (skip > 0 && f % skip == 0) continue;
+    TrialFrame frame;
+    frame.frame_number = f;
+    frame.time_s = 0.01 * f;
+    picker.Add(frame);
+  }
+  std::vector<int> out;
+  for (const TrialFrame& f : picker.Picked()) out.push_back(f.frame_number);
+  return out;
+}
+
+TEST(FilmstripPicker, SpreadsTheStripOverATrialOfUnknownLength) {
+  EXPECT_EQ(PickedFrames(6, 0), std::vector<int>{});
+  EXPECT_EQ(PickedFrames(6, 4), (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_EQ(PickedFrames(6, 6), (std::vector<int>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(PickedFrames(1, 50), std::vector<int>{1});
+  // Long trials, unsolved frames among them: first and last frame added,
+  // increasing, and no gap more than twice the even spacing (the kept
+  // frames sit on a grid of the current stride).
+  for (int count : {7, 11, 12, 13, 401, 1000, 20000, 65537}) {
+    for (int skip : {0, 7}) {
+      const std::vector<int> picked = PickedFrames(6, count, skip);
+      ASSERT_EQ(picked.size(), 6u) << count;
+      EXPECT_EQ(picked.front(), 1) << count;
+      EXPECT_EQ(picked.back(), skip > 0 && count % skip == 0 ? count - 1 : count) << count;
+      const double even = (picked.back() - picked.front()) / 5.0;
+      for (size_t i = 1; i < picked.size(); ++i) {
+        EXPECT_GT(picked[i], picked[i - 1]) << count;
+        EXPECT_LE(picked[i] - picked[i - 1], 2.0 * even + 1.0) << count << " at " << i;
+      }
+    }
+  }
+}
+
+TEST(EvenlySpaced, FirstAndLastAndRoundedBetween) {
+  EXPECT_EQ(EvenlySpaced(11, 3), (std::vector<long>{0, 5, 10}));
+  EXPECT_EQ(EvenlySpaced(2, 5), (std::vector<long>{0, 1}));
+  EXPECT_EQ(EvenlySpaced(9, 1), std::vector<long>{0});
+  EXPECT_TRUE(EvenlySpaced(0, 3).empty());
+}
+
+TEST(RenderIkAnglePlot, WritesTheAnglesAndEachApexAgainstTime) {
+  TrialAngleSeries series;
+  for (int k = 0; k < 50; ++k) {
+    series.time_s.push_back(0.1 * k);
+    series.amplitude_rad.push_back(0.3 * std::sin(0.2 * k));
+  }
+  series.curves = {SegmentKind::kRightThoracic, SegmentKind::kLeftLumbar};
+  series.apex = {8, 13};
+  for (int c = 0; c < 2; ++c) {
+    series.ferguson_rad.push_back(series.amplitude_rad);
+    series.apex_coronal_rad.push_back(series.amplitude_rad);
+    series.apex_axial_rad.push_back(series.amplitude_rad);
+  }
+  std::vector<std::string> names;
+  for (const NamedFile& f : RenderIkAnglePlot(series)) {
+    names.push_back(f.file_name);
+    EXPECT_GT(f.bytes.size(), 1000u) << f.file_name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"angles.png", "angles.svg", "apex_lateral_bending.png",
+                                             "apex_lateral_bending.svg", "apex_axial_rotation.png",
+                                             "apex_axial_rotation.svg"}));
+  series.apex_axial_rad.pop_back();
+  EXPECT_THROW(RenderIkAnglePlot(series), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace spine

@@ -22,11 +22,12 @@
 #include "core/units.h"
 #include "ik/ik_trial.h"
 #include "io/avatar_file.h"
-#include "io/ik_report.h"
 #include "io/c3d.h"
+#include "io/ik_report.h"
 #include "io/patient_json.h"
 #include "io/trc.h"
 #include "pipeline/avatar_step.h"
+#include "rendering/png_reader.h"
 #include "test_support.h"
 #include "testing/long_trial.h"
 
@@ -339,15 +340,16 @@ TEST_F(AvatarTools, SpineIkGivesTheSamePosesInGForATrialInALabFrameWithItsOwnLab
   turned.translation() = Eigen::Vector3d(1.5, -0.3, 0.8);
   Eigen::Isometry3d y_up = Eigen::Isometry3d::Identity();
   y_up.linear() << 0, 1, 0, 0, 0, 1, 1, 0, 0;
-  y_up.linear() = y_up.linear() *
-                  Eigen::AngleAxisd(units::DegToRad(10.0), Eigen::Vector3d::UnitX()).toRotationMatrix();
+  y_up.linear() =
+      y_up.linear() *
+      Eigen::AngleAxisd(units::DegToRad(10.0), Eigen::Vector3d::UnitX()).toRotationMatrix();
   y_up.translation() = Eigen::Vector3d(-2.0, 0.9, 0.1);
   const auto ik = [&](const std::string& trial_file, const std::string& out,
                       const std::string& flags) {
-    return RunTool(LIBSPINE_SPINE_IK,
-                   avatar + " --markers " + trial_file + " --out " + dir_ + "/" + out +
-                       " --quiet " + flags,
-                   dir_ + "/" + out + "_stderr.txt");
+    return RunTool(
+        LIBSPINE_SPINE_IK,
+        avatar + " --markers " + trial_file + " --out " + dir_ + "/" + out + " --quiet " + flags,
+        dir_ + "/" + out + "_stderr.txt");
   };
   ToolRun run = ik(dir_ + "/g.trc", "lab_g", "");
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
@@ -358,7 +360,8 @@ TEST_F(AvatarTools, SpineIkGivesTheSamePosesInGForATrialInALabFrameWithItsOwnLab
     const std::string lab = dir_ + "/lab_" + std::string(name) + ".c3d";
     WriteC3d(lab, InLab(trial, X_LG));
     const std::string given = std::string(name) + "_given";
-    run = ik(lab, given, "--marker-map " + map + " --lab-to-xray " + MatrixArgument(X_LG.inverse()));
+    run =
+        ik(lab, given, "--marker-map " + map + " --lab-to-xray " + MatrixArgument(X_LG.inverse()));
     ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
     // The exact transform: the poses of the trial in G (to the C3D's float
     // precision and the files' 1e-6 mm).
@@ -434,8 +437,8 @@ TEST_F(AvatarTools, SpineIkRefusesALabTrialAsGSwappedLabelsAMovingStaticTrialAnd
       {"no_frame", "refuse_lab.trc", "--reference-frame 500", "no frame 500"},
       {"bad_map", "refuse_lab.trc", "--reference-frame 1 --marker-map " + dir_ + "/refuse_map.csv",
        "T99_mid"},
-      {"two_ways", "refuse_lab.trc", "--reference-frame 1 --lab-to-xray 1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1",
-       "excludes"},
+      {"two_ways", "refuse_lab.trc",
+       "--reference-frame 1 --lab-to-xray 1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1", "excludes"},
   };
   for (const Case& c : cases) {
     const std::string out = dir_ + "/refuse_" + c.name;
@@ -740,8 +743,12 @@ TEST_F(AvatarTools, SpineIkPeakMemoryDoesNotGrowWithTheTrialsLength) {
     std::string line;
     for (int i = 0; i < 3; ++i) std::getline(sto, line);
     EXPECT_EQ(line, "nRows=" + std::to_string(frames));
-    for (const char* f : {"marker_rms.png", "marker_rms.svg", "angles.png", "angles.svg"})
+    for (const char* f : {"marker_rms.png", "marker_rms.svg", "angles.png", "angles.svg",
+                          "apex_lateral_bending.png", "apex_axial_rotation.png", "filmstrip.png"})
       EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+    const RgbaImage strip = ReadPng(out + "/filmstrip.png");
+    EXPECT_EQ(strip.width, 6 * 256);
+    EXPECT_EQ(strip.height, 512);
     std::cerr << frames << " frames: peak RSS " << peak_MB[k] << " MB, "
               << r["frames_per_second"].get<double>() << " frames/s\n";
     fs::remove_all(out);

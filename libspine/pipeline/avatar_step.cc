@@ -28,6 +28,8 @@
 #include "io/trial_frame_files.h"
 #include "mesh/mesh_io.h"
 #include "metrics/curve_angles.h"
+#include "metrics/isb_angles.h"
+#include "rendering/png_writer.h"
 #include "rendering/snapshots.h"
 
 namespace spine {
@@ -37,6 +39,11 @@ namespace {
 constexpr double kScanLengthUnit_m = 1e-3;
 /// Meshes written by the avatar step are in millimetres.
 constexpr double kMeshFileUnit_m = 1e-3;
+
+/// The snapshot's filmstrip: 6 frames, each 256 x 512 px.
+constexpr int kFilmstripFrames = 6;
+constexpr int kFilmstripFrameWidth_px = 256;
+constexpr int kFilmstripHeight_px = 512;
 
 // Per-frame values of the trial's charts (marker RMS, bending amplitude,
 // Ferguson angles), in bounded memory: one point per frame up to
@@ -206,6 +213,9 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   std::vector<std::string> inputs = {avatar_path, trc_path, avatar.patient_path,
                                      avatar.stiffness_path};
   for (const std::string& f : TrialFrameInputFiles(options.frame)) inputs.push_back(f);
+  // The filmstrip's template vertebrae.
+  const std::string morphometry_path = DefaultMorphometryPath();
+  if (options.snapshot) inputs.push_back(morphometry_path);
   OutputDirectory out(out_dir, policy.WithInputs(inputs));
   const AvatarModel model = MakeAvatarModel(avatar);
   const std::unique_ptr<MarkerTrialStream> source = OpenMarkerTrialStream(trc_path);
@@ -248,7 +258,16 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
       if (patient->segments[k]) curves.push_back(k);
     }
   }
-  FramePoints points(2 + static_cast<int>(curves.size()));
+  // Channels: marker RMS, amplitude, then per curve its Ferguson angle and
+  // its apex's lateral bending and axial rotation from standing.
+  const int num_channels = 2 + 3 * static_cast<int>(curves.size());
+  std::vector<Eigen::Matrix3d> R_G_apex_standing;
+  for (int k : curves) {
+    R_G_apex_standing.push_back(
+        CalcVertebralFrame(patient->vertebrae[patient->segments[k]->apex]).linear());
+  }
+  FramePoints points(num_channels);
+  FilmstripPicker strip(kFilmstripFrames);
   int frames_done = 0;
   IkStepResult step;
   try {
@@ -257,14 +276,21 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
           tables.Add(frame.frame_number, frame.time_s, r);
           if (options.snapshot) {
             const double nan = std::nan("");
-            std::vector<double> v(2 + curves.size(), nan);
+            std::vector<double> v(num_channels, nan);
             if (r.IsSolutionUsable()) {
               SpinePose pose;
               for (Level b = 0; b < kNumVertebrae; ++b) pose.X_G_V[b] = r.X_G_B[b];
               v[0] = r.marker_rms_m;
               v[1] = CalcBendingAmplitude(pose, patient->pelvis);
-              for (size_t k = 0; k < curves.size(); ++k)
-                v[2 + k] = CalcFergusonAngle(pose, *patient->segments[curves[k]]);
+              for (size_t k = 0; k < curves.size(); ++k) {
+                const CurveSegment& seg = *patient->segments[curves[k]];
+                v[2 + 3 * k] = CalcFergusonAngle(pose, seg);
+                const IsbAngles a =
+                    CalcIsbRelativeAngles(pose.X_G_V[seg.apex].linear(), R_G_apex_standing[k]);
+                v[3 + 3 * k] = a.coronal_rad;
+                v[4 + 3 * k] = a.axial_rad;
+              }
+              strip.Add({frame.frame_number, frame.time_s, pose});
             }
             points.Add(frame.time_s, v);
           }
@@ -304,10 +330,29 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
       angles.frames_per_point = rms.frames_per_point;
       angles.amplitude_rad = points.Values(1, 0);
       for (size_t k = 0; k < curves.size(); ++k) {
+        const int c = 2 + 3 * static_cast<int>(k);
         angles.curves.push_back(static_cast<SegmentKind>(curves[k]));
-        angles.ferguson_rad.push_back(points.Values(2 + static_cast<int>(k), 0));
+        angles.ferguson_rad.push_back(points.Values(c, 0));
+        angles.apex_coronal_rad.push_back(points.Values(c + 1, 0));
+        angles.apex_axial_rad.push_back(points.Values(c + 2, 0));
+        angles.apex.push_back(patient->segments[curves[k]]->apex);
       }
       for (const NamedFile& f : RenderIkAnglePlot(angles)) out.WriteFile(f.file_name, f.bytes);
+    }
+    const std::vector<TrialFrame> picked = strip.Picked();
+    if (picked.size() > 1) {
+      SpinePose standing;
+      for (Level v = 0; v < kNumVertebrae; ++v)
+        standing.X_G_V[v] = CalcVertebralFrame(patient->vertebrae[v]);
+      TrialFramesOptions strip_options;
+      strip_options.width_px = kFilmstripFrameWidth_px;
+      strip_options.height_px = kFilmstripHeight_px;
+      std::vector<RgbaImage> images;
+      const RenderResult r =
+          RenderTrialFrames(picked, standing, LoadMorphometryTable(morphometry_path), strip_options,
+                            [&](size_t, const RgbaImage& i) { images.push_back(i); });
+      if (!r.ok()) throw std::runtime_error("filmstrip snapshot: " + r.message);
+      out.WriteFile("filmstrip.png", EncodePng(TileSideBySide(images)));
     }
   }
   out.Commit();

@@ -93,10 +93,7 @@ std::vector<IkPoseFrame> PickIkFrames(const std::string& result_path, const Pati
     *info = ForEachIkTrialPose(result_path, [&](const IkPoseFrame& f) { solved += f.converged; });
     if (solved == 0) throw InputError(info->file, "status", "no frame of the trial was solved");
     const int n = std::min(o.filmstrip_frames, solved);
-    std::vector<long> ranks;  // among the solved frames, increasing
-    for (int k = 0; k < n; ++k) {
-      ranks.push_back(n == 1 ? 0 : std::lround(k * (solved - 1.0) / (n - 1.0)));
-    }
+    const std::vector<long> ranks = EvenlySpaced(solved, n);  // among the solved frames
     std::vector<IkPoseFrame> picked;
     long rank = 0;
     size_t next = 0;
@@ -129,21 +126,6 @@ std::vector<IkPoseFrame> PickIkFrames(const std::string& result_path, const Pati
                 best->frame_number, units::RadToDeg(best_rad));
   *rule = text;
   return {*best};
-}
-
-// Frames side by side, left to right.
-RgbaImage Tile(const std::vector<RgbaImage>& images) {
-  int width = 0;
-  for (const RgbaImage& i : images) width += i.width;
-  RgbaImage out(width, images.empty() ? 0 : images[0].height, Rgba8{255, 255, 255, 255});
-  int x0 = 0;
-  for (const RgbaImage& i : images) {
-    for (int y = 0; y < i.height; ++y) {
-      for (int x = 0; x < i.width; ++x) out.Set(x0 + x, y, i.At(x, y));
-    }
-    x0 += i.width;
-  }
-  return out;
 }
 
 }  // namespace
@@ -251,65 +233,32 @@ RenderStepResult RunRenderStep(const std::string& result_path, const RenderStepO
     SpinePose standing;
     for (Level v = 0; v < kNumVertebrae; ++v)
       standing.X_G_V[v] = CalcVertebralFrame(patient.vertebrae[v]);
-    std::vector<RgbaImage> images;
-    const int width =
+    std::vector<TrialFrame> trial_frames;
+    for (const IkPoseFrame& f : frames) trial_frames.push_back({f.frame_number, f.time_s, f.pose});
+    TrialFramesOptions frame_options;
+    frame_options.view = o.view;
+    frame_options.width_px =
         frames.size() > 1 && !sequence ? o.width_px / static_cast<int>(frames.size()) : o.width_px;
-    SpineSceneOptions scene_options = SceneOptions(o);
-    if (frames.size() > 1) scene_options.primary.labels = false;
-    std::vector<Scene> scenes;
-    const VertebraTemplates templates = templates_for();
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
-    for (const IkPoseFrame& f : frames) {
-      SpineSceneInput input;
-      input.pose = f.pose;
-      input.overlay_pose = standing;
-      scenes.push_back(BuildSpineScene(input, morphometry, scene_options, templates));
-      for (const SceneMesh& m : scenes.back().meshes) {
-        lo = lo.cwiseMin(m.vertices_m.rowwise().minCoeff());
-        hi = hi.cwiseMax(m.vertices_m.rowwise().maxCoeff());
-      }
-    }
-    std::optional<ViewExtent> extent;
-    if (frames.size() > 1) {
-      // One scale and centre for every frame (the motion reads across the
-      // strip); the frame number and time above each.
-      const Eigen::Vector3d size = hi - lo;
-      const double aspect = static_cast<double>(o.height_px) / width;
-      // Image across: Y (left) in a coronal view, X (anterior) in a
-      // sagittal one; the larger of both otherwise.
-      const double across = o.view == ViewKind::kCoronal    ? size.y()
-                            : o.view == ViewKind::kSagittal ? size.x()
-                                                            : size.head<2>().maxCoeff();
-      extent = ViewExtent{0.5 * (lo + hi) + Eigen::Vector3d(0, 0, 0.04 * size.z()),
-                          1.15 * std::max(1.1 * size.z(), across * aspect)};
-      for (size_t k = 0; k < frames.size(); ++k) {
-        char text[64];
-        std::snprintf(text, sizeof text, "frame %d, %.2f s", frames[k].frame_number,
-                      frames[k].time_s);
-        SceneLabel label;
-        label.anchor_m = Eigen::Vector3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()),
-                                         hi.z() + 0.06 * size.z());
-        label.text = text;
-        label.size_px = 12.0;
-        scenes[k].labels.push_back(label);
-      }
-    }
-    for (size_t k = 0; k < scenes.size(); ++k) {
-      step.render = Render(scenes[k], o, width, extent);
-      if (!step.render.ok()) return step;
-      if (sequence) {
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%04zu.png", k + 1);
-        folder->WriteFile(name, EncodePng(step.render.image));
-      } else {
-        images.push_back(step.render.image);
-      }
-    }
+    frame_options.height_px = o.height_px;
+    frame_options.labels = SceneOptions(o).primary.labels;
+    frame_options.anatomical_meshes = o.anatomical_meshes;
+    std::vector<RgbaImage> images;
+    step.render = RenderTrialFrames(trial_frames, standing, morphometry, frame_options,
+                                    [&](size_t k, const RgbaImage& image) {
+                                      if (sequence) {
+                                        char name[32];
+                                        std::snprintf(name, sizeof name, "frame_%04zu.png", k + 1);
+                                        folder->WriteFile(name, EncodePng(image));
+                                      } else {
+                                        images.push_back(image);
+                                      }
+                                    });
+    if (!step.render.ok()) return step;
     if (sequence) {
       folder->Commit();
       return step;
     }
-    step.render.image = Tile(images);
+    step.render.image = TileSideBySide(images);
     WritePng(step.render.image, target);
     return step;
   }

@@ -237,6 +237,114 @@ std::vector<RgbaImage> RenderBendSnapshotImages(const BendSnapshotScene& in,
   return out;
 }
 
+RenderResult RenderTrialFrames(const std::vector<TrialFrame>& frames, const SpinePose& standing,
+                               const MorphometryTable& morphometry,
+                               const TrialFramesOptions& options,
+                               const std::function<void(size_t, const RgbaImage&)>& emit) {
+  SpineSceneOptions scene_options;
+  scene_options.primary.labels = options.labels && frames.size() == 1;
+  const VertebraTemplates templates =
+      options.anatomical_meshes ? MakeAnatomicalMeshes(morphometry, std::nullopt).vertebrae_V
+                                : VertebraTemplates();
+  const auto scene_of = [&](const TrialFrame& f) {
+    SpineSceneInput input;
+    input.pose = f.pose;
+    input.overlay_pose = standing;
+    return BuildSpineScene(input, morphometry, scene_options, templates);
+  };
+  RenderOptions render;
+  render.view.kind = options.view;
+  render.view.width_px = options.width_px;
+  render.view.height_px = options.height_px;
+  std::optional<SceneLabel> label;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  if (frames.size() > 1) {
+    // One scale and centre for every frame: the bounds of all (scenes built
+    // and dropped one at a time).
+    for (const TrialFrame& f : frames) {
+      for (const SceneMesh& m : scene_of(f).meshes) {
+        lo = lo.cwiseMin(m.vertices_m.rowwise().minCoeff());
+        hi = hi.cwiseMax(m.vertices_m.rowwise().maxCoeff());
+      }
+    }
+    const Eigen::Vector3d size = hi - lo;
+    const double aspect = static_cast<double>(options.height_px) / options.width_px;
+    // Image across: Y (left) in a coronal view, X (anterior) in a sagittal
+    // one; the larger of both otherwise.
+    const double across = options.view == ViewKind::kCoronal    ? size.y()
+                          : options.view == ViewKind::kSagittal ? size.x()
+                                                                : size.head<2>().maxCoeff();
+    render.view.extent = ViewExtent{0.5 * (lo + hi) + Eigen::Vector3d(0, 0, 0.04 * size.z()),
+                                    1.15 * std::max(1.1 * size.z(), across * aspect)};
+    label.emplace();
+    label->anchor_m =
+        Eigen::Vector3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), hi.z() + 0.06 * size.z());
+    label->size_px = 12.0;
+  }
+  OffscreenRenderer renderer;
+  RenderResult r;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    Scene scene = scene_of(frames[k]);
+    if (label) {
+      char text[64];
+      std::snprintf(text, sizeof text, "frame %d, %.2f s", frames[k].frame_number,
+                    frames[k].time_s);
+      label->text = text;
+      scene.labels.push_back(*label);
+    }
+    r = renderer.Render(scene, render);
+    if (!r.ok()) return r;
+    emit(k, r.image);
+  }
+  return r;
+}
+
+RgbaImage TileSideBySide(const std::vector<RgbaImage>& images) {
+  int width = 0;
+  for (const RgbaImage& i : images) width += i.width;
+  RgbaImage out(width, images.empty() ? 0 : images[0].height, Rgba8{255, 255, 255, 255});
+  int x0 = 0;
+  for (const RgbaImage& i : images) {
+    for (int y = 0; y < std::min(i.height, out.height); ++y) {
+      for (int x = 0; x < i.width; ++x) out.Set(x0 + x, y, i.At(x, y));
+    }
+    x0 += i.width;
+  }
+  return out;
+}
+
+std::vector<long> EvenlySpaced(long count, int n) {
+  std::vector<long> picked;
+  if (count <= 0 || n <= 0) return picked;
+  const long m = std::min<long>(n, count);
+  for (long k = 0; k < m; ++k)
+    picked.push_back(m == 1 ? 0 : std::lround(k * (count - 1.0) / (m - 1.0)));
+  return picked;
+}
+
+FilmstripPicker::FilmstripPicker(int n) : n_(n) {
+  if (n < 1) throw std::invalid_argument("FilmstripPicker: n must be at least 1");
+}
+
+void FilmstripPicker::Add(const TrialFrame& frame) {
+  last_ = frame;
+  if (seen_++ % stride_ != 0) return;
+  kept_.push_back(frame);
+  if (kept_.size() < 2 * static_cast<size_t>(n_)) return;
+  std::vector<TrialFrame> half;
+  for (size_t i = 0; i < kept_.size(); i += 2) half.push_back(std::move(kept_[i]));
+  kept_ = std::move(half);
+  stride_ *= 2;
+}
+
+std::vector<TrialFrame> FilmstripPicker::Picked() const {
+  std::vector<TrialFrame> all = kept_;
+  if (last_ && (seen_ - 1) % stride_ != 0) all.push_back(*last_);
+  std::vector<TrialFrame> out;
+  for (long i : EvenlySpaced(static_cast<long>(all.size()), n_)) out.push_back(all[i]);
+  return out;
+}
+
 std::vector<size_t> CranialToCaudal(const std::vector<std::string>& names) {
   std::vector<size_t> order(names.size());
   std::vector<int> key(names.size(), kNumVertebrae);
@@ -531,6 +639,35 @@ std::vector<NamedFile> RenderIkAnglePlot(const TrialAngleSeries& series) {
   options.height_px = 560;
   std::vector<NamedFile> out;
   AddFigure(PlotLines(chart, options), "angles", &out);
+  if (series.apex.size() != series.curves.size() ||
+      series.apex_coronal_rad.size() != series.curves.size() ||
+      series.apex_axial_rad.size() != series.curves.size())
+    throw std::invalid_argument("RenderIkAnglePlot: one apex series per curve needed");
+  const std::string mean =
+      series.frames_per_point == 1
+          ? ""
+          : ", mean of " + std::to_string(series.frames_per_point) + " frames a point";
+  for (int which = 0; which < 2; ++which) {
+    LineChart apex;
+    apex.title = std::string(which == 0 ? "Lateral bending" : "Axial rotation") +
+                 " of each apex vertebra from its standing orientation" + mean;
+    apex.x_label = chart.x_label;
+    // Right-handed about X (anterior): + tilts the top toward the right;
+    // about Z (cephalad): + turns the front toward the left.
+    apex.y_label = which == 0 ? "Rotation about X (°), +: top toward the right"
+                              : "Rotation about Z (°), +: front toward the left";
+    apex.x = series.time_s;
+    for (size_t k = 0; k < series.curves.size(); ++k) {
+      apex.series.push_back(
+          {LevelName(series.apex[k]) + " (" + SegmentAbbreviation(series.curves[k]) + " apex)",
+           degrees(which == 0 ? series.apex_coronal_rad[k] : series.apex_axial_rad[k]),
+           {},
+           {},
+           colours::kSeries[static_cast<int>(series.curves[k]) % colours::kSeries.size()]});
+    }
+    AddFigure(PlotLines(apex, options), which == 0 ? "apex_lateral_bending" : "apex_axial_rotation",
+              &out);
+  }
   return out;
 }
 

@@ -4,10 +4,12 @@
 // from one drawing: NAME.png (raster) and NAME.svg (vector, for papers).
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "rendering/offscreen_renderer.h"
 #include "rendering/plot.h"
 
 #include "anatomy/curve_segment.h"
@@ -84,6 +86,62 @@ std::vector<RgbaImage> RenderBendSnapshotImages(const BendSnapshotScene& scene,
                                                 const MorphometryTable& morphometry,
                                                 const BendSnapshotOptions& options = {});
 
+/// One frame of a trial to draw.
+struct TrialFrame {
+  int frame_number = 0;
+  double time_s = 0.0;
+  SpinePose pose;  ///< frame G
+};
+
+struct TrialFramesOptions {
+  ViewKind view = ViewKind::kCoronal;
+  int width_px = 768;    ///< of each frame, 16..4096
+  int height_px = 1024;  ///< of each frame, 16..4096
+  /// Vertebra names (drawn only when there is a single frame).
+  bool labels = true;
+  /// Template vertebrae (MakeAnatomicalMeshes); false: proxies.
+  bool anatomical_meshes = true;
+};
+
+/// Each of `frames` in bone over the `standing` reconstruction (translucent
+/// blue), passed to `emit` in order, one image at a time (a long sequence
+/// is never held in memory). Several frames share one scale and centre, so
+/// the motion reads across them, and carry their frame number and time
+/// above the spine.
+/// @returns the first failed render, or the last one (ok).
+RenderResult RenderTrialFrames(const std::vector<TrialFrame>& frames, const SpinePose& standing,
+                               const MorphometryTable& morphometry,
+                               const TrialFramesOptions& options,
+                               const std::function<void(size_t, const RgbaImage&)>& emit);
+
+/// `images` side by side, left to right, on the height of the first.
+RgbaImage TileSideBySide(const std::vector<RgbaImage>& images);
+
+/// The indices 0..count-1 of `n` items evenly spaced over `count` (first
+/// and last included; all of them if n >= count).
+std::vector<long> EvenlySpaced(long count, int n);
+
+/// `n` frames spread over a trial whose length need not be known, picked
+/// as the frames stream past, in memory bounded by 2n frames: every
+/// stride-th frame is kept, and when 2n are held every other one is dropped
+/// and the stride doubles. Picked() spaces n evenly over those kept and ends
+/// on the last frame added.
+class FilmstripPicker {
+ public:
+  /// Precondition: n >= 1.
+  explicit FilmstripPicker(int n);
+  void Add(const TrialFrame& frame);
+  /// Fewer than n only if fewer frames were added; in the order added.
+  std::vector<TrialFrame> Picked() const;
+
+ private:
+  int n_;
+  std::vector<TrialFrame> kept_;
+  std::optional<TrialFrame> last_;
+  long seen_ = 0;
+  long stride_ = 1;
+};
+
 /// The order in which marker charts list `names`: cranial to caudal by the
 /// vertebra a name starts with ("T4", "T4_L", "L1_R"; letters and digits up
 /// to the first other character); names without one keep their order after
@@ -149,12 +207,21 @@ struct TrialAngleSeries {
   std::vector<double> amplitude_rad;              ///< NaN: no usable frame
   std::vector<SegmentKind> curves;                ///< the patient's curves
   std::vector<std::vector<double>> ferguson_rad;  ///< per curve, per point
+  /// Per curve, per point: its apex vertebra's rotation from the standing
+  /// reconstruction, X-Y'-Z'' (CalcIsbRelativeAngles): about X (lateral
+  /// bending, + top toward the right) and about Z'' (axial rotation, + front
+  /// toward the left).
+  std::vector<std::vector<double>> apex_coronal_rad;
+  std::vector<std::vector<double>> apex_axial_rad;
+  std::vector<Level> apex;  ///< per curve
   int frames_per_point = 1;
 };
 
 /// angles.png and .svg: the amplitude (T1-L5 line against the iliac-crest
 /// normal, positive to the patient's left) and the Ferguson angles against
-/// time, degrees. @throws std::invalid_argument if the sizes disagree.
+/// time, degrees; apex_lateral_bending and apex_axial_rotation (.png, .svg):
+/// each curve's apex vertebra against time, from its standing orientation.
+/// @throws std::invalid_argument if the sizes disagree.
 std::vector<NamedFile> RenderIkAnglePlot(const TrialAngleSeries& series);
 
 }  // namespace spine
