@@ -341,6 +341,63 @@ TEST(PlotLines, ABandShadesTheRangeOfEachPoint) {
   EXPECT_NEAR(inside.g, 255 - 0.25 * (255 - ToRgba8(colours::kSeries[2]).g), 2.0);
 }
 
+TEST(ColumnLayout, SixteenPixelTextPrintsAtSevenPointsOneColumnWide) {
+  PlotOptions screen;
+  screen.width_px = 1280;
+  screen.height_px = 560;
+  const PlotOptions column = ColumnPlotOptions(screen);
+  EXPECT_EQ(column.width_px, kColumnLayoutWidth_px);
+  EXPECT_EQ(column.height_px, std::lround(kColumnMinAspect * kColumnLayoutWidth_px));
+  EXPECT_EQ(column.font_size_px, screen.font_size_px);
+  screen.height_px = 1280;  // a taller chart keeps its aspect
+  EXPECT_EQ(ColumnPlotOptions(screen).height_px, kColumnLayoutWidth_px);
+  // 16 px x (85 mm x 72 / 25.4 pt/mm) / 550 px.
+  EXPECT_NEAR(ColumnTextSize_pt(16.0), 16.0 * 85.0 * 72.0 / 25.4 / 550.0, 1e-12);
+  EXPECT_GE(ColumnTextSize_pt(16.0), 7.0);
+}
+
+// Whether any pixel of columns [x0, x1) differs from white.
+bool InkInColumns(const RgbaImage& image, int x0, int x1) {
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      if (image.At(x, y) != Rgba8{255, 255, 255, 255}) return true;
+    }
+  }
+  return false;
+}
+
+TEST(ColumnLayout, LongTitlesLegendsAndAxisLabelsWrapInsideTheFigure) {
+  LineChart chart;
+  chart.title = "Lateral bending of each apex vertebra from its standing orientation";
+  chart.x_label = "Time in the trial (s)";
+  chart.y_label = "Rotation about X (°), +: top toward the right";
+  chart.x = {0.0, 1.0, 2.0, 3.0};
+  for (int k = 0; k < 4; ++k) {
+    chart.series.push_back({"series number " + std::to_string(k) + " of the chart",
+                            {1.0 + k, 2.0, 1.5, 3.0},
+                            {},
+                            {},
+                            colours::kSeries[k]});
+  }
+  const PlotOptions column = ColumnPlotOptions(PlotOptions());
+  const PlotResult r = PlotLines(chart, column);
+  ASSERT_TRUE(r.ok()) << r.message;
+  // Nothing runs off either side (unwrapped, the title alone is ~700 px).
+  EXPECT_GT(TextRect(chart.title, 0, 0, {1.25 * column.font_size_px, true}, TextAnchor::kTopLeft)
+                .width(),
+            column.width_px);
+  EXPECT_FALSE(InkInColumns(r.image, 0, 3));
+  EXPECT_FALSE(InkInColumns(r.image, r.image.width - 3, r.image.width));
+  // The axes sit below two title lines and two legend rows.
+  const double line = MeasureText("Ag", {column.font_size_px, false}).height_px;
+  EXPECT_GT(r.panels[0].area_px.y0, 2 * 1.25 * line + 2 * line);
+
+  const std::string pdf = EncodeColumnPdf(*r.figure);
+  ASSERT_EQ(pdf.substr(0, 5), "%PDF-");
+  // One page, 85 mm = 240.9 pt wide, rounded up to whole points.
+  EXPECT_NE(pdf.find("/MediaBox [ 0 0 241 "), std::string::npos) << pdf.substr(0, 600);
+}
+
 TEST(CranialToCaudal, OrdersMarkersByTheVertebraTheirNameStartsWith) {
   const std::vector<std::string> names = {"L3_L", "T10_mid", "SCAP_L", "T1_R", "T4", "L1"};
   std::vector<std::string> ordered;
@@ -412,9 +469,11 @@ TEST(RenderIkAnglePlot, WritesTheAnglesAndEachApexAgainstTime) {
     names.push_back(f.file_name);
     EXPECT_GT(f.bytes.size(), 1000u) << f.file_name;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"angles.png", "angles.svg", "apex_lateral_bending.png",
-                                             "apex_lateral_bending.svg", "apex_axial_rotation.png",
-                                             "apex_axial_rotation.svg"}));
+  EXPECT_EQ(names, (std::vector<std::string>{
+                       "angles.png", "angles.svg", "angles.pdf", "apex_lateral_bending.png",
+                       "apex_lateral_bending.svg", "apex_lateral_bending.pdf",
+                       "apex_axial_rotation.png", "apex_axial_rotation.svg",
+                       "apex_axial_rotation.pdf"}));
   series.apex_axial_rad.pop_back();
   EXPECT_THROW(RenderIkAnglePlot(series), std::invalid_argument);
 }

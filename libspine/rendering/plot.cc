@@ -82,12 +82,39 @@ double TickLabelWidth(const Axis& a, const Font& font) {
   return w;
 }
 
-// Title centred at the top; returns the y below it.
+// `text` broken at spaces into lines no wider than `width` (a word wider
+// than that keeps a line of its own).
+std::vector<std::string> WrapText(const std::string& text, const Font& font, double width) {
+  std::vector<std::string> lines;
+  std::string line;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string word = text.substr(start, end - start);
+    const std::string longer = line.empty() ? word : line + " " + word;
+    if (!line.empty() && TextWidth(longer, font) > width) {
+      lines.push_back(line);
+      line = word;
+    } else {
+      line = longer;
+    }
+    start = end + 1;
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+// Title centred at the top, on as many lines as the width needs; returns
+// the y below it.
 double DrawTitle(const std::string& title, const Font& font, Figure* fig) {
   if (title.empty()) return kPad_px;
-  fig->DrawText(title, 0.5 * fig->width_px(), kPad_px, font, colours::kText,
-                TextAnchor::kTopCentre);
-  return 2.0 * kPad_px + TextHeight(font);
+  double y = kPad_px;
+  for (const std::string& line : WrapText(title, font, fig->width_px() - 2.0 * kPad_px)) {
+    fig->DrawText(line, 0.5 * fig->width_px(), y, font, colours::kText, TextAnchor::kTopCentre);
+    y += TextHeight(font);
+  }
+  return y + kPad_px;
 }
 
 struct LegendEntry {
@@ -95,21 +122,68 @@ struct LegendEntry {
   Rgba colour;
 };
 
-// A centred row of swatches and names at y; returns the y below it.
+// The legend's entries in centred rows that fit the figure's width.
+std::vector<std::vector<LegendEntry>> LegendRows(const std::vector<LegendEntry>& entries,
+                                                 const Font& font, double width) {
+  const double swatch = TextHeight(font);
+  std::vector<std::vector<LegendEntry>> rows(1);
+  double row_w = 0.0;
+  for (const LegendEntry& e : entries) {
+    const double w = swatch + 6.0 + TextWidth(e.name, font) + 3.0 * kPad_px;
+    if (!rows.back().empty() && row_w + w > width - 2.0 * kPad_px) {
+      rows.emplace_back();
+      row_w = 0.0;
+    }
+    rows.back().push_back(e);
+    row_w += w;
+  }
+  return rows;
+}
+
+// The height DrawLegend takes.
+double LegendHeight(const std::vector<LegendEntry>& entries, const Font& font, double width) {
+  if (entries.empty()) return 0.0;
+  return LegendRows(entries, font, width).size() * (TextHeight(font) + kPad_px);
+}
+
+// Centred rows of swatches and names from y; returns the y below them.
 double DrawLegend(const std::vector<LegendEntry>& entries, double y, const Font& font,
                   Figure* fig) {
   const double swatch = TextHeight(font);
-  double total = 0.0;
-  for (const LegendEntry& e : entries)
-    total += swatch + 6.0 + TextWidth(e.name, font) + 3.0 * kPad_px;
-  double x = 0.5 * (fig->width_px() - total);
-  for (const LegendEntry& e : entries) {
-    fig->FillRect({x, y + 0.15 * swatch, x + 0.7 * swatch, y + 0.85 * swatch}, e.colour);
-    x += swatch + 6.0;
-    fig->DrawText(e.name, x - 0.3 * swatch, y, font, colours::kText);
-    x += TextWidth(e.name, font) + 3.0 * kPad_px;
+  for (const std::vector<LegendEntry>& row : LegendRows(entries, font, fig->width_px())) {
+    double total = 0.0;
+    for (const LegendEntry& e : row)
+      total += swatch + 6.0 + TextWidth(e.name, font) + 3.0 * kPad_px;
+    double x = 0.5 * (fig->width_px() - total);
+    for (const LegendEntry& e : row) {
+      fig->FillRect({x, y + 0.15 * swatch, x + 0.7 * swatch, y + 0.85 * swatch}, e.colour);
+      x += swatch + 6.0;
+      fig->DrawText(e.name, x - 0.3 * swatch, y, font, colours::kText);
+      x += TextWidth(e.name, font) + 3.0 * kPad_px;
+    }
+    y += swatch + kPad_px;
   }
-  return y + swatch + kPad_px;
+  return y;
+}
+
+// A vertical axis label on as many columns as `height` needs (the axes'
+// height, estimated before their layout); read upward, first line left.
+struct YLabel {
+  std::vector<std::string> lines;
+  // The room it takes left of the tick labels.
+  double Width(const Font& font) const {
+    return lines.empty() ? 0.0 : lines.size() * TextHeight(font) + kPad_px;
+  }
+  void Draw(double x, double y_centre, const Font& font, Figure* fig) const {
+    for (size_t i = 0; i < lines.size(); ++i) {
+      fig->DrawText(lines[i], x + i * TextHeight(font), y_centre, font, colours::kText,
+                    TextAnchor::kCentreLeft, TextDirection::kUpward);
+    }
+  }
+};
+YLabel MakeYLabel(const std::string& text, const Font& font, double height) {
+  if (text.empty()) return {};
+  return {WrapText(text, font, height)};
 }
 
 // Tick marks of a vertical axis and their labels (one per tick).
@@ -201,7 +275,7 @@ PlotResult DrawBars(const BarInput& in, const PlotOptions& options) {
     for (const BarSeries& series : in.series) legend.push_back({series.name, series.colour});
   }
   const double legend_y = top;
-  if (!legend.empty()) top += TextHeight(s) + kPad_px;
+  top += LegendHeight(legend, s, W);
 
   double lo = 0.0, hi = 0.0;
   for (const BarSeries& series : in.series) {
@@ -214,9 +288,9 @@ PlotResult DrawBars(const BarInput& in, const PlotOptions& options) {
   if (hi == lo) hi = lo + 1.0;
   const Axis y_axis = MakeAxis(lo, hi);
 
-  const double y_label_w = in.y_label.empty() ? 0.0 : TextHeight(s) + kPad_px;
+  const YLabel y_label = MakeYLabel(in.y_label, s, H - top - 3.0 * TextHeight(s));
   const double left =
-      kPad_px + y_label_w + TickLabelWidth(y_axis, s) + kTickLabelGap_px + kTickLength_px;
+      kPad_px + y_label.Width(s) + TickLabelWidth(y_axis, s) + kTickLabelGap_px + kTickLength_px;
   const double right = 2.0 * kPad_px;
   const int n = static_cast<int>(in.categories.size());
   const double slot = (W - left - right) / n;
@@ -259,10 +333,7 @@ PlotResult DrawBars(const BarInput& in, const PlotOptions& options) {
   const double zero_w = in.emphasise_zero ? 2.0 : 1.0;
   fig.FillRect({area.x0, y_zero - 0.5 * zero_w, area.x1, y_zero + 0.5 * zero_w}, colours::kText);
   DrawFrame(area, &fig);
-  if (!in.y_label.empty()) {
-    fig.DrawText(in.y_label, kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText,
-                 TextAnchor::kCentreLeft, TextDirection::kUpward);
-  }
+  y_label.Draw(kPad_px, 0.5 * (area.y0 + area.y1), s, &fig);
   if (!legend.empty()) DrawLegend(legend, legend_y, s, &fig);
   Axis x_axis;
   x_axis.lo = 0.0;
@@ -321,6 +392,32 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
   for (double k = k0; k <= k1 + 0.5; k += 1.0) ticks.push_back(k * step);
   if (ticks.size() < 2) ticks.push_back(ticks.back() + step);
   return ticks;
+}
+
+namespace {
+constexpr double kPointsPerMm = 72.0 / 25.4;
+}  // namespace
+
+PlotOptions ColumnPlotOptions(const PlotOptions& screen) {
+  PlotOptions column = screen;
+  column.width_px = kColumnLayoutWidth_px;
+  const double aspect =
+      std::max(kColumnMinAspect, static_cast<double>(screen.height_px) / screen.width_px);
+  column.height_px = static_cast<int>(std::lround(aspect * kColumnLayoutWidth_px));
+  return column;
+}
+
+double ColumnTextSize_pt(double font_px, int layout_width_px) {
+  return font_px * kJournalColumnWidth_mm * kPointsPerMm / layout_width_px;
+}
+
+std::string EncodeColumnPdf(const Figure& figure) {
+  const double scale = kJournalColumnWidth_mm * kPointsPerMm / figure.width_px();
+  // Whole points: the page is at most one point wider than the column.
+  Figure page(static_cast<int>(std::ceil(scale * figure.width_px())),
+              static_cast<int>(std::ceil(scale * figure.height_px())), colours::kBackground);
+  page.DrawFigure(figure, 0.0, 0.0, scale);
+  return page.EncodePdf();
 }
 
 bool PlotOptions::IsValid(std::string* error) const {
@@ -546,10 +643,17 @@ PlotResult PlotLogIntervals(const LogIntervalChart& chart, const PlotOptions& op
   double band_w = 0.0;
   for (const auto& b : chart.bands) band_w = std::max(band_w, TextWidth(b.name, s));
 
-  const double y_label_w = chart.y_label.empty() ? 0.0 : TextHeight(s) + kPad_px;
-  const double left = kPad_px + y_label_w + tick_w + kTickLabelGap_px + kTickLength_px;
+  const YLabel y_label = MakeYLabel(chart.y_label, s, H - top - 3.0 * TextHeight(s));
+  const double left = kPad_px + y_label.Width(s) + tick_w + kTickLabelGap_px + kTickLength_px;
   const double right = 2.0 * kPad_px + band_w;
-  const double bottom = kTickLength_px + kTickLabelGap_px + TextHeight(s) + kPad_px;
+  // Each item's label on as many lines as its share of the width needs.
+  std::vector<std::vector<std::string>> item_lines;
+  size_t most_lines = 1;
+  for (const std::string& item : chart.items) {
+    item_lines.push_back(WrapText(item, s, (W - left - right) / chart.items.size() - kPad_px));
+    most_lines = std::max(most_lines, item_lines.back().size());
+  }
+  const double bottom = kTickLength_px + kTickLabelGap_px + most_lines * TextHeight(s) + kPad_px;
   const PixelRect area{left, top + 0.5 * TextHeight(s), W - right, H - bottom};
   if (area.width() < kMinArea_px || area.height() < kMinArea_px) {
     return NoRoom(options);
@@ -587,15 +691,15 @@ PlotResult PlotLogIntervals(const LogIntervalChart& chart, const PlotOptions& op
     if (!d.open_high)
       fig.DrawLine({d.x_px - cap, d.high_y_px}, {d.x_px + cap, d.high_y_px}, line_w, chart.colour);
     fig.FillDisc({d.x_px, d.value_y_px}, 2.0 * line_w, chart.colour);
-    fig.DrawText(chart.items[i], d.x_px, area.y1 + kTickLength_px + kTickLabelGap_px, s,
-                 colours::kText, TextAnchor::kTopCentre);
+    for (size_t l = 0; l < item_lines[i].size(); ++l) {
+      fig.DrawText(item_lines[i][l], d.x_px,
+                   area.y1 + kTickLength_px + kTickLabelGap_px + l * TextHeight(s), s,
+                   colours::kText, TextAnchor::kTopCentre);
+    }
     result.intervals.push_back(d);
   }
   DrawFrame(area, &fig);
-  if (!chart.y_label.empty()) {
-    fig.DrawText(chart.y_label, kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText,
-                 TextAnchor::kCentreLeft, TextDirection::kUpward);
-  }
+  y_label.Draw(kPad_px, 0.5 * (area.y0 + area.y1), s, &fig);
   Axis x_axis;
   x_axis.lo = 0.0;
   x_axis.hi = n;
@@ -664,9 +768,9 @@ PlotResult PlotLines(const LineChart& chart, const PlotOptions& options) {
                                     }),
                      x_axis.ticks.end());
 
-  const double y_label_w = chart.y_label.empty() ? 0.0 : TextHeight(s) + kPad_px;
+  const YLabel y_label = MakeYLabel(chart.y_label, s, H - top - 4.0 * TextHeight(s));
   const double left =
-      kPad_px + y_label_w + TickLabelWidth(y_axis, s) + kTickLabelGap_px + kTickLength_px;
+      kPad_px + y_label.Width(s) + TickLabelWidth(y_axis, s) + kTickLabelGap_px + kTickLength_px;
   const double right = 2.0 * kPad_px + 0.5 * TickLabelWidth(x_axis, s);
   const double bottom = kTickLength_px + kTickLabelGap_px + TextHeight(s) +
                         (chart.x_label.empty() ? 0.0 : TextHeight(s) + kPad_px) + kPad_px;
@@ -706,10 +810,7 @@ PlotResult PlotLines(const LineChart& chart, const PlotOptions& options) {
     fig.DrawPolyline(pixels, line_w, series.colour);
   }
   DrawFrame(area, &fig);
-  if (!chart.y_label.empty()) {
-    fig.DrawText(chart.y_label, kPad_px, 0.5 * (area.y0 + area.y1), s, colours::kText,
-                 TextAnchor::kCentreLeft, TextDirection::kUpward);
-  }
+  y_label.Draw(kPad_px, 0.5 * (area.y0 + area.y1), s, &fig);
   if (!chart.x_label.empty()) {
     fig.DrawText(chart.x_label, 0.5 * (area.x0 + area.x1), H - kPad_px, s, colours::kText,
                  TextAnchor::kBottomCentre);

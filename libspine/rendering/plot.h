@@ -31,6 +31,28 @@ struct PlotOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// A journal's single column, mm (Elsevier 90, Springer 84, IEEE 88.9).
+inline constexpr double kJournalColumnWidth_mm = 85.0;
+/// The print layout's width, px: a chart laid out this wide and set one
+/// column wide prints its 16 px text at 7.0 pt, the smallest size most
+/// journals accept (6-8 pt).
+inline constexpr int kColumnLayoutWidth_px = 550;
+/// The print layout's least height / width: room for the axes between a
+/// two-line title and legend above and upright category names below.
+inline constexpr double kColumnMinAspect = 0.75;
+
+/// `screen` laid out for a journal column: kColumnLayoutWidth_px wide, the
+/// screen aspect (at least kColumnMinAspect), the same font size.
+PlotOptions ColumnPlotOptions(const PlotOptions& screen);
+
+/// The size in pt of `font_px` text on a `layout_width_px` figure set
+/// kJournalColumnWidth_mm wide.
+double ColumnTextSize_pt(double font_px, int layout_width_px = kColumnLayoutWidth_px);
+
+/// A one-page PDF kJournalColumnWidth_mm wide holding `figure` scaled to
+/// that width (vectors and text stay vectors).
+std::string EncodeColumnPdf(const Figure& figure);
+
 /// One series of a bar chart: one value per category; NaN draws no bar.
 struct BarSeries {
   std::string name;

@@ -21,11 +21,19 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double DegOrNaN(const std::optional<double>& rad) { return rad ? units::RadToDeg(*rad) : kNaN; }
 
-// STEM.png and STEM.svg of one drawing; throws naming the chart if it failed.
-void AddFigure(const PlotResult& plot, const std::string& stem, std::vector<NamedFile>* out) {
+// STEM.png and STEM.svg of `draw` at `screen`, and STEM.pdf at the journal
+// column layout (ColumnPlotOptions) scaled to the column's width; throws
+// naming the chart if it failed.
+template <typename Draw>
+void AddFigure(const Draw& draw, const PlotOptions& screen, const std::string& stem,
+               std::vector<NamedFile>* out) {
+  const PlotResult plot = draw(screen);
   if (!plot.ok()) throw std::runtime_error(stem + " plot: " + plot.message);
   out->push_back({stem + ".png", EncodePng(plot.image)});
   out->push_back({stem + ".svg", plot.figure->EncodeSvg()});
+  const PlotResult column = draw(ColumnPlotOptions(screen));
+  if (!column.ok()) throw std::runtime_error(stem + " plot, column layout: " + column.message);
+  out->push_back({stem + ".pdf", EncodeColumnPdf(*column.figure)});
 }
 
 }  // namespace
@@ -400,8 +408,11 @@ std::vector<NamedFile> RenderPersonalisationPlots(const PersonalisationResult& r
     }
   }
   ferguson.series = {measured, before, after};
-  AddFigure(PlotGroupedBars(ferguson), "ferguson", &out);
-  AddFigure(PlotLogIntervals(AlphaIntervalChart(result)), "alpha", &out);
+  AddFigure([&](const PlotOptions& o) { return PlotGroupedBars(ferguson, o); }, PlotOptions(),
+            "ferguson", &out);
+  const LogIntervalChart alpha = AlphaIntervalChart(result);
+  AddFigure([&](const PlotOptions& o) { return PlotLogIntervals(alpha, o); }, PlotOptions(),
+            "alpha", &out);
 
   GroupedBarChart moments;
   moments.title = "Frontal moment at the curves' apices and junctions (Petit 2004, Table 3)";
@@ -426,7 +437,8 @@ std::vector<NamedFile> RenderPersonalisationPlots(const PersonalisationResult& r
   moments.series = {m_before, m_after};
   PlotOptions wide;
   wide.width_px = 1280;
-  AddFigure(PlotGroupedBars(moments, wide), "moments", &out);
+  AddFigure([&](const PlotOptions& o) { return PlotGroupedBars(moments, o); }, wide, "moments",
+            &out);
   return out;
 }
 
@@ -444,7 +456,8 @@ std::vector<NamedFile> RenderPositionPlots(const SpinePose& predicted, const Spi
   }
   chart.series = {p, r};
   std::vector<NamedFile> out;
-  AddFigure(PlotLevelProfiles(chart), "positions", &out);
+  AddFigure([&](const PlotOptions& o) { return PlotLevelProfiles(chart, o); }, PlotOptions(),
+            "positions", &out);
   return out;
 }
 
@@ -488,7 +501,7 @@ std::vector<NamedFile> RenderScoreProfilePlots(const SpineScore& score,
     }
     PlotOptions wide;
     wide.width_px = 1280;
-    AddFigure(PlotGroupedBars(chart, wide), g.stem, &out);
+    AddFigure([&](const PlotOptions& o) { return PlotGroupedBars(chart, o); }, wide, g.stem, &out);
   }
   return out;
 }
@@ -518,7 +531,8 @@ std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result) {
   PlotOptions wide;
   wide.width_px = 1280;
   std::vector<NamedFile> pngs;
-  AddFigure(PlotGroupedBars(chart, wide), "residuals", &pngs);
+  AddFigure([&](const PlotOptions& o) { return PlotGroupedBars(chart, o); }, wide, "residuals",
+            &pngs);
 
   // Markers on the bending radiographs, when the patient has them: RMS over
   // both sides and the three axes per marker.
@@ -545,7 +559,8 @@ std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result) {
       ma.values.push_back(std::sqrt(m[1] / m[2]));
     }
     mchart.series = {mb, ma};
-    AddFigure(PlotGroupedBars(mchart, wide), "marker_residuals", &pngs);
+    AddFigure([&](const PlotOptions& o) { return PlotGroupedBars(mchart, o); }, wide,
+              "marker_residuals", &pngs);
   }
   return pngs;
 }
@@ -569,7 +584,8 @@ std::vector<NamedFile> RenderAvatarMarkerPlot(const AvatarBuildResult& result,
   PlotOptions plot;
   plot.width_px = 1400;
   std::vector<NamedFile> out;
-  AddFigure(PlotGroupedBars(chart, plot), "marker_errors", &out);
+  AddFigure([&](const PlotOptions& o) { return PlotGroupedBars(chart, o); }, plot, "marker_errors",
+            &out);
   return out;
 }
 
@@ -601,7 +617,7 @@ std::vector<NamedFile> RenderIkMarkerRmsPlot(const MarkerRmsSeries& series) {
   options.width_px = 1280;
   options.height_px = 480;
   std::vector<NamedFile> out;
-  AddFigure(PlotLines(chart, options), "marker_rms", &out);
+  AddFigure([&](const PlotOptions& o) { return PlotLines(chart, o); }, options, "marker_rms", &out);
   return out;
 }
 
@@ -638,7 +654,7 @@ std::vector<NamedFile> RenderIkAnglePlot(const TrialAngleSeries& series) {
   options.width_px = 1280;
   options.height_px = 560;
   std::vector<NamedFile> out;
-  AddFigure(PlotLines(chart, options), "angles", &out);
+  AddFigure([&](const PlotOptions& o) { return PlotLines(chart, o); }, options, "angles", &out);
   if (series.apex.size() != series.curves.size() ||
       series.apex_coronal_rad.size() != series.curves.size() ||
       series.apex_axial_rad.size() != series.curves.size())
@@ -665,8 +681,8 @@ std::vector<NamedFile> RenderIkAnglePlot(const TrialAngleSeries& series) {
            {},
            colours::kSeries[static_cast<int>(series.curves[k]) % colours::kSeries.size()]});
     }
-    AddFigure(PlotLines(apex, options), which == 0 ? "apex_lateral_bending" : "apex_axial_rotation",
-              &out);
+    AddFigure([&](const PlotOptions& o) { return PlotLines(apex, o); }, options,
+              which == 0 ? "apex_lateral_bending" : "apex_axial_rotation", &out);
   }
   return out;
 }
