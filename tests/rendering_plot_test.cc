@@ -383,9 +383,9 @@ TEST(ColumnLayout, LongTitlesLegendsAndAxisLabelsWrapInsideTheFigure) {
   const PlotResult r = PlotLines(chart, column);
   ASSERT_TRUE(r.ok()) << r.message;
   // Nothing runs off either side (unwrapped, the title alone is ~700 px).
-  EXPECT_GT(TextRect(chart.title, 0, 0, {1.25 * column.font_size_px, true}, TextAnchor::kTopLeft)
-                .width(),
-            column.width_px);
+  EXPECT_GT(
+      TextRect(chart.title, 0, 0, {1.25 * column.font_size_px, true}, TextAnchor::kTopLeft).width(),
+      column.width_px);
   EXPECT_FALSE(InkInColumns(r.image, 0, 3));
   EXPECT_FALSE(InkInColumns(r.image, r.image.width - 3, r.image.width));
   // The axes sit below two title lines and two legend rows.
@@ -469,11 +469,11 @@ TEST(RenderIkAnglePlot, WritesTheAnglesAndEachApexAgainstTime) {
     names.push_back(f.file_name);
     EXPECT_GT(f.bytes.size(), 1000u) << f.file_name;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{
-                       "angles.png", "angles.svg", "angles.pdf", "apex_lateral_bending.png",
-                       "apex_lateral_bending.svg", "apex_lateral_bending.pdf",
-                       "apex_axial_rotation.png", "apex_axial_rotation.svg",
-                       "apex_axial_rotation.pdf"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"angles.png", "angles.svg", "angles.pdf",
+                                      "apex_lateral_bending.png", "apex_lateral_bending.svg",
+                                      "apex_lateral_bending.pdf", "apex_axial_rotation.png",
+                                      "apex_axial_rotation.svg", "apex_axial_rotation.pdf"}));
   series.apex_axial_rad.pop_back();
   EXPECT_THROW(RenderIkAnglePlot(series), std::invalid_argument);
 }
