@@ -398,6 +398,35 @@ TEST(ColumnLayout, LongTitlesLegendsAndAxisLabelsWrapInsideTheFigure) {
   EXPECT_NE(pdf.find("/MediaBox [ 0 0 241 "), std::string::npos) << pdf.substr(0, 600);
 }
 
+TEST(ColumnLayout, XTickLabelsNeverTouch) {
+  // Wide labels on a narrow axis: every other label (or fewer) is drawn,
+  // zero keeps its own.
+  LineChart chart;
+  chart.x = {-40000.0, 80000.0};
+  chart.series = {{"", {1.0, 2.0}, {}, {}, colours::kSeries[0]}};
+  PlotOptions narrow;
+  narrow.width_px = 300;
+  narrow.height_px = 240;
+  const PlotResult r = PlotLines(chart, narrow);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const DrawnPanel& p = r.panels[0];
+  const std::vector<PixelRect>& labels = p.x_label_rects_px;
+  ASSERT_GE(labels.size(), 2u);
+  EXPECT_LT(labels.size(), p.x_ticks.size()) << "some ticks left unlabelled";
+  for (size_t i = 1; i < labels.size(); ++i) EXPECT_LT(labels[i - 1].x1, labels[i].x0) << i;
+  bool zero_labelled = false;
+  for (const PixelRect& rect : labels) {
+    const double x_zero = p.area_px.x0 + (0.0 - p.x_min) / (p.x_max - p.x_min) * p.area_px.width();
+    zero_labelled |= std::abs(0.5 * (rect.x0 + rect.x1) - x_zero) < 1.0;
+  }
+  EXPECT_TRUE(zero_labelled);
+  // With room, every tick keeps its label.
+  PlotOptions wide;
+  wide.width_px = 1600;
+  const PlotResult all = PlotLines(chart, wide);
+  EXPECT_EQ(all.panels[0].x_label_rects_px.size(), all.panels[0].x_ticks.size());
+}
+
 TEST(CranialToCaudal, OrdersMarkersByTheVertebraTheirNameStartsWith) {
   const std::vector<std::string> names = {"L3_L", "T10_mid", "SCAP_L", "T1_R", "T4", "L1"};
   std::vector<std::string> ordered;

@@ -209,14 +209,33 @@ void DrawYAxis(const Axis& a, const PixelRect& area, const Font& font, Figure* f
 }
 
 // Vertical grid lines, tick marks and labels of a horizontal axis.
-void DrawXAxis(const Axis& a, const PixelRect& area, const Font& font, Figure* fig) {
-  for (double t : a.ticks) {
-    const double x = std::round(MapX(a, area, t));
+// Grid lines and ticks at every tick; labels at every k-th tick, the least k
+// whose labels do not touch (counted from the tick at zero when there is
+// one, so zero keeps its label).
+std::vector<PixelRect> DrawXAxis(const Axis& a, const PixelRect& area, const Font& font,
+                                 Figure* fig) {
+  std::vector<PixelRect> labels;
+  const size_t n = a.ticks.size();
+  double label_w = 0.0;
+  size_t zero = 0;
+  for (size_t i = 0; i < n; ++i) {
+    label_w = std::max(label_w, TextWidth(FormatTick(a.ticks[i], a.step()), font));
+    if (std::abs(a.ticks[i]) < 1e-9 * a.step()) zero = i;
+  }
+  const double spacing = n > 1 ? area.width() / (n - 1) : area.width();
+  size_t every = 1;
+  while (every < n && every * spacing < label_w + kPad_px) ++every;
+  for (size_t i = 0; i < n; ++i) {
+    const double x = std::round(MapX(a, area, a.ticks[i]));
     fig->FillRect({x - 0.5, area.y0, x + 0.5, area.y1}, colours::kGrid);
     fig->FillRect({x - 0.5, area.y1, x + 0.5, area.y1 + kTickLength_px}, colours::kText);
-    fig->DrawText(FormatTick(t, a.step()), x, area.y1 + kTickLength_px + kTickLabelGap_px, font,
-                  colours::kText, TextAnchor::kTopCentre);
+    if ((i + every - zero % every) % every != 0) continue;
+    const std::string text = FormatTick(a.ticks[i], a.step());
+    const double y = area.y1 + kTickLength_px + kTickLabelGap_px;
+    fig->DrawText(text, x, y, font, colours::kText, TextAnchor::kTopCentre);
+    labels.push_back(TextRect(text, x, y, font, TextAnchor::kTopCentre));
   }
+  return labels;
 }
 
 void DrawFrame(const PixelRect& area, Figure* fig) {
@@ -555,7 +574,7 @@ PlotResult PlotLevelProfiles(const LevelProfileChart& chart, const PlotOptions& 
     const double x0 = left + k * (panel_w + left + right);
     const PixelRect area{x0, area_y0, x0 + panel_w, H - bottom};
     DrawYAxis(z_axis, area, s, &fig);
-    DrawXAxis(h_axis[k], area, s, &fig);
+    const std::vector<PixelRect> x_labels_px = DrawXAxis(h_axis[k], area, s, &fig);
     DrawFrame(area, &fig);
     fig.DrawText(panel_titles[k], 0.5 * (area.x0 + area.x1), panel_title_y, s, colours::kText,
                  TextAnchor::kTopCentre);
@@ -588,6 +607,7 @@ PlotResult PlotLevelProfiles(const LevelProfileChart& chart, const PlotOptions& 
       }
     }
     result.panels.push_back(Describe(panel_titles[k], area, h_axis[k], z_axis));
+    result.panels.back().x_label_rects_px = x_labels_px;
   }
   Finish(std::move(fig), std::to_string(result.points.size()) + " points", &result);
   return result;
@@ -779,7 +799,7 @@ PlotResult PlotLines(const LineChart& chart, const PlotOptions& options) {
     return NoRoom(options);
   }
   DrawYAxis(y_axis, area, s, &fig);
-  DrawXAxis(x_axis, area, s, &fig);
+  const std::vector<PixelRect> x_labels_px = DrawXAxis(x_axis, area, s, &fig);
   const double line_w = std::max(1.5, 0.1 * s.size_px);
   for (int k = 0; k < static_cast<int>(chart.series.size()); ++k) {
     const LineSeries& series = chart.series[k];
@@ -816,6 +836,7 @@ PlotResult PlotLines(const LineChart& chart, const PlotOptions& options) {
                  TextAnchor::kBottomCentre);
   }
   result.panels.push_back(Describe(chart.title, area, x_axis, y_axis));
+  result.panels.back().x_label_rects_px = x_labels_px;
   Finish(std::move(fig), std::to_string(result.points.size()) + " points", &result);
   return result;
 }

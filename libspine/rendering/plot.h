@@ -181,6 +181,9 @@ struct DrawnPanel {
   double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0;
   bool x_reversed = false;
   std::vector<double> x_ticks, y_ticks;
+  /// The boxes of the x tick labels drawn (continuous x axes only); ticks
+  /// whose labels would touch a neighbour's go unlabelled.
+  std::vector<PixelRect> x_label_rects_px;
 };
 
 /// One interval as drawn: item, value, ends (clamped to the axis) and their
