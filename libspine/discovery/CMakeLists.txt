@@ -8,6 +8,7 @@ target_sources(libspine PRIVATE
   effects/mobile_pelvis.cc
   effects/nonlinear_spring.cc
   effects/scapular_marker_sliding.cc
+  cohort_fit.cc
   variant_model.cc
   combined_observables.cc
   all_observables_fit.cc

@@ -1,0 +1,120 @@
+// The stiffness effects fitted to a whole cohort with shared parameters
+// (discovery/cohort_fit.h; docs/discovery.md, "Cohort fit").
+//
+//   bench_cohort_fit [--size N=8] [--cohorts C=2] [--first-seed 700] [--effect NAME]...
+//
+// For each stiffness effect (or those named): C cohorts of N phantoms
+// (plausible phantoms: noisy films and reconstructions, perturbed joints,
+// per-level jitter) with the effect hidden in every patient at the
+// phantom's default size times a factor drawn uniformly in 0.7..1.3 (the
+// +-30 % between patients), and C cohorts of N phantoms without it (seeds
+// disjoint). Each cohort is fitted with the candidate's parameters shared
+// and every patient's own alpha, and without the candidate. Prints per
+// cohort the shared estimate with its SD (2 H^-1; and times sqrt(c_hat),
+// c_hat = chi^2 / n of the baseline, the overdispersion), the chi^2 gain,
+// and the wall time of the fit.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "core/random.h"
+#include "discovery/cohort_fit.h"
+#include "discovery/effect.h"
+#include "io/tables.h"
+#include "model/spine_model.h"
+#include "phantom/marker_trial.h"
+#include "phantom/phantom_patient.h"
+
+namespace {
+
+struct Case {
+  spine::HiddenEffect effect;
+  const char* candidate;
+};
+
+double Seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int size = 8, cohorts = 2, first_seed = 700;
+  std::vector<std::string> only;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--size" && i + 1 < argc) {
+      size = std::atoi(argv[++i]);
+    } else if (a == "--cohorts" && i + 1 < argc) {
+      cohorts = std::atoi(argv[++i]);
+    } else if (a == "--first-seed" && i + 1 < argc) {
+      first_seed = std::atoi(argv[++i]);
+    } else if (a == "--effect" && i + 1 < argc) {
+      only.push_back(argv[++i]);
+    } else {
+      std::fprintf(stderr,
+                   "usage: bench_cohort_fit [--size N] [--cohorts C] [--first-seed S] "
+                   "[--effect NAME]...\n");
+      return 2;
+    }
+  }
+  const spine::StiffnessTable K = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
+  const spine::MorphometryTable M = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+  const auto library = spine::CandidateEffects();
+  const Case cases[] = {{spine::HiddenEffect::kPreloadStiffening, "preload_stiffening"},
+                        {spine::HiddenEffect::kApexConcentration, "apex_concentration"},
+                        {spine::HiddenEffect::kSagittalStiffness, "sagittal_stiffness"},
+                        {spine::HiddenEffect::kNonlinearSpring, "nonlinear_spring"}};
+  std::printf(
+      "| candidate | cohort | hidden | estimate | SD | SD x sqrt(c_hat) | z | chi2 gain | "
+      "n | s |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  int seed = first_seed;
+  spine::SeededRandom rng(static_cast<uint64_t>(first_seed));
+  for (const Case& c : cases) {
+    if (!only.empty() && std::find(only.begin(), only.end(), c.candidate) == only.end()) continue;
+    const spine::Effect* candidate = spine::FindCandidate(library, c.candidate);
+    for (int hidden = 1; hidden >= 0; --hidden) {
+      for (int k = 0; k < cohorts; ++k) {
+        std::vector<spine::Phantom> phantoms;
+        std::vector<spine::SpineModel> models;
+        phantoms.reserve(size);
+        models.reserve(size);
+        for (int p = 0; p < size; ++p) {
+          spine::PhantomOptions o;
+          o.seed = static_cast<uint64_t>(seed++);
+          if (hidden) {
+            o.effects = {c.effect};
+            o = spine::ScaleHiddenEffectSizes(o, 0.7 + 0.6 * rng.Uniform());
+          }
+          phantoms.push_back(spine::MakePhantom(o, K, M));
+          spine::AddRadiographMarkers(M, &phantoms.back());
+          models.push_back(spine::BuildSpineModel(phantoms.back().patient, K, M));
+        }
+        std::vector<spine::CohortMember> members;
+        for (int p = 0; p < size; ++p) members.push_back({&models[p], &phantoms[p].patient});
+        const double t0 = Seconds();
+        const spine::CohortFit base = spine::FitCohortVariantModel(members, {});
+        const spine::CohortFit fit = spine::FitCohortVariantModel(members, {candidate});
+        const double seconds = Seconds() - t0;
+        if (!base.succeeded || !fit.succeeded) {
+          std::printf("| %s | %d | %s | fit failed: %s %s |\n", c.candidate, k,
+                      hidden ? "yes" : "no", base.message.c_str(), fit.message.c_str());
+          continue;
+        }
+        const double sd = std::sqrt(fit.shared_covariance(0, 0));
+        const double c_hat = std::max(1.0, base.chi2 / base.observations);
+        const double null_value = candidate->Initial()[0];
+        std::printf("| %s | %d | %s | %.3f | %.3f | %.3f | %.1f | %.1f | %d | %.0f |\n",
+                    c.candidate, k, hidden ? "yes" : "no", fit.shared[0], sd, sd * std::sqrt(c_hat),
+                    (fit.shared[0] - null_value) / (sd * std::sqrt(c_hat)), base.chi2 - fit.chi2,
+                    fit.observations, seconds);
+        std::fflush(stdout);
+      }
+    }
+  }
+  return 0;
+}

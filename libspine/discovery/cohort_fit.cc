@@ -1,0 +1,272 @@
+#include "discovery/cohort_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+
+#include "core/covariance.h"
+#include "optim/least_squares_nlp.h"
+
+namespace spine {
+namespace {
+
+/// Levenberg-Marquardt damping: start, growth on a rejected step, and the
+/// value past which no step lowers the cost (the shared parameters are at
+/// their optimum to the cost's resolution).
+constexpr double kInitialDamping = 1e-3;
+constexpr double kDampingGrowth = 10.0;
+constexpr double kMaxDamping = 1e10;
+/// Floor of a diagonal entry of H in the damping (a parameter the cohort
+/// does not inform still gets a finite step).
+constexpr double kMinCurvature = 1e-12;
+
+// The cohort's variant models, kept for the whole fit (each owns a bending
+// simulator, warm-started from the previous solve).
+class CohortProblem {
+ public:
+  CohortProblem(const std::vector<CohortMember>& cohort, const std::vector<const Effect*>& effects,
+                const CohortFitOptions& options)
+      : options_(options) {
+    for (const Effect* e : effects) num_shared_ += e->NumParameters();
+    for (const CohortMember& m : cohort)
+      variants_.push_back(
+          std::make_unique<VariantModel>(*m.model, *m.patient, effects, options.noise));
+    ids_.reserve(cohort.size());
+    for (const CohortMember& m : cohort) ids_.push_back(m.patient->id);
+  }
+
+  int NumShared() const { return num_shared_; }
+  int NumOwn(size_t p) const { return variants_[p]->NumParameters() - num_shared_; }
+  size_t size() const { return variants_.size(); }
+  const VariantModel& Variant(size_t p) const { return *variants_[p]; }
+
+  // Both sides' residuals and Jacobian of patient p at (own, shared).
+  bool Residuals(size_t p, const Eigen::VectorXd& own, const Eigen::VectorXd& shared,
+                 Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    Eigen::VectorXd theta(own.size() + shared.size());
+    theta << own, shared;
+    Eigen::VectorXd r_side[2];
+    Eigen::MatrixXd J_side[2];
+    int k = 0;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      if (!variants_[p]->Evaluate(side, theta, &r_side[k], J ? &J_side[k] : nullptr)) return false;
+      ++k;
+    }
+    r->resize(r_side[0].size() + r_side[1].size());
+    *r << r_side[0], r_side[1];
+    if (J) {
+      J->resize(r->size(), theta.size());
+      *J << J_side[0], J_side[1];
+    }
+    return true;
+  }
+
+  bool Evaluate(const Eigen::VectorXd& shared, std::vector<Eigen::VectorXd>* own,
+                ProfiledCost* cost, std::string* message) {
+    const int ns = num_shared_;
+    *cost = ProfiledCost();
+    cost->gradient = Eigen::VectorXd::Zero(ns);
+    cost->hessian = Eigen::MatrixXd::Zero(ns, ns);
+    for (size_t p = 0; p < variants_.size(); ++p) {
+      const int nu = NumOwn(p);
+      const VariantModel& v = *variants_[p];
+      const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                     Eigen::MatrixXd* J) {
+        if (!J) return Residuals(p, u, shared, r, nullptr);
+        Eigen::MatrixXd full;
+        if (!Residuals(p, u, shared, r, &full)) return false;
+        *J = full.leftCols(nu);
+        return true;
+      };
+      LeastSquaresOptions ls;
+      ls.max_iterations = options_.inner_max_iterations;
+      const LeastSquaresSummary fit =
+          SolveBoundedLeastSquares(f, (*own)[p], v.Lower().head(nu), v.Upper().head(nu), ls);
+      if (!fit.succeeded) {
+        *message =
+            "patient " + ids_[p] + ": its own parameters did not fit (" + fit.ipopt_status + ")";
+        return false;
+      }
+      (*own)[p] = fit.u;
+      Eigen::VectorXd r;
+      Eigen::MatrixXd J;
+      if (!Residuals(p, fit.u, shared, &r, &J)) {
+        *message = "patient " + ids_[p] + ": a bending could not be solved";
+        return false;
+      }
+      const Eigen::MatrixXd J_s = J.rightCols(ns);
+      // The own parameters free to move (not fixed, not held at a bound).
+      std::vector<int> free;
+      for (int i = 0; i < nu; ++i) {
+        if (v.Upper()[i] > v.Lower()[i] && fit.at_bound[i] == 0) free.push_back(i);
+      }
+      Eigen::MatrixXd J_f(J.rows(), static_cast<Eigen::Index>(free.size()));
+      for (size_t i = 0; i < free.size(); ++i)
+        J_f.col(static_cast<Eigen::Index>(i)) = J.col(free[i]);
+      Eigen::MatrixXd reduced = J_s.transpose() * J_s;
+      if (!free.empty()) {
+        // J_s^T J_f (J_f^T J_f)^-1 J_f^T J_s through a QR of J_f: the
+        // projection of J_s on the span of J_f.
+        const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J_f);
+        const Eigen::MatrixXd Q =
+            qr.householderQ() * Eigen::MatrixXd::Identity(J_f.rows(), qr.rank());
+        const Eigen::MatrixXd QtJs = Q.transpose() * J_s;
+        reduced -= QtJs.transpose() * QtJs;
+      }
+      cost->F += r.squaredNorm();
+      cost->patient_chi2.push_back(r.squaredNorm());
+      cost->observations += static_cast<int>(r.size());
+      cost->gradient += 2.0 * J_s.transpose() * r;
+      cost->hessian += 2.0 * reduced;
+    }
+    return true;
+  }
+
+ private:
+  CohortFitOptions options_;
+  std::vector<std::unique_ptr<VariantModel>> variants_;
+  std::vector<std::string> ids_;
+  int num_shared_ = 0;
+};
+
+void SharedBounds(const std::vector<const Effect*>& effects, Eigen::VectorXd* initial,
+                  Eigen::VectorXd* lower, Eigen::VectorXd* upper) {
+  int n = 0;
+  for (const Effect* e : effects) n += e->NumParameters();
+  initial->resize(n);
+  lower->resize(n);
+  upper->resize(n);
+  int at = 0;
+  for (const Effect* e : effects) {
+    const int k = e->NumParameters();
+    initial->segment(at, k) = e->Initial();
+    lower->segment(at, k) = e->Lower();
+    upper->segment(at, k) = e->Upper();
+    at += k;
+  }
+}
+
+std::vector<Eigen::VectorXd> InitialOwn(const CohortProblem& problem) {
+  std::vector<Eigen::VectorXd> own;
+  for (size_t p = 0; p < problem.size(); ++p)
+    own.push_back(problem.Variant(p).Initial().head(problem.NumOwn(p)));
+  return own;
+}
+
+std::string CheckCohort(const std::vector<CohortMember>& cohort) {
+  if (cohort.empty()) return "no patient";
+  for (const CohortMember& m : cohort) {
+    if (m.model == nullptr || m.patient == nullptr) return "a member without model or patient";
+    if (!m.patient->left_bending || !m.patient->right_bending)
+      return "patient " + m.patient->id + " lacks a bending side";
+  }
+  return "";
+}
+
+}  // namespace
+
+bool CohortFitOptions::IsValid(std::string* error) const {
+  std::string problem;
+  if (max_outer_iterations < 1) problem = "max_outer_iterations must be at least 1";
+  if (inner_max_iterations < 1) problem = "inner_max_iterations must be at least 1";
+  if (!(cost_tolerance > 0.0) || !(step_tolerance > 0.0)) problem = "tolerances must be > 0";
+  if (error) *error = problem;
+  return problem.empty();
+}
+
+bool EvaluateProfiledCost(const std::vector<CohortMember>& cohort,
+                          const std::vector<const Effect*>& effects, const Eigen::VectorXd& shared,
+                          const CohortFitOptions& options, std::vector<Eigen::VectorXd>* own,
+                          ProfiledCost* cost, std::string* message) {
+  if (const std::string bad = CheckCohort(cohort); !bad.empty()) {
+    *message = bad;
+    return false;
+  }
+  CohortProblem problem(cohort, effects, options);
+  if (shared.size() != problem.NumShared()) {
+    *message = "shared parameters: expected " + std::to_string(problem.NumShared());
+    return false;
+  }
+  if (own->size() != cohort.size()) *own = InitialOwn(problem);
+  return problem.Evaluate(shared, own, cost, message);
+}
+
+CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
+                                const std::vector<const Effect*>& effects,
+                                const CohortFitOptions& options) {
+  CohortFit result;
+  if (!options.IsValid(&result.message)) return result;
+  if (const std::string bad = CheckCohort(cohort); !bad.empty()) {
+    result.message = bad;
+    return result;
+  }
+  CohortProblem problem(cohort, effects, options);
+  Eigen::VectorXd shared, lower, upper;
+  SharedBounds(effects, &shared, &lower, &upper);
+  std::vector<Eigen::VectorXd> own = InitialOwn(problem);
+  ProfiledCost cost;
+  if (!problem.Evaluate(shared, &own, &cost, &result.message)) return result;
+  double damping = kInitialDamping;
+  std::string stop = "no shared parameter";
+  bool converged = true;
+  for (int it = 0; it < options.max_outer_iterations && shared.size() > 0; ++it) {
+    result.outer_iterations = it + 1;
+    Eigen::MatrixXd A = cost.hessian;
+    for (Eigen::Index i = 0; i < A.rows(); ++i)
+      A(i, i) += damping * std::max(cost.hessian(i, i), kMinCurvature);
+    const Eigen::VectorXd step = A.ldlt().solve(-cost.gradient);
+    const Eigen::VectorXd trial = (shared + step).cwiseMax(lower).cwiseMin(upper);
+    if ((trial - shared).cwiseAbs().maxCoeff() < options.step_tolerance) {
+      stop = "the step vanished";
+      break;
+    }
+    std::vector<Eigen::VectorXd> own_trial = own;
+    ProfiledCost trial_cost;
+    std::string ignored;
+    if (problem.Evaluate(trial, &own_trial, &trial_cost, &ignored) && trial_cost.F < cost.F) {
+      const double decrease = cost.F - trial_cost.F;
+      shared = trial;
+      own = std::move(own_trial);
+      cost = std::move(trial_cost);
+      damping = std::max(kInitialDamping * 1e-3, damping / kDampingGrowth);
+      if (decrease < options.cost_tolerance) {
+        stop = "the cost decrease fell below its tolerance";
+        break;
+      }
+    } else {
+      damping *= kDampingGrowth;
+      if (damping > kMaxDamping) {
+        stop = "no step lowers the cost";
+        break;
+      }
+    }
+    if (it + 1 == options.max_outer_iterations) {
+      stop = "the iteration limit";
+      converged = false;
+    }
+  }
+  // `cost` is always that of `shared` (a rejected step keeps both).
+  result.succeeded = converged;
+  result.message =
+      "stopped after " + std::to_string(result.outer_iterations) + " shared steps: " + stop;
+  result.shared = shared;
+  Eigen::VectorXd unconstrained;
+  result.shared_covariance =
+      shared.size() > 0 ? Eigen::MatrixXd(2.0 * PseudoInverse(cost.hessian, &unconstrained))
+                        : Eigen::MatrixXd();
+  for (Eigen::Index i = 0; i < unconstrained.size(); ++i) {
+    if (unconstrained[i] > kUnconstrainedWeight)
+      result.shared_covariance(i, i) = std::numeric_limits<double>::infinity();
+  }
+  result.own = std::move(own);
+  result.patient_chi2 = cost.patient_chi2;
+  result.chi2 = cost.F;
+  result.observations = cost.observations;
+  return result;
+}
+
+}  // namespace spine

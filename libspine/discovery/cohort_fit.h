@@ -1,0 +1,94 @@
+#pragma once
+// A candidate effect fitted to a whole cohort: its parameters shared by all
+// patients (the population's effect), while every patient keeps its own
+// segment factors ln(alpha) (and amplitude offsets) on its own model.
+//
+//   min over (theta_s, u_1..u_N) of  F = sum_p |r_p(u_p, theta_s)|^2
+//
+// with r_p the normalised residuals of both bending sides of patient p
+// (VariantModel). Solved by variable projection: for a given theta_s each
+// patient's own parameters are fitted on their own (N small Ipopt problems,
+// never one N-patient Jacobian), and theta_s takes Levenberg-Marquardt steps
+// on the profiled cost F*(theta_s) = sum_p min_u |r_p|^2, whose gradient is
+// 2 sum_p J_s,p^T r_p at each patient's optimum (the own parameters'
+// gradient vanishes there) and whose Gauss-Newton Hessian is the Schur
+// complement
+//   H = 2 sum_p (J_s^T J_s - J_s^T J_u (J_u^T J_u)^-1 J_u^T J_s)
+// over each patient's free own parameters (those at a bound drop out).
+// The shared parameters' covariance is 2 H^-1 (residuals in SD units).
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "anatomy/patient.h"
+#include "discovery/effect.h"
+#include "discovery/variant_model.h"
+#include "model/spine_model.h"
+
+namespace spine {
+
+/// One patient of a cohort: its own model (built from its reconstruction)
+/// and its data. Both must outlive the fit.
+struct CohortMember {
+  const SpineModel* model = nullptr;
+  const Patient* patient = nullptr;
+};
+
+struct CohortFitOptions {
+  ObservationNoise noise;
+  /// Levenberg-Marquardt steps of the shared parameters.
+  int max_outer_iterations = 30;
+  /// Converged when a step lowers F* by less than this (chi^2 units: far
+  /// below the 1 of one observation) or moves no shared parameter by more
+  /// than step_tolerance.
+  double cost_tolerance = 1e-4;
+  double step_tolerance = 1e-6;
+  /// Ipopt's iteration limit for each patient's own parameters.
+  int inner_max_iterations = 60;
+  bool IsValid(std::string* error = nullptr) const;
+};
+
+struct CohortFit {
+  bool succeeded = false;
+  std::string message;
+  /// The effects' parameters, shared (the order of `effects`, each
+  /// Effect::NumParameters()).
+  Eigen::VectorXd shared;
+  /// Their covariance, 2 H^-1 (H the Schur-complement Hessian above).
+  Eigen::MatrixXd shared_covariance;
+  /// Per patient, its own parameters (VariantModel order: ln alpha of its
+  /// segments, the two amplitude offsets) at `shared`.
+  std::vector<Eigen::VectorXd> own;
+  std::vector<double> patient_chi2;  ///< |r_p|^2 per patient
+  double chi2 = 0.0;                 ///< F* at `shared`
+  int observations = 0;              ///< residual rows over all patients
+  int outer_iterations = 0;
+};
+
+/// The profiled cost F*(shared), its gradient and Gauss-Newton Hessian (the
+/// file comment) with each patient's own parameters fitted at `shared`;
+/// `own` gives their starting points and receives the fits. False if a
+/// bending could not be solved or an own fit failed (`message` says which).
+struct ProfiledCost {
+  double F = 0.0;
+  Eigen::VectorXd gradient;
+  Eigen::MatrixXd hessian;
+  std::vector<double> patient_chi2;
+  int observations = 0;
+};
+bool EvaluateProfiledCost(const std::vector<CohortMember>& cohort,
+                          const std::vector<const Effect*>& effects, const Eigen::VectorXd& shared,
+                          const CohortFitOptions& options, std::vector<Eigen::VectorXd>* own,
+                          ProfiledCost* cost, std::string* message);
+
+/// Fits `effects` shared by the cohort from their initial values (the
+/// effects absent), every patient's own parameters from alpha = 1.
+/// Preconditions: every patient has both bending sides; `effects` outlive
+/// the call. With no effect it fits each patient alone.
+CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
+                                const std::vector<const Effect*>& effects,
+                                const CohortFitOptions& options = {});
+
+}  // namespace spine
