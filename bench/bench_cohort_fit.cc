@@ -1,8 +1,6 @@
 // The stiffness effects fitted to a whole cohort with shared parameters
 // (discovery/cohort_fit.h; docs/discovery.md, "Cohort fit").
 //
-//   bench_cohort_fit [--size N=8] [--cohorts C=2] [--first-seed 700] [--effect NAME]...
-//
 // For each stiffness effect (or those named): C cohorts of N phantoms
 // (plausible phantoms: noisy films and reconstructions, perturbed joints,
 // per-level jitter) with the effect hidden in every patient at the
@@ -10,9 +8,16 @@
 // +-30 % between patients), and C cohorts of N phantoms without it (seeds
 // disjoint). Each cohort is fitted with the candidate's parameters shared
 // and every patient's own alpha, and without the candidate. Prints per
-// cohort the shared estimate with its SD (2 H^-1; and times sqrt(c_hat),
-// c_hat = chi^2 / n of the baseline, the overdispersion), the chi^2 gain,
-// and the wall time of the fit.
+// cohort the shared estimate with its SD (sqrt(2 H^-1) times sqrt(c_hat),
+// c_hat = chi^2 / n of the baseline: the overdispersion) and z against the
+// effect's null value, the in-sample chi^2 gain, the held-out gain by
+// patient (HoldOutByPatient, --folds K = 4), each patient's own estimate
+// pooled with a random effect (PoolPatientEstimates: mean ± SE, tau, the
+// share of patients whose own estimate is 2 SD from the null), and the wall
+// time of all of it.
+//
+//   bench_cohort_fit [--size N=8] [--cohorts C=2] [--first-seed 700] [--folds K=4]
+//                    [--effect NAME]...
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +29,7 @@
 #include "core/random.h"
 #include "discovery/cohort_fit.h"
 #include "discovery/effect.h"
+#include "discovery/patient_pooling.h"
 #include "io/tables.h"
 #include "model/spine_model.h"
 #include "phantom/marker_trial.h"
@@ -43,7 +49,7 @@ double Seconds() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int size = 8, cohorts = 2, first_seed = 700;
+  int size = 8, cohorts = 2, first_seed = 700, folds = 4;
   std::vector<std::string> only;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -53,11 +59,13 @@ int main(int argc, char** argv) {
       cohorts = std::atoi(argv[++i]);
     } else if (a == "--first-seed" && i + 1 < argc) {
       first_seed = std::atoi(argv[++i]);
+    } else if (a == "--folds" && i + 1 < argc) {
+      folds = std::atoi(argv[++i]);
     } else if (a == "--effect" && i + 1 < argc) {
       only.push_back(argv[++i]);
     } else {
       std::fprintf(stderr,
-                   "usage: bench_cohort_fit [--size N] [--cohorts C] [--first-seed S] "
+                   "usage: bench_cohort_fit [--size N] [--cohorts C] [--first-seed S] [--folds K] "
                    "[--effect NAME]...\n");
       return 2;
     }
@@ -71,7 +79,7 @@ int main(int argc, char** argv) {
                         {spine::HiddenEffect::kNonlinearSpring, "nonlinear_spring"}};
   std::printf(
       "| candidate | cohort | hidden | estimate | SD | SD x sqrt(c_hat) | z | chi2 gain | "
-      "n | s |\n|---|---|---|---|---|---|---|---|---|---|\n");
+      "n | s | stop |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   int seed = first_seed;
   spine::SeededRandom rng(static_cast<uint64_t>(first_seed));
   for (const Case& c : cases) {
@@ -99,7 +107,6 @@ int main(int argc, char** argv) {
         const double t0 = Seconds();
         const spine::CohortFit base = spine::FitCohortVariantModel(members, {});
         const spine::CohortFit fit = spine::FitCohortVariantModel(members, {candidate});
-        const double seconds = Seconds() - t0;
         if (!base.succeeded || !fit.succeeded) {
           std::printf("| %s | %d | %s | fit failed: %s %s |\n", c.candidate, k,
                       hidden ? "yes" : "no", base.message.c_str(), fit.message.c_str());
@@ -108,10 +115,26 @@ int main(int argc, char** argv) {
         const double sd = std::sqrt(fit.shared_covariance(0, 0));
         const double c_hat = std::max(1.0, base.chi2 / base.observations);
         const double null_value = candidate->Initial()[0];
-        std::printf("| %s | %d | %s | %.3f | %.3f | %.3f | %.1f | %.1f | %d | %.0f |\n",
-                    c.candidate, k, hidden ? "yes" : "no", fit.shared[0], sd, sd * std::sqrt(c_hat),
-                    (fit.shared[0] - null_value) / (sd * std::sqrt(c_hat)), base.chi2 - fit.chi2,
-                    fit.observations, seconds);
+        // Each patient's own estimate, pooled with a random effect.
+        std::vector<double> own, own_sd;
+        for (const spine::CohortMember& m : members) {
+          const spine::CohortFit one = spine::FitCohortVariantModel({m}, {candidate});
+          own.push_back(one.succeeded ? one.shared[0] : std::nan(""));
+          own_sd.push_back(one.succeeded ? std::sqrt(one.shared_covariance(0, 0)) : std::nan(""));
+        }
+        const spine::PooledEstimates pooled = spine::PoolPatientEstimates(own, own_sd, null_value);
+        const spine::CohortHeldOut held =
+            spine::HoldOutByPatient(members, {candidate}, std::min(folds, size));
+        const double seconds = Seconds() - t0;
+        std::printf(
+            "| %s | %d | %s | %.3f | %.3f | %.1f | %.1f | %s | %.3f ± %.3f | %.3f | %.0f %% | %d | "
+            "%.0f | %s |\n",
+            c.candidate, k, hidden ? "yes" : "no", fit.shared[0], sd * std::sqrt(c_hat),
+            (fit.shared[0] - null_value) / (sd * std::sqrt(c_hat)), base.chi2 - fit.chi2,
+            held.succeeded ? std::to_string(static_cast<int>(std::lround(held.TotalGain()))).c_str()
+                           : "failed",
+            pooled.mean, pooled.mean_sd, pooled.tau, 100.0 * pooled.share_away_from_null,
+            fit.observations, seconds, fit.message.c_str());
         std::fflush(stdout);
       }
     }

@@ -50,7 +50,7 @@ libspine_test_suite(simulation simulation_lateral_bending_test.cc)
 libspine_test_suite(optim optim_ipopt_dense_solver_test.cc optim_least_squares_test.cc)
 libspine_test_suite(personalisation personalisation_test.cc)
 libspine_test_suite(discovery discovery_test.cc discovery_all_observables_fit_test.cc
-                    discovery_cohort_fit_test.cc)
+                    discovery_cohort_fit_test.cc discovery_patient_pooling_test.cc)
 libspine_test_suite(registration
   registration_marker_registration_test.cc
   registration_marker_transfer_test.cc)

@@ -119,6 +119,43 @@ TEST(CohortFit, RecoversASharedEffectAndEachPatientsOwnAlphaOnIdealPhantoms) {
     }
   }
   EXPECT_EQ(with.patient_chi2.size(), seeds.size());
+
+  // Held out by patient: the size fitted on the other two predicts the
+  // third exactly, so the gain is all of its chi^2 without the effect.
+  const CohortHeldOut held = HoldOutByPatient(c.Members(), effects, 3);
+  ASSERT_TRUE(held.succeeded) << held.message;
+  for (size_t p = 0; p < seeds.size(); ++p) {
+    EXPECT_GT(held.chi2_without[p], 0.1) << p;
+    EXPECT_LT(held.chi2_with[p], 1e-6) << p;
+    EXPECT_NEAR(held.fold_shared[p][0], o.preload_stiffening, 1e-3) << p;
+  }
+  EXPECT_NEAR(held.TotalGain(), without.chi2, 1e-3 * without.chi2);
+}
+
+// Without the effect the held-out gain is nothing: the others' fit puts the
+// shared size at its null value and each patient is fitted exactly.
+TEST(CohortFit, HeldOutGainIsNothingWithoutTheEffectOnIdealPhantoms) {
+  const auto library = CandidateEffects();
+  const std::vector<const Effect*> effects = {FindCandidate(library, "preload_stiffening")};
+  Cohort c;
+  const std::vector<uint64_t> seeds = {631, 632};
+  c.phantoms.reserve(seeds.size());
+  c.models.reserve(seeds.size());
+  PhantomOptions o = IdealPhantomOptions(PhantomOptions());
+  for (uint64_t seed : seeds) {
+    o.seed = seed;
+    c.phantoms.push_back(MakePhantom(o, testing::Table1(), testing::Morphometry()));
+    c.models.push_back(
+        BuildSpineModel(c.phantoms.back().patient, testing::Table1(), testing::Morphometry()));
+  }
+  const CohortHeldOut held = HoldOutByPatient(c.Members(), effects, 2);
+  ASSERT_TRUE(held.succeeded) << held.message;
+  for (size_t p = 0; p < seeds.size(); ++p) {
+    EXPECT_LT(held.chi2_without[p], 1e-6) << p;
+    EXPECT_LT(held.chi2_with[p], 1e-6) << p;
+    EXPECT_NEAR(held.fold_shared[p][0], effects[0]->Initial()[0], 1e-3) << p;
+  }
+  EXPECT_FALSE(HoldOutByPatient(c.Members(), effects, 3).succeeded);  // 3 folds of 2
 }
 
 }  // namespace

@@ -84,8 +84,14 @@ class CohortProblem {
       };
       LeastSquaresOptions ls;
       ls.max_iterations = options_.inner_max_iterations;
-      const LeastSquaresSummary fit =
+      LeastSquaresSummary fit =
           SolveBoundedLeastSquares(f, (*own)[p], v.Lower().head(nu), v.Upper().head(nu), ls);
+      if (!fit.succeeded) {
+        // From a warm start far off (a long shared step) Ipopt can wander;
+        // once more from alpha = 1.
+        fit = SolveBoundedLeastSquares(f, v.Initial().head(nu), v.Lower().head(nu),
+                                       v.Upper().head(nu), ls);
+      }
       if (!fit.succeeded) {
         *message =
             "patient " + ids_[p] + ": its own parameters did not fit (" + fit.ipopt_status + ")";
@@ -213,6 +219,8 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
   double damping = kInitialDamping;
   std::string stop = "no shared parameter";
   bool converged = true;
+  int failed_trials = 0;  // trial points whose own fits failed (rejected steps)
+  std::string last_failure;
   for (int it = 0; it < options.max_outer_iterations && shared.size() > 0; ++it) {
     result.outer_iterations = it + 1;
     Eigen::MatrixXd A = cost.hessian;
@@ -226,8 +234,13 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
     }
     std::vector<Eigen::VectorXd> own_trial = own;
     ProfiledCost trial_cost;
-    std::string ignored;
-    if (problem.Evaluate(trial, &own_trial, &trial_cost, &ignored) && trial_cost.F < cost.F) {
+    std::string trial_message;
+    const bool evaluated = problem.Evaluate(trial, &own_trial, &trial_cost, &trial_message);
+    if (!evaluated) {
+      ++failed_trials;
+      last_failure = trial_message;
+    }
+    if (evaluated && trial_cost.F < cost.F) {
       const double decrease = cost.F - trial_cost.F;
       shared = trial;
       own = std::move(own_trial);
@@ -253,6 +266,10 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
   result.succeeded = converged;
   result.message =
       "stopped after " + std::to_string(result.outer_iterations) + " shared steps: " + stop;
+  if (failed_trials > 0) {
+    result.message += "; " + std::to_string(failed_trials) +
+                      " trial steps rejected for a failed fit, the last: " + last_failure;
+  }
   result.shared = shared;
   Eigen::VectorXd unconstrained;
   result.shared_covariance =
@@ -267,6 +284,56 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
   result.chi2 = cost.F;
   result.observations = cost.observations;
   return result;
+}
+
+double CohortHeldOut::TotalGain() const {
+  double gain = 0.0;
+  for (size_t p = 0; p < chi2_with.size() && p < chi2_without.size(); ++p)
+    gain += chi2_without[p] - chi2_with[p];
+  return gain;
+}
+
+CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
+                               const std::vector<const Effect*>& effects, int folds,
+                               const CohortFitOptions& options) {
+  CohortHeldOut out;
+  if (const std::string bad = CheckCohort(cohort); !bad.empty()) {
+    out.message = bad;
+    return out;
+  }
+  const int n = static_cast<int>(cohort.size());
+  if (folds < 2 || folds > n) {
+    out.message = "folds must lie in 2.." + std::to_string(n) + ", got " + std::to_string(folds);
+    return out;
+  }
+  out.chi2_without.assign(n, 0.0);
+  out.chi2_with.assign(n, 0.0);
+  for (int f = 0; f < folds; ++f) {
+    std::vector<CohortMember> train;
+    for (int p = 0; p < n; ++p) {
+      if (p % folds != f) train.push_back(cohort[p]);
+    }
+    const CohortFit fit = FitCohortVariantModel(train, effects, options);
+    if (!fit.succeeded) {
+      out.message = "fold " + std::to_string(f) + ": " + fit.message;
+      return out;
+    }
+    out.fold_shared.push_back(fit.shared);
+    for (int p = f; p < n; p += folds) {
+      const std::vector<CohortMember> one = {cohort[p]};
+      std::vector<Eigen::VectorXd> own;
+      ProfiledCost with, without;
+      if (!EvaluateProfiledCost(one, effects, fit.shared, options, &own, &with, &out.message))
+        return out;
+      own.clear();
+      if (!EvaluateProfiledCost(one, {}, Eigen::VectorXd(), options, &own, &without, &out.message))
+        return out;
+      out.chi2_with[p] = with.F;
+      out.chi2_without[p] = without.F;
+    }
+  }
+  out.succeeded = true;
+  return out;
 }
 
 }  // namespace spine

@@ -45,8 +45,10 @@ struct CohortFitOptions {
   /// than step_tolerance.
   double cost_tolerance = 1e-4;
   double step_tolerance = 1e-6;
-  /// Ipopt's iteration limit for each patient's own parameters.
-  int inner_max_iterations = 60;
+  /// Ipopt's iteration limit for each patient's own parameters: fits of a
+  /// patient's three alphas take up to about 180 iterations from alpha = 1
+  /// (VariantFitOptions); 60 stopped some on plausible phantoms.
+  int inner_max_iterations = 300;
   bool IsValid(std::string* error = nullptr) const;
 };
 
@@ -90,5 +92,26 @@ bool EvaluateProfiledCost(const std::vector<CohortMember>& cohort,
 CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
                                 const std::vector<const Effect*>& effects,
                                 const CohortFitOptions& options = {});
+
+/// A cohort effect's gain on patients it was not fitted to: the patients
+/// split into `folds` folds (patient i in fold i mod folds); the shared
+/// parameters fitted on the other folds; each held-out patient's own
+/// parameters refitted with them fixed. Its gain is its chi^2 without the
+/// effect minus that with the others' shared parameters (both with its own
+/// alpha refitted on its own films), so the effect's flexibility never
+/// meets the patient it is scored on.
+struct CohortHeldOut {
+  bool succeeded = false;
+  std::string message;
+  std::vector<double> chi2_without;          ///< per patient, its own alpha fitted
+  std::vector<double> chi2_with;             ///< per patient, the other folds' shared parameters
+  std::vector<Eigen::VectorXd> fold_shared;  ///< the shared parameters fitted per fold
+  double TotalGain() const;
+};
+
+/// Precondition: 2 <= folds <= cohort size.
+CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
+                               const std::vector<const Effect*>& effects, int folds,
+                               const CohortFitOptions& options = {});
 
 }  // namespace spine
