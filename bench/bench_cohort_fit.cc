@@ -17,12 +17,15 @@
 // time of all of it.
 //
 //   bench_cohort_fit [--size N=8] [--cohorts C=2] [--first-seed 700] [--folds K=4]
-//                    [--effect NAME]...
+//                    [--effect NAME]... [--figures DIR]
+//
+// --figures DIR writes each cohort's forest plot there (RenderCohortForestPlot).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -34,6 +37,7 @@
 #include "model/spine_model.h"
 #include "phantom/marker_trial.h"
 #include "phantom/phantom_patient.h"
+#include "rendering/snapshots.h"
 
 namespace {
 
@@ -51,6 +55,7 @@ double Seconds() {
 int main(int argc, char** argv) {
   int size = 8, cohorts = 2, first_seed = 700, folds = 4;
   std::vector<std::string> only;
+  std::string figures;  // a folder for each cohort's forest plot (none: not drawn)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--size" && i + 1 < argc) {
@@ -61,6 +66,8 @@ int main(int argc, char** argv) {
       first_seed = std::atoi(argv[++i]);
     } else if (a == "--folds" && i + 1 < argc) {
       folds = std::atoi(argv[++i]);
+    } else if (a == "--figures" && i + 1 < argc) {
+      figures = argv[++i];
     } else if (a == "--effect" && i + 1 < argc) {
       only.push_back(argv[++i]);
     } else {
@@ -123,6 +130,17 @@ int main(int argc, char** argv) {
           own_sd.push_back(one.succeeded ? std::sqrt(one.shared_covariance(0, 0)) : std::nan(""));
         }
         const spine::PooledEstimates pooled = spine::PoolPatientEstimates(own, own_sd, null_value);
+        if (!figures.empty()) {
+          std::vector<std::string> ids;
+          for (const spine::Phantom& ph : phantoms) ids.push_back(ph.patient.id);
+          for (const spine::NamedFile& f : spine::RenderCohortForestPlot(
+                   std::string(c.candidate) + "[0]", ids, own, own_sd, pooled, null_value)) {
+            const std::string path = figures + "/" + c.candidate + "_" +
+                                     (hidden ? "hidden" : "null") + std::to_string(k) + "_" +
+                                     f.file_name;
+            std::ofstream(path, std::ios::binary) << f.bytes;
+          }
+        }
         const spine::CohortHeldOut held =
             spine::HoldOutByPatient(members, {candidate}, std::min(folds, size));
         const double seconds = Seconds() - t0;

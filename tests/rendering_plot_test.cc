@@ -427,6 +427,41 @@ TEST(ColumnLayout, XTickLabelsNeverTouch) {
   EXPECT_EQ(all.panels[0].x_label_rects_px.size(), all.panels[0].x_ticks.size());
 }
 
+TEST(PlotForest, EachEstimateSitsOnTheLinearAxisInItsRowAndThePooledOneBelow) {
+  ForestChart chart;
+  chart.title = "Preload stiffening s per patient";
+  chart.x_label = "s";
+  chart.items = {"phantom-1", "phantom-2", "phantom-3"};
+  chart.values = {0.5, kNaN, 1.2};
+  chart.low = {0.1, kNaN, 0.9};
+  chart.high = {0.9, kNaN, 1.5};
+  chart.pooled_label = "cohort";
+  chart.pooled = 0.8;
+  chart.pooled_low = 0.6;
+  chart.pooled_high = 1.0;
+  chart.reference = 0.0;
+  const PlotResult r = PlotForest(chart);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.points.size(), 3u);  // the NaN item has no mark
+  const DrawnPanel& p = r.panels[0];
+  EXPECT_LE(p.x_min, 0.0);  // the reference is on the axis
+  EXPECT_GE(p.x_max, 1.5);
+  const double row_h = p.area_px.height() / 4.0;
+  for (const DrawnPoint& d : r.points) {
+    const double x =
+        p.area_px.x0 + (d.value.x() - p.x_min) / (p.x_max - p.x_min) * p.area_px.width();
+    EXPECT_NEAR(d.pixel_px.x(), x, kMappingTolerance_px);
+    EXPECT_NEAR(d.pixel_px.y(), p.area_px.y0 + (d.value.y() + 0.5) * row_h, kMappingTolerance_px);
+  }
+  EXPECT_EQ(r.points[2].index, 3);  // the pooled row, last
+  // The estimate's square is in the series colour.
+  const Rgba8 mark = ToRgba8(colours::kSeries[0]);
+  const Rgba8 at = PixelAt(r.image, r.points[0].pixel_px);
+  EXPECT_LT(std::abs(at.r - mark.r) + std::abs(at.g - mark.g) + std::abs(at.b - mark.b), 30);
+  chart.low[0] = 0.6;  // above its value
+  EXPECT_FALSE(PlotForest(chart).ok());
+}
+
 TEST(CranialToCaudal, OrdersMarkersByTheVertebraTheirNameStartsWith) {
   const std::vector<std::string> names = {"L3_L", "T10_mid", "SCAP_L", "T1_R", "T4", "L1"};
   std::vector<std::string> ordered;

@@ -841,4 +841,107 @@ PlotResult PlotLines(const LineChart& chart, const PlotOptions& options) {
   return result;
 }
 
+bool ForestChart::IsValid(std::string* error) const {
+  if (items.empty() && pooled_label.empty()) return Fail(error, "no items");
+  if (values.size() != items.size() || low.size() != items.size() || high.size() != items.size())
+    return Fail(error, "one value, low and high per item");
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (std::isnan(values[i])) continue;
+    if (!std::isfinite(values[i]) || !std::isfinite(low[i]) || !std::isfinite(high[i]) ||
+        !(low[i] <= values[i] && values[i] <= high[i]))
+      return Fail(error, "item " + items[i] + ": expected finite low <= value <= high");
+  }
+  if (!pooled_label.empty() && !(std::isfinite(pooled_low) && std::isfinite(pooled_high) &&
+                                 pooled_low <= pooled && pooled <= pooled_high))
+    return Fail(error, "pooled: expected finite low <= value <= high");
+  if (!colour.IsValid()) return Fail(error, "colour channels must lie in [0, 1]");
+  return true;
+}
+
+PlotResult PlotForest(const ForestChart& chart, const PlotOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) return Invalid("PlotOptions: " + error);
+  if (!chart.IsValid(&error)) return Invalid("ForestChart: " + error);
+  const Font s = TextFont(options);
+  PlotResult result;
+  Figure fig(options.width_px, options.height_px, options.background);
+  const double W = options.width_px, H = options.height_px;
+  const double top = DrawTitle(chart.title, TitleFont(options), &fig);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t i = 0; i < chart.items.size(); ++i) {
+    if (std::isnan(chart.values[i])) continue;
+    lo = std::min(lo, chart.low[i]);
+    hi = std::max(hi, chart.high[i]);
+  }
+  if (!chart.pooled_label.empty()) {
+    lo = std::min(lo, chart.pooled_low);
+    hi = std::max(hi, chart.pooled_high);
+  }
+  if (std::isfinite(chart.reference)) {
+    lo = std::min(lo, chart.reference);
+    hi = std::max(hi, chart.reference);
+  }
+  if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
+  if (hi == lo) hi = lo + 1.0;
+  const Axis x_axis = MakeAxis(lo, hi);
+  const bool pooled_row = !chart.pooled_label.empty();
+  const int rows = static_cast<int>(chart.items.size()) + (pooled_row ? 1 : 0);
+  double names_w = pooled_row ? TextWidth(chart.pooled_label, s) : 0.0;
+  for (const std::string& item : chart.items) names_w = std::max(names_w, TextWidth(item, s));
+  const double left = 2.0 * kPad_px + names_w;
+  const double right = 2.0 * kPad_px + 0.5 * TickLabelWidth(x_axis, s);
+  const double bottom = kTickLength_px + kTickLabelGap_px + TextHeight(s) +
+                        (chart.x_label.empty() ? 0.0 : TextHeight(s) + kPad_px) + kPad_px;
+  const PixelRect area{left, top + 0.5 * TextHeight(s), W - right, H - bottom};
+  const double row_h = area.height() / std::max(1, rows);
+  if (area.width() < kMinArea_px || area.height() < kMinArea_px || row_h < TextHeight(s)) {
+    return NoRoom(options);
+  }
+  const std::vector<PixelRect> x_labels_px = DrawXAxis(x_axis, area, s, &fig);
+  if (std::isfinite(chart.reference)) {
+    const double x = MapX(x_axis, area, chart.reference);
+    fig.DrawDashedPolyline({{x, area.y0}, {x, area.y1}}, 1.5, 6.0, colours::kText);
+  }
+  const double line_w = std::max(1.5, 0.1 * s.size_px);
+  const double mark = std::min(0.3 * row_h, 0.45 * TextHeight(s));
+  for (size_t i = 0; i < chart.items.size(); ++i) {
+    const double y = area.y0 + (i + 0.5) * row_h;
+    fig.DrawText(chart.items[i], kPad_px, y, s, colours::kText, TextAnchor::kCentreLeft);
+    if (std::isnan(chart.values[i])) continue;
+    const double x = MapX(x_axis, area, chart.values[i]);
+    fig.DrawLine({MapX(x_axis, area, chart.low[i]), y}, {MapX(x_axis, area, chart.high[i]), y},
+                 line_w, chart.colour);
+    fig.FillRect({x - mark, y - mark, x + mark, y + mark}, chart.colour);
+    result.points.push_back(
+        {0, 0, static_cast<int>(i), Eigen::Vector2d(chart.values[i], i), Eigen::Vector2d(x, y)});
+  }
+  if (pooled_row) {
+    const double y = area.y0 + (rows - 0.5) * row_h;
+    fig.DrawText(chart.pooled_label, kPad_px, y, {s.size_px, true}, colours::kText,
+                 TextAnchor::kCentreLeft);
+    const double x = MapX(x_axis, area, chart.pooled);
+    const double x_low = MapX(x_axis, area, chart.pooled_low);
+    const double x_high = MapX(x_axis, area, chart.pooled_high);
+    // The diamond: its width the interval, its height a mark's.
+    fig.DrawPolyline(
+        {{x_low, y}, {x, y - 1.3 * mark}, {x_high, y}, {x, y + 1.3 * mark}, {x_low, y}}, line_w,
+        colours::kText);
+    fig.FillDisc({x, y}, 0.6 * mark, colours::kText);
+    result.points.push_back({0, 1, static_cast<int>(chart.items.size()),
+                             Eigen::Vector2d(chart.pooled, rows - 1), Eigen::Vector2d(x, y)});
+  }
+  DrawFrame(area, &fig);
+  if (!chart.x_label.empty()) {
+    fig.DrawText(chart.x_label, 0.5 * (area.x0 + area.x1), H - kPad_px, s, colours::kText,
+                 TextAnchor::kBottomCentre);
+  }
+  Axis rows_axis;
+  rows_axis.lo = 0.0;
+  rows_axis.hi = rows;
+  result.panels.push_back(Describe(chart.title, area, x_axis, rows_axis));
+  result.panels.back().x_label_rects_px = x_labels_px;
+  Finish(std::move(fig), std::to_string(result.points.size()) + " estimates", &result);
+  return result;
+}
+
 }  // namespace spine

@@ -8,6 +8,7 @@
 // Bar values are drawn as given, in the unit the y label names (e.g.
 // degrees, mm); positions are taken in metres and drawn in millimetres.
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -152,6 +153,22 @@ struct LineChart {
   bool IsValid(std::string* error) const;
 };
 
+/// Estimates with their intervals on a horizontal linear axis, one row per
+/// item, top to bottom, and a pooled estimate as a diamond below them (a
+/// forest plot: e.g. each patient's estimate of an effect and the cohort's).
+struct ForestChart {
+  std::string title;
+  std::string x_label;
+  std::vector<std::string> items;
+  std::vector<double> values, low, high;  ///< per item; a NaN value: no mark
+  std::string pooled_label;               ///< empty: no pooled row
+  double pooled = 0.0, pooled_low = 0.0, pooled_high = 0.0;
+  /// A dashed vertical line (e.g. the effect's null value); NaN: none.
+  double reference = std::numeric_limits<double>::quiet_NaN();
+  Rgba colour = colours::kSeries[0];
+  bool IsValid(std::string* error) const;
+};
+
 enum class PlotStatus { kOk, kInvalidInput };
 
 /// One bar as drawn: its category (or item, level), series, value and pixel
@@ -220,6 +237,9 @@ PlotResult PlotLogIntervals(const LogIntervalChart& chart,
                             const PlotOptions& options = PlotOptions());
 /// Points are reported for every finite value (panel 0, series, index).
 PlotResult PlotLines(const LineChart& chart, const PlotOptions& options = PlotOptions());
+/// points: one per item with a value (index = item, value = (estimate,
+/// row)) and the pooled one (index = items.size()); panels[0] its axis.
+PlotResult PlotForest(const ForestChart& chart, const PlotOptions& options = PlotOptions());
 
 /// "Nice" tick values (1, 2 or 5 x 10^k apart) covering [lo, hi] with about
 /// `target` intervals; the first and last ticks enclose the range.

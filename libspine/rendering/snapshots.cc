@@ -353,6 +353,40 @@ std::vector<TrialFrame> FilmstripPicker::Picked() const {
   return out;
 }
 
+std::vector<NamedFile> RenderCohortForestPlot(const std::string& parameter,
+                                              const std::vector<std::string>& patient_ids,
+                                              const std::vector<double>& estimates,
+                                              const std::vector<double>& sds,
+                                              const PooledEstimates& pooled, double null_value) {
+  if (estimates.size() != patient_ids.size() || sds.size() != patient_ids.size())
+    throw std::invalid_argument("RenderCohortForestPlot: one estimate and SD per patient");
+  ForestChart chart;
+  chart.title = "Each patient's estimate of " + parameter + " (2 SD) and the cohort's (2 SE)";
+  chart.x_label = parameter + " (dashed: no effect)";
+  chart.items = patient_ids;
+  for (size_t i = 0; i < estimates.size(); ++i) {
+    const bool usable = std::isfinite(estimates[i]) && std::isfinite(sds[i]) && sds[i] > 0.0;
+    chart.values.push_back(usable ? estimates[i] : kNaN);
+    chart.low.push_back(usable ? estimates[i] - 2.0 * sds[i] : kNaN);
+    chart.high.push_back(usable ? estimates[i] + 2.0 * sds[i] : kNaN);
+  }
+  if (pooled.valid) {
+    char label[96];
+    std::snprintf(label, sizeof label, "cohort (between-patient SD %.3g)", pooled.tau);
+    chart.pooled_label = label;
+    chart.pooled = pooled.mean;
+    chart.pooled_low = pooled.mean - 2.0 * pooled.mean_sd;
+    chart.pooled_high = pooled.mean + 2.0 * pooled.mean_sd;
+  }
+  chart.reference = null_value;
+  PlotOptions options;
+  options.width_px = 1000;
+  options.height_px = std::max(360, 140 + 34 * static_cast<int>(patient_ids.size() + 1));
+  std::vector<NamedFile> out;
+  AddFigure([&](const PlotOptions& o) { return PlotForest(chart, o); }, options, "forest", &out);
+  return out;
+}
+
 std::vector<size_t> CranialToCaudal(const std::vector<std::string>& names) {
   std::vector<size_t> order(names.size());
   std::vector<int> key(names.size(), kNumVertebrae);

@@ -17,6 +17,7 @@
 #include "anatomy/morphometry.h"
 #include "anatomy/spine_pose.h"
 #include "discovery/discover.h"
+#include "discovery/patient_pooling.h"
 #include "ik/avatar_builder.h"
 #include "ik/ik_trial.h"
 #include "metrics/vertebra_errors.h"
@@ -141,6 +142,16 @@ class FilmstripPicker {
   long seen_ = 0;
   long stride_ = 1;
 };
+
+/// forest (.png, .svg, .pdf): each patient's own estimate of an effect's
+/// `parameter` with its 2 SD interval (an estimate without a finite SD is
+/// left out) and, below, the cohort's random-effects mean with its 2 SE
+/// interval (PoolPatientEstimates), over a dashed line at the null value.
+std::vector<NamedFile> RenderCohortForestPlot(const std::string& parameter,
+                                              const std::vector<std::string>& patient_ids,
+                                              const std::vector<double>& estimates,
+                                              const std::vector<double>& sds,
+                                              const PooledEstimates& pooled, double null_value);
 
 /// The order in which marker charts list `names`: cranial to caudal by the
 /// vertebra a name starts with ("T4", "T4_L", "L1_R"; letters and digits up
