@@ -85,8 +85,9 @@ int main(int argc, char** argv) {
                         {spine::HiddenEffect::kSagittalStiffness, "sagittal_stiffness"},
                         {spine::HiddenEffect::kNonlinearSpring, "nonlinear_spring"}};
   std::printf(
-      "| candidate | cohort | hidden | estimate | SD | SD x sqrt(c_hat) | z | chi2 gain | "
-      "n | s | stop |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| candidate | cohort | hidden | shared | SD x sqrt(c_hat) | z | chi2 gain | held-out gain | "
+      "pooled ± SE | tau | own away from 0 | n | s | stop |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   int seed = first_seed;
   spine::SeededRandom rng(static_cast<uint64_t>(first_seed));
   for (const Case& c : cases) {
