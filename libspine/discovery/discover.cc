@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <iomanip>
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -286,6 +287,8 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
     m << "named";
     for (const auto& n : result.named_effects) m << " " << n.name;
   }
+  // Millimetres and degrees to 0.01 (below the films' 0.5 mm and 1.8 deg).
+  m << std::fixed << std::setprecision(2);
   m << "; held-out midpoint RMS " << result.gap_before.midpoint_rms_mm << " -> "
     << result.gap_after.midpoint_rms_mm << " mm, Ferguson RMS "
     << result.gap_before.ferguson_rms_deg << " -> " << result.gap_after.ferguson_rms_deg << " deg";
