@@ -130,6 +130,15 @@ TEST(CohortFit, RecoversASharedEffectAndEachPatientsOwnAlphaOnIdealPhantoms) {
     EXPECT_NEAR(held.fold_shared[p][0], o.preload_stiffening, 1e-3) << p;
   }
   EXPECT_NEAR(held.TotalGain(), without.chi2, 1e-3 * without.chi2);
+
+  // A patient whose own fit fails is reported and left out: with one
+  // iteration allowed, none fits, and the cohort fit says so.
+  CohortFitOptions starved;
+  starved.inner_max_iterations = 1;
+  const CohortFit none = FitCohortVariantModel(c.Members(), effects, starved);
+  EXPECT_FALSE(none.succeeded);
+  EXPECT_EQ(none.excluded.size(), seeds.size()) << none.message;
+  EXPECT_NE(none.message.find(c.phantoms[0].patient.id), std::string::npos) << none.message;
 }
 
 // Without the effect the held-out gain is nothing: the others' fit puts the

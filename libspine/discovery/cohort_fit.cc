@@ -37,7 +37,11 @@ class CohortProblem {
           std::make_unique<VariantModel>(*m.model, *m.patient, effects, options.noise));
     ids_.reserve(cohort.size());
     for (const CohortMember& m : cohort) ids_.push_back(m.patient->id);
+    excluded_.assign(cohort.size(), "");
   }
+
+  /// Per patient, why it was left out (empty: it is in).
+  const std::vector<std::string>& Excluded() const { return excluded_; }
 
   int NumShared() const { return num_shared_; }
   int NumOwn(size_t p) const { return variants_[p]->NumParameters() - num_shared_; }
@@ -65,13 +69,28 @@ class CohortProblem {
     return true;
   }
 
+  // With `exclude_failures`, a patient whose own fit fails is left out of
+  // this and every later evaluation (its reason kept) instead of failing it.
   bool Evaluate(const Eigen::VectorXd& shared, std::vector<Eigen::VectorXd>* own,
-                ProfiledCost* cost, std::string* message) {
+                ProfiledCost* cost, std::string* message, bool exclude_failures = false) {
     const int ns = num_shared_;
     *cost = ProfiledCost();
     cost->gradient = Eigen::VectorXd::Zero(ns);
     cost->hessian = Eigen::MatrixXd::Zero(ns, ns);
+    const auto fail = [&](size_t p, const std::string& why) {
+      if (!exclude_failures) {
+        *message = why;
+        return false;
+      }
+      excluded_[p] = why;
+      cost->patient_chi2.push_back(std::numeric_limits<double>::quiet_NaN());
+      return true;
+    };
     for (size_t p = 0; p < variants_.size(); ++p) {
+      if (!excluded_[p].empty()) {
+        cost->patient_chi2.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       const int nu = NumOwn(p);
       const VariantModel& v = *variants_[p];
       const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
@@ -93,17 +112,18 @@ class CohortProblem {
                                        v.Upper().head(nu), ls);
       }
       if (!fit.succeeded) {
-        *message =
-            "patient " + ids_[p] + ": its own parameters did not fit (" + fit.ipopt_status + ")";
-        return false;
+        if (!fail(p, "patient " + ids_[p] + ": its own parameters did not fit (" +
+                         fit.ipopt_status + ")"))
+          return false;
+        continue;
       }
-      (*own)[p] = fit.u;
       Eigen::VectorXd r;
       Eigen::MatrixXd J;
       if (!Residuals(p, fit.u, shared, &r, &J)) {
-        *message = "patient " + ids_[p] + ": a bending could not be solved";
-        return false;
+        if (!fail(p, "patient " + ids_[p] + ": a bending could not be solved")) return false;
+        continue;
       }
+      (*own)[p] = fit.u;
       const Eigen::MatrixXd J_s = J.rightCols(ns);
       // The own parameters free to move (not fixed, not held at a bound).
       std::vector<int> free;
@@ -136,6 +156,7 @@ class CohortProblem {
   CohortFitOptions options_;
   std::vector<std::unique_ptr<VariantModel>> variants_;
   std::vector<std::string> ids_;
+  std::vector<std::string> excluded_;
   int num_shared_ = 0;
 };
 
@@ -215,7 +236,19 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
   SharedBounds(effects, &shared, &lower, &upper);
   std::vector<Eigen::VectorXd> own = InitialOwn(problem);
   ProfiledCost cost;
-  if (!problem.Evaluate(shared, &own, &cost, &result.message)) return result;
+  // A patient whose own fit fails at the start is reported and left out;
+  // the cohort goes on without it.
+  if (!problem.Evaluate(shared, &own, &cost, &result.message, true)) return result;
+  for (size_t p = 0; p < problem.size(); ++p) {
+    if (!problem.Excluded()[p].empty()) {
+      result.excluded.push_back(problem.Excluded()[p]);
+      own[p].setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  if (result.excluded.size() == problem.size()) {
+    result.message = "every patient's own fit failed, the first: " + result.excluded.front();
+    return result;
+  }
   double damping = kInitialDamping;
   std::string stop = "no shared parameter";
   bool converged = true;
@@ -266,6 +299,10 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
   result.succeeded = converged;
   result.message =
       "stopped after " + std::to_string(result.outer_iterations) + " shared steps: " + stop;
+  if (!result.excluded.empty()) {
+    result.message += "; " + std::to_string(result.excluded.size()) + " of " +
+                      std::to_string(problem.size()) + " patients left out (excluded)";
+  }
   if (failed_trials > 0) {
     result.message += "; " + std::to_string(failed_trials) +
                       " trial steps rejected for a failed fit, the last: " + last_failure;
@@ -288,8 +325,10 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
 
 double CohortHeldOut::TotalGain() const {
   double gain = 0.0;
-  for (size_t p = 0; p < chi2_with.size() && p < chi2_without.size(); ++p)
-    gain += chi2_without[p] - chi2_with[p];
+  for (size_t p = 0; p < chi2_with.size() && p < chi2_without.size(); ++p) {
+    if (std::isfinite(chi2_with[p]) && std::isfinite(chi2_without[p]))
+      gain += chi2_without[p] - chi2_with[p];
+  }
   return gain;
 }
 
@@ -323,11 +362,17 @@ CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
       const std::vector<CohortMember> one = {cohort[p]};
       std::vector<Eigen::VectorXd> own;
       ProfiledCost with, without;
-      if (!EvaluateProfiledCost(one, effects, fit.shared, options, &own, &with, &out.message))
-        return out;
+      std::string why;
+      const bool ok_with =
+          EvaluateProfiledCost(one, effects, fit.shared, options, &own, &with, &why);
       own.clear();
-      if (!EvaluateProfiledCost(one, {}, Eigen::VectorXd(), options, &own, &without, &out.message))
-        return out;
+      if (!ok_with ||
+          !EvaluateProfiledCost(one, {}, Eigen::VectorXd(), options, &own, &without, &why)) {
+        // Reported; the other patients go on.
+        out.failed.push_back(why);
+        out.chi2_with[p] = out.chi2_without[p] = std::numeric_limits<double>::quiet_NaN();
+        continue;
+      }
       out.chi2_with[p] = with.F;
       out.chi2_without[p] = without.F;
     }

@@ -63,9 +63,12 @@ struct CohortFit {
   /// Per patient, its own parameters (VariantModel order: ln alpha of its
   /// segments, the two amplitude offsets) at `shared`.
   std::vector<Eigen::VectorXd> own;
-  std::vector<double> patient_chi2;  ///< |r_p|^2 per patient
-  double chi2 = 0.0;                 ///< F* at `shared`
-  int observations = 0;              ///< residual rows over all patients
+  std::vector<double> patient_chi2;  ///< |r_p|^2 per patient (NaN: left out)
+  /// Patients left out because their own fit failed at the start (their
+  /// id and why); their `own` is NaN. The fit goes on without them.
+  std::vector<std::string> excluded;
+  double chi2 = 0.0;     ///< F* at `shared`
+  int observations = 0;  ///< residual rows over all patients
   int outer_iterations = 0;
 };
 
@@ -106,7 +109,10 @@ struct CohortHeldOut {
   std::vector<double> chi2_without;          ///< per patient, its own alpha fitted
   std::vector<double> chi2_with;             ///< per patient, the other folds' shared parameters
   std::vector<Eigen::VectorXd> fold_shared;  ///< the shared parameters fitted per fold
-  double TotalGain() const;
+  /// Held-out patients whose own fit failed (why); their chi^2 are NaN and
+  /// the total leaves them out.
+  std::vector<std::string> failed;
+  double TotalGain() const;  ///< over the patients with both chi^2
 };
 
 /// Precondition: 2 <= folds <= cohort size.
