@@ -182,7 +182,10 @@ std::vector<RgbaImage> RenderBendSnapshotImages(const BendSnapshotScene& in,
     fig.DrawText(amplitude, 0.5 * kSnapshotLayoutWidth, 34.0, {14.0, false}, colours::kText,
                  TextAnchor::kTopCentre);
     double legend_y = page.title_band + 8.0;
-    const double legend_x = kSnapshotLayoutWidth - 250.0;
+    // The legend on the side the spine bends away from (on the PA view a
+    // right bend leans to the image right), so it covers neither pose.
+    const bool bends_image_right = coronal && in.side == "right";
+    const double legend_x = bends_image_right ? 16.0 : kSnapshotLayoutWidth - 250.0;
     DrawLegendRow(&fig, legend_x, legend_y, colours::kBone, "bent (simulated)", false);
     legend_y += 20.0;
     Rgba standing_colour = colours::kOverlaySpine;
@@ -234,8 +237,13 @@ std::vector<RgbaImage> RenderBendSnapshotImages(const BendSnapshotScene& in,
         std::snprintf(label, sizeof label, "%s Ferguson %.1f°",
                       SegmentAbbreviation(static_cast<SegmentKind>(k)).c_str(),
                       units::RadToDeg(*in.bent_ferguson_rad[k]));
-        fig.DrawText(label, apex.x() - 12.0, apex.y(), {14.0, true}, colour,
-                     TextAnchor::kCentreRight);
+        // On a white box, so the label reads over either pose's bones.
+        const Font font{14.0, true};
+        const PixelRect box =
+            TextRect(label, apex.x() - 12.0, apex.y(), font, TextAnchor::kCentreRight);
+        fig.FillRect({box.x0 - 3.0, box.y0 - 1.0, box.x1 + 3.0, box.y1 + 1.0},
+                     {1.0, 1.0, 1.0, 0.85});
+        fig.DrawText(label, apex.x() - 12.0, apex.y(), font, colour, TextAnchor::kCentreRight);
       }
     }
     RgbaImage image = fig.Rasterise(page.scale);
