@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/internal/json_reader.h"
+#include "io/internal/json_values.h"
 #include "io/internal/result_envelope.h"
 
 #include "core/error.h"
@@ -18,10 +19,6 @@ using nlohmann::json;
 // The point `value`, written in millimetres, in metres.
 Eigen::Vector3d ReadPoint_m(const JsonReader& r, const json& value, const std::string& field) {
   return units::MmToM(1.0) * r.Vector<3>(value, field);
-}
-
-json Mm(const Eigen::Vector3d& p_m) {
-  return json::array({units::MToMm(p_m.x()), units::MToMm(p_m.y()), units::MToMm(p_m.z())});
 }
 
 }  // namespace
@@ -40,8 +37,9 @@ std::string AvatarFileToJson(const AvatarFile& avatar, const std::string& progra
   for (const AvatarMarker& m : avatar.markers) {
     json influences = json::array();
     for (const MarkerInfluence& inf : m.attachment.influences) {
-      influences.push_back(
-          {{"body", AvatarBodyName(inf.body)}, {"weight", inf.weight}, {"p_B_mm", Mm(inf.p_B_m)}});
+      influences.push_back({{"body", AvatarBodyName(inf.body)},
+                            {"weight", inf.weight},
+                            {"p_B_mm", MmArray(inf.p_B_m)}});
     }
     markers.push_back({{"name", m.name}, {"influences", influences}});
   }

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/json_values.h"
 #include "io/internal/result_envelope.h"
 
 #include "core/rotation.h"
@@ -14,9 +15,6 @@ namespace spine {
 namespace {
 using nlohmann::json;
 
-json Mm(const Eigen::Vector3d& p_m) {
-  return json::array({units::MToMm(p_m.x()), units::MToMm(p_m.y()), units::MToMm(p_m.z())});
-}
 json Matrix(const Eigen::Matrix3d& M) {
   json rows = json::array();
   for (int i = 0; i < 3; ++i) rows.push_back(json::array({M(i, 0), M(i, 1), M(i, 2)}));
@@ -96,7 +94,7 @@ std::string BendingReportToJson(const SpineModel& model, const BendingReport& re
         {{"joint", JointName(j)},
          {"superior", LevelName(joint.superior)},
          {"inferior", LevelName(joint.inferior)},
-         {"centre_G_mm", Mm(joint.p_G_J_m)},
+         {"centre_G_mm", MmArray(joint.p_G_J_m)},
          {"R_G_F", Matrix(joint.R_G_F)},
          {"segment", joint.segment ? json(SegmentName(*joint.segment)) : json(nullptr)},
          {"K_F_Nm_per_rad", Matrix(joint.K_F)}});
@@ -105,7 +103,7 @@ std::string BendingReportToJson(const SpineModel& model, const BendingReport& re
   json vertebrae = json::array();
   for (Level v = 0; v < kNumVertebrae; ++v) {
     vertebrae.push_back({{"vertebra", LevelName(v)},
-                         {"centre_G_mm", Mm(model.X_G_V[v].translation())},
+                         {"centre_G_mm", MmArray(model.X_G_V[v].translation())},
                          {"R_G_V", Matrix(model.X_G_V[v].linear())}});
   }
   doc["model"] = {{"description",
@@ -114,11 +112,11 @@ std::string BendingReportToJson(const SpineModel& model, const BendingReport& re
                    "vector of R_FM in the joint frame F; L5 and pelvis fixed"},
                   {"vertebrae", vertebrae},
                   {"pelvis",
-                   {{"iliac_crest_left_G_mm", Mm(model.pelvis.iliac_crest_left)},
-                    {"iliac_crest_right_G_mm", Mm(model.pelvis.iliac_crest_right)},
-                    {"sacral_plateau_centre_G_mm", Mm(model.pelvis.sacral_plateau_centre)},
-                    {"acetabulum_left_G_mm", Mm(model.pelvis.acetabulum_left)},
-                    {"acetabulum_right_G_mm", Mm(model.pelvis.acetabulum_right)}}},
+                   {{"iliac_crest_left_G_mm", MmArray(model.pelvis.iliac_crest_left)},
+                    {"iliac_crest_right_G_mm", MmArray(model.pelvis.iliac_crest_right)},
+                    {"sacral_plateau_centre_G_mm", MmArray(model.pelvis.sacral_plateau_centre)},
+                    {"acetabulum_left_G_mm", MmArray(model.pelvis.acetabulum_left)},
+                    {"acetabulum_right_G_mm", MmArray(model.pelvis.acetabulum_right)}}},
                   {"joints", joints}};
   return doc.dump(2) + "\n";
 }

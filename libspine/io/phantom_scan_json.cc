@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "io/internal/json_values.h"
 #include "io/internal/result_envelope.h"
 
 #include "core/error.h"
@@ -19,11 +20,6 @@
 namespace spine {
 namespace {
 using nlohmann::json;
-
-json Mm(const Eigen::Vector3d& p_m) {
-  const Eigen::Vector3d p = units::MToMm(1.0) * p_m;
-  return json::array({p.x(), p.y(), p.z()});
-}
 
 void WriteText(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::create_directories(path.parent_path());
@@ -44,8 +40,8 @@ std::string PhantomMarkersToJson(const PhantomScan& scan, const std::string& pat
   json markers = json::array();
   for (size_t i = 0; i < scan.layout.size(); ++i) {
     markers.push_back({{"name", scan.layout[i].name},
-                       {"xray_G_mm", Mm(scan.p_G_xray_m[i])},
-                       {"scan_S_mm", Mm(scan.p_S_scan_m[i])}});
+                       {"xray_G_mm", MmArray(scan.p_G_xray_m[i])},
+                       {"scan_S_mm", MmArray(scan.p_S_scan_m[i])}});
   }
   doc["markers"] = markers;
   return doc.dump(2) + "\n";
@@ -60,13 +56,13 @@ std::string PhantomScanTruthToJson(const PhantomScan& scan, const std::string& p
   }
   const Eigen::Vector3d r_SG = units::RadToDeg(1.0) * LogSO3(scan.X_SG.linear());
   doc["X_SG"] = {{"R_SG", R},
-                 {"p_SG_mm", Mm(scan.X_SG.translation())},
+                 {"p_SG_mm", MmArray(scan.X_SG.translation())},
                  {"rotation_vector_deg", {r_SG.x(), r_SG.y(), r_SG.z()}}};
   const ScanPoseChange& pc = scan.pose_change;
   const Eigen::Vector3d r = units::RadToDeg(1.0) * pc.rotation_G_rad;
   doc["scan_pose_change"] = {
       {"model", "p_scan = pivot + Exp(w(z) r)(p - pivot), w smoothstep from z_start to z_full"},
-      {"pivot_G_mm", Mm(pc.pivot_G_m)},
+      {"pivot_G_mm", MmArray(pc.pivot_G_m)},
       {"rotation_vector_G_deg", {r.x(), r.y(), r.z()}},
       {"z_start_G_mm", units::MToMm(pc.z_start_m)},
       {"z_full_G_mm", units::MToMm(pc.z_full_m)}};
@@ -79,8 +75,8 @@ std::string PhantomScanTruthToJson(const PhantomScan& scan, const std::string& p
                        {"placement_offset_mm",
                         {units::MToMm(scan.placement_offset_m[i].x()),
                          units::MToMm(scan.placement_offset_m[i].y())}},
-                       {"exact_G_mm", Mm(scan.p_G_exact_m[i])},
-                       {"pose_displacement_G_mm", Mm(scan.pose_displacement_G_m[i])},
+                       {"exact_G_mm", MmArray(scan.p_G_exact_m[i])},
+                       {"pose_displacement_G_mm", MmArray(scan.pose_displacement_G_m[i])},
                        {"pose_displacement_mm", units::MToMm(scan.pose_displacement_G_m[i].norm())},
                        {"moved", static_cast<bool>(scan.moved[i])}});
   }
@@ -88,8 +84,8 @@ std::string PhantomScanTruthToJson(const PhantomScan& scan, const std::string& p
   json levels = json::array();
   for (Level v = 0; v < kNumVertebrae; ++v) {
     levels.push_back({{"vertebra", LevelName(v)},
-                      {"spinous_tip_G_mm", Mm(scan.skin.spinous_tip_G_m[v])},
-                      {"skin_midline_G_mm", Mm(scan.skin.midline_G_m[v])},
+                      {"spinous_tip_G_mm", MmArray(scan.skin.spinous_tip_G_m[v])},
+                      {"skin_midline_G_mm", MmArray(scan.skin.midline_G_m[v])},
                       {"soft_tissue_depth_mm", units::MToMm(scan.skin.soft_tissue_depth_m[v])},
                       {"half_width_mm", units::MToMm(scan.skin.half_width_m[v])},
                       {"rib_hump_mm", units::MToMm(scan.skin.rib_hump_m[v])},
