@@ -160,23 +160,6 @@ class CohortProblem {
   int num_shared_ = 0;
 };
 
-void SharedBounds(const std::vector<const Effect*>& effects, Eigen::VectorXd* initial,
-                  Eigen::VectorXd* lower, Eigen::VectorXd* upper) {
-  int n = 0;
-  for (const Effect* e : effects) n += e->NumParameters();
-  initial->resize(n);
-  lower->resize(n);
-  upper->resize(n);
-  int at = 0;
-  for (const Effect* e : effects) {
-    const int k = e->NumParameters();
-    initial->segment(at, k) = e->Initial();
-    lower->segment(at, k) = e->Lower();
-    upper->segment(at, k) = e->Upper();
-    at += k;
-  }
-}
-
 std::vector<Eigen::VectorXd> InitialOwn(const CohortProblem& problem) {
   std::vector<Eigen::VectorXd> own;
   for (size_t p = 0; p < problem.size(); ++p)
@@ -232,8 +215,11 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
     return result;
   }
   CohortProblem problem(cohort, effects, options);
-  Eigen::VectorXd shared, lower, upper;
-  SharedBounds(effects, &shared, &lower, &upper);
+  // The effects' part of every variant's parameters (the same effects).
+  const int ns = problem.NumShared();
+  Eigen::VectorXd shared = problem.Variant(0).Initial().tail(ns);
+  const Eigen::VectorXd lower = problem.Variant(0).Lower().tail(ns);
+  const Eigen::VectorXd upper = problem.Variant(0).Upper().tail(ns);
   std::vector<Eigen::VectorXd> own = InitialOwn(problem);
   ProfiledCost cost;
   // A patient whose own fit fails at the start is reported and left out;

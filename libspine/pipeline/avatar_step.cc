@@ -251,9 +251,12 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   // The charts' channels: marker RMS (m), the bending amplitude (rad) and
   // the Ferguson angle of each curve of the patient (rad).
   std::optional<Patient> patient;
+  SpinePose standing;  // the reconstruction: apex rotations, filmstrip
   std::vector<int> curves;
   if (options.snapshot) {
     patient = ReadPatient(avatar.patient_path);
+    for (Level v = 0; v < kNumVertebrae; ++v)
+      standing.X_G_V[v] = CalcVertebralFrame(patient->vertebrae[v]);
     for (int k = 0; k < kNumSegmentKinds; ++k) {
       if (patient->segments[k]) curves.push_back(k);
     }
@@ -261,11 +264,6 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   // Channels: marker RMS, amplitude, then per curve its Ferguson angle and
   // its apex's lateral bending and axial rotation from standing.
   const int num_channels = 2 + 3 * static_cast<int>(curves.size());
-  std::vector<Eigen::Matrix3d> R_G_apex_standing;
-  for (int k : curves) {
-    R_G_apex_standing.push_back(
-        CalcVertebralFrame(patient->vertebrae[patient->segments[k]->apex]).linear());
-  }
   FramePoints points(num_channels);
   FilmstripPicker strip(kFilmstripFrames);
   int frames_done = 0;
@@ -285,8 +283,8 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
               for (size_t k = 0; k < curves.size(); ++k) {
                 const CurveSegment& seg = *patient->segments[curves[k]];
                 v[2 + 3 * k] = CalcFergusonAngle(pose, seg);
-                const IsbAngles a =
-                    CalcIsbRelativeAngles(pose.X_G_V[seg.apex].linear(), R_G_apex_standing[k]);
+                const IsbAngles a = CalcIsbRelativeAngles(pose.X_G_V[seg.apex].linear(),
+                                                          standing.X_G_V[seg.apex].linear());
                 v[3 + 3 * k] = a.coronal_rad;
                 v[4 + 3 * k] = a.axial_rad;
               }
@@ -341,9 +339,6 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
     }
     const std::vector<TrialFrame> picked = strip.Picked();
     if (picked.size() > 1) {
-      SpinePose standing;
-      for (Level v = 0; v < kNumVertebrae; ++v)
-        standing.X_G_V[v] = CalcVertebralFrame(patient->vertebrae[v]);
       TrialFramesOptions strip_options;
       strip_options.width_px = kFilmstripFrameWidth_px;
       strip_options.height_px = kFilmstripHeight_px;
