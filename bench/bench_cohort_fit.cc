@@ -17,7 +17,8 @@
 // time of all of it.
 //
 //   bench_cohort_fit [--size N=8] [--cohorts C=2] [--first-seed 700] [--folds K=4]
-//                    [--effect NAME]... [--figures DIR]
+//                    [--effect NAME]... [--hidden yes|no|both] [--figures DIR]
+//                    [--compare-warm-start]
 //
 // --figures DIR writes each cohort's forest plot there (RenderCohortForestPlot).
 #include <algorithm>
@@ -30,6 +31,7 @@
 #include <vector>
 
 #include "core/random.h"
+#include "discovery/cohort_discover.h"
 #include "discovery/cohort_fit.h"
 #include "discovery/effect.h"
 #include "discovery/patient_pooling.h"
@@ -55,7 +57,9 @@ double Seconds() {
 int main(int argc, char** argv) {
   int size = 8, cohorts = 2, first_seed = 700, folds = 4;
   std::vector<std::string> only;
-  std::string figures;  // a folder for each cohort's forest plot (none: not drawn)
+  std::string figures;               // a folder for each cohort's forest plot (none: not drawn)
+  bool compare_warm_start = false;   // also time the held-out gain from cold starts
+  std::string hidden_mode = "both";  // yes: only cohorts with the effect; no: only without
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--size" && i + 1 < argc) {
@@ -68,12 +72,16 @@ int main(int argc, char** argv) {
       folds = std::atoi(argv[++i]);
     } else if (a == "--figures" && i + 1 < argc) {
       figures = argv[++i];
+    } else if (a == "--compare-warm-start") {
+      compare_warm_start = true;
+    } else if (a == "--hidden" && i + 1 < argc) {
+      hidden_mode = argv[++i];
     } else if (a == "--effect" && i + 1 < argc) {
       only.push_back(argv[++i]);
     } else {
       std::fprintf(stderr,
                    "usage: bench_cohort_fit [--size N] [--cohorts C] [--first-seed S] [--folds K] "
-                   "[--effect NAME]...\n");
+                   "[--effect NAME]... [--hidden yes|no|both] [--compare-warm-start]\n");
       return 2;
     }
   }
@@ -83,17 +91,22 @@ int main(int argc, char** argv) {
   const Case cases[] = {{spine::HiddenEffect::kPreloadStiffening, "preload_stiffening"},
                         {spine::HiddenEffect::kApexConcentration, "apex_concentration"},
                         {spine::HiddenEffect::kSagittalStiffness, "sagittal_stiffness"},
-                        {spine::HiddenEffect::kNonlinearSpring, "nonlinear_spring"}};
+                        {spine::HiddenEffect::kNonlinearSpring, "nonlinear_spring"},
+                        {spine::HiddenEffect::kMobilePelvis, "mobile_pelvis"},
+                        {spine::HiddenEffect::kScapularMarkerSliding, "scapular_marker_sliding"}};
   std::printf(
       "| candidate | cohort | hidden | shared | SD x sqrt(c_hat) | z | chi2 gain | held-out gain | "
-      "pooled ± SE | tau | own away from 0 | n | s | stop |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "threshold | named | pooled ± SE | tau | own away from 0 | n | s | stop |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  // spine-discover --cohort's naming threshold (CohortDiscoveryOptions).
+  const spine::CohortDiscoveryOptions naming;
   int seed = first_seed;
   spine::SeededRandom rng(static_cast<uint64_t>(first_seed));
   for (const Case& c : cases) {
     if (!only.empty() && std::find(only.begin(), only.end(), c.candidate) == only.end()) continue;
     const spine::Effect* candidate = spine::FindCandidate(library, c.candidate);
     for (int hidden = 1; hidden >= 0; --hidden) {
+      if ((hidden && hidden_mode == "no") || (!hidden && hidden_mode == "yes")) continue;
       for (int k = 0; k < cohorts; ++k) {
         std::vector<spine::Phantom> phantoms;
         std::vector<spine::SpineModel> models;
@@ -126,7 +139,10 @@ int main(int argc, char** argv) {
         // Each patient's own estimate, pooled with a random effect.
         std::vector<double> own, own_sd;
         for (const spine::CohortMember& m : members) {
-          const spine::CohortFit one = spine::FitCohortVariantModel({m}, {candidate});
+          spine::CohortFitOptions one_options;
+          one_options.shared_start = fit.shared;
+          one_options.own_start = {fit.own[own.size()]};
+          const spine::CohortFit one = spine::FitCohortVariantModel({m}, {candidate}, one_options);
           own.push_back(one.succeeded ? one.shared[0] : std::nan(""));
           own_sd.push_back(one.succeeded ? std::sqrt(one.shared_covariance(0, 0)) : std::nan(""));
         }
@@ -142,18 +158,35 @@ int main(int argc, char** argv) {
             std::ofstream(path, std::ios::binary) << f.bytes;
           }
         }
+        const double t_held = Seconds();
         const spine::CohortHeldOut held =
-            spine::HoldOutByPatient(members, {candidate}, std::min(folds, size));
+            spine::HoldOutByPatient(members, {candidate}, std::min(folds, size), {}, &fit);
         const double seconds = Seconds() - t0;
+        const double threshold = std::max(
+            naming.min_heldout_gain_per_parameter * candidate->NumParameters(),
+            naming.null_gain_per_root_patient *
+                std::sqrt(static_cast<double>(size - static_cast<int>(base.excluded.size()))));
+        if (compare_warm_start) {
+          // The same held-out gain from cold starts (every fold's fit from
+          // the effect absent and alpha 1), timed in the same run.
+          const double warm_s = Seconds() - t_held;
+          const double t_cold = Seconds();
+          const spine::CohortHeldOut cold =
+              spine::HoldOutByPatient(members, {candidate}, std::min(folds, size));
+          const double cold_s = Seconds() - t_cold;
+          std::printf("held out by patient: warm %.1f s, cold %.1f s (x%.2f); gain %.3f vs %.3f\n",
+                      warm_s, cold_s, cold_s / warm_s, held.TotalGain(), cold.TotalGain());
+        }
         std::printf(
-            "| %s | %d | %s | %.3f | %.3f | %.1f | %.1f | %s | %.3f ± %.3f | %.3f | %.0f %% | %d | "
-            "%.0f | %s |\n",
+            "| %s | %d | %s | %.3f | %.3f | %.1f | %.1f | %s | %.1f | %s | %.3f ± %.3f | %.3f | "
+            "%.0f %% | %d | %.0f | %s |\n",
             c.candidate, k, hidden ? "yes" : "no", fit.shared[0], sd * std::sqrt(c_hat),
             (fit.shared[0] - null_value) / (sd * std::sqrt(c_hat)), base.chi2 - fit.chi2,
             held.succeeded ? std::to_string(static_cast<int>(std::lround(held.TotalGain()))).c_str()
                            : "failed",
-            pooled.mean, pooled.mean_sd, pooled.tau, 100.0 * pooled.share_away_from_null,
-            fit.observations, seconds, fit.message.c_str());
+            threshold, held.succeeded && held.TotalGain() > threshold ? "yes" : "no", pooled.mean,
+            pooled.mean_sd, pooled.tau, 100.0 * pooled.share_away_from_null, fit.observations,
+            seconds, fit.message.c_str());
         std::fflush(stdout);
       }
     }

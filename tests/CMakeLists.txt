@@ -98,7 +98,8 @@ libspine_test_suite(tools
   tools_avatar_test.cc
   tools_output_test.cc
   tools_model_test.cc
-  tools_trial_test.cc)
+  tools_trial_test.cc
+  tools_cohort_test.cc)
 add_dependencies(tools_tests ${LIBSPINE_TOOLS})
 # Validation against the papers' published numbers (ctest -L validation).
 set(LIBSPINE_SUITE_PROPERTIES PROPERTIES LABELS validation)

@@ -22,6 +22,7 @@
 #include "core/file_lock.h"
 #include "core/staging.h"
 #include "core/units.h"
+#include "discovery/effect.h"
 #include "io/c3d.h"
 #include "io/phantom_json.h"
 #include "io/trc.h"
@@ -652,8 +653,8 @@ TEST(Batch, LabTrialsWithAMarkerMapAndAStaticTrialGiveThePosesOfTheTrialInG) {
   EXPECT_FALSE(fs::exists(dir + "/out/patients/in-lab/ik-static"));
   EXPECT_NEAR(std::stod(cell("in-lab", "ik_marker_rms_mm")),
               std::stod(cell("in-g", "ik_marker_rms_mm")), 0.05);
-  const nlohmann::json r = nlohmann::json::parse(
-      Slurp(dir + "/out/patients/in-lab/ik-lateral_bending/result.json"));
+  const nlohmann::json r =
+      nlohmann::json::parse(Slurp(dir + "/out/patients/in-lab/ik-lateral_bending/result.json"));
   EXPECT_EQ(r["trial_frame"]["method"], "static-trial");
   EXPECT_EQ(r["trial_frame"]["registration"]["markers"], 18);
   EXPECT_EQ(r["marker_map"]["mapped"]["Lab:T4_LL"], "T4_LL");
@@ -667,6 +668,35 @@ TEST(Batch, LabTrialsWithAMarkerMapAndAStaticTrialGiveThePosesOfTheTrialInG) {
       mm = std::max(mm, std::abs(a.Number(static_cast<int>(i), a.Column(c)) -
                                  b.Number(static_cast<int>(i), b.Column(c))));
   EXPECT_LT(mm, 1.0);
+  fs::remove_all(dir);
+}
+
+// The cohort step after the patients: the whole manifest searched for the
+// missing effect, a patient whose folder cannot be read left out by name
+// (the run's exit code says a patient failed), the charts drawn. A sharded
+// run refuses it: it needs every patient.
+TEST(Batch, CohortStepSearchesTheWholeManifestAfterThePatients) {
+  const std::string dir = testing::MakeTempDir("batch-cohort");
+  const std::string manifest = MakeCohort(dir, 3);
+  Corrupt(dir + "/cohort/phantom-702/patient.json", 2);
+  const auto [code, err] = RunToolWithMessage(
+      manifest + " --out " + dir + "/out --steps bend --cohort-discover --quiet", dir);
+  EXPECT_EQ(code, 1) << err;  // phantom-702's bend step failed
+  const std::string result = dir + "/out/cohort_discovery/cohort.json";
+  ASSERT_TRUE(fs::exists(result)) << err;
+  const nlohmann::json r = nlohmann::json::parse(Slurp(result));
+  EXPECT_EQ(r["status"], "completed") << r["message"];
+  EXPECT_EQ(r["patients"], nlohmann::json({"phantom-700", "phantom-701"}));
+  ASSERT_EQ(r["excluded_patients"].size(), 1u);
+  EXPECT_NE(r["excluded_patients"][0].get<std::string>().find("phantom-702"), std::string::npos);
+  EXPECT_EQ(r["candidates"].size(), CandidateEffects().size());
+  EXPECT_TRUE(fs::exists(dir + "/out/cohort_discovery/residuals.png"));
+  EXPECT_NE(err.find("cohort search completed"), std::string::npos) << err;
+  const auto [sharded, why] = RunToolWithMessage(
+      manifest + " --out " + dir + "/out2 --steps bend --cohort-discover --shard 1/2", dir);
+  EXPECT_EQ(sharded, 2);
+  EXPECT_NE(why.find("spine-discover --cohort"), std::string::npos) << why;
+  EXPECT_FALSE(fs::exists(dir + "/out2"));
   fs::remove_all(dir);
 }
 

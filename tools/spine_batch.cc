@@ -62,6 +62,9 @@ int main(int argc, char** argv) {
                      "data for is skipped with the reason in summary.csv");
   app.add_option("--shard", shard,
                  "Process shard i of n (1-based, e.g. 2/8): patients k with k mod n = i-1");
+  app.add_flag("--cohort-discover", options.cohort_discover,
+               "After the patients, search the whole cohort for the missing effect "
+               "(spine-discover --cohort) into OUT/cohort_discovery; unsharded runs only");
   app.add_flag(
       "--quiet", [&](int64_t) { options.progress = false; }, "No progress lines");
   spine::tools::AddOverwriteFlag(app, &options.overwrite);
@@ -79,6 +82,11 @@ int main(int argc, char** argv) {
     if (options.shard_count == 1)
       std::cerr << ", cohort table in " << options.out_dir << "/cohort.md";
     std::cerr << "\n";
+    if (!summary.cohort_discovery_status.empty()) {
+      std::cerr << "spine-batch: cohort search " << summary.cohort_discovery_status << " ("
+                << options.out_dir << "/cohort_discovery): " << summary.cohort_discovery_message
+                << "\n";
+    }
     return summary.AllSucceeded() ? spine::tools::kExitOk : spine::tools::kExitFailure;
   });
 }

@@ -9,6 +9,7 @@ target_sources(libspine PRIVATE
   effects/nonlinear_spring.cc
   effects/scapular_marker_sliding.cc
   cohort_fit.cc
+  cohort_discover.cc
   patient_pooling.cc
   variant_model.cc
   combined_observables.cc

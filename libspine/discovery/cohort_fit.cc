@@ -220,7 +220,15 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
   Eigen::VectorXd shared = problem.Variant(0).Initial().tail(ns);
   const Eigen::VectorXd lower = problem.Variant(0).Lower().tail(ns);
   const Eigen::VectorXd upper = problem.Variant(0).Upper().tail(ns);
+  if (options.shared_start.size() == ns && options.shared_start.allFinite())
+    shared = options.shared_start.cwiseMax(lower).cwiseMin(upper);
   std::vector<Eigen::VectorXd> own = InitialOwn(problem);
+  if (options.own_start.size() == cohort.size()) {
+    for (size_t p = 0; p < own.size(); ++p) {
+      const Eigen::VectorXd& u = options.own_start[p];
+      if (u.size() == own[p].size() && u.allFinite()) own[p] = u;
+    }
+  }
   ProfiledCost cost;
   // A patient whose own fit fails at the start is reported and left out;
   // the cohort goes on without it.
@@ -320,7 +328,7 @@ double CohortHeldOut::TotalGain() const {
 
 CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
                                const std::vector<const Effect*>& effects, int folds,
-                               const CohortFitOptions& options) {
+                               const CohortFitOptions& options, const CohortFit* start) {
   CohortHeldOut out;
   if (const std::string bad = CheckCohort(cohort); !bad.empty()) {
     out.message = bad;
@@ -333,12 +341,22 @@ CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
   }
   out.chi2_without.assign(n, 0.0);
   out.chi2_with.assign(n, 0.0);
+  out.own_with.assign(n, Eigen::VectorXd());
+  out.own_without.assign(n, Eigen::VectorXd());
+  const bool warm = start != nullptr && start->own.size() == cohort.size();
   for (int f = 0; f < folds; ++f) {
     std::vector<CohortMember> train;
-    for (int p = 0; p < n; ++p) {
-      if (p % folds != f) train.push_back(cohort[p]);
+    CohortFitOptions fold_options = options;
+    if (warm) {
+      fold_options.shared_start = start->shared;
+      fold_options.own_start.clear();
     }
-    const CohortFit fit = FitCohortVariantModel(train, effects, options);
+    for (int p = 0; p < n; ++p) {
+      if (p % folds == f) continue;
+      train.push_back(cohort[p]);
+      if (warm) fold_options.own_start.push_back(start->own[p]);
+    }
+    const CohortFit fit = FitCohortVariantModel(train, effects, fold_options);
     if (!fit.succeeded) {
       out.message = "fold " + std::to_string(f) + ": " + fit.message;
       return out;
@@ -346,14 +364,14 @@ CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
     out.fold_shared.push_back(fit.shared);
     for (int p = f; p < n; p += folds) {
       const std::vector<CohortMember> one = {cohort[p]};
-      std::vector<Eigen::VectorXd> own;
+      std::vector<Eigen::VectorXd> own, own_without;
+      if (warm && start->own[p].allFinite()) own = {start->own[p]};
       ProfiledCost with, without;
       std::string why;
       const bool ok_with =
           EvaluateProfiledCost(one, effects, fit.shared, options, &own, &with, &why);
-      own.clear();
-      if (!ok_with ||
-          !EvaluateProfiledCost(one, {}, Eigen::VectorXd(), options, &own, &without, &why)) {
+      if (!ok_with || !EvaluateProfiledCost(one, {}, Eigen::VectorXd(), options, &own_without,
+                                            &without, &why)) {
         // Reported; the other patients go on.
         out.failed.push_back(why);
         out.chi2_with[p] = out.chi2_without[p] = std::numeric_limits<double>::quiet_NaN();
@@ -361,6 +379,8 @@ CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
       }
       out.chi2_with[p] = with.F;
       out.chi2_without[p] = without.F;
+      out.own_with[p] = own[0];
+      out.own_without[p] = own_without[0];
     }
   }
   out.succeeded = true;

@@ -49,6 +49,13 @@ struct CohortFitOptions {
   /// patient's three alphas take up to about 180 iterations from alpha = 1
   /// (VariantFitOptions); 60 stopped some on plausible phantoms.
   int inner_max_iterations = 300;
+  /// Warm start (empty: the effects absent, every alpha 1): the shared
+  /// parameters (clamped to their bounds), and per patient of the cohort
+  /// its own parameters (an empty or non-finite entry starts from alpha 1).
+  /// A fit from a nearby optimum (a fold of the same cohort) takes a few
+  /// steps instead of a fit from the start.
+  Eigen::VectorXd shared_start;
+  std::vector<Eigen::VectorXd> own_start;
   bool IsValid(std::string* error = nullptr) const;
 };
 
@@ -109,15 +116,21 @@ struct CohortHeldOut {
   std::vector<double> chi2_without;          ///< per patient, its own alpha fitted
   std::vector<double> chi2_with;             ///< per patient, the other folds' shared parameters
   std::vector<Eigen::VectorXd> fold_shared;  ///< the shared parameters fitted per fold
+  /// Per patient, its own parameters refitted with its fold's shared ones
+  /// and without the effects (the states of chi2_with and chi2_without).
+  std::vector<Eigen::VectorXd> own_with, own_without;
   /// Held-out patients whose own fit failed (why); their chi^2 are NaN and
   /// the total leaves them out.
   std::vector<std::string> failed;
   double TotalGain() const;  ///< over the patients with both chi^2
 };
 
-/// Precondition: 2 <= folds <= cohort size.
+/// Precondition: 2 <= folds <= cohort size. `start`, when given (the
+/// fit of `effects` to the whole cohort), warm-starts every fold's fit and
+/// the held-out patients' own fits from it; the optimum is the same.
 CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
                                const std::vector<const Effect*>& effects, int folds,
-                               const CohortFitOptions& options = {});
+                               const CohortFitOptions& options = {},
+                               const CohortFit* start = nullptr);
 
 }  // namespace spine

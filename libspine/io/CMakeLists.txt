@@ -23,6 +23,7 @@ target_sources(libspine PRIVATE
   phantom_scan_json.cc
   bend_result_poses.cc
   discovery_report.cc
+  cohort_discovery_report.cc
   avatar_file.cc
   ik_report.cc
   score_report.cc

@@ -9,6 +9,7 @@ target_sources(libspine PRIVATE
   manifest.cc
   content_hash.cc
   patient_chain.cc
+  cohort_discover_step.cc
   cohort_report.cc
   batch_runner.cc
 )

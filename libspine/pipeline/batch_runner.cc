@@ -31,6 +31,7 @@
 #include "core/version.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
+#include "pipeline/cohort_discover_step.h"
 #include "pipeline/cohort_report.h"
 #include "pipeline/content_hash.h"
 #include "pipeline/patient_chain.h"
@@ -322,6 +323,10 @@ bool BatchOptions::IsValid(std::string* error) const {
                 std::to_string(shard_count));
   }
   if (steps.empty()) return fail("no steps");
+  if (cohort_discover && shard_count > 1)
+    return fail(
+        "the cohort step needs the whole manifest: run spine-discover --cohort after the "
+        "shards");
   const auto known = KnownBatchSteps();
   for (const auto& s : steps) {
     if (std::find(known.begin(), known.end(), s) == known.end()) {
@@ -342,6 +347,36 @@ std::string SummaryFileStem(const BatchOptions& o) {
   return "summary-shard-" + std::to_string(o.shard_index + 1) + "-of-" +
          std::to_string(o.shard_count);
 }
+
+namespace {
+
+// The cohort search over the whole manifest into OUT/cohort_discovery (in
+// the batch's own folder, checked at the start: a previous one is
+// replaced). Its failure is reported in the summary; the patients' outputs
+// stay.
+void RunBatchCohortStep(const Manifest& manifest, const BatchOptions& o,
+                        const OutputPolicy& batch_policy, BatchSummary* summary) {
+  OutputPolicy policy;
+  policy.tool = kBatchTool;
+  policy.overwrite = true;
+  policy.inputs = batch_policy.inputs;
+  const std::string out = (fs::path(o.out_dir) / "cohort_discovery").string();
+  if (o.progress) std::cerr << "spine-batch: cohort search over " << manifest.path << "\n";
+  try {
+    const CohortDiscoveryResult r = RunCohortDiscoverStep(manifest.path, {}, out, policy, true);
+    summary->cohort_discovery_status = CohortDiscoveryStatusName(r.status);
+    summary->cohort_discovery_message = r.message;
+  } catch (const std::exception& e) {
+    summary->cohort_discovery_status = "failed";
+    summary->cohort_discovery_message = e.what();
+  }
+  if (o.progress) {
+    std::cerr << "spine-batch: cohort search " << summary->cohort_discovery_status << ": "
+              << summary->cohort_discovery_message << "\n";
+  }
+}
+
+}  // namespace
 
 BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
   std::string error;
@@ -451,6 +486,7 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& o) {
   WriteFileAtomically(CheckOutputFile(stem + ".json", policy, true), BatchSummaryToJson(summary));
   // A shard's table would cover part of the cohort: merge writes it.
   if (o.shard_count == 1) WriteCohortReport(summary, o.out_dir, policy, true);
+  if (o.cohort_discover) RunBatchCohortStep(manifest, o, policy, &summary);
   return summary;
 }
 

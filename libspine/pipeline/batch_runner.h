@@ -32,6 +32,12 @@ struct BatchOptions {
   bool progress = true;          ///< progress lines on stderr
   /// Also write into an out_dir that is not spine-batch's (docs/outputs.md).
   bool overwrite = false;
+  /// After the patients, the cohort search over the whole manifest
+  /// (RunCohortDiscoverStep, as spine-discover --cohort) into
+  /// OUT/cohort_discovery, with its charts. Unsharded runs only: with
+  /// shards, a final task runs spine-discover --cohort once every shard is
+  /// done (scripts/slurm/spine_cohort_discover.sbatch).
+  bool cohort_discover = false;
   bool IsValid(std::string* error) const;
 };
 
@@ -57,8 +63,16 @@ struct BatchSummary {
   int shard_count = 1;
   /// A merge of an incomplete set of shards: the shards missing (1-based).
   std::vector<int> missing_shards;
+  /// The cohort step (BatchOptions::cohort_discover): "" if not run, else
+  /// "completed", "failed" or another CohortDiscoveryStatusName, and its
+  /// message (or the error that stopped it).
+  std::string cohort_discovery_status;
+  std::string cohort_discovery_message;
   int Count(const std::string& status) const;
-  bool AllSucceeded() const { return Count("failed") == 0; }
+  bool AllSucceeded() const {
+    return Count("failed") == 0 &&
+           (cohort_discovery_status.empty() || cohort_discovery_status == "completed");
+  }
 };
 
 /// Runs the shard of `manifest` selected by options. Writes

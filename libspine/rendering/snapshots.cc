@@ -549,9 +549,15 @@ std::vector<NamedFile> RenderScoreProfilePlots(const SpineScore& score,
 }
 
 std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result) {
+  return RenderResidualPlots(result.residuals, "", "with the named effects");
+}
+
+std::vector<NamedFile> RenderResidualPlots(const std::vector<ObservableResidual>& residuals,
+                                           const std::string& scope,
+                                           const std::string& after_name) {
   std::array<double, kNumVertebrae> before2{}, after2{};
   std::array<int, kNumVertebrae> count{};
-  for (const ObservableResidual& r : result.residuals) {
+  for (const ObservableResidual& r : residuals) {
     if (r.label.kind != "midpoint") continue;
     const auto level = ParseLevel(r.label.name.substr(0, r.label.name.find('.')));
     if (!level) continue;
@@ -560,10 +566,10 @@ std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result) {
     ++count[*level];
   }
   GroupedBarChart chart;
-  chart.title = "Held-out endplate-midpoint residual per vertebra";
+  chart.title = "Held-out endplate-midpoint residual per vertebra" + scope;
   chart.y_label = "RMS residual (mm)";
   BarSeries before{"current model", {}, colours::kSeries[1]};
-  BarSeries after{"with the named effects", {}, colours::kSeries[2]};
+  BarSeries after{after_name, {}, colours::kSeries[2]};
   for (Level v = 0; v < kNumVertebrae; ++v) {
     chart.categories.push_back(LevelName(v));
     before.values.push_back(count[v] ? std::sqrt(before2[v] / count[v]) : kNaN);
@@ -579,7 +585,7 @@ std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result) {
   // Markers on the bending radiographs, when the patient has them: RMS over
   // both sides and the three axes per marker.
   std::map<std::string, std::array<double, 3>> markers;  // before^2, after^2, count
-  for (const ObservableResidual& r : result.residuals) {
+  for (const ObservableResidual& r : residuals) {
     if (r.label.kind != "marker") continue;
     auto& m = markers[r.label.name.substr(0, r.label.name.rfind('.'))];
     m[0] += r.before * r.before;
@@ -588,10 +594,10 @@ std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result) {
   }
   if (!markers.empty()) {
     GroupedBarChart mchart;
-    mchart.title = "Held-out residual of the skin markers on the bending films";
+    mchart.title = "Held-out residual of the skin markers on the bending films" + scope;
     mchart.y_label = "RMS residual (mm)";
     BarSeries mb{"current model", {}, colours::kSeries[1]};
-    BarSeries ma{"with the named effects", {}, colours::kSeries[2]};
+    BarSeries ma{after_name, {}, colours::kSeries[2]};
     std::vector<std::string> names;
     for (const auto& entry : markers) names.push_back(entry.first);
     for (size_t i : CranialToCaudal(names)) {

@@ -191,6 +191,14 @@ std::vector<NamedFile> RenderScoreProfilePlots(const SpineScore& score,
 /// (both sides), before and after the named effects.
 std::vector<NamedFile> RenderDiscoveryPlots(const DiscoveryResult& result);
 
+/// The same charts for any set of held-out residual rows (e.g. every
+/// patient's of a cohort): residuals and, when there are marker rows,
+/// marker_residuals, RMS per vertebra (per marker) over the rows;
+/// `scope` follows each title (e.g. ", 8 patients"), `after_name` names the
+/// second series.
+std::vector<NamedFile> RenderResidualPlots(const std::vector<ObservableResidual>& residuals,
+                                           const std::string& scope, const std::string& after_name);
+
 /// marker_errors.png: each radio-opaque marker's distance error after the
 /// rigid (RANSAC) registration and after pose correction, 1400 px wide.
 std::vector<NamedFile> RenderAvatarMarkerPlot(const AvatarBuildResult& result,

@@ -88,13 +88,21 @@ tail -n +2 "$work/cohort/manifest.csv" | awk -F, 'BEGIN {print "patient_id,patie
 job=$(SPINE_BATCH="$build/tools/spine-batch" sbatch --parsable --array=1-$shards --chdir="$work" \
   --export=ALL "$here/spine_batch_array.sbatch" "$work/manifest.csv" "$work/out")
 echo "submitted array job $job"
-for _ in $(seq 300); do
-  [ -z "$(squeue -h -j "$job" 2>/dev/null)" ] && break
+# The cohort task after the array (one candidate: the search itself is
+# tested in tools_cohort_test.cc).
+cohort_job=$(SPINE_DISCOVER="$build/tools/spine-discover" sbatch --parsable \
+  --dependency=afterany:"$job" --chdir="$work" --export=ALL "$here/spine_cohort_discover.sbatch" \
+  "$work/manifest.csv" "$work/cohort_discovery" --candidate sagittal_stiffness --folds 2)
+echo "submitted cohort task $cohort_job after $job"
+for _ in $(seq 900); do
+  [ -z "$(squeue -h -j "$job,$cohort_job" 2>/dev/null)" ] && break
   sleep 1
 done
-cat "$work"/spine-batch-*.log || true
+cat "$work"/spine-batch-*.log "$work"/spine-cohort-discover-*.log || true
 "$build/tools/spine-batch" merge --out "$work/merged" "$work"/out/summary-shard-*-of-$shards.json
 done_count=$(grep -c ',done,' "$work/merged/summary.csv" || true)
 echo "merged summary: $done_count of $patients done"
 test "$done_count" -eq "$patients"
+grep -q '"status": "completed"' "$work/cohort_discovery/cohort.json"
+echo "cohort task: $(grep -c '"id"' "$work/cohort_discovery/cohort.json") patients searched"
 echo "slurm test: ok"

@@ -1,0 +1,325 @@
+#include "discovery/cohort_discover.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "discovery/effect.h"
+
+namespace spine {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Sums of squares and counts per kind of observable, physical units.
+struct Tally {
+  double mm2 = 0, ferguson2 = 0, orientation2 = 0, marker2 = 0, chi2 = 0;
+  int n_mm = 0, n_ferguson = 0, n_orientation = 0, n_marker = 0, rows = 0;
+
+  void Add(const ObservableLabel& label, double normalised) {
+    const double physical = normalised * label.unit;
+    chi2 += normalised * normalised;
+    ++rows;
+    if (label.kind == "marker") {
+      marker2 += physical * physical;
+      ++n_marker;
+    } else if (label.kind == "midpoint") {
+      mm2 += physical * physical;
+      ++n_mm;
+    } else if (label.kind == "orientation") {
+      orientation2 += physical * physical;
+      ++n_orientation;
+    } else if (label.kind == "ferguson") {
+      ferguson2 += physical * physical;
+      ++n_ferguson;
+    }
+  }
+  void Add(const Tally& o) {
+    mm2 += o.mm2, ferguson2 += o.ferguson2, orientation2 += o.orientation2;
+    marker2 += o.marker2, chi2 += o.chi2;
+    n_mm += o.n_mm, n_ferguson += o.n_ferguson, n_orientation += o.n_orientation;
+    n_marker += o.n_marker, rows += o.rows;
+  }
+  Gap ToGap() const {
+    Gap g;
+    g.chi2 = chi2;
+    g.observations = rows;
+    g.midpoint_rms_mm = n_mm ? std::sqrt(mm2 / n_mm) : 0.0;
+    g.ferguson_rms_deg = n_ferguson ? std::sqrt(ferguson2 / n_ferguson) : 0.0;
+    g.orientation_rms_deg = n_orientation ? std::sqrt(orientation2 / n_orientation) : 0.0;
+    g.marker_rms_mm = n_marker ? std::sqrt(marker2 / n_marker) : 0.0;
+    return g;
+  }
+};
+
+// One patient's residual rows of both sides at theta (VariantModel order),
+// physical units, with their tally. False if a bending could not be solved.
+bool PatientResiduals(const CohortMember& m, const std::vector<const Effect*>& effects,
+                      const CohortFitOptions& options, const Eigen::VectorXd& theta,
+                      std::vector<ObservableResidual>* rows, Tally* tally) {
+  VariantModel variant(*m.model, *m.patient, effects, options.noise);
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    Eigen::VectorXd r;
+    if (!variant.Evaluate(side, theta, &r, nullptr)) return false;
+    const std::vector<ObservableLabel> labels = variant.Labels(side);
+    for (Eigen::Index i = 0; i < r.size(); ++i) {
+      const ObservableLabel& label = labels[static_cast<size_t>(i)];
+      tally->Add(label, r[i]);
+      rows->push_back({side, label, r[i] * label.unit, 0.0});
+    }
+  }
+  return true;
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::string CohortDiscoveryStatusName(CohortDiscoveryStatus s) {
+  switch (s) {
+    case CohortDiscoveryStatus::kCompleted:
+      return "completed";
+    case CohortDiscoveryStatus::kNotEnoughData:
+      return "not_enough_data";
+    case CohortDiscoveryStatus::kFitFailed:
+      return "fit_failed";
+    case CohortDiscoveryStatus::kInvalidOptions:
+      return "invalid_options";
+  }
+  return "unknown";
+}
+
+bool CohortDiscoveryOptions::IsValid(std::string* error) const {
+  std::string problem;
+  if (!fit.IsValid(&problem)) {
+    problem = "fit: " + problem;
+  } else if (folds < 2) {
+    problem = "folds must be at least 2, got " + std::to_string(folds);
+  } else if (!(min_heldout_gain_per_parameter >= 0.0) || !(null_gain_per_root_patient >= 0.0)) {
+    problem = "min_heldout_gain_per_parameter and null_gain_per_root_patient must be >= 0";
+  } else if (!(unexplained_chi2_per_observation > 0.0)) {
+    problem = "unexplained_chi2_per_observation must be > 0";
+  }
+  if (problem.empty()) {
+    const auto library = CandidateEffects();
+    for (const std::string& name : candidates) {
+      if (FindCandidate(library, name) == nullptr) {
+        problem = "candidates: no effect named '" + name + "' in the library";
+        break;
+      }
+    }
+  }
+  if (error) *error = problem;
+  return problem.empty();
+}
+
+CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& cohort,
+                                            const CohortDiscoveryOptions& options) {
+  CohortDiscoveryResult result;
+  if (!options.IsValid(&result.message)) return result;
+  for (const CohortMember& m : cohort) result.patient_ids.push_back(m.patient->id);
+  const auto fail = [&](CohortDiscoveryStatus status, const std::string& message) {
+    result.status = status;
+    result.message = message;
+    return result;
+  };
+  if (cohort.size() < 2)
+    return fail(CohortDiscoveryStatus::kNotEnoughData,
+                "a cohort search needs at least 2 patients, got " + std::to_string(cohort.size()));
+  for (const CohortMember& m : cohort) {
+    if (!m.patient->left_bending || !m.patient->right_bending)
+      return fail(CohortDiscoveryStatus::kNotEnoughData,
+                  "patient " + m.patient->id + " lacks a bending side");
+  }
+
+  // The model without any effect, every patient its own alpha. A patient
+  // whose own fit fails here is left out of the whole search.
+  const CohortFit baseline = FitCohortVariantModel(cohort, {}, options.fit);
+  if (!baseline.succeeded)
+    return fail(CohortDiscoveryStatus::kFitFailed, "the baseline fit failed: " + baseline.message);
+  result.excluded = baseline.excluded;
+  std::vector<size_t> in;  // indices into cohort of the patients searched
+  for (size_t p = 0; p < cohort.size(); ++p) {
+    if (std::isfinite(baseline.patient_chi2[p])) in.push_back(p);
+  }
+  if (in.size() < 2)
+    return fail(CohortDiscoveryStatus::kNotEnoughData,
+                "fewer than 2 patients' own fits succeeded (" + std::to_string(in.size()) + ")");
+  std::vector<CohortMember> members;
+  for (size_t p : in) members.push_back(cohort[p]);
+  result.baseline_chi2 = baseline.chi2;
+  result.baseline_observations = baseline.observations;
+  result.dispersion = std::max(1.0, baseline.chi2 / std::max(1, baseline.observations));
+  const int folds = std::min(options.folds, static_cast<int>(members.size()));
+
+  const auto library = CandidateEffects();
+  std::vector<std::vector<CohortHeldOut>> held_of;  // per candidate (0 or 1 entries)
+  for (const auto& effect : library) {
+    if (!options.candidates.empty() &&
+        std::find(options.candidates.begin(), options.candidates.end(), effect->Name()) ==
+            options.candidates.end())
+      continue;
+    CohortCandidate c;
+    c.name = effect->Name();
+    c.not_identifiable_from_one_patient = effect->NotIdentifiableFromOnePatient();
+    c.null_value = effect->Initial();
+    c.threshold = std::max(
+        options.min_heldout_gain_per_parameter * effect->NumParameters(),
+        options.null_gain_per_root_patient * std::sqrt(static_cast<double>(members.size())));
+    for (int i = 0; i < effect->NumParameters(); ++i)
+      c.parameter_names.push_back(c.name + "[" + std::to_string(i) + "]");
+    held_of.emplace_back();
+    std::string not_applicable;
+    for (const CohortMember& m : members) {
+      if (!effect->Applicable(*m.patient)) {
+        not_applicable = "not applicable to patient " + m.patient->id;
+        break;
+      }
+    }
+    if (!not_applicable.empty()) {
+      c.message = not_applicable;
+      result.candidates.push_back(std::move(c));
+      continue;
+    }
+    const std::vector<const Effect*> effects = {effect.get()};
+    const CohortFit fit = FitCohortVariantModel(members, effects, options.fit);
+    c.message = fit.message;
+    if (!fit.succeeded) {
+      result.candidates.push_back(std::move(c));
+      continue;
+    }
+    c.fitted = true;
+    c.estimate = fit.shared;
+    c.sd = fit.shared_covariance.diagonal().cwiseSqrt() * std::sqrt(result.dispersion);
+    for (size_t k = 0; k < members.size(); ++k) {
+      if (std::isfinite(fit.patient_chi2[k]))
+        c.in_sample_gain += baseline.patient_chi2[in[k]] - fit.patient_chi2[k];
+    }
+    // Held out by patient.
+    const CohortHeldOut held = HoldOutByPatient(members, effects, folds, options.fit, &fit);
+    c.patient_heldout_gain.assign(cohort.size(), kNaN);
+    if (held.succeeded) {
+      c.heldout = true;
+      c.heldout_gain = held.TotalGain();
+      for (size_t k = 0; k < members.size(); ++k)
+        c.patient_heldout_gain[in[k]] = held.chi2_without[k] - held.chi2_with[k];
+      held_of.back().push_back(held);
+    } else {
+      c.message += "; held out by patient: " + held.message;
+    }
+    // Each patient's own estimate, pooled.
+    c.own.assign(cohort.size(), kNaN);
+    c.own_sd.assign(cohort.size(), kNaN);
+    for (size_t k = 0; k < members.size(); ++k) {
+      CohortFitOptions one_options = options.fit;
+      one_options.shared_start = fit.shared;
+      one_options.own_start = {fit.own[k]};
+      const CohortFit one = FitCohortVariantModel({members[k]}, effects, one_options);
+      if (!one.succeeded || !one.excluded.empty()) continue;
+      c.own[in[k]] = one.shared[0];
+      c.own_sd[in[k]] = std::sqrt(one.shared_covariance(0, 0));
+    }
+    c.pooled = PoolPatientEstimates(c.own, c.own_sd, c.null_value[0]);
+    result.candidates.push_back(std::move(c));
+  }
+
+  // Naming: the largest held-out gain above its threshold.
+  for (size_t i = 0; i < result.candidates.size(); ++i) {
+    const CohortCandidate& c = result.candidates[i];
+    if (!c.heldout || !(c.heldout_gain > c.threshold)) continue;
+    if (result.named < 0 || c.heldout_gain > result.candidates[result.named].heldout_gain)
+      result.named = static_cast<int>(i);
+  }
+
+  // The held-out gap per patient: its own alpha without the effect, and with
+  // the named effect's shared parameters fitted on the other folds.
+  Tally before_all, after_all;
+  result.patients.resize(cohort.size());
+  for (size_t p = 0; p < cohort.size(); ++p) result.patients[p].id = cohort[p].patient->id;
+  for (const std::string& why : result.excluded) {
+    for (CohortPatientGap& g : result.patients) {
+      if (why.find("patient " + g.id + ":") == 0) g.failed = why;
+    }
+  }
+  const CohortHeldOut* held =
+      result.named >= 0 ? &held_of[static_cast<size_t>(result.named)].front() : nullptr;
+  const Effect* named_effect =
+      result.named >= 0 ? FindCandidate(library, result.candidates[result.named].name) : nullptr;
+  for (size_t k = 0; k < members.size(); ++k) {
+    CohortPatientGap& gap = result.patients[in[k]];
+    Eigen::VectorXd own_without = baseline.own[in[k]];
+    if (held && held->own_without[k].size() > 0) own_without = held->own_without[k];
+    std::vector<ObservableResidual> rows_before, rows_after;
+    Tally before, after;
+    if (!PatientResiduals(members[k], {}, options.fit, own_without, &rows_before, &before)) {
+      gap.failed = "a bending could not be solved";
+      continue;
+    }
+    if (held) {
+      if (held->own_with[k].size() == 0) {
+        gap.failed = "its held-out fit failed";
+        for (const std::string& why : held->failed) {
+          if (why.find("patient " + gap.id + ":") == 0) gap.failed = why;
+        }
+        continue;
+      }
+      const Eigen::VectorXd& shared = held->fold_shared[k % static_cast<size_t>(folds)];
+      Eigen::VectorXd theta(held->own_with[k].size() + shared.size());
+      theta << held->own_with[k], shared;
+      if (!PatientResiduals(members[k], {named_effect}, options.fit, theta, &rows_after, &after)) {
+        gap.failed = "a bending with the effect could not be solved";
+        continue;
+      }
+    } else {
+      rows_after = rows_before;
+      after = before;
+    }
+    if (rows_after.size() != rows_before.size()) {
+      gap.failed = "the residual rows with and without the effect differ";
+      continue;
+    }
+    for (size_t i = 0; i < rows_before.size(); ++i) {
+      ObservableResidual row = rows_before[i];
+      row.after = rows_after[i].before;
+      result.residuals.push_back(row);
+      result.patient_of_residual.push_back(static_cast<int>(in[k]));
+    }
+    gap.before = before.ToGap();
+    gap.after = after.ToGap();
+    before_all.Add(before);
+    after_all.Add(after);
+  }
+  result.gap_before = before_all.ToGap();
+  result.gap_after = after_all.ToGap();
+  result.unexplained_residual =
+      result.gap_after.observations > 0 && result.gap_after.chi2 / result.gap_after.observations >
+                                               options.unexplained_chi2_per_observation;
+  result.status = CohortDiscoveryStatus::kCompleted;
+
+  std::ostringstream m;
+  m << members.size() << " of " << cohort.size() << " patients searched";
+  if (result.named >= 0) {
+    const CohortCandidate& c = result.candidates[result.named];
+    m << "; named " << c.name << " = " << Fixed(c.estimate[0], 3) << " ± " << Fixed(c.sd[0], 3)
+      << " (held-out gain " << Fixed(c.heldout_gain, 1) << " chi2 on patients not fitted)";
+  } else {
+    m << "; no missing effect named";
+  }
+  m << "; held-out chi2/n "
+    << Fixed(result.gap_before.chi2 / std::max(1, result.gap_before.observations), 2) << " -> "
+    << Fixed(result.gap_after.chi2 / std::max(1, result.gap_after.observations), 2)
+    << ", midpoint RMS " << Fixed(result.gap_before.midpoint_rms_mm, 2) << " -> "
+    << Fixed(result.gap_after.midpoint_rms_mm, 2) << " mm";
+  if (result.unexplained_residual) m << "; unexplained residual remains";
+  result.message = m.str();
+  return result;
+}
+
+}  // namespace spine

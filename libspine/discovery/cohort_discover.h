@@ -1,0 +1,120 @@
+#pragma once
+// spine-discover --cohort: the effect missing from the model of a whole
+// cohort, named from patients its fit never saw (docs/discovery.md, "Across
+// a cohort").
+//
+// Every candidate of the library is fitted to the cohort with its
+// parameters shared by all patients and every patient's own segment factors
+// (CohortFit). Its held-out gain is measured by patient (HoldOutByPatient:
+// K folds over patients, the held-out patient's own alpha refitted with the
+// other folds' shared parameters). The candidate with the largest held-out
+// gain is named when that gain exceeds
+//
+//   max(min_heldout_gain_per_parameter x parameters,
+//       null_gain_per_root_patient x sqrt(patients held out))
+//
+// so that an effect is named only when it predicts patients it was not
+// fitted to better than the model without it, by more than cohorts without
+// any hidden effect show. Under the null the summed gain is a sum of
+// independent per-patient terms, so its spread grows as sqrt(N), while an
+// effect's gain grows as N. Each patient's own estimate
+// (the same fit on that patient alone) is pooled with a random effect
+// (PoolPatientEstimates) to give the between-patient SD and the share of
+// patients whose own estimate is away from the null. The gap before and
+// after is each patient's held-out prediction: its own alpha fitted without
+// the effect, and with the shared parameters fitted on the other folds.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "discovery/cohort_fit.h"
+#include "discovery/discover.h"
+#include "discovery/patient_pooling.h"
+
+namespace spine {
+
+struct CohortDiscoveryOptions {
+  CohortFitOptions fit;
+  /// Folds over patients of the held-out gain (patient i in fold i mod K;
+  /// at most the number of patients fitted).
+  int folds = 4;
+  /// Floor of the held-out gain a named candidate must exceed, chi^2 per
+  /// shared parameter over the cohort: one chi^2 unit per parameter is what
+  /// fitting a parameter buys on noise alone (AIC's 2 in -2 ln L units).
+  double min_heldout_gain_per_parameter = 2.0;
+  /// The null's largest held-out gain over sqrt(patients), chi^2: on the
+  /// calibration cohorts without a hidden effect (plausible phantoms, 8
+  /// patients each, seeds 900-995; docs/discovery.md) the largest summed
+  /// gain of any candidate was NULL_MAX (apex concentration), i.e. K per
+  /// sqrt(patient).
+  double null_gain_per_root_patient = 5.5;
+  /// The in-sample chi^2 per observation of the final model above which the
+  /// remaining gap is reported as unexplained (1 = measurement noise alone).
+  double unexplained_chi2_per_observation = 2.0;
+  /// Candidates searched, by name (empty: the whole library).
+  std::vector<std::string> candidates;
+  bool IsValid(std::string* error) const;
+};
+
+/// One candidate fitted to the cohort.
+struct CohortCandidate {
+  std::string name;
+  bool fitted = false;
+  std::string message;  ///< the fit's stop, or why it was not fitted
+  std::vector<std::string> parameter_names;
+  Eigen::VectorXd estimate;     ///< shared by the cohort, in the effect's units
+  Eigen::VectorXd sd;           ///< sqrt(diag 2 H^-1) x sqrt(c_hat) (the overdispersion)
+  Eigen::VectorXd null_value;   ///< the effect absent
+  double in_sample_gain = 0.0;  ///< baseline chi^2 minus the shared fit's, same patients
+  bool heldout = false;         ///< the held-out gain was measured
+  double heldout_gain = 0.0;    ///< summed over the held-out patients
+  std::vector<double> patient_heldout_gain;  ///< per patient (NaN: not measured)
+  double threshold = 0.0;                    ///< the held-out gain naming needs
+  /// Each patient's own estimate of the first parameter and its SD (the
+  /// candidate fitted to that patient alone; NaN: that fit failed), and
+  /// their random-effects pooling.
+  std::vector<double> own, own_sd;
+  PooledEstimates pooled;
+  /// Effect::NotIdentifiableFromOnePatient (empty: one patient can name it).
+  std::string not_identifiable_from_one_patient;
+};
+
+/// One patient's held-out gap before and after the named effect.
+struct CohortPatientGap {
+  std::string id;
+  std::string failed;  ///< why it has no gap (empty: it has one)
+  Gap before, after;
+};
+
+enum class CohortDiscoveryStatus { kCompleted, kNotEnoughData, kFitFailed, kInvalidOptions };
+std::string CohortDiscoveryStatusName(CohortDiscoveryStatus s);
+
+struct CohortDiscoveryResult {
+  CohortDiscoveryStatus status = CohortDiscoveryStatus::kInvalidOptions;
+  std::string message;
+  std::vector<std::string> patient_ids;  ///< in the cohort's order
+  /// Patients left out of the search because their own fit without any
+  /// effect failed (their id and why); the cohort goes on without them.
+  std::vector<std::string> excluded;
+  double baseline_chi2 = 0.0;  ///< every patient's own alpha, no effect
+  int baseline_observations = 0;
+  double dispersion = 1.0;                  ///< c_hat = max(1, baseline chi^2 / n)
+  std::vector<CohortCandidate> candidates;  ///< in the library's order
+  int named = -1;                           ///< index into candidates (-1: none)
+  std::vector<CohortPatientGap> patients;   ///< in the cohort's order
+  Gap gap_before, gap_after;  ///< over the patients with a gap: chi^2 summed, RMS pooled
+  bool unexplained_residual = false;
+  /// Every patient's residual rows (physical units), held out before and
+  /// after; `patient_of_residual` gives each row's patient index.
+  std::vector<ObservableResidual> residuals;
+  std::vector<int> patient_of_residual;
+};
+
+/// Runs the cohort search. Preconditions: every member has both bending
+/// sides; models and patients outlive the call. At least two patients.
+CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& cohort,
+                                            const CohortDiscoveryOptions& options = {});
+
+}  // namespace spine
