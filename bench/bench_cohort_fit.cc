@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
                         {spine::HiddenEffect::kScapularMarkerSliding, "scapular_marker_sliding"}};
   std::printf(
       "| candidate | cohort | hidden | shared | SD x sqrt(c_hat) | z | chi2 gain | held-out gain | "
-      "threshold | named | pooled ± SE | tau | own away from 0 | n | s | stop |\n"
+      "positive, signed-rank p | named | pooled ± SE | tau | own away from 0 | n | s | stop |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   // spine-discover --cohort's naming threshold (CohortDiscoveryOptions).
   const spine::CohortDiscoveryOptions naming;
@@ -160,12 +160,16 @@ int main(int argc, char** argv) {
         }
         const double t_held = Seconds();
         const spine::CohortHeldOut held =
-            spine::HoldOutByPatient(members, {candidate}, std::min(folds, size), {}, &fit);
+            spine::HoldOutByPatient(members, {candidate}, std::min(folds, size), {}, &fit, &base);
         const double seconds = Seconds() - t0;
-        const double threshold = std::max(
-            naming.min_heldout_gain_per_parameter * candidate->NumParameters(),
-            naming.null_gain_per_root_patient *
-                std::sqrt(static_cast<double>(size - static_cast<int>(base.excluded.size()))));
+        // spine-discover --cohort's naming test on the per-patient gains.
+        std::vector<double> gains;
+        for (size_t p = 0; p < held.chi2_with.size(); ++p)
+          gains.push_back(held.chi2_without[p] - held.chi2_with[p]);
+        spine::CohortCandidate naming_test;
+        const bool named =
+            held.succeeded &&
+            spine::PassesHeldOutTest(gains, candidate->NumParameters(), naming, &naming_test);
         if (compare_warm_start) {
           // The same held-out gain from cold starts (every fold's fit from
           // the effect absent and alpha 1), timed in the same run.
@@ -178,15 +182,18 @@ int main(int argc, char** argv) {
                       warm_s, cold_s, cold_s / warm_s, held.TotalGain(), cold.TotalGain());
         }
         std::printf(
-            "| %s | %d | %s | %.3f | %.3f | %.1f | %.1f | %s | %.1f | %s | %.3f ± %.3f | %.3f | "
+            "| %s | %d | %s | %.3f | %.3f | %.1f | %.1f | %s | %d, %.4f | %s | %.3f ± %.3f | "
+            "%.3f | "
             "%.0f %% | %d | %.0f | %s |\n",
             c.candidate, k, hidden ? "yes" : "no", fit.shared[0], sd * std::sqrt(c_hat),
             (fit.shared[0] - null_value) / (sd * std::sqrt(c_hat)), base.chi2 - fit.chi2,
             held.succeeded ? std::to_string(static_cast<int>(std::lround(held.TotalGain()))).c_str()
                            : "failed",
-            threshold, held.succeeded && held.TotalGain() > threshold ? "yes" : "no", pooled.mean,
+            naming_test.positive_patients, naming_test.heldout_p, named ? "yes" : "no", pooled.mean,
             pooled.mean_sd, pooled.tau, 100.0 * pooled.share_away_from_null, fit.observations,
             seconds, fit.message.c_str());
+        for (const std::string& why : held.failed)
+          std::printf("held-out fit failed: %s\n", why.c_str());
         std::fflush(stdout);
       }
     }

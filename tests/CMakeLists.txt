@@ -31,7 +31,7 @@ function(libspine_test_suite folder)
 endfunction()
 
 libspine_test_suite(core core_rotation_test.cc core_output_dir_test.cc core_csv_test.cc
-  core_input_file_test.cc core_sha256_test.cc)
+  core_input_file_test.cc core_sha256_test.cc core_signed_rank_test.cc)
 libspine_test_suite(anatomy anatomy_vertebral_frame_test.cc anatomy_marker_trial_stream_test.cc)
 libspine_test_suite(mesh
   mesh_triangle_mesh_test.cc
@@ -50,7 +50,8 @@ libspine_test_suite(simulation simulation_lateral_bending_test.cc)
 libspine_test_suite(optim optim_ipopt_dense_solver_test.cc optim_least_squares_test.cc)
 libspine_test_suite(personalisation personalisation_test.cc)
 libspine_test_suite(discovery discovery_test.cc discovery_all_observables_fit_test.cc
-                    discovery_cohort_fit_test.cc discovery_patient_pooling_test.cc)
+                    discovery_cohort_fit_test.cc discovery_patient_pooling_test.cc
+                    discovery_cohort_discover_test.cc)
 libspine_test_suite(registration
   registration_marker_registration_test.cc
   registration_marker_transfer_test.cc)

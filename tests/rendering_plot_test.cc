@@ -462,6 +462,39 @@ TEST(PlotForest, EachEstimateSitsOnTheLinearAxisInItsRowAndThePooledOneBelow) {
   EXPECT_FALSE(PlotForest(chart).ok());
 }
 
+// One patient's interval far wider than the others' (a patient whose films
+// barely inform the effect) does not set the axis: it is cut at the frame
+// with an arrowhead, and the other estimates keep their spread.
+TEST(PlotForest, AnIntervalFarBeyondTheEstimatesIsCutAtTheFrame) {
+  ForestChart chart;
+  chart.title = "Sagittal stiffness per patient";
+  chart.items = {"a", "b", "c"};
+  chart.values = {1.0, 2.0, 1.5};
+  chart.low = {0.8, -14.0, 1.2};
+  chart.high = {1.2, 19.0, 1.8};
+  chart.pooled_label = "cohort";
+  chart.pooled = 1.4;
+  chart.pooled_low = 1.2;
+  chart.pooled_high = 1.6;
+  chart.reference = 0.0;
+  const PlotResult r = PlotForest(chart);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const DrawnPanel& p = r.panels[0];
+  // The estimates, the pooled interval and the reference span 0..2: the
+  // axis reaches at most half that beyond, rounded out to its ticks.
+  EXPECT_LE(p.x_min, 0.0);
+  EXPECT_GE(p.x_max, 2.0);
+  EXPECT_GT(p.x_min, -2.0);
+  EXPECT_LT(p.x_max, 4.0);
+  // Patient b's line runs to both sides of the frame, in its colour.
+  const Rgba8 line = ToRgba8(colours::kSeries[0]);
+  const double y = r.points[1].pixel_px.y();
+  for (const double x : {p.area_px.x0 + 3.0, p.area_px.x1 - 3.0}) {
+    const Rgba8 at = PixelAt(r.image, Eigen::Vector2d(x, y));
+    EXPECT_LT(std::abs(at.r - line.r) + std::abs(at.g - line.g) + std::abs(at.b - line.b), 30) << x;
+  }
+}
+
 TEST(CranialToCaudal, OrdersMarkersByTheVertebraTheirNameStartsWith) {
   const std::vector<std::string> names = {"L3_L", "T10_mid", "SCAP_L", "T1_R", "T4", "L1"};
   std::vector<std::string> ordered;

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -81,6 +84,14 @@ Patient StraightSpine() {
 std::string Slurp(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+ToolRun RunToolIn(const std::string& dir, const std::string& tool, const std::string& args) {
+  const std::string err = dir + "/stderr.txt";
+  const std::string cmd =
+      "cd '" + dir + "' && " + tool + " " + args + " 2> '" + err + "' > /dev/null";
+  const int status = std::system(cmd.c_str());
+  return {WEXITSTATUS(status), Slurp(err)};
 }
 
 std::string Sha256sumOf(const std::string& path) {

@@ -61,6 +61,10 @@ struct ToolRun {
   std::string stderr_text;
 };
 
+/// Runs `tool args` in the folder `dir` (a shell command line: quote what
+/// needs it), stdout discarded; its exit code and stderr.
+ToolRun RunToolIn(const std::string& dir, const std::string& tool, const std::string& args);
+
 /// The whole file's bytes ("" if it cannot be opened).
 std::string Slurp(const std::filesystem::path& path);
 

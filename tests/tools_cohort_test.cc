@@ -30,19 +30,20 @@ class CohortSearch : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new std::string(testing::MakeTempDir("cohort"));
-    // Four plausible phantoms (noisy films and reconstructions, perturbed
-    // joints) with the sagittal stiffness hidden, four without it.
+    // Eight plausible phantoms (noisy films and reconstructions, perturbed
+    // joints) with the sagittal stiffness hidden, eight without it (the
+    // naming test needs at least 7).
     std::ofstream hidden(*dir_ + "/hidden.csv"), null(*dir_ + "/null.csv");
     hidden << "patient_id,patient_dir\n";
     null << "patient_id,patient_dir\n";
-    for (int seed : {1001, 1002, 1003, 1004}) {
+    for (int seed : {1001, 1002, 1003, 1004, 1005, 1006, 1007, 1008}) {
       const std::string id = "phantom-" + std::to_string(seed);
       phantoms_ok_ &= Run(LIBSPINE_SPINE_PHANTOM, "patient --seed " + std::to_string(seed) +
                                                       " --effect sagittal_stiffness --out " + id)
                           .exit_code == 0;
       hidden << id << ',' << id << '\n';
     }
-    for (int seed : {1011, 1012, 1013, 1014}) {
+    for (int seed : {1011, 1012, 1013, 1014, 1015, 1016, 1017, 1018}) {
       const std::string id = "phantom-" + std::to_string(seed);
       phantoms_ok_ &=
           Run(LIBSPINE_SPINE_PHANTOM, "patient --seed " + std::to_string(seed) + " --out " + id)
@@ -71,11 +72,7 @@ class CohortSearch : public ::testing::Test {
     delete dir_;
   }
   static ToolRun Run(const std::string& tool, const std::string& args) {
-    const std::string err = *dir_ + "/stderr.txt";
-    const std::string cmd =
-        "cd '" + *dir_ + "' && " + tool + " " + args + " 2> '" + err + "' > /dev/null";
-    const int status = std::system(cmd.c_str());
-    return {WEXITSTATUS(status), Slurp(err)};
+    return testing::RunToolIn(*dir_, tool, args);
   }
   static json ReadJson(const std::string& rel) { return json::parse(Slurp(*dir_ + "/" + rel)); }
 
@@ -85,7 +82,7 @@ class CohortSearch : public ::testing::Test {
 std::string* CohortSearch::dir_ = nullptr;
 bool CohortSearch::phantoms_ok_ = true;
 
-// Shared by four patients, the sagittal stiffness is named, its estimate
+// Shared by eight patients, the sagittal stiffness is named, its estimate
 // lies within 2 of its reported SDs of the phantoms' truth, and each
 // held-out patient is predicted better with the other patients' estimate.
 TEST_F(CohortSearch, NamesASharedSagittalStiffnessAndTheHeldOutGapShrinks) {
@@ -136,8 +133,8 @@ TEST_F(CohortSearch, NamesNothingWithoutAHiddenEffectAndReportsTheUnreadablePati
   ASSERT_EQ(r["excluded_patients"].size(), 1u);
   const std::string why = r["excluded_patients"][0];
   EXPECT_NE(why.find("missing-patient"), std::string::npos) << why;
-  EXPECT_NE(why.find("line 6"), std::string::npos) << why;
-  EXPECT_EQ(r["patients"].size(), 4u);
+  EXPECT_NE(why.find("line 10"), std::string::npos) << why;
+  EXPECT_EQ(r["patients"].size(), 8u);
   // Nothing named: the gap after is the gap before.
   EXPECT_DOUBLE_EQ(r["gap_after"]["chi2"].get<double>(), r["gap_before"]["chi2"].get<double>());
   EXPECT_FALSE(fs::exists(*dir_ + "/null/residuals.png"));  // no --snapshot

@@ -33,11 +33,7 @@ class PersonalisedModel : public ::testing::Test {
     delete dir_;
   }
   static ToolRun Run(const std::string& tool, const std::string& args) {
-    const std::string err = *dir_ + "/stderr.txt";
-    const std::string cmd =
-        "cd '" + *dir_ + "' && " + tool + " " + args + " 2> '" + err + "' > /dev/null";
-    const int status = std::system(cmd.c_str());
-    return {WEXITSTATUS(status), Slurp(err)};
+    return testing::RunToolIn(*dir_, tool, args);
   }
   static json ReadJson(const std::string& rel) { return json::parse(Slurp(*dir_ + "/" + rel)); }
 
@@ -90,7 +86,8 @@ TEST_F(PersonalisedModel, BendingItReproducesThePersonalisationsAfterAnglesOnBot
 // its interval and class, the model reused by spine-bend; --sensitivity
 // (which repeats the Ferguson protocols) refused with it.
 TEST_F(PersonalisedModel, AllObservablesProtocolFromTheCommandLineAndItsModelBends) {
-  const ToolRun run = Run(LIBSPINE_SPINE_PERSONALIZE, "patient --out fit-all --protocol all-observables");
+  const ToolRun run =
+      Run(LIBSPINE_SPINE_PERSONALIZE, "patient --out fit-all --protocol all-observables");
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   EXPECT_NE(run.stderr_text.find("all-observables personalisation:"), std::string::npos)
       << run.stderr_text;
@@ -109,8 +106,8 @@ TEST_F(PersonalisedModel, AllObservablesProtocolFromTheCommandLineAndItsModelBen
       EXPECT_EQ(c, "undetermined") << segment;
     }
   }
-  ASSERT_EQ(Run(LIBSPINE_SPINE_BEND, "patient --side left --model fit-all --out bend-all").exit_code,
-            0);
+  ASSERT_EQ(
+      Run(LIBSPINE_SPINE_BEND, "patient --side left --model fit-all --out bend-all").exit_code, 0);
   EXPECT_EQ(ReadJson("bend-all/result.json")["stiffness_model"]["protocol"], "all-observables");
   const ToolRun refused = Run(LIBSPINE_SPINE_PERSONALIZE,
                               "patient --out fit-all2 --protocol all-observables --sensitivity 3");
@@ -118,7 +115,8 @@ TEST_F(PersonalisedModel, AllObservablesProtocolFromTheCommandLineAndItsModelBen
   EXPECT_FALSE(fs::exists(*dir_ + "/fit-all2"));
   // The default protocol is all-observables: --sensitivity needs the
   // protocol it repeats.
-  const ToolRun by_default = Run(LIBSPINE_SPINE_PERSONALIZE, "patient --out fit-all3 --sensitivity 3");
+  const ToolRun by_default =
+      Run(LIBSPINE_SPINE_PERSONALIZE, "patient --out fit-all3 --sensitivity 3");
   EXPECT_EQ(by_default.exit_code, 2) << by_default.stderr_text;
   EXPECT_NE(by_default.stderr_text.find("--protocol sequential"), std::string::npos)
       << by_default.stderr_text;

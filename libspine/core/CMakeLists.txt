@@ -19,4 +19,5 @@ target_sources(libspine PRIVATE
   version.cc
   sha256.cc
   provenance.cc
+  signed_rank.cc
 )

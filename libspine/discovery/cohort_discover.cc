@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "core/signed_rank.h"
 #include "discovery/effect.h"
 
 namespace spine {
@@ -102,8 +103,10 @@ bool CohortDiscoveryOptions::IsValid(std::string* error) const {
     problem = "fit: " + problem;
   } else if (folds < 2) {
     problem = "folds must be at least 2, got " + std::to_string(folds);
-  } else if (!(min_heldout_gain_per_parameter >= 0.0) || !(null_gain_per_root_patient >= 0.0)) {
-    problem = "min_heldout_gain_per_parameter and null_gain_per_root_patient must be >= 0";
+  } else if (!(min_heldout_gain_per_parameter >= 0.0)) {
+    problem = "min_heldout_gain_per_parameter must be >= 0";
+  } else if (!(heldout_alpha > 0.0 && heldout_alpha < 0.5)) {
+    problem = "heldout_alpha must lie in (0, 0.5)";
   } else if (!(unexplained_chi2_per_observation > 0.0)) {
     problem = "unexplained_chi2_per_observation must be > 0";
   }
@@ -118,6 +121,20 @@ bool CohortDiscoveryOptions::IsValid(std::string* error) const {
   }
   if (error) *error = problem;
   return problem.empty();
+}
+
+bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
+                       const CohortDiscoveryOptions& options, CohortCandidate* c) {
+  double sum = 0.0;
+  for (double g : patient_gains) {
+    if (std::isfinite(g)) sum += g;
+  }
+  const SignedRankTest test = SignedRankTestAboveZero(patient_gains);
+  c->heldout_gain = sum;
+  c->threshold = options.min_heldout_gain_per_parameter * parameters;
+  c->heldout_p = test.n > 0 ? test.p_value : kNaN;
+  c->positive_patients = test.positive;
+  return sum > c->threshold && test.n > 0 && test.p_value < options.heldout_alpha;
 }
 
 CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& cohort,
@@ -153,7 +170,11 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     return fail(CohortDiscoveryStatus::kNotEnoughData,
                 "fewer than 2 patients' own fits succeeded (" + std::to_string(in.size()) + ")");
   std::vector<CohortMember> members;
-  for (size_t p : in) members.push_back(cohort[p]);
+  CohortFit baseline_in;  // the baseline of the patients searched (warm starts)
+  for (size_t p : in) {
+    members.push_back(cohort[p]);
+    baseline_in.own.push_back(baseline.own[p]);
+  }
   result.baseline_chi2 = baseline.chi2;
   result.baseline_observations = baseline.observations;
   result.dispersion = std::max(1.0, baseline.chi2 / std::max(1, baseline.observations));
@@ -170,9 +191,6 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     c.name = effect->Name();
     c.not_identifiable_from_one_patient = effect->NotIdentifiableFromOnePatient();
     c.null_value = effect->Initial();
-    c.threshold = std::max(
-        options.min_heldout_gain_per_parameter * effect->NumParameters(),
-        options.null_gain_per_root_patient * std::sqrt(static_cast<double>(members.size())));
     for (int i = 0; i < effect->NumParameters(); ++i)
       c.parameter_names.push_back(c.name + "[" + std::to_string(i) + "]");
     held_of.emplace_back();
@@ -203,13 +221,17 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
         c.in_sample_gain += baseline.patient_chi2[in[k]] - fit.patient_chi2[k];
     }
     // Held out by patient.
-    const CohortHeldOut held = HoldOutByPatient(members, effects, folds, options.fit, &fit);
+    const CohortHeldOut held =
+        HoldOutByPatient(members, effects, folds, options.fit, &fit, &baseline_in);
     c.patient_heldout_gain.assign(cohort.size(), kNaN);
     if (held.succeeded) {
       c.heldout = true;
-      c.heldout_gain = held.TotalGain();
-      for (size_t k = 0; k < members.size(); ++k)
+      std::vector<double> gains;
+      for (size_t k = 0; k < members.size(); ++k) {
         c.patient_heldout_gain[in[k]] = held.chi2_without[k] - held.chi2_with[k];
+        gains.push_back(c.patient_heldout_gain[in[k]]);
+      }
+      c.passes = PassesHeldOutTest(gains, effect->NumParameters(), options, &c);
       held_of.back().push_back(held);
     } else {
       c.message += "; held out by patient: " + held.message;
@@ -233,7 +255,7 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
   // Naming: the largest held-out gain above its threshold.
   for (size_t i = 0; i < result.candidates.size(); ++i) {
     const CohortCandidate& c = result.candidates[i];
-    if (!c.heldout || !(c.heldout_gain > c.threshold)) continue;
+    if (!c.heldout || !c.passes) continue;
     if (result.named < 0 || c.heldout_gain > result.candidates[result.named].heldout_gain)
       result.named = static_cast<int>(i);
   }
@@ -308,15 +330,35 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
   if (result.named >= 0) {
     const CohortCandidate& c = result.candidates[result.named];
     m << "; named " << c.name << " = " << Fixed(c.estimate[0], 3) << " ± " << Fixed(c.sd[0], 3)
-      << " (held-out gain " << Fixed(c.heldout_gain, 1) << " chi2 on patients not fitted)";
+      << " (held-out gain " << Fixed(c.heldout_gain, 1) << " chi2 on patients not fitted, "
+      << c.positive_patients << " patients positive, p " << Fixed(c.heldout_p, 4) << ")";
   } else {
     m << "; no missing effect named";
+    int best = -1;  // the largest held-out gain, to say how far it fell short
+    for (size_t i = 0; i < result.candidates.size(); ++i) {
+      const CohortCandidate& c = result.candidates[i];
+      if (c.heldout && (best < 0 || c.heldout_gain > result.candidates[best].heldout_gain))
+        best = static_cast<int>(i);
+    }
+    if (best >= 0) {
+      const CohortCandidate& c = result.candidates[best];
+      m << " (largest held-out gain: " << c.name << ", " << Fixed(c.heldout_gain, 1) << " chi2, "
+        << c.positive_patients << " patients positive, p " << Fixed(c.heldout_p, 4) << ")";
+    }
   }
   m << "; held-out chi2/n "
     << Fixed(result.gap_before.chi2 / std::max(1, result.gap_before.observations), 2) << " -> "
     << Fixed(result.gap_after.chi2 / std::max(1, result.gap_after.observations), 2)
     << ", midpoint RMS " << Fixed(result.gap_before.midpoint_rms_mm, 2) << " -> "
     << Fixed(result.gap_after.midpoint_rms_mm, 2) << " mm";
+  // The signed-rank test's smallest p over n patients is 2^-n.
+  const int smallest_cohort =
+      static_cast<int>(std::floor(std::log2(1.0 / options.heldout_alpha))) + 1;
+  if (static_cast<int>(members.size()) < smallest_cohort) {
+    m << "; with fewer than " << smallest_cohort
+      << " patients no effect can be named (the signed-rank test cannot reach p < "
+      << options.heldout_alpha << ")";
+  }
   if (result.unexplained_residual) m << "; unexplained residual remains";
   result.message = m.str();
   return result;

@@ -8,16 +8,18 @@
 // (CohortFit). Its held-out gain is measured by patient (HoldOutByPatient:
 // K folds over patients, the held-out patient's own alpha refitted with the
 // other folds' shared parameters). The candidate with the largest held-out
-// gain is named when that gain exceeds
+// gain G = sum_p g_p is named when both
 //
-//   max(min_heldout_gain_per_parameter x parameters,
-//       null_gain_per_root_patient x sqrt(patients held out))
+//   G > min_heldout_gain_per_parameter x parameters, and
+//   the one-sided Wilcoxon signed-rank test of the g_p > 0 at heldout_alpha
 //
-// so that an effect is named only when it predicts patients it was not
-// fitted to better than the model without it, by more than cohorts without
-// any hidden effect show. Under the null the summed gain is a sum of
-// independent per-patient terms, so its spread grows as sqrt(N), while an
-// effect's gain grows as N. Each patient's own estimate
+// over the n patients held out: it predicts patients it was not fitted to
+// better than the model without it, and does so for most patients, not
+// through one or two (cohorts without any effect show per-patient gains of
+// either sign, wide and heavy-tailed; with an effect the gains are
+// positive but as heavy-tailed, which a t-test would not name). Exact
+// p-values by counting rank subsets up to 60 nonzero gains, the normal
+// approximation above. Each patient's own estimate
 // (the same fit on that patient alone) is pooled with a random effect
 // (PoolPatientEstimates) to give the between-patient SD and the share of
 // patients whose own estimate is away from the null. The gap before and
@@ -41,15 +43,14 @@ struct CohortDiscoveryOptions {
   /// at most the number of patients fitted).
   int folds = 4;
   /// Floor of the held-out gain a named candidate must exceed, chi^2 per
-  /// shared parameter over the cohort: one chi^2 unit per parameter is what
-  /// fitting a parameter buys on noise alone (AIC's 2 in -2 ln L units).
+  /// shared parameter over the cohort: what a fitted parameter buys on
+  /// noise alone (AIC's 2 in -2 ln L units).
   double min_heldout_gain_per_parameter = 2.0;
-  /// The null's largest held-out gain over sqrt(patients), chi^2: on the
-  /// calibration cohorts without a hidden effect (plausible phantoms, 8
-  /// patients each, seeds 900-995; docs/discovery.md) the largest summed
-  /// gain of any candidate was NULL_MAX (apex concentration), i.e. K per
-  /// sqrt(patient).
-  double null_gain_per_root_patient = 5.5;
+  /// One-sided level of the signed-rank test of the per-patient held-out
+  /// gains: 0.05 over the library's six candidates (Bonferroni), rounded.
+  /// At 0.01 it needs at least 7 patients held out (all gains positive:
+  /// p = 2^-7).
+  double heldout_alpha = 0.01;
   /// The in-sample chi^2 per observation of the final model above which the
   /// remaining gap is reported as unexplained (1 = measurement noise alone).
   double unexplained_chi2_per_observation = 2.0;
@@ -71,7 +72,13 @@ struct CohortCandidate {
   bool heldout = false;         ///< the held-out gain was measured
   double heldout_gain = 0.0;    ///< summed over the held-out patients
   std::vector<double> patient_heldout_gain;  ///< per patient (NaN: not measured)
-  double threshold = 0.0;                    ///< the held-out gain naming needs
+  /// The per-patient gains' one-sided signed-rank p-value (NaN without a
+  /// nonzero gain) and how many of them are positive; the floor G must
+  /// exceed.
+  double heldout_p = 0.0;
+  int positive_patients = 0;
+  double threshold = 0.0;
+  bool passes = false;  ///< PassesHeldOutTest: may be named
   /// Each patient's own estimate of the first parameter and its SD (the
   /// candidate fitted to that patient alone; NaN: that fit failed), and
   /// their random-effects pooling.
@@ -111,6 +118,12 @@ struct CohortDiscoveryResult {
   std::vector<ObservableResidual> residuals;
   std::vector<int> patient_of_residual;
 };
+
+/// The naming rule on one candidate's per-patient held-out gains (NaN
+/// entries left out): sets c->heldout_gain, heldout_p, positive_patients
+/// and threshold (from `parameters`) and returns whether both tests pass.
+bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
+                       const CohortDiscoveryOptions& options, CohortCandidate* c);
 
 /// Runs the cohort search. Preconditions: every member has both bending
 /// sides; models and patients outlive the call. At least two patients.

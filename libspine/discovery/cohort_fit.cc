@@ -328,7 +328,8 @@ double CohortHeldOut::TotalGain() const {
 
 CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
                                const std::vector<const Effect*>& effects, int folds,
-                               const CohortFitOptions& options, const CohortFit* start) {
+                               const CohortFitOptions& options, const CohortFit* start,
+                               const CohortFit* baseline) {
   CohortHeldOut out;
   if (const std::string bad = CheckCohort(cohort); !bad.empty()) {
     out.message = bad;
@@ -366,6 +367,8 @@ CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
       const std::vector<CohortMember> one = {cohort[p]};
       std::vector<Eigen::VectorXd> own, own_without;
       if (warm && start->own[p].allFinite()) own = {start->own[p]};
+      if (baseline && baseline->own.size() == cohort.size() && baseline->own[p].allFinite())
+        own_without = {baseline->own[p]};
       ProfiledCost with, without;
       std::string why;
       const bool ok_with =

@@ -127,10 +127,13 @@ struct CohortHeldOut {
 
 /// Precondition: 2 <= folds <= cohort size. `start`, when given (the
 /// fit of `effects` to the whole cohort), warm-starts every fold's fit and
-/// the held-out patients' own fits from it; the optimum is the same.
+/// the held-out patients' own fits from it, and `baseline` (the cohort's
+/// fit without any effect) their fits without the effects; the optimum is
+/// the same.
 CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
                                const std::vector<const Effect*>& effects, int folds,
                                const CohortFitOptions& options = {},
-                               const CohortFit* start = nullptr);
+                               const CohortFit* start = nullptr,
+                               const CohortFit* baseline = nullptr);
 
 }  // namespace spine

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/gap_json.h"
 #include "io/internal/result_envelope.h"
 
 namespace spine {
@@ -25,15 +26,6 @@ json Numbers(const std::vector<double>& v) {
   json a = json::array();
   for (double x : v) a.push_back(Number(x));
   return a;
-}
-
-json GapJson(const Gap& g) {
-  return {{"midpoint_rms_mm", g.midpoint_rms_mm},
-          {"ferguson_rms_deg", g.ferguson_rms_deg},
-          {"orientation_rms_deg", g.orientation_rms_deg},
-          {"marker_rms_mm", g.marker_rms_mm},
-          {"chi2", g.chi2},
-          {"observations", g.observations}};
 }
 
 // A CSV cell: the number, or empty.
@@ -76,6 +68,9 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
       j["in_sample_gain_chi2"] = c.in_sample_gain;
       j["heldout_gain_chi2"] = c.heldout ? json(c.heldout_gain) : json(nullptr);
       j["naming_threshold_chi2"] = c.threshold;
+      j["heldout_signed_rank_p"] = Number(c.heldout_p);
+      j["heldout_positive_patients"] = c.positive_patients;
+      j["passes_heldout_test"] = c.passes;
       j["patient_heldout_gain_chi2"] = Numbers(c.patient_heldout_gain);
       j["own_estimate"] = Numbers(c.own);
       j["own_sd"] = Numbers(c.own_sd);
@@ -112,7 +107,9 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
 std::string CohortCandidatesCsv(const CohortDiscoveryResult& r) {
   std::ostringstream out;
   out << "candidate,fitted,named,estimate,sd,null_value,in_sample_gain_chi2,heldout_gain_chi2,"
-         "naming_threshold_chi2,pooled_mean,pooled_mean_sd,between_patient_sd,"
+         "naming_threshold_chi2,heldout_signed_rank_p,heldout_positive_patients,pooled_mean,pooled_"
+         "mean_sd,between_"
+         "patient_sd,"
          "share_own_away_from_null\n";
   for (size_t i = 0; i < r.candidates.size(); ++i) {
     const CohortCandidate& c = r.candidates[i];
@@ -122,8 +119,10 @@ std::string CohortCandidatesCsv(const CohortDiscoveryResult& r) {
         << ',' << Cell(has ? c.estimate[0] : NAN) << ',' << Cell(has ? c.sd[0] : NAN) << ','
         << Cell(c.null_value.size() ? c.null_value[0] : NAN) << ','
         << Cell(c.fitted ? c.in_sample_gain : NAN) << ',' << Cell(c.heldout ? c.heldout_gain : NAN)
-        << ',' << Cell(c.threshold) << ',' << Cell(pooled ? c.pooled.mean : NAN) << ','
-        << Cell(pooled ? c.pooled.mean_sd : NAN) << ',' << Cell(pooled ? c.pooled.tau : NAN) << ','
+        << ',' << Cell(c.threshold) << ',' << Cell(c.heldout ? c.heldout_p : NAN) << ','
+        << (c.heldout ? std::to_string(c.positive_patients) : "") << ','
+        << Cell(pooled ? c.pooled.mean : NAN) << ',' << Cell(pooled ? c.pooled.mean_sd : NAN) << ','
+        << Cell(pooled ? c.pooled.tau : NAN) << ','
         << Cell(pooled ? c.pooled.share_away_from_null : NAN) << '\n';
   }
   return out.str();

@@ -5,20 +5,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/internal/gap_json.h"
 #include "io/internal/result_envelope.h"
 
 namespace spine {
-namespace {
+
 using nlohmann::json;
-json GapJson(const Gap& g) {
-  return {{"midpoint_rms_mm", g.midpoint_rms_mm},
-          {"ferguson_rms_deg", g.ferguson_rms_deg},
-          {"orientation_rms_deg", g.orientation_rms_deg},
-          {"marker_rms_mm", g.marker_rms_mm},
-          {"chi2", g.chi2},
-          {"observations", g.observations}};
-}
-}  // namespace
 
 std::string DiscoveryResultToJson(const std::string& patient_id, const DiscoveryResult& r,
                                   const std::string& program_version) {

@@ -362,6 +362,17 @@ void Figure::FillDisc(const Eigen::Vector2d& centre, double radius_px, const Rgb
   cairo_fill(cr);
 }
 
+void Figure::FillPolygon(const std::vector<Eigen::Vector2d>& points, const Rgba& colour) {
+  if (points.size() < 3) return;
+  cairo_t* cr = impl_->cr;
+  SetColour(cr, colour);
+  cairo_new_path(cr);
+  cairo_move_to(cr, points[0].x(), points[0].y());
+  for (size_t i = 1; i < points.size(); ++i) cairo_line_to(cr, points[i].x(), points[i].y());
+  cairo_close_path(cr);
+  cairo_fill(cr);
+}
+
 void Figure::DrawCross(const Eigen::Vector2d& centre, double half_px, double width_px,
                        const Rgba& colour) {
   const double w = 0.5 * width_px;

@@ -108,6 +108,8 @@ class Figure {
   void DrawDashedPolyline(const std::vector<Eigen::Vector2d>& points, double width_px,
                           double dash_px, const Rgba& colour);
   void FillDisc(const Eigen::Vector2d& centre, double radius_px, const Rgba& colour);
+  /// The polygon through `points`, closed and filled (e.g. an arrowhead).
+  void FillPolygon(const std::vector<Eigen::Vector2d>& points, const Rgba& colour);
   /// An upright cross "+" of half-size `half_px` and stroke `width_px`.
   void DrawCross(const Eigen::Vector2d& centre, double half_px, double width_px,
                  const Rgba& colour);

@@ -24,6 +24,10 @@ constexpr double kMinFontSize_px = 6.0;
 constexpr double kMaxFontSize_px = 64.0;
 /// Titles are set this much larger than the other text, in bold.
 constexpr double kTitleScale = 1.25;
+/// A forest plot's axis reaches this many times the span of the estimates
+/// (with the pooled interval and the reference) beyond it on each side; a
+/// patient's interval reaching further ends in an arrowhead.
+constexpr double kForestIntervalReach = 0.5;
 
 PlotResult Invalid(const std::string& message) {
   PlotResult r;
@@ -867,21 +871,33 @@ PlotResult PlotForest(const ForestChart& chart, const PlotOptions& options) {
   Figure fig(options.width_px, options.height_px, options.background);
   const double W = options.width_px, H = options.height_px;
   const double top = DrawTitle(chart.title, TitleFont(options), &fig);
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  // The axis holds every estimate, the pooled interval and the reference;
+  // the patients' intervals only as far as kForestIntervalReach times that
+  // span beyond it (one imprecise patient must not squeeze the others into
+  // a column): longer ones end in an arrowhead at the frame.
+  double core_lo = std::numeric_limits<double>::infinity(), core_hi = -core_lo;
+  double lo = core_lo, hi = core_hi;
   for (size_t i = 0; i < chart.items.size(); ++i) {
     if (std::isnan(chart.values[i])) continue;
+    core_lo = std::min(core_lo, chart.values[i]);
+    core_hi = std::max(core_hi, chart.values[i]);
     lo = std::min(lo, chart.low[i]);
     hi = std::max(hi, chart.high[i]);
   }
   if (!chart.pooled_label.empty()) {
-    lo = std::min(lo, chart.pooled_low);
-    hi = std::max(hi, chart.pooled_high);
+    core_lo = std::min(core_lo, chart.pooled_low);
+    core_hi = std::max(core_hi, chart.pooled_high);
   }
   if (std::isfinite(chart.reference)) {
-    lo = std::min(lo, chart.reference);
-    hi = std::max(hi, chart.reference);
+    core_lo = std::min(core_lo, chart.reference);
+    core_hi = std::max(core_hi, chart.reference);
   }
-  if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
+  if (std::isfinite(core_lo)) {
+    const double reach = kForestIntervalReach * std::max(core_hi - core_lo, 1e-12);
+    lo = std::max(std::min(lo, core_lo), core_lo - reach);
+    hi = std::min(std::max(hi, core_hi), core_hi + reach);
+  }
+  if (!std::isfinite(lo) || !std::isfinite(hi)) lo = 0.0, hi = 1.0;
   if (hi == lo) hi = lo + 1.0;
   const Axis x_axis = MakeAxis(lo, hi);
   const bool pooled_row = !chart.pooled_label.empty();
@@ -909,8 +925,18 @@ PlotResult PlotForest(const ForestChart& chart, const PlotOptions& options) {
     fig.DrawText(chart.items[i], kPad_px, y, s, colours::kText, TextAnchor::kCentreLeft);
     if (std::isnan(chart.values[i])) continue;
     const double x = MapX(x_axis, area, chart.values[i]);
-    fig.DrawLine({MapX(x_axis, area, chart.low[i]), y}, {MapX(x_axis, area, chart.high[i]), y},
-                 line_w, chart.colour);
+    const double x_low = MapX(x_axis, area, std::max(chart.low[i], x_axis.lo));
+    const double x_high = MapX(x_axis, area, std::min(chart.high[i], x_axis.hi));
+    fig.DrawLine({x_low, y}, {x_high, y}, line_w, chart.colour);
+    // An interval running off the axis: an arrowhead at the frame.
+    const double head = 1.2 * mark;
+    if (chart.low[i] < x_axis.lo)
+      fig.FillPolygon({{x_low, y}, {x_low + head, y - 0.6 * head}, {x_low + head, y + 0.6 * head}},
+                      chart.colour);
+    if (chart.high[i] > x_axis.hi)
+      fig.FillPolygon(
+          {{x_high, y}, {x_high - head, y - 0.6 * head}, {x_high - head, y + 0.6 * head}},
+          chart.colour);
     fig.FillRect({x - mark, y - mark, x + mark, y + mark}, chart.colour);
     result.points.push_back(
         {0, 0, static_cast<int>(i), Eigen::Vector2d(chart.values[i], i), Eigen::Vector2d(x, y)});

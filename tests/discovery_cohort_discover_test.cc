@@ -1,0 +1,52 @@
+// The cohort search's naming test (discovery/cohort_discover.h) on
+// per-patient held-out gains measured on phantom cohorts
+// (docs/discovery.md, "Naming").
+#include "discovery/cohort_discover.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace spine {
+namespace {
+
+bool Passes(const std::vector<double>& gains, int parameters, CohortCandidate* c) {
+  return PassesHeldOutTest(gains, parameters, CohortDiscoveryOptions(), c);
+}
+
+// The sagittal stiffness hidden in 8 patients: every gain positive, heavy
+// tailed; named (p = 2^-8). The 6 patients of an effect-free cohort
+// (spine-phantom cohort --n 6 --seed 42), G = 26.2 but signs mixed: not.
+TEST(CohortNaming, NamesConsistentGainsNotLargeMixedOnes) {
+  CohortCandidate c;
+  EXPECT_TRUE(Passes({19.6, 3.0, 35.6, 7.1, 32.0, 115.4, 8.6, 177.5}, 1, &c));
+  EXPECT_NEAR(c.heldout_gain, 398.8, 1e-9);
+  EXPECT_DOUBLE_EQ(c.heldout_p, 1.0 / 256.0);
+  EXPECT_EQ(c.positive_patients, 8);
+  EXPECT_FALSE(Passes({2.0, -5.0, -0.1, 10.8, 13.5, 4.9}, 1, &c));
+  EXPECT_NEAR(c.heldout_gain, 26.1, 1e-9);
+  EXPECT_GT(c.heldout_p, 0.1);
+}
+
+// Fewer than 7 patients held out cannot reach p < 0.01 (2^-6 = 0.016);
+// a patient whose held-out fit failed (NaN) is left out of both tests; a
+// gain below the floor of 2 chi^2 per parameter is not named however
+// consistent.
+TEST(CohortNaming, NeedsSevenPatientsAndTheFloor) {
+  CohortCandidate c;
+  EXPECT_FALSE(Passes({50, 40, 30, 20, 10, 60}, 1, &c));
+  EXPECT_DOUBLE_EQ(c.heldout_p, 1.0 / 64.0);
+  EXPECT_TRUE(Passes({50, 40, 30, 20, 10, 60, 70}, 1, &c));
+  EXPECT_FALSE(Passes({50, 40, 30, 20, 10, 60, NAN}, 1, &c));
+  EXPECT_FALSE(Passes({0.3, 0.2, 0.3, 0.2, 0.1, 0.6, 0.2, 0.4}, 2, &c));  // G = 2.3 < 4
+  EXPECT_DOUBLE_EQ(c.threshold, 4.0);
+  EXPECT_TRUE(std::isnan([] {
+    CohortCandidate none;
+    PassesHeldOutTest({}, 1, CohortDiscoveryOptions(), &none);
+    return none.heldout_p;
+  }()));
+}
+
+}  // namespace
+}  // namespace spine
