@@ -252,7 +252,7 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     result.candidates.push_back(std::move(c));
   }
 
-  // Naming: the largest held-out gain above its threshold.
+  // Naming: the largest held-out gain among the candidates that pass the test.
   for (size_t i = 0; i < result.candidates.size(); ++i) {
     const CohortCandidate& c = result.candidates[i];
     if (!c.heldout || !c.passes) continue;
