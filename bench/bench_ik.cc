@@ -1,11 +1,13 @@
-// Benchmark of issue 6: spine-ik's marker IK (Ipopt) and its SimTK::Assembler
-// peer on the same phantom lateral-bending trial, in one run: frames per
-// second (wall and CPU), converged frames, mean marker RMS and mean 3D
-// vertebral error against the phantom's truth, and the frame-rate ratio.
+// Benchmark of spine-ik's marker IK (Ipopt): the frame-by-frame filter, the
+// window smoother and the SimTK::Assembler peer on the same phantom
+// lateral-bending trial, in one run: frames per second (wall and CPU),
+// converged frames, mean marker RMS and mean 3D vertebral error against the
+// phantom's truth, and the frame-rate and error ratios.
 //
 //   bench_ik [--frames N] [--cycles C] [--seed S] [--lambda L] [--temporal-sd S]
 //            [--ipopt-tol T]... [--reference-tol T] [--peer-accuracy A]...
 //            [--no-peer] [--no-predict] [--linear-solver dense|mumps]
+//            [--window-frames F] [--window-overlap O] [--no-smoother]
 //            [--ipopt-option "NAME VALUE"]...
 //
 // The trial: the phantom of seed S (3 = share/examples/phantom01), its
@@ -31,6 +33,7 @@
 #include "ik/ik_frame.h"
 #include "ik/marker_ik.h"
 #include "ik/marker_matching.h"
+#include "ik/window_smoother.h"
 #include "io/tables.h"
 #include "phantom/marker_protocol.h"
 #include "phantom/marker_trial.h"
@@ -59,20 +62,10 @@ struct Run {
   double cpu_fps() const { return frames / cpu_s; }
 };
 
-template <typename Solver>
-Run Solve(const std::string& name, Solver& solver, const std::vector<spine::MarkerFrame>& measured,
-          const spine::PhantomMarkerTrial& trial) {
-  solver.SetFrameRate(kRate_Hz);
-  Run run;
-  run.name = name;
-  run.frames = static_cast<int>(measured.size());
-  run.results.reserve(measured.size());
-  const auto wall0 = std::chrono::steady_clock::now();
-  const std::clock_t cpu0 = std::clock();
-  for (const auto& frame : measured) run.results.push_back(solver.SolveFrame(frame));
-  run.cpu_s = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
-  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  run.predicted = solver.num_predicted_starts();
+// Iterations, convergence, marker RMS, objective and the vertebral error
+// against the phantom's truth of the frames in run->results.
+void SummarizeFrames(const spine::PhantomMarkerTrial& trial, Run* out) {
+  Run& run = *out;
   for (size_t f = 0; f < run.results.size(); ++f) {
     const spine::IkFrameResult& r = run.results[f];
     run.iterations += r.iterations;
@@ -91,6 +84,43 @@ Run Solve(const std::string& name, Solver& solver, const std::vector<spine::Mark
   run.marker_rms_m /= n;
   run.objective_m2 /= n;
   run.vertebra_error_m /= n * spine::kNumVertebrae;
+}
+
+template <typename Solver>
+Run Solve(const std::string& name, Solver& solver, const std::vector<spine::MarkerFrame>& measured,
+          const spine::PhantomMarkerTrial& trial) {
+  solver.SetFrameRate(kRate_Hz);
+  Run run;
+  run.name = name;
+  run.frames = static_cast<int>(measured.size());
+  run.results.reserve(measured.size());
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
+  for (const auto& frame : measured) run.results.push_back(solver.SolveFrame(frame));
+  run.cpu_s = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  run.predicted = solver.num_predicted_starts();
+  SummarizeFrames(trial, &run);
+  return run;
+}
+
+// The window smoother over the same frames, timed the same way.
+Run Smooth(const std::string& name, const spine::AvatarModel& model,
+           const spine::MarkerIkOptions& options, const spine::IkWindowOptions& window,
+           const std::vector<spine::MarkerFrame>& measured,
+           const spine::PhantomMarkerTrial& trial) {
+  Run run;
+  run.name = name;
+  run.frames = static_cast<int>(measured.size());
+  run.results.reserve(measured.size());
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
+  spine::IkWindowSmoother smoother(model, options, window, kRate_Hz);
+  for (const auto& frame : measured) smoother.Push(frame, &run.results);
+  smoother.Finish(&run.results);
+  run.cpu_s = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  SummarizeFrames(trial, &run);  // iterations: those of each frame's window
   return run;
 }
 
@@ -142,6 +172,8 @@ int main(int argc, char** argv) {
   uint64_t seed = 3;
   bool predict = true;
   bool run_peer = true;
+  bool run_smoother = true;
+  spine::IkWindowOptions window;
   spine::MarkerIkOptions options;  // spine-avatar's ik_options
   double reference_tolerance = 1e-10;
   std::vector<double> accuracies, tolerances;
@@ -175,6 +207,12 @@ int main(int argc, char** argv) {
       }
       options.linear_solver =
           name == "dense" ? spine::IkLinearSolver::kDense : spine::IkLinearSolver::kMumps;
+    } else if (arg == "--window-frames" && has_value) {
+      window.window_frames = std::atoi(argv[++i]);
+    } else if (arg == "--window-overlap" && has_value) {
+      window.overlap_frames = std::atoi(argv[++i]);
+    } else if (arg == "--no-smoother") {
+      run_smoother = false;
     } else if (arg == "--no-peer") {
       run_peer = false;
     } else if (arg == "--no-predict") {
@@ -275,6 +313,14 @@ int main(int argc, char** argv) {
     ipopt_runs.push_back(Solve(name, ipopt, measured, trial));
     Print(ipopt_runs.back(), &reference);
   }
+  options.tolerance = default_tolerance;
+  std::vector<Run> smoother_runs;
+  if (run_smoother) {
+    std::snprintf(name, sizeof name, "window smoother, %d/%d (it/window)", window.window_frames,
+                  window.overlap_frames);
+    smoother_runs.push_back(Smooth(name, model, options, window, measured, trial));
+    Print(smoother_runs.back(), &reference);
+  }
   std::vector<Run> peer_runs;
   if (!run_peer) accuracies.clear();
   for (double accuracy : accuracies) {
@@ -300,6 +346,27 @@ int main(int argc, char** argv) {
                   : rate_ratio >= 2.0 ? "target met"
                                       : "target NOT met");
     }
+  }
+  // The smoother's target: a lower vertebral error than every Assembler
+  // setting and at least twice the frame rate of the fastest.
+  for (const Run& smoother : smoother_runs) {
+    if (peer_runs.empty()) break;
+    const Run* fastest = &peer_runs.front();
+    bool lower_error = true;
+    for (const Run& peer : peer_runs) {
+      if (peer.fps() > fastest->fps()) fastest = &peer;
+      lower_error = lower_error && smoother.vertebra_error_m < peer.vertebra_error_m;
+      std::printf("  %s vs %s: fps x%.2f, vertebral error x%.3f\n", smoother.name.c_str(),
+                  peer.name.c_str(), smoother.fps() / peer.fps(),
+                  smoother.vertebra_error_m / peer.vertebra_error_m);
+    }
+    const double rate_ratio = smoother.fps() / fastest->fps();
+    std::printf(
+        "Smoother target (error below every Assembler setting, fps >= 2 x the fastest, %s): "
+        "error %s, fps x%.2f: %s\n",
+        fastest->name.c_str(),
+        lower_error ? "lower than every setting" : "NOT lower than every setting", rate_ratio,
+        lower_error && rate_ratio >= 2.0 ? "met" : "NOT met");
   }
   return 0;
 }

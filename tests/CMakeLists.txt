@@ -61,6 +61,7 @@ libspine_test_suite(ik
   ik_skin_rig_test.cc
   ik_marker_ik_test.cc
   ik_warm_start_test.cc
+  ik_window_smoother_test.cc
   ik_marker_matching_test.cc
   ik_shape_fit_test.cc
   ik_avatar_skin_check_test.cc

@@ -125,5 +125,59 @@ TEST(IpoptDenseSolver, AZeroDiagonalIsNotSingular) {
   EXPECT_NEAR(r.solution[1], 3.0, 1e-15);
 }
 
+// A window of the smoother's shape: dense 108 x 108 frame blocks, each
+// variable coupled to itself in the next frame (velocity prior), 40 frames
+// (n = 4320, beyond nothing the dense path could not hold, but half its
+// storage): the block-banded Cholesky, the same solution as a dense LLT of
+// the assembled matrix, to the accuracy its condition allows.
+TEST(IpoptDenseSolver, SolvesABandedSystemByBlockCholesky) {
+  const int frame = 108, frames = 40, n = frame * frames;
+  const double coupling = 3.0;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  for (int t = 0; t < frames; ++t) {
+    const Eigen::VectorXd ev = Eigen::VectorXd::LinSpaced(frame, 1e-3, 40.0);
+    a.block(t * frame, t * frame, frame, frame) = RandomSymmetric(frame, ev, 100 + t);
+    const double links = (t > 0) + (t + 1 < frames);
+    a.block(t * frame, t * frame, frame, frame).diagonal().array() += links * coupling;
+    if (t + 1 < frames) {
+      a.block((t + 1) * frame, t * frame, frame, frame).diagonal().setConstant(-coupling);
+      a.block(t * frame, (t + 1) * frame, frame, frame).diagonal().setConstant(-coupling);
+    }
+  }
+  Triplets t;  // the pattern only: the block entries and the couplings
+  for (int j = 0; j < n; ++j) {
+    for (int i = j; i < n; ++i) {
+      if (i / frame == j / frame || i - j == frame) {
+        t.rows.push_back(i + 1), t.cols.push_back(j + 1), t.values.push_back(a(i, j));
+      }
+    }
+  }
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  const dense_kkt::Result r =
+      dense_kkt::FactorAndSolve(n, t.rows, t.cols, t.values, {b.data(), b.data() + n});
+  ASSERT_EQ(r.iflag, 0);
+  EXPECT_TRUE(r.used_bands);
+  EXPECT_EQ(r.negative_eigenvalues, 0);
+  const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(r.solution.data(), n);
+  const Eigen::VectorXd x_dense = a.llt().solve(b);
+  EXPECT_LT((x - x_dense).norm(), 1e-9 * x_dense.norm());
+  EXPECT_LT((a * x - b).norm(), 1e-10 * b.norm());
+}
+
+// A band whose matrix is not positive definite is reported singular (Ipopt
+// then perturbs its diagonal), not solved wrongly.
+TEST(IpoptDenseSolver, ABandedMatrixThatIsNotPositiveDefiniteIsReportedSingular) {
+  const int n = 400;
+  Triplets t;
+  for (int i = 0; i < n; ++i) {
+    t.rows.push_back(i + 1), t.cols.push_back(i + 1), t.values.push_back(i == 250 ? -1.0 : 2.0);
+    if (i > 0) t.rows.push_back(i + 1), t.cols.push_back(i), t.values.push_back(-0.5);
+  }
+  const std::vector<double> b(n, 1.0);
+  const dense_kkt::Result r = dense_kkt::FactorAndSolve(n, t.rows, t.cols, t.values, b);
+  EXPECT_EQ(r.iflag, 3);
+  EXPECT_TRUE(r.solution.empty());
+}
+
 }  // namespace
 }  // namespace spine

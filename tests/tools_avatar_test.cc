@@ -453,6 +453,57 @@ TEST_F(AvatarTools, SpineIkRefusesALabTrialAsGSwappedLabelsAMovingStaticTrialAnd
   }
 }
 
+// The window smoother through spine-ik: windows of 60 frames, the last 20
+// solved again by the next (so 100 frames take three windows); the same
+// tables, every frame converged, the solver named in result.json, and poses
+// close to the frame-by-frame run's (the same data, another estimator: a few
+// mm at most; docs/ik.md).
+TEST_F(AvatarTools, SpineIkWindowSmootherWritesTheSameTables) {
+  ASSERT_EQ(ik_run_.exit_code, 0) << ik_run_.stderr_text;
+  const ToolRun run = RunTool(LIBSPINE_SPINE_IK,
+                              dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out " +
+                                  dir_ + "/ik_window --smoother window --window-frames 60 " +
+                                  "--window-overlap 20 --quiet",
+                              dir_ + "/window_stderr.txt");
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const json r = ReadJson(dir_ + "/ik_window/result.json");
+  EXPECT_EQ(r["frames_converged"], kTrialFrames);
+  EXPECT_EQ(r["ik_solver"]["smoother"], "window");
+  EXPECT_EQ(r["ik_solver"]["window_frames"], 60);
+  EXPECT_EQ(r["ik_solver"]["overlap_frames"], 20);
+  EXPECT_EQ(ReadJson(dir_ + "/ik/result.json")["ik_solver"]["smoother"], "none");
+  const std::vector<std::string> a = ReadLines(dir_ + "/ik/poses.csv");
+  const std::vector<std::string> b = ReadLines(dir_ + "/ik_window/poses.csv");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a[0], b[0]);
+  double largest_mm = 0.0;
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    const auto ca = SplitCells(a[i], ','), cb = SplitCells(b[i], ',');
+    ASSERT_EQ(ca[0], cb[0]);
+    ASSERT_EQ(ca[2], cb[2]);
+    EXPECT_EQ(cb.back(), "converged");
+    largest_mm = std::max(largest_mm,
+                          (Eigen::Vector3d(std::stod(ca[3]), std::stod(ca[4]), std::stod(ca[5])) -
+                           Eigen::Vector3d(std::stod(cb[3]), std::stod(cb[4]), std::stod(cb[5])))
+                              .norm());
+  }
+  EXPECT_GT(largest_mm, 0.0);
+  EXPECT_LT(largest_mm, 10.0);
+}
+
+TEST_F(AvatarTools, SpineIkRefusesAnOverlapAsLongAsTheWindow) {
+  ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
+  const ToolRun run =
+      RunTool(LIBSPINE_SPINE_IK,
+              dir_ + "/avatar/avatar.json --markers " + dir_ + "/short.trc --out " + dir_ +
+                  "/ik_bad_window --smoother window --window-frames 50 " + "--window-overlap 49",
+              dir_ + "/bad_window_stderr.txt");
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("overlap_frames"), std::string::npos) << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find("49"), std::string::npos) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(dir_ + "/ik_bad_window"));
+}
+
 TEST_F(AvatarTools, SpineIkRefusesUnknownExcludedMarker) {
   ASSERT_EQ(avatar_run_.exit_code, 0) << avatar_run_.stderr_text;
   const ToolRun run = RunTool(LIBSPINE_SPINE_IK,

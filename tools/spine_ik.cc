@@ -58,6 +58,20 @@ int main(int argc, char** argv) {
                      "a file of them, e.g. another run's lab_to_xray.txt");
   reference_option->excludes(static_option)->excludes(given_option);
   static_option->excludes(given_option);
+  std::string smoother = "none";
+  app.add_option("--smoother", smoother,
+                 "none: frame by frame, the temporal prior toward the past (real time); window: "
+                 "overlapping windows of frames, each one Ipopt problem (past and future)")
+      ->check(CLI::IsMember({"none", "window"}))
+      ->capture_default_str();
+  app.add_option("--window-frames", options.window.window_frames,
+                 "Frames per window of --smoother window")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
+  app.add_option("--window-overlap", options.window.overlap_frames,
+                 "Frames shared by consecutive windows (0 .. window frames - 2)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_flag("--snapshot", options.snapshot, "Also write marker_rms.png (marker RMS per frame)");
   bool quiet = false;
   app.add_flag("--quiet", quiet, "No progress lines");
@@ -70,6 +84,7 @@ int main(int argc, char** argv) {
   spine::tools::AddOverwriteFlag(app, &policy.overwrite);
   if (const auto exit_code = spine::tools::ParseCommandLine(app, argc, argv)) return *exit_code;
   if (reference_option->count() > 0) options.frame.reference_frame = reference_frame;
+  options.smoother = smoother == "window" ? spine::IkSmoother::kWindow : spine::IkSmoother::kNone;
   if (!quiet) {
     options.progress = [](const std::string& line) { std::cerr << "spine-ik: " << line << "\n"; };
   }

@@ -17,6 +17,8 @@ target_sources(libspine PRIVATE
   marker_map.cc
   trial_registration.cc
   marker_ik.cc
+  window_ik_objective.cc
+  window_smoother.cc
   ik_trial.cc
   shape_fit.cc
 )

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include "ik/marker_matching.h"
@@ -94,16 +96,54 @@ std::string Duration(double seconds) {
   return text;
 }
 
+// The results' counters and message, as SolveMarkerTrial fills them.
+void CountFrames(int num_frames, IkTrialResult* result) {
+  for (const IkFrameResult& f : result->frames) {
+    switch (f.status) {
+      case IkFrameStatus::kConverged:
+        ++result->num_converged;
+        break;
+      case IkFrameStatus::kTooFewMarkers:
+      case IkFrameStatus::kInvalidInput:
+        ++result->num_not_solved;
+        break;
+      default:
+        ++result->num_failed;
+    }
+  }
+  result->message = std::to_string(result->num_converged) + " of " + std::to_string(num_frames) +
+                    " frames converged, " + std::to_string(result->num_not_solved) +
+                    " not solved, " + std::to_string(result->num_failed) + " failed";
+}
+
+// The whole trial through the window smoother.
+IkTrialResult SmoothTrial(const AvatarModel& model, const MarkerTrial& trial,
+                          const TrialMarkerMatch& match, const IkTrialRunOptions& options) {
+  IkWindowSmoother smoother(model, options.ik, options.window, TrialFrameRate(trial));
+  IkTrialResult result;
+  result.model_markers_absent = match.model_markers_absent;
+  result.trial_markers_unused = match.trial_markers_unused;
+  for (const MarkerFrame& frame : TrialMarkerFrames(trial, match))
+    smoother.Push(frame, &result.frames);
+  smoother.Finish(&result.frames);
+  CountFrames(trial.num_frames(), &result);
+  return result;
+}
+
 }  // namespace
 
 IkTrialRun RunIkTrial(const AvatarModel& model, const MarkerTrial& trial,
                       const IkTrialRunOptions& options) {
   const TrialMarkerMatch match = MatchTrialMarkers(model, trial);
   CheckMatchedMarkers(model, match, options);
-  AvatarIkSolver solver(model, options.ik);  // validates options and names
   IkTrialRun run;
   const auto t0 = std::chrono::steady_clock::now();
-  run.result = solver.SolveTrial(trial, match);
+  if (options.smoother == IkSmoother::kWindow) {
+    run.result = SmoothTrial(model, trial, match, options);
+  } else {
+    AvatarIkSolver solver(model, options.ik);  // validates options and names
+    run.result = solver.SolveTrial(trial, match);
+  }
   const auto t1 = std::chrono::steady_clock::now();
   run.wall_time_s = std::chrono::duration<double>(t1 - t0).count();
   run.frames_per_second = run.wall_time_s > 0.0 ? trial.num_frames() / run.wall_time_s : 0.0;
@@ -148,10 +188,26 @@ IkTrialSummary RunIkTrialStream(const AvatarModel& model, MarkerTrialStream& tri
     throw std::invalid_argument("the temporal prior needs the trial's frame rate (DataRate)");
   solver.SetFrameRate(rate_Hz);
 
+  std::unique_ptr<IkWindowSmoother> smoother;
+  if (options.smoother == IkSmoother::kWindow)
+    smoother = std::make_unique<IkWindowSmoother>(model, options.ik, options.window, rate_Hz);
+
   SummaryBuilder summary(match, options.max_listed_failures);
   const int num_trial_markers = header.num_markers();
   MarkerFrame measured(match.trial_column.size());
   MarkerTrialFrame frame;
+  // The smoother's frames wait for their window: the trial's frames are
+  // kept until their results come back (one window of them).
+  std::deque<MarkerTrialFrame> waiting;
+  std::vector<IkFrameResult> done;
+  auto hand_over = [&] {
+    for (const IkFrameResult& result : done) {
+      summary.Add(waiting.front().frame_number, waiting.front().time_s, result);
+      on_frame(waiting.front(), result);
+      waiting.pop_front();
+    }
+    done.clear();
+  };
   const auto t0 = std::chrono::steady_clock::now();
   while (frames.Next(&frame)) {
     if (static_cast<int>(frame.p_m.size()) != num_trial_markers) {
@@ -160,12 +216,25 @@ IkTrialSummary RunIkTrialStream(const AvatarModel& model, MarkerTrialStream& tri
                              std::to_string(num_trial_markers));
     }
     MatchedMarkerFrame(frame.p_m, match, &measured);
+    if (smoother) {
+      waiting.push_back(frame);
+      smoother->Push(measured, &done);
+      hand_over();
+      continue;
+    }
     const IkFrameResult result = solver.SolveFrame(measured);
     summary.Add(frame.frame_number, frame.time_s, result);
     on_frame(frame, result);
   }
+  if (smoother) {
+    smoother->Finish(&done);
+    hand_over();
+  }
   const auto t1 = std::chrono::steady_clock::now();
-  return summary.Finish(std::chrono::duration<double>(t1 - t0).count());
+  IkTrialSummary result = summary.Finish(std::chrono::duration<double>(t1 - t0).count());
+  result.smoother = options.smoother;
+  result.window = options.window;
+  return result;
 }
 
 IkTrialProgress::IkTrialProgress(std::optional<int> total_frames, double interval_s, double start_s)

@@ -19,11 +19,15 @@
 #include "ik/avatar_model.h"
 #include "ik/ik_frame.h"
 #include "ik/marker_ik.h"
+#include "ik/window_smoother.h"
 
 namespace spine {
 
 struct IkTrialRunOptions {
   MarkerIkOptions ik;
+  /// Frame by frame (kNone) or overlapping windows (kWindow, window).
+  IkSmoother smoother = IkSmoother::kNone;
+  IkWindowOptions window;
   /// Fewer trial markers matching avatar markers (by name) than this: the
   /// trial is refused (std::invalid_argument).
   int min_matched_markers = 3;
@@ -80,6 +84,9 @@ struct IkTrialSummary {
   double max_error_m = 0.0;  ///< largest marker distance over converged frames
   /// The first max_listed_failures frames that did not converge, in order.
   std::vector<IkFrameFailure> failures;
+  /// The solver that ran (RunIkTrialStream's options).
+  IkSmoother smoother = IkSmoother::kNone;
+  IkWindowOptions window;  ///< with kWindow
 
   int num_not_converged() const { return num_frames - num_converged; }
   /// Frames that did not converge and are not in `failures`.

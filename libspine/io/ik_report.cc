@@ -334,8 +334,7 @@ json TrialFrameFitToJson(const TrialFrameFit& fit) {
 
 std::string IkTrialSummaryToJson(const AvatarModel& model, const std::string& trial_file,
                                  const IkTrialSummary& r, const std::string& program_version,
-                                 const std::string& avatar_path,
-                                 const TrialFrameResolution* frame,
+                                 const std::string& avatar_path, const TrialFrameResolution* frame,
                                  const MarkerMapApplication* labels,
                                  const std::string& marker_map_path) {
   const std::string status =
@@ -356,6 +355,12 @@ std::string IkTrialSummaryToJson(const AvatarModel& model, const std::string& tr
   doc["max_marker_error_mm"] = units::MToMm(r.max_error_m);
   doc["wall_time_s"] = r.wall_time_s;
   doc["frames_per_second"] = r.frames_per_second;
+  json solver = {{"smoother", IkSmootherName(r.smoother)}};
+  if (r.smoother == IkSmoother::kWindow) {
+    solver["window_frames"] = r.window.window_frames;
+    solver["overlap_frames"] = r.window.overlap_frames;
+  }
+  doc["ik_solver"] = solver;
   doc["avatar_markers_absent_from_trial"] = r.model_markers_absent;
   doc["trial_markers_ignored"] = r.trial_markers_unused;
   json failed = json::array();

@@ -228,6 +228,17 @@ IkStepResult RunIkStep(const std::string& avatar_path, const std::string& trc_pa
   IkTrialRunOptions run_options;
   run_options.ik = avatar.ik_options;
   run_options.max_listed_failures = options.max_listed_failures;
+  run_options.smoother = options.smoother;
+  run_options.window = options.window;
+  if (options.smoother == IkSmoother::kWindow) {
+    if (std::string error; !options.window.IsValid(&error))
+      throw InputError("--window-frames/--window-overlap", "window", error);
+    if (!(run_options.ik.temporal_sd_per_sqrt_s > 0.0)) {
+      throw InputError(avatar_path, "ik_options.temporal_sd_per_sqrt_s",
+                       "0 (off): the window smoother needs the temporal prior, which links the "
+                       "frames; rebuild the avatar with spine-avatar");
+    }
+  }
   // Refuses an unknown --exclude name, a trial in other units than its
   // header says and a trial that is not in G (or mislabelled), before any
   // frame is solved.

@@ -48,6 +48,9 @@ AvatarStepResult RunAvatarStep(const std::string& patient_dir, const AvatarStepO
 
 struct IkStepOptions {
   std::vector<std::string> excluded_markers;  ///< avatar markers never used
+  /// Frame by frame (the default) or the window smoother, with its windows.
+  IkSmoother smoother = IkSmoother::kNone;
+  IkWindowOptions window;
   /// The trial's frame (registered, given or checked to be G) and labels.
   TrialFrameOptions frame;
   bool snapshot = false;  ///< also write marker_rms.png and .svg

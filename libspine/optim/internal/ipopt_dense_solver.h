@@ -23,6 +23,12 @@ namespace spine {
 /// - a pivot below `kSingularPivotRelative` times the largest entry is
 ///   reported as singular (MA27's IFLAG = 3), which makes Ipopt perturb
 ///   the system as it would with MA27.
+/// - a banded pattern (every entry within kd of the diagonal, and block
+///   tridiagonal storage with blocks of kd at most half the dense one, or
+///   n above the dense limit) is stored as block tridiagonal and factored
+///   by block Cholesky, n kd^2 flops (the window smoother of the IK:
+///   dense frame blocks coupled to their neighbours); a matrix that is not
+///   positive definite is reported singular there.
 /// Ipopt then runs exactly as with `linear_solver ma27` and
 /// `linear_system_scaling none`.
 ///
@@ -48,6 +54,7 @@ struct Result {
   int iflag = 0;                 ///< MA27's INFO(1): 0 ok, 3 singular, < 0 error.
   int negative_eigenvalues = 0;  ///< MA27's INFO(15).
   bool used_cholesky = false;
+  bool used_bands = false;       ///< the block-banded Cholesky (banded patterns).
   std::vector<double> solution;  ///< A^-1 rhs when iflag == 0.
 };
 Result FactorAndSolve(int n, const std::vector<int>& rows, const std::vector<int>& cols,
