@@ -20,6 +20,7 @@
 // spine-ik's MarkerIkOptions). Default N = 6000 (the trial, several minutes); ctest runs
 // only `--frames 30` as a smoke test (not timed).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -56,6 +57,7 @@ struct Run {
   double vertebra_error_m = 0.0;  // mean over converged frames and T1..L5
   double vertebra_max_m = 0.0;
   double objective_m2 = 0.0;  // mean over converged frames
+  std::array<double, spine::kNumVertebrae> per_vertebra_m{};  // mean over converged frames
   std::vector<spine::IkFrameResult> results;
 
   double fps() const { return frames / wall_s; }
@@ -76,9 +78,11 @@ void SummarizeFrames(const spine::PhantomMarkerTrial& trial, Run* out) {
     for (int v = 0; v < spine::kNumVertebrae; ++v) {
       const double e = (r.X_G_B[v].translation() - trial.X_G_V[f][v].translation()).norm();
       run.vertebra_error_m += e;
+      run.per_vertebra_m[v] += e;
       run.vertebra_max_m = std::max(run.vertebra_max_m, e);
     }
   }
+  for (double& e : run.per_vertebra_m) e /= std::max(run.converged, 1);
   run.iterations /= run.frames;
   const double n = std::max(run.converged, 1);
   run.marker_rms_m /= n;
@@ -173,6 +177,7 @@ int main(int argc, char** argv) {
   bool predict = true;
   bool run_peer = true;
   bool run_smoother = true;
+  std::vector<double> cv_sds;
   spine::IkWindowOptions window;
   spine::MarkerIkOptions options;  // spine-avatar's ik_options
   double reference_tolerance = 1e-10;
@@ -211,6 +216,8 @@ int main(int argc, char** argv) {
       window.window_frames = std::atoi(argv[++i]);
     } else if (arg == "--window-overlap" && has_value) {
       window.overlap_frames = std::atoi(argv[++i]);
+    } else if (arg == "--cv-sd" && has_value) {
+      cv_sds.push_back(std::atof(argv[++i]));
     } else if (arg == "--no-smoother") {
       run_smoother = false;
     } else if (arg == "--no-peer") {
@@ -314,6 +321,35 @@ int main(int argc, char** argv) {
     Print(ipopt_runs.back(), &reference);
   }
   options.tolerance = default_tolerance;
+  // Held-out markers (3 folds: marker i in fold i % 3) against the prior's
+  // scale: the RMS distance of each fold's markers, predicted by the filter
+  // solved without them, and the vertebral error with all markers.
+  if (!cv_sds.empty()) std::printf("\n| s | held-out marker RMS mm | vertebra mean mm |\n|---|---|---|\n");
+  for (double sd : cv_sds) {
+    double sum2 = 0.0;
+    int count = 0;
+    for (int fold = 0; fold < 3; ++fold) {
+      spine::MarkerIkOptions o = options;
+      o.temporal_sd_per_sqrt_s = sd;
+      for (int i = fold; i < model.num_markers(); i += 3) o.excluded_markers.push_back(model.markers()[i].name);
+      spine::AvatarIkSolver solver(model, o);
+      const Run run = Solve("cv", solver, measured, trial);
+      for (size_t f = 0; f < run.results.size(); ++f) {
+        if (!run.results[f].IsSolutionUsable()) continue;
+        const auto p = model.CalcMarkerPositions(run.results[f].X_G_B);
+        for (int i = fold; i < model.num_markers(); i += 3) {
+          if (!measured[f][i].allFinite()) continue;
+          sum2 += (p[i] - measured[f][i]).squaredNorm();
+          ++count;
+        }
+      }
+    }
+    spine::MarkerIkOptions o = options;
+    o.temporal_sd_per_sqrt_s = sd;
+    spine::AvatarIkSolver solver(model, o);
+    const Run all = Solve("all", solver, measured, trial);
+    std::printf("| %g | %.4f | %.4f |\n", sd, 1e3 * std::sqrt(sum2 / std::max(count, 1)), 1e3 * all.vertebra_error_m);
+  }
   std::vector<Run> smoother_runs;
   if (run_smoother) {
     std::snprintf(name, sizeof name, "window smoother, %d/%d (it/window)", window.window_frames,
@@ -328,6 +364,18 @@ int main(int argc, char** argv) {
     std::snprintf(name, sizeof name, "Assembler, accuracy %.0e", accuracy);
     peer_runs.push_back(Solve(name, peer, measured, trial));
     Print(peer_runs.back(), &reference);
+  }
+
+  // The mean error per vertebra, T1 .. L5.
+  std::printf("\nMean vertebral error per vertebra, mm (T1 .. L5):\n");
+  std::vector<const Run*> all = {&reference};
+  for (const Run& r : ipopt_runs) all.push_back(&r);
+  for (const Run& r : smoother_runs) all.push_back(&r);
+  for (const Run& r : peer_runs) all.push_back(&r);
+  for (const Run* r : all) {
+    std::printf("  %-38s", r->name.c_str());
+    for (double e : r->per_vertebra_m) std::printf(" %5.2f", 1e3 * e);
+    std::printf("\n");
   }
 
   // The target: at least twice the Assembler's frame rate at equal or better
