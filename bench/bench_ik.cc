@@ -56,7 +56,7 @@ struct Run {
   double marker_rms_m = 0.0;      // mean over converged frames
   double vertebra_error_m = 0.0;  // mean over converged frames and T1..L5
   double vertebra_max_m = 0.0;
-  double objective_m2 = 0.0;  // mean over converged frames
+  double objective_m2 = 0.0;                                  // mean over converged frames
   std::array<double, spine::kNumVertebrae> per_vertebra_m{};  // mean over converged frames
   std::vector<spine::IkFrameResult> results;
 
@@ -324,14 +324,16 @@ int main(int argc, char** argv) {
   // Held-out markers (3 folds: marker i in fold i % 3) against the prior's
   // scale: the RMS distance of each fold's markers, predicted by the filter
   // solved without them, and the vertebral error with all markers.
-  if (!cv_sds.empty()) std::printf("\n| s | held-out marker RMS mm | vertebra mean mm |\n|---|---|---|\n");
+  if (!cv_sds.empty())
+    std::printf("\n| s | held-out marker RMS mm | vertebra mean mm |\n|---|---|---|\n");
   for (double sd : cv_sds) {
     double sum2 = 0.0;
     int count = 0;
     for (int fold = 0; fold < 3; ++fold) {
       spine::MarkerIkOptions o = options;
       o.temporal_sd_per_sqrt_s = sd;
-      for (int i = fold; i < model.num_markers(); i += 3) o.excluded_markers.push_back(model.markers()[i].name);
+      for (int i = fold; i < model.num_markers(); i += 3)
+        o.excluded_markers.push_back(model.markers()[i].name);
       spine::AvatarIkSolver solver(model, o);
       const Run run = Solve("cv", solver, measured, trial);
       for (size_t f = 0; f < run.results.size(); ++f) {
@@ -348,7 +350,8 @@ int main(int argc, char** argv) {
     o.temporal_sd_per_sqrt_s = sd;
     spine::AvatarIkSolver solver(model, o);
     const Run all = Solve("all", solver, measured, trial);
-    std::printf("| %g | %.4f | %.4f |\n", sd, 1e3 * std::sqrt(sum2 / std::max(count, 1)), 1e3 * all.vertebra_error_m);
+    std::printf("| %g | %.4f | %.4f |\n", sd, 1e3 * std::sqrt(sum2 / std::max(count, 1)),
+                1e3 * all.vertebra_error_m);
   }
   std::vector<Run> smoother_runs;
   if (run_smoother) {
