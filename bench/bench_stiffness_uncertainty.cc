@@ -91,10 +91,11 @@ int main(int argc, char** argv) {
     }
     std::vector<double> sorted = err;
     std::sort(sorted.begin(), sorted.end());
-    const double p90 = sorted[std::min(sorted.size() - 1, static_cast<size_t>(0.9 * sorted.size()))];
+    const double p90 =
+        sorted[std::min(sorted.size() - 1, static_cast<size_t>(0.9 * sorted.size()))];
     std::printf("| %s | %.2f | %.2f | %d/%d | %d/%d | %d | %d | %d | %d | %.2f | %.2f |\n",
-                spine::ProtocolName(protocol).c_str(), spine::bench::UpperMedian(err), p90,
-                covered, factors, well, factors, well_missed, undetermined, at_bound, failed,
+                spine::ProtocolName(protocol).c_str(), spine::bench::UpperMedian(err), p90, covered,
+                factors, well, factors, well_missed, undetermined, at_bound, failed,
                 spine::bench::UpperMedian(seconds),
                 *std::max_element(seconds.begin(), seconds.end()));
     std::fprintf(stderr, "%s: most Ipopt iterations of a patient (all stages) %d\n",
