@@ -309,5 +309,46 @@ TEST(IkWindowSmoother, StaticPoseScatterFallsAsTheTwoSidedTheoryPredicts) {
   }
 }
 
+// Frames with too few markers: reported too_few_markers (not solved) as by
+// the filter, their poses bridged by the prior between the frames around
+// them; a window without any frame to solve is reported, not solved, and
+// the trial goes on.
+TEST(IkWindowSmoother, FramesWithTooFewMarkersAreBridgedAndReported) {
+  const AvatarModel model = RadioOpaqueAvatar();
+  std::vector<MarkerFrame> frames;
+  std::vector<AvatarPose> truth;
+  for (int f = 0; f < 200; ++f) {
+    truth.push_back(LateralBendingPose(model, 0.2 * f / 200.0));
+    frames.push_back(MarkersAt(model, truth.back(), 1e-3, 300 + f));
+  }
+  // Frames 0..59: no marker at all (the first two windows of 40 have
+  // nothing to solve); 100..109: two markers each.
+  for (int f = 0; f < 60; ++f)
+    frames[f].assign(model.num_markers(), Eigen::Vector3d::Constant(kNaN));
+  for (int f = 100; f < 110; ++f) {
+    for (int i = 2; i < model.num_markers(); ++i) frames[f][i] = Eigen::Vector3d::Constant(kNaN);
+  }
+  IkWindowOptions window;
+  window.window_frames = 40;
+  window.overlap_frames = 20;
+  IkWindowSmoother smoother(model, MarkerIkOptions(), window, kRate_Hz);
+  std::vector<IkFrameResult> out;
+  for (const MarkerFrame& f : frames) smoother.Push(f, &out);
+  smoother.Finish(&out);
+  ASSERT_EQ(out.size(), frames.size());
+  for (int f = 0; f < 200; ++f) {
+    const bool sparse = f < 60 || (f >= 100 && f < 110);
+    EXPECT_EQ(out[f].status, sparse ? IkFrameStatus::kTooFewMarkers : IkFrameStatus::kConverged)
+        << f << ": " << out[f].message;
+  }
+  EXPECT_NE(out[0].message.find("no frame of its window"), std::string::npos) << out[0].message;
+  EXPECT_NE(out[105].message.find("bridged"), std::string::npos) << out[105].message;
+  // The bridged frames lie between their neighbours: within 3 mm of the truth.
+  for (int f = 100; f < 110; ++f) {
+    EXPECT_LT(testing::MaxVertebraPositionError(out[f].X_G_B, model.CalcBodyFrames(truth[f])), 3e-3)
+        << f;
+  }
+}
+
 }  // namespace
 }  // namespace spine

@@ -128,7 +128,11 @@ double MarkerIkObjective::Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gr
   if (temporal) f += temporal_weight_ * (x - x_prior_).squaredNorm();
   if (gradient) {
     gradient->resize(kNumIkVariables);
-    gradient->noalias() = 2.0 * J_.transpose() * weighted_error_;
+    if (n_active > 0) {
+      gradient->noalias() = 2.0 * J_.transpose() * weighted_error_;
+    } else {
+      gradient->setZero();
+    }
     *gradient += lambda_ * stiffness_diag_.cwiseProduct(x);
     if (temporal) *gradient += 2.0 * temporal_weight_ * (x - x_prior_);
   }
@@ -144,7 +148,9 @@ bool MarkerIkObjective::CalcHessianAtLastGradient(Eigen::MatrixXd* hessian) {
   Jw_ = J_;
   for (int k = 0; k < n_active; ++k) Jw_.middleRows<3>(3 * k) *= std::sqrt(weights_[active_[k]]);
   hessian->setZero(kNumIkVariables, kNumIkVariables);
-  hessian->selfadjointView<Eigen::Lower>().rankUpdate(Jw_.transpose(), 2.0);
+  // No marker (a frame the window smoother bridges): Eigen's product of an
+  // empty inner dimension divides by zero in its blocking heuristic.
+  if (n_active > 0) hessian->selfadjointView<Eigen::Lower>().rankUpdate(Jw_.transpose(), 2.0);
   hessian->diagonal() += lambda_ * stiffness_diag_;
   if (temporal_weight_ > 0.0) hessian->diagonal().array() += 2.0 * temporal_weight_;
   hessian->triangularView<Eigen::StrictlyUpper>() = hessian->transpose();
