@@ -19,6 +19,7 @@ target_sources(libspine PRIVATE
   marker_ik.cc
   window_ik_objective.cc
   window_smoother.cc
+  internal/ik_ipopt.cc
   ik_trial.cc
   shape_fit.cc
 )

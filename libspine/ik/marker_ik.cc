@@ -1,26 +1,19 @@
 #include "ik/marker_ik.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 
+#include "ik/internal/ik_ipopt.h"
 #include "ik/marker_ik_objective.h"
 #include "ik/warm_start.h"
 #include "optim/internal/dense_tnlp.h"
-#include "optim/internal/ipopt_dense_solver.h"
 
 namespace spine {
 namespace {
-
-// Ipopt works on the scaled problem: objective in mm^2 (f in m^2 times 1e6),
-// translations in mm and rotations in mrad (x times 1e3), so that gradient
-// and Hessian entries are O(1) for O(1 mm) errors and tol is meaningful.
-constexpr double kObjectiveScale = 1e6;
-constexpr double kVariableScale = 1e3;
 
 // Equation (1) of the 2023 paper for one frame as an Ipopt NLP: no
 // constraints, no bounds, exact gradient, Gauss-Newton Hessian (exact for
@@ -42,9 +35,9 @@ class MarkerIkNlp : public DenseTnlp {
   bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n,
                               Ipopt::Number* x_scaling, bool& use_g_scaling, Ipopt::Index,
                               Ipopt::Number*) override {
-    obj_scaling = kObjectiveScale;
+    obj_scaling = kIkObjectiveScale;
     use_x_scaling = true;
-    for (int i = 0; i < n; ++i) x_scaling[i] = kVariableScale;
+    for (int i = 0; i < n; ++i) x_scaling[i] = kIkVariableScale;
     use_g_scaling = false;
     return true;
   }
@@ -158,39 +151,7 @@ struct AvatarIkSolver::Impl {
         objective(m),
         warm(m.ReferencePose()) {
     app = IpoptApplicationFactory();
-    Ipopt::OptionsList& ipopt = *app->Options();
-    ipopt.SetIntegerValue("print_level", options.print_level);
-    ipopt.SetStringValue("sb", "yes");
-    ipopt.SetIntegerValue("max_iter", options.max_iterations);
-    ipopt.SetNumericValue("tol", options.tolerance);
-    ipopt.SetStringValue("hessian_approximation", "exact");
-    ipopt.SetStringValue("nlp_scaling_method", "user-scaling");
-    // The Gauss-Newton matrix is positive semi-definite plus lambda K, with
-    // entries 2e-3 .. 40 after the user scaling (mm^2 per mm or mrad
-    // squared): it is solved accurately without a mandatory refinement step
-    // (Ipopt still refines when the residual is large), without a residual
-    // check of the step (fast_step_computation) and, with MUMPS, without
-    // MUMPS's scaling (docs/ik.md, "Ipopt").
-    ipopt.SetIntegerValue("min_refinement_steps", 0);
-    ipopt.SetStringValue("fast_step_computation", "yes");
-    if (options.linear_solver == IkLinearSolver::kDense) {
-      // docs/ik.md, "Linear solver": dense Cholesky behind Ipopt's MA27
-      // interface, twice the frames per second of MUMPS on this dense
-      // 108 x 108 matrix.
-      UseDenseLinearSolverAsIpoptMa27();
-      ipopt.SetStringValue("linear_solver", "ma27");
-      ipopt.SetStringValue("linear_system_scaling", "none");
-    } else {
-      ipopt.SetStringValue("linear_solver", "mumps");
-      ipopt.SetIntegerValue("mumps_scaling", 0);
-    }
-    initialized = true;
-    if (!options.ipopt_extra_options.empty()) {
-      std::istringstream extra(options.ipopt_extra_options);
-      initialized = ipopt.ReadFromStream(*app->Jnlst(), extra);
-    }
-    // "": never read an ipopt.opt lying in the working directory.
-    initialized = initialized && app->Initialize("") == Ipopt::Solve_Succeeded;
+    initialized = InitializeIkIpopt(options, /*banded=*/false, GetRawPtr(app));
     nlp = new MarkerIkNlp(objective);
   }
 
@@ -294,29 +255,7 @@ IkFrameResult AvatarIkSolver::SolveFrame(const MarkerFrame& measured) {
   EvaluateIkFrame(s.model, pose, measured, s.weights, s.options.lambda_m2_per_J, &result);
   result.temporal_cost_m2 = CalcTemporalPriorCost(pose, prior, temporal_weight);
   result.objective_m2 += result.temporal_cost_m2;
-  switch (status) {
-    case Ipopt::Solve_Succeeded:
-      result.status = IkFrameStatus::kConverged;
-      result.message = "converged";
-      break;
-    case Ipopt::Solved_To_Acceptable_Level:
-      result.status = IkFrameStatus::kConverged;
-      result.message = "converged to Ipopt's acceptable level";
-      break;
-    case Ipopt::Search_Direction_Becomes_Too_Small:
-      // The Gauss-Newton step vanished: the gradient is at rounding level.
-      result.status = IkFrameStatus::kConverged;
-      result.message = "converged (search direction below rounding)";
-      break;
-    case Ipopt::Maximum_Iterations_Exceeded:
-      result.status = IkFrameStatus::kMaxIterations;
-      result.message =
-          "Ipopt stopped at max_iterations = " + std::to_string(s.options.max_iterations);
-      break;
-    default:
-      result.status = IkFrameStatus::kSolverFailed;
-      result.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
-  }
+  result.status = IkStatusOfIpopt(status, s.options.max_iterations, &result.message);
   if (result.status == IkFrameStatus::kConverged) {
     s.warm.Solved(pose);
   } else {

@@ -3,25 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 
+#include "ik/internal/ik_ipopt.h"
 #include "ik/warm_start.h"
 #include "ik/window_ik_objective.h"
-#include "optim/internal/ipopt_dense_solver.h"
 
 namespace spine {
 namespace {
 
-// The scaled problem of the frame-by-frame IK (marker_ik.cc): objective in
-// mm^2, translations in mm, rotations in mrad, so that `tolerance` means the
-// same per coordinate in both solvers.
-constexpr double kObjectiveScale = 1e6;
-constexpr double kVariableScale = 1e3;
 constexpr double kNoBound = 2e19;
 
 // One window as an Ipopt NLP: no constraints, no bounds, exact gradient,
@@ -60,9 +54,9 @@ class IkWindowNlp : public Ipopt::TNLP {
   bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n,
                               Ipopt::Number* x_scaling, bool& use_g_scaling, Ipopt::Index,
                               Ipopt::Number*) override {
-    obj_scaling = kObjectiveScale;
+    obj_scaling = kIkObjectiveScale;
     use_x_scaling = true;
-    std::fill(x_scaling, x_scaling + n, kVariableScale);
+    std::fill(x_scaling, x_scaling + n, kIkVariableScale);
     use_g_scaling = false;
     return true;
   }
@@ -155,36 +149,7 @@ struct IkWindowSmoother::Impl {
         objective(m),
         last_pose(m.ReferencePose()) {
     app = IpoptApplicationFactory();
-    Ipopt::OptionsList& ipopt = *app->Options();
-    ipopt.SetIntegerValue("print_level", ik.print_level);
-    ipopt.SetStringValue("sb", "yes");
-    ipopt.SetIntegerValue("max_iter", ik.max_iterations);
-    ipopt.SetNumericValue("tol", ik.tolerance);
-    ipopt.SetStringValue("hessian_approximation", "exact");
-    ipopt.SetStringValue("nlp_scaling_method", "user-scaling");
-    // As the frame-by-frame IK (marker_ik.cc): positive definite Newton
-    // matrices, solved accurately without mandatory refinement.
-    ipopt.SetIntegerValue("min_refinement_steps", 0);
-    ipopt.SetStringValue("fast_step_computation", "yes");
-    if (ik.linear_solver == IkLinearSolver::kDense) {
-      // The band of the window's Hessian, factored by block Cholesky behind
-      // Ipopt's MA27 interface (optim/ipopt_dense_solver.h); its work array
-      // is exactly what the analysis asks for.
-      UseDenseLinearSolverAsIpoptMa27();
-      ipopt.SetStringValue("linear_solver", "ma27");
-      ipopt.SetStringValue("linear_system_scaling", "none");
-      ipopt.SetNumericValue("ma27_la_init_factor", 1.0);
-      ipopt.SetNumericValue("ma27_liw_init_factor", 1.0);
-    } else {
-      ipopt.SetStringValue("linear_solver", "mumps");
-      ipopt.SetIntegerValue("mumps_scaling", 0);
-    }
-    initialized = true;
-    if (!ik.ipopt_extra_options.empty()) {
-      std::istringstream extra(ik.ipopt_extra_options);
-      initialized = ipopt.ReadFromStream(*app->Jnlst(), extra);
-    }
-    initialized = initialized && app->Initialize("") == Ipopt::Solve_Succeeded;
+    initialized = InitializeIkIpopt(ik, /*banded=*/true, GetRawPtr(app));
     nlp = new IkWindowNlp(objective);
   }
 
@@ -249,27 +214,7 @@ void IkWindowSmoother::Impl::SolveAndEmit(bool last, std::vector<IkFrameResult>*
     kept_structure_frames = iterations >= 1 && static_cast<int>(ipopt_status) > -10 ? frames : 0;
     x = nlp->x_final();
     ++windows;
-    switch (ipopt_status) {
-      case Ipopt::Solve_Succeeded:
-        status = IkFrameStatus::kConverged;
-        message = "converged";
-        break;
-      case Ipopt::Solved_To_Acceptable_Level:
-        status = IkFrameStatus::kConverged;
-        message = "converged to Ipopt's acceptable level";
-        break;
-      case Ipopt::Search_Direction_Becomes_Too_Small:
-        status = IkFrameStatus::kConverged;
-        message = "converged (search direction below rounding)";
-        break;
-      case Ipopt::Maximum_Iterations_Exceeded:
-        status = IkFrameStatus::kMaxIterations;
-        message = "Ipopt stopped at max_iterations = " + std::to_string(ik.max_iterations);
-        break;
-      default:
-        status = IkFrameStatus::kSolverFailed;
-        message = "Ipopt returned status " + std::to_string(static_cast<int>(ipopt_status));
-    }
+    status = IkStatusOfIpopt(ipopt_status, ik.max_iterations, &message);
     message += " (window of " + std::to_string(frames) + " frames)";
   }
 
