@@ -107,12 +107,14 @@ using IkFrameCallback =
 
 /// RunIkTrial on a stream: every frame solved in order with the same solver
 /// and warm start (the same results to the bit), each handed to `on_frame`
-/// and then dropped. The frame rate of the temporal prior is the header's
+/// and then dropped (with the window smoother, a window of frames is held
+/// until its results are final). The frame rate of the temporal prior is the header's
 /// data_rate_Hz, else from the first two frames' times (TrialFrameRate).
 /// Precondition: every frame has header().num_markers() positions
 /// (std::logic_error otherwise).
 /// @throws std::invalid_argument as RunIkTrial; InputError as the stream's
-/// Next(), after the frames before the bad one were handed over.
+/// Next(), after the frames before the bad one were handed over (with the window
+/// smoother, those of the windows finished before it).
 IkTrialSummary RunIkTrialStream(const AvatarModel& model, MarkerTrialStream& trial,
                                 const IkTrialRunOptions& options, const IkFrameCallback& on_frame);
 
