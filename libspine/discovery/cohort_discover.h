@@ -18,9 +18,9 @@
 // through one or two (cohorts without any effect show per-patient gains of
 // either sign, wide and heavy-tailed; with an effect the gains are
 // positive but as heavy-tailed, which a t-test would not name). Exact
-// p-values by counting rank subsets up to 60 nonzero gains, the normal
-// approximation above. Each patient's own estimate
-// (the same fit on that patient alone) is pooled with a random effect
+// p-values by counting rank subsets up to 200 nonzero gains
+// (kSignedRankExactMax), the normal approximation above. Each patient's
+// own estimate (the same fit on that patient alone) is pooled with a random effect
 // (PoolPatientEstimates) to give the between-patient SD and the share of
 // patients whose own estimate is away from the null. The gap before and
 // after is each patient's held-out prediction: its own alpha fitted without

@@ -107,10 +107,8 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
 std::string CohortCandidatesCsv(const CohortDiscoveryResult& r) {
   std::ostringstream out;
   out << "candidate,fitted,named,estimate,sd,null_value,in_sample_gain_chi2,heldout_gain_chi2,"
-         "naming_threshold_chi2,heldout_signed_rank_p,heldout_positive_patients,pooled_mean,pooled_"
-         "mean_sd,between_"
-         "patient_sd,"
-         "share_own_away_from_null\n";
+         "naming_threshold_chi2,heldout_signed_rank_p,heldout_positive_patients,"
+         "pooled_mean,pooled_mean_sd,between_patient_sd,share_own_away_from_null\n";
   for (size_t i = 0; i < r.candidates.size(); ++i) {
     const CohortCandidate& c = r.candidates[i];
     const bool has = c.fitted && c.estimate.size() > 0;
