@@ -17,7 +17,7 @@
 // noise, missing samples and gap. The avatar is BuildAvatar with spine-avatar's defaults (18 rigged
 // skin markers); both solvers get the same avatar, markers, weights, exclusions, regularisation and
 // warm-start rule, and the same temporal prior (--temporal-sd, mm or mrad per sqrt(s); default
-// spine-ik's MarkerIkOptions). Default N = 6000 (the trial, several minutes); ctest runs
+// spine-ik's MarkerIkOptions). Default N = 6000 (one 60-s cycle, several minutes); ctest runs
 // only `--frames 30` as a smoke test (not timed).
 #include <algorithm>
 #include <array>

@@ -205,7 +205,7 @@ TEST(Discovery, MobilePelvisIsNamedAndTheGapShrinks) {
 }
 
 // Without a hidden effect nothing is named in at least 9 of 10 patients
-// (the rate, seeds 200-209 of the detection table; seed 201 is the
+// (the required rate, seeds 200-209 of the detection table; seed 201 is the
 // one false name there, docs/discovery.md), and the held-out chi^2 is near
 // its count. On seeds 201 and 206 the search named sagittal_stiffness and
 // mobile_pelvis before the model-geometry and amplitude uncertainty joined

@@ -11,7 +11,7 @@
 namespace spine {
 namespace {
 
-// The acceptance bound for the amplitude reached.
+// The required bound for the amplitude reached.
 constexpr double kAmplitudeBound_rad = 0.05 * units::kRadiansPerDegree;
 
 struct Fixture {

@@ -30,7 +30,7 @@ using Stat = testing::RunningStat;
 
 constexpr int kPatients = 3;
 constexpr uint64_t kFirstSeed = 5100;
-// The acceptance bound on the mean 3D vertebral error.
+// The required bound on the mean 3D vertebral error.
 constexpr double kMaxMean3dError_m = 0.01;
 
 struct Table3Run {
