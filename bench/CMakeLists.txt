@@ -2,7 +2,7 @@
 # or yardstick run in the same process, see the docs of each domain).
 foreach(bench bench_bending bench_personalise bench_discovery bench_identifiability bench_render
               bench_figures
-              bench_c3d bench_stiffness_uncertainty bench_cohort_fit)
+              bench_c3d bench_stiffness_uncertainty bench_cohort_fit bench_cohort_search)
   add_executable(${bench} ${bench}.cc)
   target_link_libraries(${bench} PRIVATE libspine libspine_warnings)
 endforeach()

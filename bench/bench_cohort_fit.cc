@@ -18,7 +18,14 @@
 //
 //   bench_cohort_fit [--size N=8] [--cohorts C=2] [--first-seed 700] [--folds K=4]
 //                    [--effect NAME]... [--hidden yes|no|both] [--figures DIR]
-//                    [--compare-warm-start]
+//                    [--compare-warm-start] [--threads T=1] [--inner lm|ipopt]
+//                    [--compare-inner-solver]
+//
+// --threads T fits the patients on T threads (CohortFitOptions::threads);
+// --inner picks the solver of each patient's own parameters;
+// --compare-inner-solver runs every cohort a second time with the other
+// solver of the patients' own parameters, in the same process, and prints
+// both wall times, their ratio and both results.
 //
 // --figures DIR writes each cohort's forest plot there (RenderCohortForestPlot).
 #include <algorithm>
@@ -30,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "core/parallel_for.h"
 #include "core/random.h"
 #include "discovery/cohort_discover.h"
 #include "discovery/cohort_fit.h"
@@ -52,6 +60,46 @@ double Seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// What the bench computes for one cohort and candidate, timed.
+struct CohortRun {
+  spine::CohortFit base, fit;
+  std::vector<double> own, own_sd;  // each patient's own estimate and SD
+  spine::CohortHeldOut held;
+  double seconds = 0.0;       // all of it
+  double held_seconds = 0.0;  // the held-out part
+};
+
+CohortRun RunCohort(const std::vector<spine::CohortMember>& members, const spine::Effect* candidate,
+                    int folds, const spine::CohortFitOptions& options) {
+  CohortRun run;
+  const double t0 = Seconds();
+  run.base = spine::FitCohortVariantModel(members, {}, options);
+  run.fit = spine::FitCohortVariantModel(members, {candidate}, options);
+  if (!run.base.succeeded || !run.fit.succeeded) return run;
+  // Each patient's own estimate (pooled by the caller), as
+  // spine-discover --cohort fits them.
+  run.own.assign(members.size(), std::nan(""));
+  run.own_sd.assign(members.size(), std::nan(""));
+  spine::ParallelFor(static_cast<int>(members.size()), options.threads, [&](int p) {
+    spine::CohortFitOptions one_options = options;
+    one_options.threads = 1;
+    one_options.shared_start = run.fit.shared;
+    one_options.own_start = {run.fit.own[p]};
+    const spine::CohortFit one =
+        spine::FitCohortVariantModel({members[p]}, {candidate}, one_options);
+    if (!one.succeeded) return;
+    run.own[p] = one.shared[0];
+    run.own_sd[p] = std::sqrt(one.shared_covariance(0, 0));
+  });
+  const double t_held = Seconds();
+  run.held = spine::HoldOutByPatient(members, {candidate},
+                                     std::min(folds, static_cast<int>(members.size())), options,
+                                     &run.fit, &run.base);
+  run.held_seconds = Seconds() - t_held;
+  run.seconds = Seconds() - t0;
+  return run;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -60,6 +108,8 @@ int main(int argc, char** argv) {
   std::string figures;               // a folder for each cohort's forest plot (none: not drawn)
   bool compare_warm_start = false;   // also time the held-out gain from cold starts
   std::string hidden_mode = "both";  // yes: only cohorts with the effect; no: only without
+  bool compare_inner = false;        // also run with the other own-parameter solver
+  spine::CohortFitOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--size" && i + 1 < argc) {
@@ -74,6 +124,15 @@ int main(int argc, char** argv) {
       figures = argv[++i];
     } else if (a == "--compare-warm-start") {
       compare_warm_start = true;
+    } else if (a == "--compare-inner-solver") {
+      compare_inner = true;
+    } else if (a == "--threads" && i + 1 < argc) {
+      options.threads = std::atoi(argv[++i]);
+    } else if (a == "--inner" && i + 1 < argc &&
+               (std::string(argv[i + 1]) == "lm" || std::string(argv[i + 1]) == "ipopt")) {
+      options.inner_method = std::string(argv[++i]) == "lm"
+                                 ? spine::LeastSquaresMethod::kLevenbergMarquardt
+                                 : spine::LeastSquaresMethod::kIpopt;
     } else if (a == "--hidden" && i + 1 < argc) {
       hidden_mode = argv[++i];
     } else if (a == "--effect" && i + 1 < argc) {
@@ -81,9 +140,14 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_cohort_fit [--size N] [--cohorts C] [--first-seed S] [--folds K] "
-                   "[--effect NAME]... [--hidden yes|no|both] [--compare-warm-start]\n");
+                   "[--effect NAME]... [--hidden yes|no|both] [--compare-warm-start] "
+                   "[--threads T] [--inner lm|ipopt] [--compare-inner-solver]\n");
       return 2;
     }
+  }
+  if (std::string why; !options.IsValid(&why)) {
+    std::fprintf(stderr, "bench_cohort_fit: %s\n", why.c_str());
+    return 2;
   }
   const spine::StiffnessTable K = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
   const spine::MorphometryTable M = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
@@ -125,9 +189,9 @@ int main(int argc, char** argv) {
         }
         std::vector<spine::CohortMember> members;
         for (int p = 0; p < size; ++p) members.push_back({&models[p], &phantoms[p].patient});
-        const double t0 = Seconds();
-        const spine::CohortFit base = spine::FitCohortVariantModel(members, {});
-        const spine::CohortFit fit = spine::FitCohortVariantModel(members, {candidate});
+        const CohortRun run = RunCohort(members, candidate, folds, options);
+        const spine::CohortFit& base = run.base;
+        const spine::CohortFit& fit = run.fit;
         if (!base.succeeded || !fit.succeeded) {
           std::printf("| %s | %d | %s | fit failed: %s %s |\n", c.candidate, k,
                       hidden ? "yes" : "no", base.message.c_str(), fit.message.c_str());
@@ -136,16 +200,8 @@ int main(int argc, char** argv) {
         const double sd = std::sqrt(fit.shared_covariance(0, 0));
         const double c_hat = std::max(1.0, base.chi2 / base.observations);
         const double null_value = candidate->Initial()[0];
-        // Each patient's own estimate, pooled with a random effect.
-        std::vector<double> own, own_sd;
-        for (const spine::CohortMember& m : members) {
-          spine::CohortFitOptions one_options;
-          one_options.shared_start = fit.shared;
-          one_options.own_start = {fit.own[own.size()]};
-          const spine::CohortFit one = spine::FitCohortVariantModel({m}, {candidate}, one_options);
-          own.push_back(one.succeeded ? one.shared[0] : std::nan(""));
-          own_sd.push_back(one.succeeded ? std::sqrt(one.shared_covariance(0, 0)) : std::nan(""));
-        }
+        const std::vector<double>& own = run.own;
+        const std::vector<double>& own_sd = run.own_sd;
         const spine::PooledEstimates pooled = spine::PoolPatientEstimates(own, own_sd, null_value);
         if (!figures.empty()) {
           std::vector<std::string> ids;
@@ -158,10 +214,8 @@ int main(int argc, char** argv) {
             std::ofstream(path, std::ios::binary) << f.bytes;
           }
         }
-        const double t_held = Seconds();
-        const spine::CohortHeldOut held =
-            spine::HoldOutByPatient(members, {candidate}, std::min(folds, size), {}, &fit, &base);
-        const double seconds = Seconds() - t0;
+        const spine::CohortHeldOut& held = run.held;
+        const double seconds = run.seconds;
         // spine-discover --cohort's naming test on the per-patient gains.
         std::vector<double> gains;
         for (size_t p = 0; p < held.chi2_with.size(); ++p)
@@ -173,10 +227,10 @@ int main(int argc, char** argv) {
         if (compare_warm_start) {
           // The same held-out gain from cold starts (every fold's fit from
           // the effect absent and alpha 1), timed in the same run.
-          const double warm_s = Seconds() - t_held;
+          const double warm_s = run.held_seconds;
           const double t_cold = Seconds();
           const spine::CohortHeldOut cold =
-              spine::HoldOutByPatient(members, {candidate}, std::min(folds, size));
+              spine::HoldOutByPatient(members, {candidate}, std::min(folds, size), options);
           const double cold_s = Seconds() - t_cold;
           std::printf("held out by patient: warm %.1f s, cold %.1f s (x%.2f); gain %.3f vs %.3f\n",
                       warm_s, cold_s, cold_s / warm_s, held.TotalGain(), cold.TotalGain());
@@ -194,6 +248,27 @@ int main(int argc, char** argv) {
             seconds, fit.message.c_str());
         for (const std::string& why : held.failed)
           std::printf("held-out fit failed: %s\n", why.c_str());
+        if (compare_inner) {
+          // The peer: the same cohort with the other solver of the
+          // patients' own parameters, in this process.
+          spine::CohortFitOptions peer = options;
+          const bool lm = options.inner_method == spine::LeastSquaresMethod::kLevenbergMarquardt;
+          peer.inner_method = lm ? spine::LeastSquaresMethod::kIpopt
+                                 : spine::LeastSquaresMethod::kLevenbergMarquardt;
+          const CohortRun other = RunCohort(members, candidate, folds, peer);
+          double own_diff = 0.0;  // largest difference of a patient's own estimate
+          for (size_t p = 0; p < own.size() && p < other.own.size(); ++p)
+            own_diff = std::max(own_diff, std::abs(own[p] - other.own[p]));
+          std::printf(
+              "inner solver %s %.1f s, %s %.1f s (x%.2f); shared %.4f vs %.4f; held-out gain "
+              "%.2f vs %.2f; chi2 %.3f vs %.3f; own estimates differ by up to %.2g; held-out "
+              "fits failed %zu vs %zu\n",
+              lm ? "lm" : "ipopt", seconds, lm ? "ipopt" : "lm", other.seconds,
+              other.seconds / seconds, fit.shared[0],
+              other.fit.succeeded ? other.fit.shared[0] : std::nan(""), held.TotalGain(),
+              other.held.TotalGain(), fit.chi2, other.fit.chi2, own_diff, held.failed.size(),
+              other.held.failed.size());
+        }
         std::fflush(stdout);
       }
     }

@@ -3,6 +3,7 @@
 #include "discovery/cohort_fit.h"
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -71,9 +72,10 @@ TEST(CohortFit, ProfiledGradientMatchesFiniteDifferences) {
     F[k] = side.F;
   }
   const double fd = (F[0] - F[1]) / (2.0 * h);
-  // Inner fits converged to Ipopt's 1e-9: the profiled cost is accurate to
-  // ~1e-7, its central difference to ~1e-4 absolute; a wrong gradient (the
-  // own parameters' part left in, or a sign) is off by O(1) of it.
+  // Inner fits converged until the cost can fall by at most 1e-6: the
+  // profiled cost is accurate to ~1e-6, its central difference to ~1e-3
+  // absolute; a wrong gradient (the own parameters' part left in, or a
+  // sign) is off by O(1) of it.
   EXPECT_NEAR(cost.gradient[0], fd, 1e-3 * std::max(1.0, std::abs(fd)));
   EXPECT_GT(std::abs(fd), 1.0) << "a gradient this small checks nothing";
   // The Schur complement is positive (the cost curves upward).
@@ -165,6 +167,62 @@ TEST(CohortFit, HeldOutGainIsNothingWithoutTheEffectOnIdealPhantoms) {
     EXPECT_NEAR(held.fold_shared[p][0], effects[0]->Initial()[0], 1e-3) << p;
   }
   EXPECT_FALSE(HoldOutByPatient(c.Members(), effects, 3).succeeded);  // 3 folds of 2
+}
+
+// The patients' own fits by the in-process Levenberg-Marquardt (the
+// default) and by Ipopt reach the same optimum on plausible phantoms (noisy
+// films, perturbed joints), and the fit on two threads is the fit on one
+// to the last bit. The held-out gain taken from the baseline's own fits
+// equals the one refitted without it.
+TEST(CohortFit, TheInnerSolverAndTheThreadCountDoNotChangeTheFit) {
+  const Cohort c =
+      MakeCohort({641, 642, 643, 644}, {HiddenEffect::kSagittalStiffness}, {0.8, 1.2, 1.0, 0.9});
+  const auto library = CandidateEffects();
+  const std::vector<const Effect*> effects = {FindCandidate(library, "sagittal_stiffness")};
+  CohortFitOptions lm, lm2, ipopt;
+  lm2.threads = 2;
+  ipopt.inner_method = LeastSquaresMethod::kIpopt;
+  const CohortFit a = FitCohortVariantModel(c.Members(), effects, lm);
+  const CohortFit b = FitCohortVariantModel(c.Members(), effects, lm2);
+  ASSERT_TRUE(a.succeeded) << a.message;
+  ASSERT_TRUE(b.succeeded) << b.message;
+  EXPECT_TRUE(a.excluded.empty()) << a.message;
+  EXPECT_EQ(a.chi2, b.chi2);
+  EXPECT_EQ(a.shared, b.shared);
+  for (size_t p = 0; p < a.own.size(); ++p) EXPECT_EQ(a.own[p], b.own[p]) << p;
+  // Each patient's own fit at the shared optimum by both solvers, from
+  // alpha = 1: the same chi^2 (both stop when it can fall by at most 1e-6)
+  // wherever Ipopt's fit succeeds.
+  int compared = 0;
+  for (size_t p = 0; p < a.own.size(); ++p) {
+    const std::vector<CohortMember> one = {c.Members()[p]};
+    std::vector<Eigen::VectorXd> own_lm, own_ipopt;
+    ProfiledCost cost_lm, cost_ipopt;
+    std::string why;
+    ASSERT_TRUE(EvaluateProfiledCost(one, effects, a.shared, lm, &own_lm, &cost_lm, &why)) << why;
+    EXPECT_NEAR(cost_lm.F, a.patient_chi2[p], 1e-4) << p;
+    if (!EvaluateProfiledCost(one, effects, a.shared, ipopt, &own_ipopt, &cost_ipopt, &why)) {
+      std::printf("patient %zu: Ipopt's own fit failed: %s\n", p, why.c_str());
+      continue;
+    }
+    ++compared;
+    EXPECT_NEAR(cost_lm.F, cost_ipopt.F, 1e-4) << p;
+    EXPECT_LT((own_lm[0] - own_ipopt[0]).cwiseAbs().maxCoeff(), 1e-3) << p;
+  }
+  EXPECT_GE(compared, 2);
+
+  const CohortFit base = FitCohortVariantModel(c.Members(), {}, lm);
+  ASSERT_TRUE(base.succeeded) << base.message;
+  const CohortHeldOut from_baseline = HoldOutByPatient(c.Members(), effects, 2, lm2, &a, &base);
+  const CohortHeldOut refitted = HoldOutByPatient(c.Members(), effects, 2, lm, &a);
+  ASSERT_TRUE(from_baseline.succeeded) << from_baseline.message;
+  ASSERT_TRUE(refitted.succeeded) << refitted.message;
+  for (size_t p = 0; p < a.own.size(); ++p) {
+    EXPECT_NEAR(from_baseline.chi2_without[p], refitted.chi2_without[p], 1e-4) << p;
+    EXPECT_EQ(from_baseline.chi2_without[p], base.patient_chi2[p]) << p;
+    EXPECT_NEAR(from_baseline.chi2_with[p], refitted.chi2_with[p], 1e-4) << p;
+  }
+  EXPECT_GT(std::abs(from_baseline.TotalGain()), 1.0) << "a gain this small checks nothing";
 }
 
 }  // namespace

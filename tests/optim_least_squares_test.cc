@@ -37,7 +37,7 @@ TEST(LeastSquares, UnboundedLinearProblemMatchesQr) {
   const LeastSquaresSummary s = SolveBoundedLeastSquares(
       Linear(A, b), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Constant(3, -1e3),
       Eigen::VectorXd::Constant(3, 1e3), LeastSquaresOptions{});
-  ASSERT_TRUE(s.succeeded) << s.ipopt_status;
+  ASSERT_TRUE(s.succeeded) << s.status;
   EXPECT_LT((s.u - expected).norm(), kSolutionTol);
 }
 
@@ -50,7 +50,7 @@ TEST(LeastSquares, ActiveBoundOfASeparableProblemIsTheClampedSolution) {
   const Eigen::VectorXd upper = Eigen::Vector3d(1.0, 1.0, 1.0);
   const LeastSquaresSummary s = SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(3),
                                                          lower, upper, LeastSquaresOptions{});
-  ASSERT_TRUE(s.succeeded) << s.ipopt_status;
+  ASSERT_TRUE(s.succeeded) << s.status;
   EXPECT_NEAR(s.u[0], 1.0, kSolutionTol);
   EXPECT_NEAR(s.u[1], -1.0, kSolutionTol);
   EXPECT_NEAR(s.u[2], 0.5, kSolutionTol);
@@ -68,7 +68,7 @@ TEST(LeastSquares, MaxDecreaseIsZeroAtABoundOptimumAndTheFirstOrderBoundInside) 
   const Eigen::VectorXd upper = Eigen::VectorXd::Constant(2, 1.0);
   const LeastSquaresSummary s = SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(2),
                                                          lower, upper, LeastSquaresOptions{});
-  ASSERT_TRUE(s.succeeded) << s.ipopt_status;
+  ASSERT_TRUE(s.succeeded) << s.status;
   EXPECT_TRUE(s.stationary);
   EXPECT_EQ(s.at_bound[0], 1);
   EXPECT_EQ(s.at_bound[1], 0);
@@ -80,7 +80,7 @@ TEST(LeastSquares, MaxDecreaseIsZeroAtABoundOptimumAndTheFirstOrderBoundInside) 
   one_step.negligible_decrease = 0.0;
   const LeastSquaresSummary t =
       SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(2), lower, upper, one_step);
-  ASSERT_EQ(t.ipopt_status, "Maximum_Iterations_Exceeded");
+  ASSERT_EQ(t.status, "Maximum_Iterations_Exceeded");
   EXPECT_FALSE(t.succeeded);
   // g = 2 (u - b); descent moves u_0 up to 1 and u_1 toward the bound on
   // the side of -g_1.
@@ -111,8 +111,111 @@ TEST(LeastSquares, AStrayIpoptOptFileInTheWorkingDirectoryIsIgnored) {
       Eigen::VectorXd::Constant(2, 10.0), LeastSquaresOptions{});
   std::filesystem::current_path(cwd);
   std::filesystem::remove_all(dir);
-  ASSERT_TRUE(s.succeeded) << s.ipopt_status;
+  ASSERT_TRUE(s.succeeded) << s.status;
   EXPECT_LT((s.u - A.colPivHouseholderQr().solve(b)).norm(), kSolutionTol);
+}
+
+// The in-process Levenberg-Marquardt (LeastSquaresMethod::kLevenbergMarquardt)
+// against the same closed forms and against Ipopt.
+LeastSquaresOptions Lm() {
+  LeastSquaresOptions o;
+  o.method = LeastSquaresMethod::kLevenbergMarquardt;
+  return o;
+}
+
+TEST(LevenbergMarquardt, LinearProblemsMatchQrAndTheClampedSolution) {
+  Eigen::MatrixXd A(6, 3);
+  A << 1, 2, 0, 0, 1, 1, 3, 0, 1, 1, 1, 1, 0, 2, 5, 4, 0, 1;
+  Eigen::VectorXd b(6);
+  b << 1, -2, 3, 0.5, 4, -1;
+  const LeastSquaresSummary s = SolveBoundedLeastSquares(Linear(A, b), Eigen::VectorXd::Zero(3),
+                                                         Eigen::VectorXd::Constant(3, -1e3),
+                                                         Eigen::VectorXd::Constant(3, 1e3), Lm());
+  ASSERT_TRUE(s.succeeded) << s.status;
+  EXPECT_EQ(s.status, "LM_Converged");
+  EXPECT_LT((s.u - A.colPivHouseholderQr().solve(b)).norm(), 1e-10);
+  EXPECT_LE(s.iterations, 3) << "a linear problem is one Gauss-Newton step";
+
+  const Eigen::MatrixXd D = Eigen::Vector3d(2.0, 1.0, 0.5).asDiagonal();
+  const Eigen::VectorXd c = Eigen::Vector3d(4.0, -3.0, 0.25);  // u* = (2, -3, 0.5)
+  const LeastSquaresSummary t = SolveBoundedLeastSquares(Linear(D, c), Eigen::VectorXd::Zero(3),
+                                                         Eigen::VectorXd::Constant(3, -1.0),
+                                                         Eigen::VectorXd::Constant(3, 1.0), Lm());
+  ASSERT_TRUE(t.succeeded) << t.status;
+  EXPECT_TRUE(t.stationary);
+  EXPECT_NEAR(t.u[0], 1.0, 1e-12);
+  EXPECT_NEAR(t.u[1], -1.0, 1e-12);
+  EXPECT_NEAR(t.u[2], 0.5, kSolutionTol);
+  EXPECT_EQ(t.at_bound, Eigen::Vector3i(1, -1, 0));
+}
+
+// Rosenbrock's function as least squares, r = (10 (u1 - u0^2), 1 - u0),
+// with u0 <= 0.5: for any u0 the best u1 is u0^2, leaving (1 - u0)^2, so
+// the optimum is the bound, (0.5, 0.25) with cost 0.25. Both solvers,
+// from the classic start (-1.2, 1), through the curved valley.
+TEST(LevenbergMarquardt, BoundedRosenbrockReachesTheClosedFormLikeIpopt) {
+  const ResidualFunction rosenbrock = [](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                         Eigen::MatrixXd* J) {
+    *r = Eigen::Vector2d(10.0 * (u[1] - u[0] * u[0]), 1.0 - u[0]);
+    if (J) {
+      J->resize(2, 2);
+      *J << -20.0 * u[0], 10.0, -1.0, 0.0;
+    }
+    return true;
+  };
+  const Eigen::Vector2d lower(-5.0, -5.0), upper(0.5, 5.0), start(-1.2, 1.0);
+  for (LeastSquaresMethod method :
+       {LeastSquaresMethod::kLevenbergMarquardt, LeastSquaresMethod::kIpopt}) {
+    LeastSquaresOptions o;
+    o.method = method;
+    o.max_iterations = 200;
+    const LeastSquaresSummary s = SolveBoundedLeastSquares(rosenbrock, start, lower, upper, o);
+    ASSERT_TRUE(s.succeeded) << s.status;
+    EXPECT_NEAR(s.u[0], 0.5, 1e-6) << s.status;
+    EXPECT_NEAR(s.u[1], 0.25, 1e-6) << s.status;
+    EXPECT_NEAR(s.cost, 0.25, 1e-9) << s.status;
+    EXPECT_EQ(s.at_bound[0], 1);
+  }
+}
+
+// A step into a region where r cannot be evaluated (a bending that cannot
+// be solved) is shortened, not taken and not fatal; a start there, or the
+// iteration limit, is reported as not succeeded.
+TEST(LevenbergMarquardt, ShortensStepsIntoUnevaluablePointsAndReportsLimits) {
+  int refused = 0;
+  // Rosenbrock again, unbounded, refused below u1 = -0.5: the first
+  // Gauss-Newton step from (-1.2, 1) goes to (1, -3.84).
+  const ResidualFunction guarded = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                       Eigen::MatrixXd* J) {
+    if (u[1] < -0.5) {
+      ++refused;
+      return false;
+    }
+    *r = Eigen::Vector2d(10.0 * (u[1] - u[0] * u[0]), 1.0 - u[0]);
+    if (J) {
+      J->resize(2, 2);
+      *J << -20.0 * u[0], 10.0, -1.0, 0.0;
+    }
+    return true;
+  };
+  const Eigen::Vector2d lower(-5.0, -5.0), upper(5.0, 5.0), start(-1.2, 1.0);
+  LeastSquaresOptions o = Lm();
+  o.max_iterations = 200;
+  const LeastSquaresSummary s = SolveBoundedLeastSquares(guarded, start, lower, upper, o);
+  ASSERT_TRUE(s.succeeded) << s.status;
+  EXPECT_GT(refused, 0) << "the test must reach the refused region";
+  EXPECT_LT((s.u - Eigen::Vector2d(1.0, 1.0)).norm(), 1e-6);
+
+  o.max_iterations = 1;
+  const LeastSquaresSummary one = SolveBoundedLeastSquares(guarded, start, lower, upper, o);
+  EXPECT_FALSE(one.succeeded);
+  EXPECT_EQ(one.status, "LM_Maximum_Iterations_Exceeded");
+  EXPECT_GT(one.max_decrease, 1.0);
+
+  const LeastSquaresSummary bad =
+      SolveBoundedLeastSquares(guarded, Eigen::Vector2d(0.0, -2.0), lower, upper, Lm());
+  EXPECT_FALSE(bad.succeeded);
+  EXPECT_EQ(bad.status, "LM_Evaluation_Failed");
 }
 
 }  // namespace

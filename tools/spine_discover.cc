@@ -1,5 +1,6 @@
 // spine-discover PATIENT_DIR --out OUT_DIR [--protocol folds|side-swap] [--snapshot]
-// spine-discover --cohort MANIFEST --out OUT_DIR [--folds K] [--candidate NAME]... [--snapshot]
+// spine-discover --cohort MANIFEST --out OUT_DIR [--folds K] [--candidate NAME]... [--threads T]
+//                [--snapshot]
 // Finds where the model and the bending data disagree, names the missing
 // effect if one pays for itself on held-out data (a patient's observables,
 // or patients of the cohort the fit never saw), and reports the gap.
@@ -8,6 +9,7 @@
 #include <iostream>
 
 #include "core/error.h"
+#include "core/parallel_for.h"
 #include "core/version.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
@@ -41,6 +43,12 @@ int main(int argc, char** argv) {
   app.add_option("--candidate", candidates,
                  "With --cohort: search only this candidate (repeatable; default: all)")
       ->needs(cohort_opt);
+  int threads = spine::AvailableCpus();
+  app.add_option("--threads", threads,
+                 "With --cohort: patients fitted at once (default: the CPUs this process may "
+                 "use)")
+      ->check(CLI::Range(1, 1024))
+      ->needs(cohort_opt);
   app.add_flag("--snapshot", snapshot,
                "Also write the residual charts (and with --cohort a forest plot per candidate)");
   spine::OutputPolicy policy;
@@ -56,6 +64,7 @@ int main(int argc, char** argv) {
       spine::CohortDiscoveryOptions options;
       options.folds = folds;
       options.candidates = candidates;
+      options.fit.threads = threads;
       std::string invalid;
       if (!options.IsValid(&invalid))
         throw spine::InputError("command line", "--candidate", invalid);

@@ -1,7 +1,7 @@
 # libspine/core: errors, rotations, units and pi, seeded random numbers, the
 # CSV reader, bounded input files, SHA-256 and provenance, where share/ is,
 # atomic files, all-or-nothing output folders and what they may replace,
-# staging names, lock files, the program version.
+# staging names, lock files, the program version, a small parallel loop.
 # Depends on nothing else in libspine.
 target_sources(libspine PRIVATE
   error.cc
@@ -20,4 +20,7 @@ target_sources(libspine PRIVATE
   sha256.cc
   provenance.cc
   signed_rank.cc
+  parallel_for.cc
 )
+find_package(Threads REQUIRED)
+target_link_libraries(libspine PRIVATE Threads::Threads)

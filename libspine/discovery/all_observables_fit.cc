@@ -97,7 +97,7 @@ PersonalisationResult PersonaliseFromAllObservables(const Patient& patient,
   ls.tolerance = options.tolerance;
   ls.negligible_decrease = kNegligibleChi2Decrease;
   LeastSquaresSummary fit = SolveBoundedLeastSquares(whitened, variant.Initial(), lower, upper, ls);
-  result.ipopt_status.push_back(fit.ipopt_status);
+  result.ipopt_status.push_back(fit.status);
   result.ipopt_iterations = fit.iterations;
   // The level scatter's covariance needs a fitted point: refit with it
   // joined to the weights, from the first fit.
@@ -105,7 +105,7 @@ PersonalisationResult PersonaliseFromAllObservables(const Patient& patient,
     llt.compute(sigma0 + CalcLevelScatterCovariance(model, patient, noise, rows, fit.u,
                                                     options.level_stiffness_log_sd));
     fit = SolveBoundedLeastSquares(whitened, fit.u, lower, upper, ls);
-    result.ipopt_status.push_back(fit.ipopt_status);
+    result.ipopt_status.push_back(fit.status);
     result.ipopt_iterations += fit.iterations;
   }
   Eigen::VectorXd r;
@@ -145,11 +145,10 @@ PersonalisationResult PersonaliseFromAllObservables(const Patient& patient,
       fit.succeeded ? PersonalisationStatus::kConverged : PersonalisationStatus::kOptimizerFailed;
   std::ostringstream m;
   if (!fit.succeeded) {
-    m << "Ipopt stopped (" << fit.ipopt_status << ") after " << fit.iterations
+    m << "Ipopt stopped (" << fit.status << ") after " << fit.iterations
       << " iterations where chi^2 could still fall by " << fit.max_decrease << "; ";
-  } else if (fit.ipopt_status != "Solve_Succeeded" &&
-             fit.ipopt_status != "Solved_To_Acceptable_Level") {
-    m << "Ipopt stopped (" << fit.ipopt_status << ") where chi^2 could fall by at most "
+  } else if (fit.status != "Solve_Succeeded" && fit.status != "Solved_To_Acceptable_Level") {
+    m << "Ipopt stopped (" << fit.status << ") where chi^2 could fall by at most "
       << fit.max_decrease << "; ";
   }
   constexpr double kDeg2PerRad2 = (180.0 / units::kPi) * (180.0 / units::kPi);

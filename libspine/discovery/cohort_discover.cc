@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "core/parallel_for.h"
 #include "core/signed_rank.h"
 #include "discovery/effect.h"
 
@@ -174,6 +175,7 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
   for (size_t p : in) {
     members.push_back(cohort[p]);
     baseline_in.own.push_back(baseline.own[p]);
+    baseline_in.patient_chi2.push_back(baseline.patient_chi2[p]);
   }
   result.baseline_chi2 = baseline.chi2;
   result.baseline_observations = baseline.observations;
@@ -239,15 +241,16 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     // Each patient's own estimate, pooled.
     c.own.assign(cohort.size(), kNaN);
     c.own_sd.assign(cohort.size(), kNaN);
-    for (size_t k = 0; k < members.size(); ++k) {
+    ParallelFor(static_cast<int>(members.size()), options.fit.threads, [&](int k) {
       CohortFitOptions one_options = options.fit;
+      one_options.threads = 1;
       one_options.shared_start = fit.shared;
       one_options.own_start = {fit.own[k]};
       const CohortFit one = FitCohortVariantModel({members[k]}, effects, one_options);
-      if (!one.succeeded || !one.excluded.empty()) continue;
+      if (!one.succeeded || !one.excluded.empty()) return;
       c.own[in[k]] = one.shared[0];
       c.own_sd[in[k]] = std::sqrt(one.shared_covariance(0, 0));
-    }
+    });
     c.pooled = PoolPatientEstimates(c.own, c.own_sd, c.null_value[0]);
     result.candidates.push_back(std::move(c));
   }

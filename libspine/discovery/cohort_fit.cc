@@ -9,6 +9,7 @@
 #include <Eigen/QR>
 
 #include "core/covariance.h"
+#include "core/parallel_for.h"
 #include "optim/least_squares_nlp.h"
 
 namespace spine {
@@ -71,88 +72,117 @@ class CohortProblem {
 
   // With `exclude_failures`, a patient whose own fit fails is left out of
   // this and every later evaluation (its reason kept) instead of failing it.
+  // The patients' own fits run on options.threads threads; their sums are
+  // taken afterwards in patient order (the same numbers on any count).
   bool Evaluate(const Eigen::VectorXd& shared, std::vector<Eigen::VectorXd>* own,
                 ProfiledCost* cost, std::string* message, bool exclude_failures = false) {
     const int ns = num_shared_;
+    const int n = static_cast<int>(variants_.size());
+    std::vector<PatientTerms> terms(static_cast<size_t>(n));
+    ParallelFor(n, options_.threads, [&](int p) {
+      if (excluded_[p].empty()) terms[p] = FitOwn(static_cast<size_t>(p), shared, (*own)[p]);
+    });
     *cost = ProfiledCost();
     cost->gradient = Eigen::VectorXd::Zero(ns);
     cost->hessian = Eigen::MatrixXd::Zero(ns, ns);
-    const auto fail = [&](size_t p, const std::string& why) {
-      if (!exclude_failures) {
-        *message = why;
-        return false;
-      }
-      excluded_[p] = why;
-      cost->patient_chi2.push_back(std::numeric_limits<double>::quiet_NaN());
-      return true;
-    };
-    for (size_t p = 0; p < variants_.size(); ++p) {
+    for (int p = 0; p < n; ++p) {
       if (!excluded_[p].empty()) {
         cost->patient_chi2.push_back(std::numeric_limits<double>::quiet_NaN());
         continue;
       }
-      const int nu = NumOwn(p);
-      const VariantModel& v = *variants_[p];
-      const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
-                                     Eigen::MatrixXd* J) {
-        if (!J) return Residuals(p, u, shared, r, nullptr);
-        Eigen::MatrixXd full;
-        if (!Residuals(p, u, shared, r, &full)) return false;
-        *J = full.leftCols(nu);
-        return true;
-      };
-      LeastSquaresOptions ls;
-      ls.max_iterations = options_.inner_max_iterations;
-      LeastSquaresSummary fit =
-          SolveBoundedLeastSquares(f, (*own)[p], v.Lower().head(nu), v.Upper().head(nu), ls);
-      if (!fit.succeeded) {
-        // From a warm start far off (a long shared step) Ipopt can wander;
-        // once more from alpha = 1.
-        fit = SolveBoundedLeastSquares(f, v.Initial().head(nu), v.Lower().head(nu),
-                                       v.Upper().head(nu), ls);
-      }
-      if (!fit.succeeded) {
-        if (!fail(p, "patient " + ids_[p] + ": its own parameters did not fit (" +
-                         fit.ipopt_status + ")"))
+      PatientTerms& t = terms[p];
+      if (!t.failure.empty()) {
+        if (!exclude_failures) {
+          *message = t.failure;
           return false;
+        }
+        excluded_[p] = t.failure;
+        cost->patient_chi2.push_back(std::numeric_limits<double>::quiet_NaN());
         continue;
       }
-      Eigen::VectorXd r;
-      Eigen::MatrixXd J;
-      if (!Residuals(p, fit.u, shared, &r, &J)) {
-        if (!fail(p, "patient " + ids_[p] + ": a bending could not be solved")) return false;
-        continue;
-      }
-      (*own)[p] = fit.u;
-      const Eigen::MatrixXd J_s = J.rightCols(ns);
-      // The own parameters free to move (not fixed, not held at a bound).
-      std::vector<int> free;
-      for (int i = 0; i < nu; ++i) {
-        if (v.Upper()[i] > v.Lower()[i] && fit.at_bound[i] == 0) free.push_back(i);
-      }
-      Eigen::MatrixXd J_f(J.rows(), static_cast<Eigen::Index>(free.size()));
-      for (size_t i = 0; i < free.size(); ++i)
-        J_f.col(static_cast<Eigen::Index>(i)) = J.col(free[i]);
-      Eigen::MatrixXd reduced = J_s.transpose() * J_s;
-      if (!free.empty()) {
-        // J_s^T J_f (J_f^T J_f)^-1 J_f^T J_s through a QR of J_f: the
-        // projection of J_s on the span of J_f.
-        const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J_f);
-        const Eigen::MatrixXd Q =
-            qr.householderQ() * Eigen::MatrixXd::Identity(J_f.rows(), qr.rank());
-        const Eigen::MatrixXd QtJs = Q.transpose() * J_s;
-        reduced -= QtJs.transpose() * QtJs;
-      }
-      cost->F += r.squaredNorm();
-      cost->patient_chi2.push_back(r.squaredNorm());
-      cost->observations += static_cast<int>(r.size());
-      cost->gradient += 2.0 * J_s.transpose() * r;
-      cost->hessian += 2.0 * reduced;
+      (*own)[p] = std::move(t.u);
+      cost->F += t.chi2;
+      cost->patient_chi2.push_back(t.chi2);
+      cost->observations += t.observations;
+      cost->gradient += t.gradient;
+      cost->hessian += t.hessian;
     }
     return true;
   }
 
  private:
+  // One patient's part of the profiled cost at the shared parameters.
+  struct PatientTerms {
+    std::string failure;  ///< why its own fit failed (empty: it did not)
+    Eigen::VectorXd u;    ///< its own parameters at their optimum
+    double chi2 = 0.0;
+    int observations = 0;
+    Eigen::VectorXd gradient;  ///< 2 J_s^T r
+    Eigen::MatrixXd hessian;   ///< 2 (J_s^T J_s - the projection on J_f)
+  };
+
+  // Fits patient p's own parameters at `shared` from `start` (then, if that
+  // fails, from alpha = 1). Touches variant p only.
+  PatientTerms FitOwn(size_t p, const Eigen::VectorXd& shared, const Eigen::VectorXd& start) {
+    const int ns = num_shared_;
+    PatientTerms t;
+    const int nu = NumOwn(p);
+    const VariantModel& v = *variants_[p];
+    const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                   Eigen::MatrixXd* J) {
+      if (!J) return Residuals(p, u, shared, r, nullptr);
+      Eigen::MatrixXd full;
+      if (!Residuals(p, u, shared, r, &full)) return false;
+      *J = full.leftCols(nu);
+      return true;
+    };
+    LeastSquaresOptions ls;
+    ls.method = options_.inner_method;
+    ls.max_iterations = options_.inner_max_iterations;
+    LeastSquaresSummary fit =
+        SolveBoundedLeastSquares(f, start, v.Lower().head(nu), v.Upper().head(nu), ls);
+    if (!fit.succeeded) {
+      // From a warm start far off (a long shared step) the fit can wander;
+      // once more from alpha = 1.
+      fit = SolveBoundedLeastSquares(f, v.Initial().head(nu), v.Lower().head(nu),
+                                     v.Upper().head(nu), ls);
+    }
+    if (!fit.succeeded) {
+      t.failure = "patient " + ids_[p] + ": its own parameters did not fit (" + fit.status + ")";
+      return t;
+    }
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    if (!Residuals(p, fit.u, shared, &r, &J)) {
+      t.failure = "patient " + ids_[p] + ": a bending could not be solved";
+      return t;
+    }
+    t.u = fit.u;
+    const Eigen::MatrixXd J_s = J.rightCols(ns);
+    // The own parameters free to move (not fixed, not held at a bound).
+    std::vector<int> free;
+    for (int i = 0; i < nu; ++i) {
+      if (v.Upper()[i] > v.Lower()[i] && fit.at_bound[i] == 0) free.push_back(i);
+    }
+    Eigen::MatrixXd J_f(J.rows(), static_cast<Eigen::Index>(free.size()));
+    for (size_t i = 0; i < free.size(); ++i) J_f.col(static_cast<Eigen::Index>(i)) = J.col(free[i]);
+    Eigen::MatrixXd reduced = J_s.transpose() * J_s;
+    if (!free.empty()) {
+      // J_s^T J_f (J_f^T J_f)^-1 J_f^T J_s through a QR of J_f: the
+      // projection of J_s on the span of J_f.
+      const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J_f);
+      const Eigen::MatrixXd Q =
+          qr.householderQ() * Eigen::MatrixXd::Identity(J_f.rows(), qr.rank());
+      const Eigen::MatrixXd QtJs = Q.transpose() * J_s;
+      reduced -= QtJs.transpose() * QtJs;
+    }
+    t.chi2 = r.squaredNorm();
+    t.observations = static_cast<int>(r.size());
+    t.gradient = 2.0 * J_s.transpose() * r;
+    t.hessian = 2.0 * reduced;
+    return t;
+  }
+
   CohortFitOptions options_;
   std::vector<std::unique_ptr<VariantModel>> variants_;
   std::vector<std::string> ids_;
@@ -184,6 +214,7 @@ bool CohortFitOptions::IsValid(std::string* error) const {
   if (max_outer_iterations < 1) problem = "max_outer_iterations must be at least 1";
   if (inner_max_iterations < 1) problem = "inner_max_iterations must be at least 1";
   if (!(cost_tolerance > 0.0) || !(step_tolerance > 0.0)) problem = "tolerances must be > 0";
+  if (threads < 1) problem = "threads must be at least 1";
   if (error) *error = problem;
   return problem.empty();
 }
@@ -363,27 +394,44 @@ CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
       return out;
     }
     out.fold_shared.push_back(fit.shared);
-    for (int p = f; p < n; p += folds) {
+    // The fold's held-out patients, each on its own (on options.threads).
+    std::vector<int> held;
+    for (int p = f; p < n; p += folds) held.push_back(p);
+    std::vector<std::string> why(held.size());
+    ParallelFor(static_cast<int>(held.size()), options.threads, [&](int k) {
+      const int p = held[k];
       const std::vector<CohortMember> one = {cohort[p]};
+      CohortFitOptions one_options = options;
+      one_options.threads = 1;
       std::vector<Eigen::VectorXd> own, own_without;
       if (warm && start->own[p].allFinite()) own = {start->own[p]};
-      if (baseline && baseline->own.size() == cohort.size() && baseline->own[p].allFinite())
-        own_without = {baseline->own[p]};
       ProfiledCost with, without;
-      std::string why;
-      const bool ok_with =
-          EvaluateProfiledCost(one, effects, fit.shared, options, &own, &with, &why);
-      if (!ok_with || !EvaluateProfiledCost(one, {}, Eigen::VectorXd(), options, &own_without,
-                                            &without, &why)) {
-        // Reported; the other patients go on.
-        out.failed.push_back(why);
+      bool ok = EvaluateProfiledCost(one, effects, fit.shared, one_options, &own, &with, &why[k]);
+      // Without the effect a patient's fit is its own: the baseline's,
+      // where the baseline fitted it.
+      const bool from_baseline = baseline && baseline->own.size() == cohort.size() &&
+                                 baseline->patient_chi2.size() == cohort.size() &&
+                                 baseline->own[p].allFinite() &&
+                                 std::isfinite(baseline->patient_chi2[p]);
+      if (ok && from_baseline) {
+        own_without = {baseline->own[p]};
+        without.F = baseline->patient_chi2[p];
+      } else if (ok) {
+        ok = EvaluateProfiledCost(one, {}, Eigen::VectorXd(), one_options, &own_without, &without,
+                                  &why[k]);
+      }
+      if (!ok) {
         out.chi2_with[p] = out.chi2_without[p] = std::numeric_limits<double>::quiet_NaN();
-        continue;
+        return;
       }
       out.chi2_with[p] = with.F;
       out.chi2_without[p] = without.F;
       out.own_with[p] = own[0];
       out.own_without[p] = own_without[0];
+    });
+    // Reported in patient order; the other patients go on.
+    for (size_t k = 0; k < held.size(); ++k) {
+      if (std::isnan(out.chi2_with[held[k]])) out.failed.push_back(why[k]);
     }
   }
   out.succeeded = true;

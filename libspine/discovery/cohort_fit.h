@@ -7,7 +7,7 @@
 //
 // with r_p the normalised residuals of both bending sides of patient p
 // (VariantModel). Solved by variable projection: for a given theta_s each
-// patient's own parameters are fitted on their own (N small Ipopt problems,
+// patient's own parameters are fitted on their own (N small problems,
 // never one N-patient Jacobian), and theta_s takes Levenberg-Marquardt steps
 // on the profiled cost F*(theta_s) = sum_p min_u |r_p|^2, whose gradient is
 // 2 sum_p J_s,p^T r_p at each patient's optimum (the own parameters'
@@ -26,6 +26,7 @@
 #include "discovery/effect.h"
 #include "discovery/variant_model.h"
 #include "model/spine_model.h"
+#include "optim/least_squares_nlp.h"
 
 namespace spine {
 
@@ -45,10 +46,17 @@ struct CohortFitOptions {
   /// than step_tolerance.
   double cost_tolerance = 1e-4;
   double step_tolerance = 1e-6;
-  /// Ipopt's iteration limit for each patient's own parameters: fits of a
-  /// patient's three alphas take up to about 180 iterations from alpha = 1
-  /// (VariantFitOptions); 60 stopped some on plausible phantoms.
+  /// The solver of each patient's own parameters, and its iteration limit.
+  /// Ipopt's fits of a patient's three alphas take up to about 180
+  /// iterations from alpha = 1 (VariantFitOptions); 60 stopped some on
+  /// plausible phantoms. The Levenberg-Marquardt reaches the same optimum
+  /// in a few iterations and without Ipopt's per-call set-up
+  /// (bench_cohort_fit --compare-inner-solver).
+  LeastSquaresMethod inner_method = LeastSquaresMethod::kLevenbergMarquardt;
   int inner_max_iterations = 300;
+  /// Threads for the patients' own fits (each patient on one thread; the
+  /// results do not depend on the count).
+  int threads = 1;
   /// Warm start (empty: the effects absent, every alpha 1): the shared
   /// parameters (clamped to their bounds), and per patient of the cohort
   /// its own parameters (an empty or non-finite entry starts from alpha 1).
@@ -128,8 +136,10 @@ struct CohortHeldOut {
 /// Precondition: 2 <= folds <= cohort size. `start`, when given (the
 /// fit of `effects` to the whole cohort), warm-starts every fold's fit and
 /// the held-out patients' own fits from it, and `baseline` (the cohort's
-/// fit without any effect) their fits without the effects; the optimum is
-/// the same.
+/// fit without any effect) gives their chi^2 without the effects (each
+/// patient's own fit, the same optimum; refitted where the baseline left
+/// a patient out). The held-out patients of a fold are fitted on
+/// options.threads threads.
 CohortHeldOut HoldOutByPatient(const std::vector<CohortMember>& cohort,
                                const std::vector<const Effect*>& effects, int folds,
                                const CohortFitOptions& options = {},

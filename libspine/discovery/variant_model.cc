@@ -354,7 +354,7 @@ VariantFit FitVariantModel(const SpineModel& model, const std::vector<const Pati
   ls.max_iterations = options.max_iterations;
   const LeastSquaresSummary fit =
       SolveBoundedLeastSquares(f, first.Initial(), first.Lower(), first.Upper(), ls);
-  result.message = fit.ipopt_status;
+  result.message = fit.status;
   Eigen::VectorXd r;
   if (!fit.succeeded || !f(fit.u, &r, nullptr)) return result;
   result.succeeded = true;

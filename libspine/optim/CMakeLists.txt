@@ -5,6 +5,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 target_sources(libspine PRIVATE
+  internal/bounded_levenberg_marquardt.cc
   internal/dense_tnlp.cc
   least_squares_nlp.cc
   internal/ipopt_dense_solver.cc

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "optim/internal/bounded_levenberg_marquardt.h"
 #include "optim/internal/dense_tnlp.h"
 
 namespace spine {
@@ -95,6 +96,8 @@ LeastSquaresSummary SolveBoundedLeastSquares(const ResidualFunction& residuals,
                                              const Eigen::VectorXd& lower,
                                              const Eigen::VectorXd& upper,
                                              const LeastSquaresOptions& options) {
+  if (options.method == LeastSquaresMethod::kLevenbergMarquardt)
+    return SolveBoundedLevenbergMarquardt(residuals, u0, lower, upper, options);
   Ipopt::SmartPtr<LeastSquaresNlp> nlp =
       new LeastSquaresNlp(residuals, u0, lower, upper, options.objective_scale);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -109,7 +112,7 @@ LeastSquaresSummary SolveBoundedLeastSquares(const ResidualFunction& residuals,
   if (status == Ipopt::Solve_Succeeded)
     status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
   LeastSquaresSummary summary;
-  summary.ipopt_status = IpoptStatusName(status);
+  summary.status = IpoptStatusName(status);
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); IsValid(stats)) {
     summary.iterations = stats->IterationCount();
   }

@@ -16,10 +16,23 @@ namespace spine {
 using ResidualFunction =
     std::function<bool(const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J)>;
 
+/// Which solver SolveBoundedLeastSquares uses.
+enum class LeastSquaresMethod {
+  /// Ipopt's interior point (exact gradient, Gauss-Newton Hessian).
+  kIpopt,
+  /// Projected Levenberg-Marquardt in process
+  /// (optim/internal/bounded_levenberg_marquardt.h): for small problems
+  /// solved many times (a cohort's patients), several at once on threads.
+  /// Ipopt's per-call set-up and timing (a getrusage system call per
+  /// evaluation) took about a third of a cohort fit's time.
+  kLevenbergMarquardt,
+};
+
 struct LeastSquaresOptions {
+  LeastSquaresMethod method = LeastSquaresMethod::kIpopt;
   double objective_scale = 1.0;  ///< e.g. (180/pi)^2 for a cost in deg^2
   int max_iterations = 60;
-  double tolerance = 1e-9;  ///< Ipopt's tol on the scaled NLP error
+  double tolerance = 1e-9;  ///< Ipopt's tol on the scaled NLP error (kIpopt only)
   /// A final point whose cost could fall by at most this much (objective
   /// units, see LeastSquaresSummary::max_decrease) counts as converged even
   /// when Ipopt stopped short of its tolerance (e.g. at max_iterations in a
@@ -28,11 +41,15 @@ struct LeastSquaresOptions {
 };
 
 struct LeastSquaresSummary {
-  Eigen::VectorXd u;         ///< Ipopt's final point
-  std::string ipopt_status;  ///< e.g. "Solve_Succeeded"
-  /// Ipopt converged (or to an acceptable level), or it stopped (iteration
-  /// limit, restoration failure) at a point that is stationary all the
-  /// same: see `stationary`.
+  Eigen::VectorXd u;  ///< the solver's final point
+  /// The solver's status: Ipopt's (e.g. "Solve_Succeeded",
+  /// "Maximum_Iterations_Exceeded") or the Levenberg-Marquardt's
+  /// ("LM_Converged", "LM_Maximum_Iterations_Exceeded", "LM_No_Descent",
+  /// "LM_Evaluation_Failed").
+  std::string status;
+  /// The solver converged (Ipopt: or to an acceptable level), or it stopped
+  /// (iteration limit, restoration failure) at a point that is stationary
+  /// all the same: see `stationary`.
   bool succeeded = false;
   int iterations = 0;
   /// The final point is as good as optimal, checked independently of Ipopt:

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <limits>
+#include <random>
 #include <sstream>
 
 #include "core/covariance.h"
@@ -138,7 +138,8 @@ bool PredictResiduals(const SpineModel& model, const std::array<Eigen::Matrix3d,
                        *o.measured_sagittal_rad[k]);
     }
   }
-  *residual = Eigen::Map<const Eigen::VectorXd>(rows.data(), static_cast<Eigen::Index>(rows.size()));
+  *residual =
+      Eigen::Map<const Eigen::VectorXd>(rows.data(), static_cast<Eigen::Index>(rows.size()));
   return true;
 }
 
@@ -150,8 +151,7 @@ bool PredictResiduals(const SpineModel& model, const std::array<Eigen::Matrix3d,
 Eigen::MatrixXd CalcModelAndAmplitudeCovariance(const SpineModel& model, const Patient& patient,
                                                 const SegmentFactors& factors,
                                                 const std::vector<Observation>& observations,
-                                                int num_rows,
-                                                const PersonalisationOptions& options,
+                                                int num_rows, const PersonalisationOptions& options,
                                                 int* solves) {
   Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(num_rows, num_rows);
   const std::array<Eigen::Matrix3d, kNumJoints> K = CalcJointStiffness(model, factors);
@@ -169,8 +169,8 @@ Eigen::MatrixXd CalcModelAndAmplitudeCovariance(const SpineModel& model, const P
       }
     }
   }
-  const bool geometry = options.rebuild_model &&
-                        (options.landmark_sd_m > 0.0 || options.joint_offset_sd_m > 0.0);
+  const bool geometry =
+      options.rebuild_model && (options.landmark_sd_m > 0.0 || options.joint_offset_sd_m > 0.0);
   if (options.model_error_samples < 2 || (!geometry && options.level_stiffness_log_sd <= 0.0))
     return covariance;
   std::mt19937_64 rng(options.uncertainty_seed);
@@ -259,7 +259,8 @@ bool PersonalisationOptions::IsValid(std::string* error) const {
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (!(interval_sds > 0.0) || !std::isfinite(interval_sds))
     return fail("interval_sds must be positive");
-  for (const double sd : {amplitude_sd_rad, level_stiffness_log_sd, landmark_sd_m, joint_offset_sd_m})
+  for (const double sd :
+       {amplitude_sd_rad, level_stiffness_log_sd, landmark_sd_m, joint_offset_sd_m})
     if (!(sd >= 0.0) || !std::isfinite(sd)) return fail("uncertainty SDs must be >= 0 and finite");
   if (model_error_samples < 0) return fail("model_error_samples must be >= 0");
   if (!(tolerance > 0.0)) return fail("tolerance must be positive");
@@ -428,21 +429,21 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
                                      Eigen::MatrixXd* J) { return residuals.Evaluate(u, r, J); },
                                  u0, Eigen::VectorXd::Constant(u0.size(), lower),
                                  Eigen::VectorXd::Constant(u0.size(), upper), ls);
-    result.ipopt_status.push_back(fit.ipopt_status);
+    result.ipopt_status.push_back(fit.status);
     result.ipopt_iterations += fit.iterations;
     Eigen::VectorXd u = fit.u;
     Eigen::VectorXd r;
     Eigen::MatrixXd J;
     const bool evaluated = residuals.Evaluate(u, &r, &J);
     bool stage_ok = fit.succeeded && evaluated;
-    if (fit.succeeded && fit.ipopt_status != "Solve_Succeeded" &&
-        fit.ipopt_status != "Solved_To_Acceptable_Level") {
+    if (fit.succeeded && fit.status != "Solve_Succeeded" &&
+        fit.status != "Solved_To_Acceptable_Level") {
       // Ipopt stopped short (e.g. at its iteration limit in a flat valley
       // near a bound) at a point that is as good as optimal all the same.
-      message << "stage " << result.ipopt_status.size() << ": Ipopt stopped (" << fit.ipopt_status
+      message << "stage " << result.ipopt_status.size() << ": Ipopt stopped (" << fit.status
               << ") where the cost could fall by at most " << fit.max_decrease << " deg^2; ";
     } else if (!fit.succeeded) {
-      message << "stage " << result.ipopt_status.size() << ": Ipopt stopped (" << fit.ipopt_status
+      message << "stage " << result.ipopt_status.size() << ": Ipopt stopped (" << fit.status
               << ") after " << fit.iterations << " iterations where the cost could still fall by "
               << fit.max_decrease << " deg^2; ";
     }
@@ -510,8 +511,7 @@ PersonalisationResult PersonaliseStiffness(const SpineModel& model, const Patien
     Eigen::VectorXd unconstrained;
     const Eigen::MatrixXd A_inv = PseudoInverse(J.transpose() * J, &unconstrained);
     const Eigen::MatrixXd cov_measurement = s2 * A_inv;
-    const Eigen::MatrixXd cov =
-        cov_measurement + A_inv * J.transpose() * extra * J * A_inv;
+    const Eigen::MatrixXd cov = cov_measurement + A_inv * J.transpose() * extra * J * A_inv;
     for (size_t p = 0; p < parameters.size(); ++p) {
       const int i = static_cast<int>(p);
       const bool free_direction = unconstrained[i] > kUnconstrainedWeight;

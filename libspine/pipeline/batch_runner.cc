@@ -363,7 +363,12 @@ void RunBatchCohortStep(const Manifest& manifest, const BatchOptions& o,
   const std::string out = (fs::path(o.out_dir) / "cohort_discovery").string();
   if (o.progress) std::cerr << "spine-batch: cohort search over " << manifest.path << "\n";
   try {
-    const CohortDiscoveryResult r = RunCohortDiscoverStep(manifest.path, {}, out, policy, true);
+    // The patients' steps ran o.jobs at once: the cohort's patients are
+    // fitted on as many threads.
+    CohortDiscoveryOptions options;
+    options.fit.threads = std::max(1, o.jobs);
+    const CohortDiscoveryResult r =
+        RunCohortDiscoverStep(manifest.path, options, out, policy, true);
     summary->cohort_discovery_status = CohortDiscoveryStatusName(r.status);
     summary->cohort_discovery_message = r.message;
   } catch (const std::exception& e) {

@@ -7,11 +7,14 @@
 # afterany: a failed patient does not stop the cohort search, which leaves
 # out (and names) any patient it cannot read.
 #SBATCH --job-name=spine-cohort-discover
-#SBATCH --cpus-per-task=1
+#SBATCH --cpus-per-task=2
 #SBATCH --output=spine-cohort-discover-%j.log
 set -euo pipefail
 manifest=$1
 out=$2
 shift 2
 : "${SPINE_DISCOVER:=spine-discover}"
-exec "$SPINE_DISCOVER" --cohort "$manifest" --out "$out" --snapshot "$@"
+# The patients are fitted on the task's CPUs (raise --cpus-per-task for a
+# large cohort; the result does not depend on the count).
+exec "$SPINE_DISCOVER" --cohort "$manifest" --out "$out" --snapshot \
+  --threads "${SLURM_CPUS_PER_TASK:-1}" "$@"

@@ -1,0 +1,225 @@
+// The whole cohort search (spine-discover --cohort: every candidate of the
+// library, held out by patient, the naming test) on plausible phantom
+// cohorts, for the detection and power tables and the wall time of
+// docs/discovery.md ("Across a cohort").
+//
+// For each hidden effect (or "none") and each cohort size N: C cohorts of N
+// plausible phantoms (noisy films and reconstructions, perturbed joints,
+// per-level jitter), the effect hidden in a share of the patients (the
+// first round(share N), --share, default all) at the phantom's default size
+// times a factor drawn uniformly in 1 +- spread (--spread, default 0.3);
+// seeds consecutive from --first-seed. Prints per cohort what was named,
+// the true candidate's held-out gain G, signed-rank p and patients
+// positive, its shared estimate +- SD and whether the nominal truth lies
+// within 2 SD, the held-out excess chi^2 (chi^2 minus its observation
+// count) before and after the named effect, the share of patients whose
+// own estimate is 2 SD from the null, the wall time; then per effect and
+// size the cohorts named right, named wrong, and the median time.
+//
+//   bench_cohort_search [--sizes 10,20] [--cohorts C=10] [--first-seed S=20000]
+//                       [--effect NAME|none]... [--share F=1] [--spread S=0.3]
+//                       [--candidate NAME]... [--folds K=4] [--threads T=1]
+//
+// --candidate restricts the library searched (default: all six, as
+// spine-discover --cohort). The wall time includes the baseline fit, every
+// candidate's shared fit, its held-out folds and the patients' own
+// estimates, not the phantoms' generation.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/random.h"
+#include "discovery/cohort_discover.h"
+#include "io/tables.h"
+#include "model/spine_model.h"
+#include "phantom/marker_trial.h"
+#include "phantom/phantom_patient.h"
+
+namespace {
+
+double Seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::vector<int> ParseSizes(const std::string& text) {
+  std::vector<int> sizes;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) sizes.push_back(std::atoi(item.c_str()));
+  return sizes;
+}
+
+// The phantom's default size of `effect` in its candidate's first
+// parameter (NaN where the candidate's parameter is not the phantom's: the
+// scapular slide per radian against the phantom's slide at full bending).
+double NominalValue(spine::HiddenEffect effect) {
+  const spine::PhantomOptions o;
+  switch (effect) {
+    case spine::HiddenEffect::kPreloadStiffening:
+      return o.preload_stiffening;
+    case spine::HiddenEffect::kApexConcentration:
+      return std::log(o.apex_flexibility);
+    case spine::HiddenEffect::kSagittalStiffness:
+      return std::log(o.sagittal_beta);
+    case spine::HiddenEffect::kMobilePelvis:
+      return o.pelvic_tilt_per_amplitude;
+    case spine::HiddenEffect::kNonlinearSpring:
+      return o.nonlinear_stiffening_per_rad2;
+    case spine::HiddenEffect::kScapularMarkerSliding:
+      return std::nan("");
+  }
+  return std::nan("");
+}
+
+struct Tally {
+  int cohorts = 0, right = 0, wrong = 0;
+  std::vector<double> seconds;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> sizes = {10, 20};
+  int cohorts = 10, first_seed = 20000;
+  double share = 1.0, spread = 0.3;
+  std::vector<std::string> effects;
+  spine::CohortDiscoveryOptions options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--sizes" && i + 1 < argc) {
+      sizes = ParseSizes(argv[++i]);
+    } else if (a == "--cohorts" && i + 1 < argc) {
+      cohorts = std::atoi(argv[++i]);
+    } else if (a == "--first-seed" && i + 1 < argc) {
+      first_seed = std::atoi(argv[++i]);
+    } else if (a == "--effect" && i + 1 < argc) {
+      effects.push_back(argv[++i]);
+    } else if (a == "--share" && i + 1 < argc) {
+      share = std::atof(argv[++i]);
+    } else if (a == "--spread" && i + 1 < argc) {
+      spread = std::atof(argv[++i]);
+    } else if (a == "--candidate" && i + 1 < argc) {
+      options.candidates.push_back(argv[++i]);
+    } else if (a == "--folds" && i + 1 < argc) {
+      options.folds = std::atoi(argv[++i]);
+    } else if (a == "--threads" && i + 1 < argc) {
+      options.fit.threads = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr,
+                   "usage: bench_cohort_search [--sizes N,N...] [--cohorts C] [--first-seed S] "
+                   "[--effect NAME|none]... [--share F] [--spread S] [--candidate NAME]... "
+                   "[--folds K] [--threads T]\n");
+      return 2;
+    }
+  }
+  std::string invalid;
+  if (!options.IsValid(&invalid) || !options.fit.IsValid(&invalid) || sizes.empty() ||
+      !(share >= 0.0 && share <= 1.0) || !(spread >= 0.0 && spread < 1.0)) {
+    std::fprintf(stderr, "bench_cohort_search: invalid options %s\n", invalid.c_str());
+    return 2;
+  }
+  if (effects.empty()) effects = {"none"};
+  for (const std::string& e : effects) {
+    if (e != "none" && !spine::ParseHiddenEffect(e)) {
+      std::fprintf(stderr, "bench_cohort_search: unknown effect %s\n", e.c_str());
+      return 2;
+    }
+  }
+  const spine::StiffnessTable K = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
+  const spine::MorphometryTable M = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
+  std::printf(
+      "| hidden | N | cohort | seeds | named | truth's G | truth's p (positive) | truth's shared ± "
+      "SD | truth within 2 SD | excess chi2 before -> after | own 2 SD from null | excluded, "
+      "held-out failed | s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::map<std::pair<std::string, int>, Tally> tallies;
+  int seed = first_seed;
+  spine::SeededRandom rng(static_cast<uint64_t>(first_seed));
+  for (const std::string& effect_name : effects) {
+    const std::optional<spine::HiddenEffect> hidden = spine::ParseHiddenEffect(effect_name);
+    for (int size : sizes) {
+      for (int k = 0; k < cohorts; ++k) {
+        std::vector<spine::Phantom> phantoms;
+        std::vector<spine::SpineModel> models;
+        phantoms.reserve(size);
+        models.reserve(size);
+        const int with_effect = static_cast<int>(std::lround(share * size));
+        const int first = seed;
+        double nominal = std::nan("");  // the true candidate's parameter at scale 1
+        for (int p = 0; p < size; ++p) {
+          spine::PhantomOptions o;
+          o.seed = static_cast<uint64_t>(seed++);
+          const double scale = 1.0 - spread + 2.0 * spread * rng.Uniform();
+          if (hidden && p < with_effect) {
+            o.effects = {*hidden};
+            o = spine::ScaleHiddenEffectSizes(o, scale);
+          }
+          phantoms.push_back(spine::MakePhantom(o, K, M));
+          spine::AddRadiographMarkers(M, &phantoms.back());
+          models.push_back(spine::BuildSpineModel(phantoms.back().patient, K, M));
+        }
+        std::vector<spine::CohortMember> members;
+        for (int p = 0; p < size; ++p) members.push_back({&models[p], &phantoms[p].patient});
+        const double t0 = Seconds();
+        const spine::CohortDiscoveryResult r = spine::DiscoverCohortEffects(members, options);
+        const double seconds = Seconds() - t0;
+        Tally& tally = tallies[{effect_name, size}];
+        ++tally.cohorts;
+        tally.seconds.push_back(seconds);
+        const std::string named = r.named >= 0 ? r.candidates[r.named].name : "none";
+        if (named == effect_name) ++tally.right;
+        if (named != "none" && named != effect_name) ++tally.wrong;
+        // The true candidate's row (none: the best held-out gain's).
+        const spine::CohortCandidate* truth = nullptr;
+        for (const spine::CohortCandidate& c : r.candidates) {
+          if (c.name == effect_name) truth = &c;
+        }
+        if (!truth) {
+          for (const spine::CohortCandidate& c : r.candidates) {
+            if (c.heldout && (!truth || c.heldout_gain > truth->heldout_gain)) truth = &c;
+          }
+        }
+        if (hidden && truth && truth->name == effect_name) nominal = NominalValue(*hidden);
+        int held_failed = 0;
+        for (const spine::CohortPatientGap& g : r.patients) held_failed += g.failed.empty() ? 0 : 1;
+        char row[1024];
+        std::snprintf(
+            row, sizeof row,
+            "| %s | %d | %d | %d-%d | %s | %s%s | %.4f (%d) | %.3f ± %.3f | %s | %.0f -> %.0f | "
+            "%.0f %% | %zu, %d | %.0f |",
+            effect_name.c_str(), size, k, first, seed - 1,
+            r.status == spine::CohortDiscoveryStatus::kCompleted ? named.c_str() : "failed",
+            truth && effect_name == "none" ? (truth->name + " ").c_str() : "",
+            truth && truth->heldout ? std::to_string(std::lround(truth->heldout_gain)).c_str()
+                                    : "-",
+            truth ? truth->heldout_p : std::nan(""), truth ? truth->positive_patients : 0,
+            truth && truth->fitted ? truth->estimate[0] : std::nan(""),
+            truth && truth->fitted ? truth->sd[0] : std::nan(""),
+            std::isfinite(nominal) && truth && truth->fitted
+                ? (std::abs(truth->estimate[0] - nominal) <= 2.0 * truth->sd[0] ? "yes" : "no")
+                : "-",
+            r.gap_before.chi2 - r.gap_before.observations,
+            r.gap_after.chi2 - r.gap_after.observations,
+            truth ? 100.0 * truth->pooled.share_away_from_null : std::nan(""), r.excluded.size(),
+            held_failed, seconds);
+        std::printf("%s\n", row);
+        if (r.status != spine::CohortDiscoveryStatus::kCompleted)
+          std::printf("search failed: %s\n", r.message.c_str());
+        std::fflush(stdout);
+      }
+    }
+  }
+  std::printf(
+      "\n| hidden | N | cohorts | named right | named wrong | median s |\n"
+      "|---|---|---|---|---|---|\n");
+  for (auto& [key, t] : tallies) {
+    std::sort(t.seconds.begin(), t.seconds.end());
+    std::printf("| %s | %d | %d | %d | %d | %.0f |\n", key.first.c_str(), key.second, t.cohorts,
+                t.right, t.wrong, t.seconds[t.seconds.size() / 2]);
+  }
+  return 0;
+}

@@ -1,0 +1,32 @@
+#pragma once
+// Bounded nonlinear least squares by projected Levenberg-Marquardt: the
+// in-process solver behind LeastSquaresMethod::kLevenbergMarquardt
+// (optim/least_squares_nlp.h). For small dense problems (a patient's few
+// segment factors) evaluated many times over: no solver set-up per call,
+// no global state, safe to run on several threads at once (one problem
+// each).
+//
+// Each iteration, at a feasible u with residuals r and Jacobian J
+// (g = J^T r, H = J^T J):
+//   - the active set: u_i at a bound with -g_i pointing out of the box;
+//   - the step on the free variables solves (H_ff + lambda D_ff) d = -g_f,
+//     D = diag(H) floored (Marquardt's scaling: invariant to each
+//     variable's units), and u + d is projected onto the box;
+//   - a step that lowers the cost is taken and lambda shrinks; otherwise
+//     (or if r cannot be evaluated there) lambda grows.
+// It stops when the first-order bound on what the cost could still lose in
+// the box (LeastSquaresSummary::max_decrease) is at most
+// options.negligible_decrease, when a taken step changes neither the cost
+// nor u to working precision, when no damping lowers the cost, or at the
+// iteration limit (every evaluation with its Jacobian).
+#include "optim/least_squares_nlp.h"
+
+namespace spine {
+
+LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& residuals,
+                                                   const Eigen::VectorXd& u0,
+                                                   const Eigen::VectorXd& lower,
+                                                   const Eigen::VectorXd& upper,
+                                                   const LeastSquaresOptions& options);
+
+}  // namespace spine
