@@ -48,5 +48,20 @@ TEST(CohortNaming, NeedsSevenPatientsAndTheFloor) {
   }()));
 }
 
+// Gains within the solvers' resolution (a candidate that changes nothing
+// for three patients) are ties, not three negative ranks: 7 positive of 7
+// resolved gains give p = 2^-7 and the name; counted as the smallest
+// negative ranks they would give p = 14/1024 and none.
+TEST(CohortNaming, GainsWithinTheSolversResolutionAreTies) {
+  CohortCandidate c;
+  EXPECT_TRUE(Passes({50, 40, 30, 20, 10, 60, 70, -1e-8, -2e-8, -3e-8}, 1, &c));
+  EXPECT_DOUBLE_EQ(c.heldout_p, 1.0 / 128.0);
+  EXPECT_EQ(c.positive_patients, 7);
+  CohortDiscoveryOptions exact;
+  exact.gain_resolution_chi2 = 0.0;
+  EXPECT_FALSE(PassesHeldOutTest({50, 40, 30, 20, 10, 60, 70, -1e-8, -2e-8, -3e-8}, 1, exact, &c));
+  EXPECT_DOUBLE_EQ(c.heldout_p, 14.0 / 1024.0);
+}
+
 }  // namespace
 }  // namespace spine

@@ -108,6 +108,8 @@ bool CohortDiscoveryOptions::IsValid(std::string* error) const {
     problem = "min_heldout_gain_per_parameter must be >= 0";
   } else if (!(heldout_alpha > 0.0 && heldout_alpha < 0.5)) {
     problem = "heldout_alpha must lie in (0, 0.5)";
+  } else if (!(gain_resolution_chi2 >= 0.0)) {
+    problem = "gain_resolution_chi2 must be >= 0";
   } else if (!(unexplained_chi2_per_observation > 0.0)) {
     problem = "unexplained_chi2_per_observation must be > 0";
   }
@@ -127,10 +129,12 @@ bool CohortDiscoveryOptions::IsValid(std::string* error) const {
 bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
                        const CohortDiscoveryOptions& options, CohortCandidate* c) {
   double sum = 0.0;
+  std::vector<double> resolved;  // gains within the solvers' resolution are ties
   for (double g : patient_gains) {
     if (std::isfinite(g)) sum += g;
+    resolved.push_back(std::abs(g) < options.gain_resolution_chi2 ? 0.0 : g);
   }
-  const SignedRankTest test = SignedRankTestAboveZero(patient_gains);
+  const SignedRankTest test = SignedRankTestAboveZero(resolved);
   c->heldout_gain = sum;
   c->threshold = options.min_heldout_gain_per_parameter * parameters;
   c->heldout_p = test.n > 0 ? test.p_value : kNaN;

@@ -51,6 +51,14 @@ struct CohortDiscoveryOptions {
   /// At 0.01 it needs at least 7 patients held out (all gains positive:
   /// p = 2^-7).
   double heldout_alpha = 0.01;
+  /// A patient's held-out gain smaller than this (chi^2) is a tie, zero to
+  /// the signed-rank test: both of its chi^2 are minima found only until
+  /// they could fall by at most 1e-6 (LeastSquaresOptions), and the shared
+  /// parameters stop when a step gains less than 1e-4
+  /// (CohortFitOptions::cost_tolerance). A candidate that changes nothing
+  /// for a patient (e.g. the stiffening spring on a patient bent too little
+  /// to feel it) leaves a gain of +-1e-8 whose sign is the solvers' noise.
+  double gain_resolution_chi2 = 1e-3;
   /// The in-sample chi^2 per observation of the final model above which the
   /// remaining gap is reported as unexplained (1 = measurement noise alone).
   double unexplained_chi2_per_observation = 2.0;
