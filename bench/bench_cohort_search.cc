@@ -17,8 +17,31 @@
 // size the cohorts named right, named wrong, and the median time.
 //
 //   bench_cohort_search [--sizes 10,20] [--cohorts C=10] [--first-seed S=20000]
-//                       [--effect NAME|none]... [--share F=1] [--spread S=0.3]
-//                       [--candidate NAME]... [--folds K=4] [--threads T=1]
+//                       [--effect NAME|none]... [--variant NAME]... [--share F=1]
+//                       [--spread S=0.3] [--candidate NAME]... [--folds K=4] [--threads T=1]
+//
+// --variant hides an effect whose form differs from the phantom's own,
+// generated here, outside the phantom code (PhantomOptions'
+// extra_level_factor and extra_sagittal_factor, or the films edited after
+// the phantom was made); the candidate it should name in brackets:
+//   preload_lumbar_step   every unit from T12-L1 down 1 + s stiffer, the
+//                         rest not (a step, not the phantom's ramp in the
+//                         trunk weight above) [preload_stiffening]
+//   apex_gaussian         each curve's units 1 - (1 - f) exp(-d^2 / 2 1.5^2)
+//                         as stiff, d their distance from the apex in
+//                         levels (a smooth dip that does not keep the
+//                         segment's compliance, not the phantom's three
+//                         apex units) [apex_concentration]
+//   sagittal_thoracic     beta on the thoracic units T1-T2 .. T12-L1 only,
+//                         the lumbar ones 1 (not the phantom's beta on
+//                         every unit) [sagittal_stiffness]
+//   scapular_lab_slide    the scapula-borne markers on each bending film
+//                         moved 15 mm along the lab's vertical, caudally on
+//                         the bending side's scapula and cranially on the
+//                         other (not the phantom's slide in T4's frame,
+//                         medial and caudal) [scapular_marker_sliding]
+// each at the phantom's default size times the patient's factor (s = 0.8 x
+// factor, f = 0.45^factor, beta = 3^factor, 15 mm x factor).
 //
 // --candidate restricts the library searched (default: all six, as
 // spine-discover --cohort). The wall time includes the baseline fit, every
@@ -30,12 +53,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/random.h"
 #include "discovery/cohort_discover.h"
+#include "discovery/effect.h"
 #include "io/tables.h"
 #include "model/spine_model.h"
 #include "phantom/marker_trial.h"
@@ -76,6 +102,82 @@ double NominalValue(spine::HiddenEffect effect) {
   return std::nan("");
 }
 
+// A hidden effect: the phantom's own (HiddenEffect) or a variant.
+struct Hidden {
+  std::string name;       // what the table calls it
+  std::string candidate;  // the candidate that should be named ("none": nothing)
+  std::optional<spine::HiddenEffect> effect;
+};
+
+std::optional<Hidden> ParseHidden(const std::string& name, bool variant) {
+  if (!variant) {
+    if (name == "none") return Hidden{name, "none", std::nullopt};
+    if (const auto e = spine::ParseHiddenEffect(name)) return Hidden{name, name, e};
+    return std::nullopt;
+  }
+  for (const auto& [v, c] :
+       {std::pair<const char*, const char*>{"preload_lumbar_step", "preload_stiffening"},
+        {"apex_gaussian", "apex_concentration"},
+        {"sagittal_thoracic", "sagittal_stiffness"},
+        {"scapular_lab_slide", "scapular_marker_sliding"}}) {
+    if (name == v) return Hidden{name, c, std::nullopt};
+  }
+  return std::nullopt;
+}
+
+// Joint j (between vertebrae j and j + 1) from T12-L1 down.
+constexpr int kFirstLumbarJoint = 11;
+constexpr double kApexSigmaLevels = 1.5;
+constexpr double kLabSlideM = 0.015;
+
+// One phantom of `seed` with `hidden` at `scale` of its default size.
+spine::Phantom MakeHiddenPhantom(const Hidden& hidden, uint64_t seed, double scale,
+                                 const spine::StiffnessTable& K, const spine::MorphometryTable& M) {
+  spine::PhantomOptions o;
+  o.seed = seed;
+  if (hidden.effect) {
+    o.effects = {*hidden.effect};
+    o = spine::ScaleHiddenEffectSizes(o, scale);
+  }
+  std::array<double, spine::kNumJoints> f;
+  f.fill(1.0);
+  if (hidden.name == "preload_lumbar_step") {
+    for (int j = kFirstLumbarJoint; j < spine::kNumJoints; ++j)
+      f[j] = 1.0 + o.preload_stiffening * scale;
+    o.extra_level_factor = f;
+  } else if (hidden.name == "apex_gaussian") {
+    // The curves are the seed's (the factors draw no random numbers).
+    const spine::Phantom plain = spine::MakePhantom(o, K, M);
+    const double dip = 1.0 - std::pow(o.apex_flexibility, scale);
+    for (const auto& segment : plain.truth.exact_patient.segments) {
+      if (!segment) continue;
+      for (int j = segment->upper_end; j < segment->lower_end; ++j) {
+        const double d = j + 0.5 - segment->apex;
+        f[j] *= 1.0 - dip * std::exp(-d * d / (2.0 * kApexSigmaLevels * kApexSigmaLevels));
+      }
+    }
+    o.extra_level_factor = f;
+  } else if (hidden.name == "sagittal_thoracic") {
+    for (int j = 0; j < kFirstLumbarJoint + 1; ++j) f[j] = std::pow(o.sagittal_beta, scale);
+    o.extra_sagittal_factor = f;
+  }
+  spine::Phantom phantom = spine::MakePhantom(o, K, M);
+  spine::AddRadiographMarkers(M, &phantom);
+  if (hidden.name == "scapular_lab_slide") {
+    for (spine::Side side : {spine::Side::kLeft, spine::Side::kRight}) {
+      auto& film =
+          side == spine::Side::kLeft ? phantom.patient.left_bending : phantom.patient.right_bending;
+      if (!film) continue;
+      for (auto& [name, p_G] : film->markers_G_m) {
+        const int s = spine::ScapulaBorneMarkerSide(name);
+        // Caudal (-Z) on the bending side's scapula, cranial on the other.
+        if (s != 0) p_G.z() -= kLabSlideM * scale * s * spine::SideSign(side);
+      }
+    }
+  }
+  return phantom;
+}
+
 struct Tally {
   int cohorts = 0, right = 0, wrong = 0;
   std::vector<double> seconds;
@@ -87,7 +189,7 @@ int main(int argc, char** argv) {
   std::vector<int> sizes = {10, 20};
   int cohorts = 10, first_seed = 20000;
   double share = 1.0, spread = 0.3;
-  std::vector<std::string> effects;
+  std::vector<Hidden> hiddens;
   spine::CohortDiscoveryOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -97,8 +199,14 @@ int main(int argc, char** argv) {
       cohorts = std::atoi(argv[++i]);
     } else if (a == "--first-seed" && i + 1 < argc) {
       first_seed = std::atoi(argv[++i]);
-    } else if (a == "--effect" && i + 1 < argc) {
-      effects.push_back(argv[++i]);
+    } else if ((a == "--effect" || a == "--variant") && i + 1 < argc) {
+      const std::optional<Hidden> h = ParseHidden(argv[i + 1], a == "--variant");
+      if (!h) {
+        std::fprintf(stderr, "bench_cohort_search: unknown %s %s\n", a.c_str(), argv[i + 1]);
+        return 2;
+      }
+      hiddens.push_back(*h);
+      ++i;
     } else if (a == "--share" && i + 1 < argc) {
       share = std::atof(argv[++i]);
     } else if (a == "--spread" && i + 1 < argc) {
@@ -112,7 +220,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_cohort_search [--sizes N,N...] [--cohorts C] [--first-seed S] "
-                   "[--effect NAME|none]... [--share F] [--spread S] [--candidate NAME]... "
+                   "[--effect NAME|none]... [--variant NAME]... [--share F] [--spread S] "
+                   "[--candidate NAME]... "
                    "[--folds K] [--threads T]\n");
       return 2;
     }
@@ -123,13 +232,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_cohort_search: invalid options %s\n", invalid.c_str());
     return 2;
   }
-  if (effects.empty()) effects = {"none"};
-  for (const std::string& e : effects) {
-    if (e != "none" && !spine::ParseHiddenEffect(e)) {
-      std::fprintf(stderr, "bench_cohort_search: unknown effect %s\n", e.c_str());
-      return 2;
-    }
-  }
+  if (hiddens.empty()) hiddens = {*ParseHidden("none", false)};
   const spine::StiffnessTable K = spine::LoadStiffnessTable(spine::DefaultStiffnessTablePath());
   const spine::MorphometryTable M = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
   std::printf(
@@ -139,8 +242,8 @@ int main(int argc, char** argv) {
   std::map<std::pair<std::string, int>, Tally> tallies;
   int seed = first_seed;
   spine::SeededRandom rng(static_cast<uint64_t>(first_seed));
-  for (const std::string& effect_name : effects) {
-    const std::optional<spine::HiddenEffect> hidden = spine::ParseHiddenEffect(effect_name);
+  for (const Hidden& hidden : hiddens) {
+    const std::string& effect_name = hidden.candidate;
     for (int size : sizes) {
       for (int k = 0; k < cohorts; ++k) {
         std::vector<spine::Phantom> phantoms;
@@ -150,16 +253,11 @@ int main(int argc, char** argv) {
         const int with_effect = static_cast<int>(std::lround(share * size));
         const int first = seed;
         double nominal = std::nan("");  // the true candidate's parameter at scale 1
+        const Hidden plain = *ParseHidden("none", false);
         for (int p = 0; p < size; ++p) {
-          spine::PhantomOptions o;
-          o.seed = static_cast<uint64_t>(seed++);
           const double scale = 1.0 - spread + 2.0 * spread * rng.Uniform();
-          if (hidden && p < with_effect) {
-            o.effects = {*hidden};
-            o = spine::ScaleHiddenEffectSizes(o, scale);
-          }
-          phantoms.push_back(spine::MakePhantom(o, K, M));
-          spine::AddRadiographMarkers(M, &phantoms.back());
+          phantoms.push_back(MakeHiddenPhantom(p < with_effect ? hidden : plain,
+                                               static_cast<uint64_t>(seed++), scale, K, M));
           models.push_back(spine::BuildSpineModel(phantoms.back().patient, K, M));
         }
         std::vector<spine::CohortMember> members;
@@ -167,7 +265,7 @@ int main(int argc, char** argv) {
         const double t0 = Seconds();
         const spine::CohortDiscoveryResult r = spine::DiscoverCohortEffects(members, options);
         const double seconds = Seconds() - t0;
-        Tally& tally = tallies[{effect_name, size}];
+        Tally& tally = tallies[{hidden.name, size}];
         ++tally.cohorts;
         tally.seconds.push_back(seconds);
         const std::string named = r.named >= 0 ? r.candidates[r.named].name : "none";
@@ -183,7 +281,8 @@ int main(int argc, char** argv) {
             if (c.heldout && (!truth || c.heldout_gain > truth->heldout_gain)) truth = &c;
           }
         }
-        if (hidden && truth && truth->name == effect_name) nominal = NominalValue(*hidden);
+        if (hidden.effect && truth && truth->name == effect_name)
+          nominal = NominalValue(*hidden.effect);
         int held_failed = 0;
         for (const spine::CohortPatientGap& g : r.patients) held_failed += g.failed.empty() ? 0 : 1;
         char row[1024];
@@ -191,7 +290,7 @@ int main(int argc, char** argv) {
             row, sizeof row,
             "| %s | %d | %d | %d-%d | %s | %s%s | %.4f (%d) | %.3f ± %.3f | %s | %.0f -> %.0f | "
             "%.0f %% | %zu, %d | %.0f |",
-            effect_name.c_str(), size, k, first, seed - 1,
+            hidden.name.c_str(), size, k, first, seed - 1,
             r.status == spine::CohortDiscoveryStatus::kCompleted ? named.c_str() : "failed",
             truth && effect_name == "none" ? (truth->name + " ").c_str() : "",
             truth && truth->heldout ? std::to_string(std::lround(truth->heldout_gain)).c_str()

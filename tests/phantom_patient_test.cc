@@ -87,6 +87,65 @@ TEST(Phantom, SameSeedSameBytesDifferentSeedsDiffer) {
   EXPECT_NE(PatientToJson(a.patient), PatientToJson(c.patient));
 }
 
+// The caller's truth structure (PhantomOptions::extra_level_factor,
+// extra_sagittal_factor) acts as the built-in effects do: the preload's
+// profile 1 + s (j + 1) / 17 given per joint, and beta = 3 given as a
+// sagittal factor on every joint, bend the truth exactly as the hidden
+// effects do; a sagittal factor on the thoracic joints only bends it
+// otherwise; a factor outside [0.05, 20] is refused.
+TEST(Phantom, TheCallersPerJointFactorsActAsTheBuiltInEffects) {
+  PhantomOptions builtin;
+  builtin.seed = 91;
+  builtin.effects = {HiddenEffect::kPreloadStiffening, HiddenEffect::kSagittalStiffness};
+  PhantomOptions given;
+  given.seed = 91;
+  std::array<double, kNumJoints> preload{}, beta{};
+  for (int j = 0; j < kNumJoints; ++j) {
+    preload[j] = 1.0 + builtin.preload_stiffening * (j + 1.0) / kNumVertebrae;
+    beta[j] = builtin.sagittal_beta;
+  }
+  given.extra_level_factor = preload;
+  given.extra_sagittal_factor = beta;
+  const Phantom a = MakePhantom(builtin, testing::Table1(), testing::Morphometry());
+  const Phantom b = MakePhantom(given, testing::Table1(), testing::Morphometry());
+  double largest = 0.0;  // between the two truths' bent vertebrae, m
+  for (int s = 0; s < 2; ++s) {
+    for (Level v = 0; v < kNumVertebrae; ++v) {
+      largest = std::max(
+          largest,
+          (a.truth.bent_X_G_V[s][v].translation() - b.truth.bent_X_G_V[s][v].translation()).norm());
+    }
+  }
+  EXPECT_LT(largest, 1e-9);
+
+  // beta on T1-T2 .. T12-L1 only (a regional sagittal stiffness; joint j
+  // lies between vertebrae j and j + 1).
+  PhantomOptions regional;
+  regional.seed = 91;
+  regional.extra_level_factor = preload;
+  std::array<double, kNumJoints> thoracic{};
+  for (int j = 0; j < kNumJoints; ++j) thoracic[j] = j < 12 ? builtin.sagittal_beta : 1.0;
+  regional.extra_sagittal_factor = thoracic;
+  const Phantom c = MakePhantom(regional, testing::Table1(), testing::Morphometry());
+  double moved = 0.0;
+  for (int s = 0; s < 2; ++s) {
+    for (Level v = 0; v < kNumVertebrae; ++v) {
+      moved = std::max(
+          moved,
+          (a.truth.bent_X_G_V[s][v].translation() - c.truth.bent_X_G_V[s][v].translation()).norm());
+    }
+  }
+  EXPECT_GT(moved, 1e-4);
+  EXPECT_DOUBLE_EQ(c.truth.sagittal_factor[0], builtin.sagittal_beta);
+  EXPECT_DOUBLE_EQ(c.truth.sagittal_factor[kNumJoints - 1], 1.0);
+
+  PhantomOptions bad = given;
+  (*bad.extra_sagittal_factor)[3] = 30.0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("within [0.05, 20]"), std::string::npos) << why;
+}
+
 TEST(Phantom, MeasurementsCarryNoiseAndTheTruthIsRicher) {
   PhantomOptions o;
   o.seed = 9;
@@ -157,9 +216,9 @@ TEST(Phantom, CohortOf200FollowsTable2WithPlausibleTruth) {
       };
       const auto& bent = ph.truth.bent_X_G_V[s];
       const double t1 = tilt(bent[0].linear().col(2)) - tilt(pose.X_G_V[0].linear().col(2));
-      const double chord = tilt(bent[0].translation() - bent[kNumVertebrae - 1].translation()) -
-                           tilt(pose.X_G_V[0].translation() -
-                                pose.X_G_V[kNumVertebrae - 1].translation());
+      const double chord =
+          tilt(bent[0].translation() - bent[kNumVertebrae - 1].translation()) -
+          tilt(pose.X_G_V[0].translation() - pose.X_G_V[kNumVertebrae - 1].translation());
       const double ratio = t1 / chord;
       EXPECT_GT(toward * chord, 0.0) << "seed " << o.seed;
       EXPECT_NEAR(ratio, ph.truth.t1_motion_ratio[s], 1e-9) << "seed " << o.seed;
@@ -167,10 +226,11 @@ TEST(Phantom, CohortOf200FollowsTable2WithPlausibleTruth) {
       max_t1_ratio = std::max(max_t1_ratio, ratio);
     }
   }
-  std::printf("alpha %.3f..%.3f; T1 motion ratio %.2f (%.2f), max %.2f; flexible %d %d %d, "
-              "rigid %d %d %d of 200\n",
-              min_alpha, max_alpha, t1_ratio.Mean(), t1_ratio.Sd(), max_t1_ratio, flexible[0],
-              flexible[1], flexible[2], rigid[0], rigid[1], rigid[2]);
+  std::printf(
+      "alpha %.3f..%.3f; T1 motion ratio %.2f (%.2f), max %.2f; flexible %d %d %d, "
+      "rigid %d %d %d of 200\n",
+      min_alpha, max_alpha, t1_ratio.Mean(), t1_ratio.Sd(), max_t1_ratio, flexible[0], flexible[1],
+      flexible[2], rigid[0], rigid[1], rigid[2]);
   EXPECT_GE(min_alpha, kMinTrueAlpha);
   EXPECT_LE(max_alpha, kMaxTrueAlpha);
   EXPECT_GT(min_alpha, PersonalisationOptions().min_factor);

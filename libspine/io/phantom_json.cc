@@ -40,6 +40,7 @@ std::string PhantomTruthToJson(const PhantomTruth& t, const std::string& program
     const Eigen::Vector3d o = units::MToMm(1.0) * t.joint_offset_G_m[j];
     levels.push_back({{"joint", JointName(j)},
                       {"level_factor", t.level_factor[j]},
+                      {"sagittal_factor", t.sagittal_factor[j]},
                       {"joint_offset_G_mm", {o.x(), o.y(), o.z()}}});
   }
   doc["joints"] = levels;

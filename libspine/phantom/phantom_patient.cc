@@ -153,6 +153,13 @@ bool PhantomOptions::IsValid(std::string* error) const {
       if (!(a >= 0.1 && a <= 10.0)) return fail("alpha must be within [0.1, 10]");
     }
   }
+  for (const auto* factors : {&extra_level_factor, &extra_sagittal_factor}) {
+    if (!*factors) continue;
+    for (double f : **factors) {
+      if (!(f >= 0.05 && f <= 20.0))
+        return fail("extra level and sagittal factors must be within [0.05, 20]");
+    }
+  }
   return true;
 }
 
@@ -176,6 +183,8 @@ SpineModel BuildTruthModel(const PhantomTruth& truth, const StiffnessTable& stif
     } else {
       factors.beta = truth.beta;
     }
+    // A truth made before the per-joint sagittal factor existed has zeros.
+    if (truth.sagittal_factor[j] > 0.0) factors.beta *= truth.sagittal_factor[j];
     model.joints[j].K_F = StiffnessMatrix(c, factors);
   }
   return model;
@@ -243,6 +252,11 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
     const auto f = ApexConcentration(truth.exact_patient.segments, options.apex_flexibility);
     for (int j = 0; j < kNumJoints; ++j) truth.level_factor[j] *= f[j];
   }
+  if (options.extra_level_factor) {
+    for (int j = 0; j < kNumJoints; ++j) truth.level_factor[j] *= (*options.extra_level_factor)[j];
+  }
+  truth.sagittal_factor.fill(1.0);
+  if (options.extra_sagittal_factor) truth.sagittal_factor = *options.extra_sagittal_factor;
   truth.beta = Has(fx, HiddenEffect::kSagittalStiffness) ? options.sagittal_beta : 1.0;
   truth.spring_stiffening_per_rad2 =
       Has(fx, HiddenEffect::kNonlinearSpring) ? options.nonlinear_stiffening_per_rad2 : 0.0;

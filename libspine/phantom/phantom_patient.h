@@ -86,6 +86,15 @@ struct PhantomOptions {
   std::optional<std::array<double, kNumSegmentKinds>> alpha;
   /// If set, these bending amplitudes (left, right) instead of sampling Table 2.
   std::optional<std::array<double, 2>> amplitude_rad;
+  /// Truth structure given by the caller, on top of the hidden effects:
+  /// per joint (T1-T2 .. L4-L5) a multiplier of all of its stiffness terms,
+  /// and a multiplier of its sagittal term K_yy (the truth's beta; 1 is
+  /// none). For effects whose form differs from the phantom's own (a
+  /// stiffness profile of another shape, a sagittal stiffness of one
+  /// region), generated outside the phantom code (bench_cohort_search
+  /// --variant). Each within [0.05, 20].
+  std::optional<std::array<double, kNumJoints>> extra_level_factor;
+  std::optional<std::array<double, kNumJoints>> extra_sagittal_factor;
 
   bool IsValid(std::string* error) const;
 };
@@ -121,6 +130,9 @@ struct PhantomTruth {
   std::array<Eigen::Vector3d, kNumJoints> joint_offset_G_m;
   double spring_stiffening_per_rad2 = 0.0;
   double beta = 1.0;
+  /// Per joint, a multiplier of beta (PhantomOptions::extra_sagittal_factor;
+  /// all 1 without it).
+  std::array<double, kNumJoints> sagittal_factor{};
   double pelvic_tilt_per_amplitude = 0.0;
   /// T1's frontal tilt change over the amplitude change from standing, per
   /// side (CalcT1MotionRatio).
