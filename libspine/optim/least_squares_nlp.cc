@@ -65,12 +65,7 @@ bool IpoptSucceeded(Ipopt::ApplicationReturnStatus s) {
 void CheckStationarity(const ResidualFunction& residuals, const Eigen::VectorXd& lower,
                        const Eigen::VectorXd& upper, const LeastSquaresOptions& options,
                        LeastSquaresSummary* s) {
-  const Eigen::Index n = s->u.size();
-  s->at_bound = Eigen::VectorXi::Zero(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (s->u[i] <= lower[i] + kBoundTolerance) s->at_bound[i] = -1;
-    if (s->u[i] >= upper[i] - kBoundTolerance) s->at_bound[i] = 1;
-  }
+  s->at_bound = AtBounds(s->u, lower, upper);
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
   if (!residuals(s->u, &r, &J) || !r.allFinite() || !J.allFinite()) {
@@ -80,12 +75,7 @@ void CheckStationarity(const ResidualFunction& residuals, const Eigen::VectorXd&
   }
   s->cost = options.objective_scale * r.squaredNorm();
   const Eigen::VectorXd g = 2.0 * options.objective_scale * J.transpose() * r;
-  s->max_decrease = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    // Descent moves u_i along -g_i, at most to the bound on that side.
-    const double room = g[i] > 0.0 ? s->u[i] - lower[i] : upper[i] - s->u[i];
-    s->max_decrease += std::abs(g[i]) * std::max(room, 0.0);
-  }
+  s->max_decrease = FirstOrderMaxDecrease(s->u, g, lower, upper);
   s->stationary = s->max_decrease <= options.negligible_decrease;
 }
 

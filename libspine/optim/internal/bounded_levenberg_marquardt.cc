@@ -40,18 +40,28 @@ bool EvaluateAt(const ResidualFunction& residuals, double scale, Point* p) {
   return true;
 }
 
-// The first-order bound of LeastSquaresSummary::max_decrease at p.
-double MaxDecrease(const Point& p, const Eigen::VectorXd& g, const Eigen::VectorXd& lower,
-                   const Eigen::VectorXd& upper) {
+}  // namespace
+
+double FirstOrderMaxDecrease(const Eigen::VectorXd& u, const Eigen::VectorXd& g,
+                             const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
   double total = 0.0;
-  for (Eigen::Index i = 0; i < p.u.size(); ++i) {
-    const double room = g[i] > 0.0 ? p.u[i] - lower[i] : upper[i] - p.u[i];
+  for (Eigen::Index i = 0; i < u.size(); ++i) {
+    // Descent moves u_i along -g_i, at most to the bound on that side.
+    const double room = g[i] > 0.0 ? u[i] - lower[i] : upper[i] - u[i];
     total += std::abs(g[i]) * std::max(room, 0.0);
   }
   return total;
 }
 
-}  // namespace
+Eigen::VectorXi AtBounds(const Eigen::VectorXd& u, const Eigen::VectorXd& lower,
+                         const Eigen::VectorXd& upper) {
+  Eigen::VectorXi at = Eigen::VectorXi::Zero(u.size());
+  for (Eigen::Index i = 0; i < u.size(); ++i) {
+    if (u[i] <= lower[i] + kBoundTolerance) at[i] = -1;
+    if (u[i] >= upper[i] - kBoundTolerance) at[i] = 1;
+  }
+  return at;
+}
 
 LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& residuals,
                                                    const Eigen::VectorXd& u0,
@@ -75,7 +85,7 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
   bool converged = false;
   Eigen::VectorXd g = scale * 2.0 * x.J.transpose() * x.r;
   for (int it = 0; it < options.max_iterations; ++it) {
-    if (MaxDecrease(x, g, lower, upper) <= options.negligible_decrease) {
+    if (FirstOrderMaxDecrease(x.u, g, lower, upper) <= options.negligible_decrease) {
       status = "LM_Converged";
       converged = true;
       break;
@@ -142,12 +152,9 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
   summary.status = status;
   summary.u = x.u;
   summary.cost = x.cost;
-  summary.max_decrease = MaxDecrease(x, g, lower, upper);
+  summary.max_decrease = FirstOrderMaxDecrease(x.u, g, lower, upper);
   summary.stationary = summary.max_decrease <= options.negligible_decrease;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (x.u[i] <= lower[i] + kBoundTolerance) summary.at_bound[i] = -1;
-    if (x.u[i] >= upper[i] - kBoundTolerance) summary.at_bound[i] = 1;
-  }
+  summary.at_bound = AtBounds(x.u, lower, upper);
   // The cost cannot fall any further to working precision: a minimum even
   // when the first-order bound is above the caller's negligible decrease
   // (e.g. a cost in the thousands, where 1e-6 is below its rounding).

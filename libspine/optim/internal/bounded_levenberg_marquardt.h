@@ -23,6 +23,17 @@
 
 namespace spine {
 
+/// LeastSquaresSummary::max_decrease at u for the cost's gradient g:
+/// sum_i |g_i| d_i, d_i the distance from u_i to the bound that descent
+/// along -g_i moves it toward. Shared by both solvers.
+double FirstOrderMaxDecrease(const Eigen::VectorXd& u, const Eigen::VectorXd& g,
+                             const Eigen::VectorXd& lower, const Eigen::VectorXd& upper);
+
+/// LeastSquaresSummary::at_bound: -1 / +1 within kBoundTolerance of the
+/// lower / upper bound, 0 inside.
+Eigen::VectorXi AtBounds(const Eigen::VectorXd& u, const Eigen::VectorXd& lower,
+                         const Eigen::VectorXd& upper);
+
 LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& residuals,
                                                    const Eigen::VectorXd& u0,
                                                    const Eigen::VectorXd& lower,
