@@ -4,7 +4,7 @@
 // after. Prints Markdown: the per-seed rows, then a summary.
 //
 //   bench_discovery [SEEDS=10] [CASE] [--scale S] [--noise measured|free|ideal]
-//                   [--first-seed F] [--sagittal] [--gains] [--exact-model]
+//                   [--first-seed F] [--sagittal] [--gains] [--exact-model] [--fit lm|ipopt]
 //   bench_discovery --calibrate [SEEDS=30] [--first-seed 300] [EFFECT]
 //
 // CASE picks one row group by name ("none", an effect name,
@@ -25,6 +25,7 @@
 // are exact (no geometry or amplitude term in the covariance; meaningful
 // with --noise ideal only): what the signal would be worth if the patient's
 // geometry were known exactly.
+// --fit picks the solver of discovery's fits (DiscoveryOptions::fit_method).
 // --calibrate computes each candidate's penalty from its held-out gains
 // (divided by the dispersion c_hat, as the selection uses them) on phantoms
 // without a hidden effect (docs/discovery.md, "Selection"): s_c, the RMS
@@ -173,6 +174,7 @@ int main(int argc, char** argv) {
   int first_seed = 200;
   bool seeds_given = false, first_seed_given = false;
   bool sagittal = false, print_gains = false, exact_model = false, calibrate = false;
+  spine::LeastSquaresMethod fit_method = spine::DiscoveryOptions().fit_method;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--scale" && i + 1 < argc) {
@@ -188,6 +190,10 @@ int main(int argc, char** argv) {
       exact_model = true;
     } else if (a == "--gains") {
       print_gains = true;
+    } else if (a == "--fit" && i + 1 < argc &&
+               (std::string(argv[i + 1]) == "lm" || std::string(argv[i + 1]) == "ipopt")) {
+      fit_method = std::string(argv[++i]) == "lm" ? spine::LeastSquaresMethod::kLevenbergMarquardt
+                                                  : spine::LeastSquaresMethod::kIpopt;
     } else if (a == "--noise" && i + 1 < argc) {
       noise = argv[++i];
       if (noise != "measured" && noise != "free" && noise != "ideal") {
@@ -251,6 +257,7 @@ int main(int argc, char** argv) {
       spine::AddRadiographMarkers(scan, spine::MakeLateralBendingTrial(ph, scan, trial),
                                   &ph.patient);
       spine::DiscoveryOptions options;
+      options.fit_method = fit_method;
       options.excluded_candidates = c.excluded;
       if (exact_model)
         options.landmark_sd_m = options.joint_offset_sd_m = options.amplitude_sd_rad = 0.0;

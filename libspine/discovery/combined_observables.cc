@@ -188,9 +188,10 @@ Eigen::MatrixXd CalcRowCovariance(const Patient& patient, const ModelBuilder& bu
   const ResidualFunction f = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
     return CombinedResiduals(baseline, rows, all, u, r, J);
   };
-  const Eigen::VectorXd u0 = SolveBoundedLeastSquares(f, baseline.Initial(), baseline.Lower(),
-                                                      baseline.Upper(), LeastSquaresOptions{})
-                                 .u;
+  LeastSquaresOptions ls;
+  ls.method = options.fit_method;
+  const Eigen::VectorXd u0 =
+      SolveBoundedLeastSquares(f, baseline.Initial(), baseline.Lower(), baseline.Upper(), ls).u;
   // The measured amplitudes drive the simulation: their error moves every
   // prediction along dr/dA (the Jacobian columns of the amplitude offsets).
   Eigen::VectorXd r0;

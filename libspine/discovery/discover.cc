@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <iomanip>
+#include <random>
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -103,8 +103,10 @@ Evaluation Evaluate(const SpineModel& model, const Patient& patient,
       Whiten(fold.train_llt, r, J);
       return true;
     };
-    const LeastSquaresSummary fit = SolveBoundedLeastSquares(
-        f, variant.Initial(), variant.Lower(), variant.Upper(), LeastSquaresOptions{});
+    LeastSquaresOptions ls;
+    ls.method = options.fit_method;
+    const LeastSquaresSummary fit =
+        SolveBoundedLeastSquares(f, variant.Initial(), variant.Lower(), variant.Upper(), ls);
     Eigen::VectorXd r;
     if (!CombinedResiduals(variant, rows, fold.held, fit.u, &r, nullptr)) return e;
     const std::vector<int> idx = Selected(fold.held);
@@ -262,8 +264,10 @@ DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilde
     Whiten(w.all_llt, r, J);
     return true;
   };
+  LeastSquaresOptions ls;
+  ls.method = options.fit_method;
   const LeastSquaresSummary fit = SolveBoundedLeastSquares(
-      both, final_model.Initial(), final_model.Lower(), final_model.Upper(), LeastSquaresOptions{});
+      both, final_model.Initial(), final_model.Lower(), final_model.Upper(), ls);
   result.parameter_names = final_model.ParameterNames();
   result.parameters = fit.u;
   int offset = static_cast<int>(fit.u.size());

@@ -24,6 +24,7 @@
 #include "core/units.h"
 #include "discovery/variant_model.h"
 #include "model/spine_model.h"
+#include "optim/least_squares_nlp.h"
 
 namespace spine {
 
@@ -42,6 +43,10 @@ enum class HoldOutProtocol {
 
 struct DiscoveryOptions {
   ObservationNoise noise;
+  /// The solver of every fit (the folds' refits of each candidate, the
+  /// final model, the baseline of the geometry covariance): the same
+  /// optima by either (docs/discovery.md, "Fits").
+  LeastSquaresMethod fit_method = LeastSquaresMethod::kLevenbergMarquardt;
   HoldOutProtocol protocol = HoldOutProtocol::kObservableFolds;
   /// Penalty per extra parameter, in held-out chi^2 units, of a candidate
   /// without a calibrated penalty (and of every candidate when
