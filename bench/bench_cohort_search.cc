@@ -10,8 +10,9 @@
 // times a factor drawn uniformly in 1 +- spread (--spread, default 0.3);
 // seeds consecutive from --first-seed. Prints per cohort what was named,
 // the true candidate's held-out gain G, signed-rank p and patients
-// positive, its shared estimate +- SD and whether the nominal truth lies
-// within 2 SD, the held-out excess chi^2 (chi^2 minus its observation
+// positive, its shared estimate +- SD and whether the cohort's own mean
+// size (the default times the mean of the patients' factors, 0 for those
+// without the effect) lies within 2 SD, the held-out excess chi^2 (chi^2 minus its observation
 // count) before and after the named effect, the share of patients whose
 // own estimate is 2 SD from the null, the wall time; then per effect and
 // size the cohorts named right, named wrong, and the median time.
@@ -237,7 +238,8 @@ int main(int argc, char** argv) {
   const spine::MorphometryTable M = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
   std::printf(
       "| hidden | N | cohort | seeds | named | truth's G | truth's p (positive) | truth's shared ± "
-      "SD | truth within 2 SD | excess chi2 before -> after | own 2 SD from null | excluded, "
+      "SD | cohort's mean size within 2 SD | excess chi2 before -> after | own 2 SD from null | "
+      "excluded, "
       "held-out failed | s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::map<std::pair<std::string, int>, Tally> tallies;
   int seed = first_seed;
@@ -254,8 +256,10 @@ int main(int argc, char** argv) {
         const int first = seed;
         double nominal = std::nan("");  // the true candidate's parameter at scale 1
         const Hidden plain = *ParseHidden("none", false);
+        double scale_sum = 0.0;  // over the patients with the effect
         for (int p = 0; p < size; ++p) {
           const double scale = 1.0 - spread + 2.0 * spread * rng.Uniform();
+          if (p < with_effect) scale_sum += scale;
           phantoms.push_back(MakeHiddenPhantom(p < with_effect ? hidden : plain,
                                                static_cast<uint64_t>(seed++), scale, K, M));
           models.push_back(spine::BuildSpineModel(phantoms.back().patient, K, M));
@@ -281,8 +285,11 @@ int main(int argc, char** argv) {
             if (c.heldout && (!truth || c.heldout_gain > truth->heldout_gain)) truth = &c;
           }
         }
+        // The cohort's own mean size: every candidate's first parameter is
+        // the default size times the patient's factor (0 without the
+        // effect), so the mean over the cohort's patients.
         if (hidden.effect && truth && truth->name == effect_name)
-          nominal = NominalValue(*hidden.effect);
+          nominal = NominalValue(*hidden.effect) * scale_sum / size;
         int held_failed = 0;
         for (const spine::CohortPatientGap& g : r.patients) held_failed += g.failed.empty() ? 0 : 1;
         char row[1024];
@@ -308,6 +315,11 @@ int main(int argc, char** argv) {
         std::printf("%s\n", row);
         if (r.status != spine::CohortDiscoveryStatus::kCompleted)
           std::printf("search failed: %s\n", r.message.c_str());
+        for (const spine::CohortCandidate& c : r.candidates) {
+          if (!c.fitted || !c.heldout)
+            std::printf("candidate %s not %s: %s\n", c.name.c_str(),
+                        c.fitted ? "held out" : "fitted", c.message.c_str());
+        }
         std::fflush(stdout);
       }
     }
