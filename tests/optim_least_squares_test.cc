@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -216,6 +217,43 @@ TEST(LevenbergMarquardt, ShortensStepsIntoUnevaluablePointsAndReportsLimits) {
       SolveBoundedLeastSquares(guarded, Eigen::Vector2d(0.0, -2.0), lower, upper, Lm());
   EXPECT_FALSE(bad.succeeded);
   EXPECT_EQ(bad.status, "LM_Evaluation_Failed");
+}
+
+// Two strongly correlated unknowns whose unconstrained optimum lies far
+// outside the box: the step that clamps u0 onto its bound and keeps u1's
+// unconstrained move raises the cost, so the step must solve for u1 again
+// with u0 held (the optimum on the face, a closed form). Reached in a few
+// iterations, not by creeping toward the bound.
+TEST(LevenbergMarquardt, AStepOntoABoundSolvesTheOthersAgain) {
+  Eigen::MatrixXd A(3, 2);
+  A << 1.0, 1.0, 1.0, 1.01, 0.5, 0.1;
+  const Eigen::Vector3d b(2.0, 0.0, 1.0);
+  const Eigen::Vector2d unconstrained = A.colPivHouseholderQr().solve(b);
+  ASSERT_GT(unconstrained[0], 1.0);  // beyond the upper bound 0 of u0
+  // On the face u0 = 0: u1 = a1.b / |a1|^2; optimal since the cost still
+  // wants u0 to grow there (g0 < 0).
+  const Eigen::Vector2d face(0.0, A.col(1).dot(b) / A.col(1).squaredNorm());
+  ASSERT_LT((A.transpose() * (A * face - b))[0], -0.1);
+  // A large cost (a cohort's chi^2 in large units), so stopping needs u0
+  // within ~1e-12 of its bound.
+  LeastSquaresOptions o = Lm();
+  o.objective_scale = 1e6;
+  int evaluations = 0;
+  const ResidualFunction counted = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                       Eigen::MatrixXd* J) {
+    ++evaluations;
+    return Linear(A, b)(u, r, J);
+  };
+  const LeastSquaresSummary s =
+      SolveBoundedLeastSquares(counted, Eigen::Vector2d(-1.0, 0.0), Eigen::Vector2d(-5.0, -5.0),
+                               Eigen::Vector2d(0.0, 5.0), o);
+  ASSERT_TRUE(s.succeeded) << s.status;
+  EXPECT_LT((s.u - face).norm(), 1e-8);
+  // Projecting the unconstrained step instead takes 5 iterations and 6
+  // evaluations here; on a cohort's patient near a bound, 300 and failed.
+  EXPECT_LE(s.iterations, 3);
+  EXPECT_LE(evaluations, 4);
+  EXPECT_EQ(s.at_bound[0], 1);
 }
 
 }  // namespace

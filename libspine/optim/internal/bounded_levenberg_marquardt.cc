@@ -40,6 +40,55 @@ bool EvaluateAt(const ResidualFunction& residuals, double scale, Point* p) {
   return true;
 }
 
+// The damped Gauss-Newton step in the box: minimises g.d + d^T A d / 2 over
+// the `free` variables (the others do not move); a variable whose step
+// would leave the box is moved onto its bound and held there while the
+// others are solved for again (at most one round per variable). Projecting
+// the unconstrained step instead can fail to lower the cost near a bound
+// (the other variables' steps assume the clamped one moved all the way)
+// and then creeps toward the bound over hundreds of iterations.
+Eigen::VectorXd BoxStep(const Eigen::MatrixXd& A, const Eigen::VectorXd& g,
+                        const std::vector<Eigen::Index>& free, const Eigen::VectorXd& u,
+                        const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
+  const Eigen::Index n = u.size();
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+  std::vector<bool> moving(static_cast<size_t>(n), false);
+  for (Eigen::Index i : free) moving[static_cast<size_t>(i)] = true;
+  for (Eigen::Index round = 0; round <= n; ++round) {
+    std::vector<Eigen::Index> f;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (moving[static_cast<size_t>(i)]) f.push_back(i);
+    }
+    if (f.empty()) break;
+    const Eigen::Index nf = static_cast<Eigen::Index>(f.size());
+    Eigen::MatrixXd A_ff(nf, nf);
+    Eigen::VectorXd rhs(nf);
+    for (Eigen::Index a = 0; a < nf; ++a) {
+      rhs[a] = -g[f[a]];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (!moving[static_cast<size_t>(i)]) rhs[a] -= A(f[a], i) * d[i];
+      }
+      for (Eigen::Index b = 0; b < nf; ++b) A_ff(a, b) = A(f[a], f[b]);
+    }
+    const Eigen::VectorXd d_f = A_ff.ldlt().solve(rhs);
+    bool crossed = false;
+    for (Eigen::Index a = 0; a < nf; ++a) {
+      const Eigen::Index i = f[a];
+      const double to = u[i] + d_f[a];
+      if (to > upper[i] || to < lower[i]) {
+        d[i] = (to > upper[i] ? upper[i] : lower[i]) - u[i];
+        moving[static_cast<size_t>(i)] = false;
+        crossed = true;
+      }
+    }
+    if (!crossed) {
+      for (Eigen::Index a = 0; a < nf; ++a) d[f[a]] = d_f[a];
+      break;
+    }
+  }
+  return d;
+}
+
 }  // namespace
 
 double FirstOrderMaxDecrease(const Eigen::VectorXd& u, const Eigen::VectorXd& g,
@@ -101,26 +150,18 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
       converged = true;
       break;
     }
-    const Eigen::Index nf = static_cast<Eigen::Index>(free.size());
-    Eigen::MatrixXd J_f(x.J.rows(), nf);
-    Eigen::VectorXd g_f(nf);
-    for (Eigen::Index k = 0; k < nf; ++k) {
-      J_f.col(k) = x.J.col(free[k]);
-      g_f[k] = g[free[k]];
-    }
-    const Eigen::MatrixXd H = 2.0 * scale * J_f.transpose() * J_f;
+    const Eigen::MatrixXd H = 2.0 * scale * x.J.transpose() * x.J;
     const double floor = kRelativeCurvatureFloor * std::max(H.diagonal().maxCoeff(), 1.0);
     bool taken = false;
     while (!taken) {
       Eigen::MatrixXd A = H;
-      for (Eigen::Index k = 0; k < nf; ++k) A(k, k) += damping * std::max(H(k, k), floor);
-      const Eigen::VectorXd d_f = A.ldlt().solve(-g_f);
+      for (Eigen::Index i = 0; i < n; ++i) A(i, i) += damping * std::max(H(i, i), floor);
+      const Eigen::VectorXd d = BoxStep(A, g, free, x.u, lower, upper);
       Point trial;
-      trial.u = x.u;
-      for (Eigen::Index k = 0; k < nf; ++k) trial.u[free[k]] += d_f[k];
-      trial.u = trial.u.cwiseMax(lower).cwiseMin(upper);
+      trial.u = (x.u + d).cwiseMax(lower).cwiseMin(upper);
+      const bool d_finite = d.allFinite();
       const double step = (trial.u - x.u).cwiseAbs().maxCoeff();
-      if (!d_f.allFinite() || step <= kRelativeStep * (1.0 + x.u.cwiseAbs().maxCoeff())) {
+      if (!d_finite || step <= kRelativeStep * (1.0 + x.u.cwiseAbs().maxCoeff())) {
         // The damped step no longer moves u: a minimum to working precision.
         status = "LM_Converged";
         converged = true;

@@ -9,9 +9,11 @@
 // Each iteration, at a feasible u with residuals r and Jacobian J
 // (g = J^T r, H = J^T J):
 //   - the active set: u_i at a bound with -g_i pointing out of the box;
-//   - the step on the free variables solves (H_ff + lambda D_ff) d = -g_f,
-//     D = diag(H) floored (Marquardt's scaling: invariant to each
-//     variable's units), and u + d is projected onto the box;
+//   - the step on the free variables minimises the damped Gauss-Newton
+//     model g.d + d^T (H + lambda D) d / 2, D = diag(H) floored
+//     (Marquardt's scaling: invariant to each variable's units); a
+//     variable whose step would leave the box is put on its bound and the
+//     others solved for again;
 //   - a step that lowers the cost is taken and lambda shrinks; otherwise
 //     (or if r cannot be evaluated there) lambda grows.
 // It stops when the first-order bound on what the cost could still lose in
