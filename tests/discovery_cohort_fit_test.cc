@@ -61,7 +61,7 @@ TEST(CohortFit, ProfiledGradientMatchesFiniteDifferences) {
   std::string message;
   ASSERT_TRUE(EvaluateProfiledCost(c.Members(), effects, at, options, &own, &cost, &message))
       << message;
-  const double h = 1e-3;
+  const double h = 1e-2;
   double F[2];
   for (int k = 0; k < 2; ++k) {
     std::vector<Eigen::VectorXd> start = own;  // warm: the same minimum
@@ -73,10 +73,13 @@ TEST(CohortFit, ProfiledGradientMatchesFiniteDifferences) {
   }
   const double fd = (F[0] - F[1]) / (2.0 * h);
   // Inner fits converged until the cost can fall by at most 1e-6: the
-  // profiled cost is accurate to ~1e-6, its central difference to ~1e-3
-  // absolute; a wrong gradient (the own parameters' part left in, or a
-  // sign) is off by O(1) of it.
-  EXPECT_NEAR(cost.gradient[0], fd, 1e-3 * std::max(1.0, std::abs(fd)));
+  // profiled cost is accurate to ~1e-6, its central difference at h = 1e-2
+  // to ~1e-4. The gradient's own accuracy is the bending Jacobian's (its
+  // columns agree with central differences to 1e-3 of their largest entry,
+  // Discovery.VariantModelJacobianMatchesFiniteDifferences): measured here
+  // 7.5e-4 of the gradient. A wrong gradient (the own parameters' part left
+  // in, or a sign) is off by O(1) of it.
+  EXPECT_NEAR(cost.gradient[0], fd, 2e-3 * std::max(1.0, std::abs(fd)));
   EXPECT_GT(std::abs(fd), 1.0) << "a gradient this small checks nothing";
   // The Schur complement is positive (the cost curves upward).
   EXPECT_GT(cost.hessian(0, 0), 0.0);
