@@ -108,15 +108,19 @@ TEST(Phantom, TheCallersPerJointFactorsActAsTheBuiltInEffects) {
   given.extra_sagittal_factor = beta;
   const Phantom a = MakePhantom(builtin, testing::Table1(), testing::Morphometry());
   const Phantom b = MakePhantom(given, testing::Table1(), testing::Morphometry());
-  double largest = 0.0;  // between the two truths' bent vertebrae, m
-  for (int s = 0; s < 2; ++s) {
-    for (Level v = 0; v < kNumVertebrae; ++v) {
-      largest = std::max(
-          largest,
-          (a.truth.bent_X_G_V[s][v].translation() - b.truth.bent_X_G_V[s][v].translation()).norm());
+  // The largest distance between two truths' bent vertebrae, m.
+  const auto largest_apart = [](const Phantom& x, const Phantom& y) {
+    double largest = 0.0;
+    for (int s = 0; s < 2; ++s) {
+      for (Level v = 0; v < kNumVertebrae; ++v) {
+        largest = std::max(largest, (x.truth.bent_X_G_V[s][v].translation() -
+                                     y.truth.bent_X_G_V[s][v].translation())
+                                        .norm());
+      }
     }
-  }
-  EXPECT_LT(largest, 1e-9);
+    return largest;
+  };
+  EXPECT_LT(largest_apart(a, b), 1e-9);
 
   // beta on T1-T2 .. T12-L1 only (a regional sagittal stiffness; joint j
   // lies between vertebrae j and j + 1).
@@ -127,15 +131,7 @@ TEST(Phantom, TheCallersPerJointFactorsActAsTheBuiltInEffects) {
   for (int j = 0; j < kNumJoints; ++j) thoracic[j] = j < 12 ? builtin.sagittal_beta : 1.0;
   regional.extra_sagittal_factor = thoracic;
   const Phantom c = MakePhantom(regional, testing::Table1(), testing::Morphometry());
-  double moved = 0.0;
-  for (int s = 0; s < 2; ++s) {
-    for (Level v = 0; v < kNumVertebrae; ++v) {
-      moved = std::max(
-          moved,
-          (a.truth.bent_X_G_V[s][v].translation() - c.truth.bent_X_G_V[s][v].translation()).norm());
-    }
-  }
-  EXPECT_GT(moved, 1e-4);
+  EXPECT_GT(largest_apart(a, c), 1e-4);
   EXPECT_DOUBLE_EQ(c.truth.sagittal_factor[0], builtin.sagittal_beta);
   EXPECT_DOUBLE_EQ(c.truth.sagittal_factor[kNumJoints - 1], 1.0);
 
