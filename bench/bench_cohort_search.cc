@@ -20,6 +20,7 @@
 //   bench_cohort_search [--sizes 10,20] [--cohorts C=10] [--first-seed S=20000]
 //                       [--effect NAME|none]... [--variant NAME]... [--share F=1]
 //                       [--spread S=0.3] [--candidate NAME]... [--folds K=4] [--threads T=1]
+//                       [--skip C=0]
 //
 // --variant hides an effect whose form differs from the phantom's own,
 // generated here, outside the phantom code (PhantomOptions'
@@ -43,6 +44,10 @@
 //                         medial and caudal) [scapular_marker_sliding]
 // each at the phantom's default size times the patient's factor (s = 0.8 x
 // factor, f = 0.45^factor, beta = 3^factor, 15 mm x factor).
+//
+// --skip C draws the first C cohorts' seeds and factors without running
+// them (to re-run one cohort of a table alone: the same seeds, factors and
+// result as in the whole run).
 //
 // --candidate restricts the library searched (default: all six, as
 // spine-discover --cohort). The wall time includes the baseline fit, every
@@ -188,7 +193,7 @@ struct Tally {
 
 int main(int argc, char** argv) {
   std::vector<int> sizes = {10, 20};
-  int cohorts = 10, first_seed = 20000;
+  int cohorts = 10, first_seed = 20000, skip = 0;
   double share = 1.0, spread = 0.3;
   std::vector<Hidden> hiddens;
   spine::CohortDiscoveryOptions options;
@@ -218,17 +223,19 @@ int main(int argc, char** argv) {
       options.folds = std::atoi(argv[++i]);
     } else if (a == "--threads" && i + 1 < argc) {
       options.fit.threads = std::atoi(argv[++i]);
+    } else if (a == "--skip" && i + 1 < argc) {
+      skip = std::atoi(argv[++i]);
     } else {
       std::fprintf(stderr,
                    "usage: bench_cohort_search [--sizes N,N...] [--cohorts C] [--first-seed S] "
                    "[--effect NAME|none]... [--variant NAME]... [--share F] [--spread S] "
                    "[--candidate NAME]... "
-                   "[--folds K] [--threads T]\n");
+                   "[--folds K] [--threads T] [--skip C]\n");
       return 2;
     }
   }
   std::string invalid;
-  if (!options.IsValid(&invalid) || !options.fit.IsValid(&invalid) || sizes.empty() ||
+  if (!options.IsValid(&invalid) || !options.fit.IsValid(&invalid) || sizes.empty() || skip < 0 ||
       !(share >= 0.0 && share <= 1.0) || !(spread >= 0.0 && spread < 1.0)) {
     std::fprintf(stderr, "bench_cohort_search: invalid options %s\n", invalid.c_str());
     return 2;
@@ -248,6 +255,14 @@ int main(int argc, char** argv) {
     const std::string& effect_name = hidden.candidate;
     for (int size : sizes) {
       for (int k = 0; k < cohorts; ++k) {
+        if (skip > 0) {
+          --skip;
+          for (int p = 0; p < size; ++p) {
+            rng.Uniform();
+            ++seed;
+          }
+          continue;
+        }
         std::vector<spine::Phantom> phantoms;
         std::vector<spine::SpineModel> models;
         phantoms.reserve(size);

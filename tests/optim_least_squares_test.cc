@@ -256,5 +256,40 @@ TEST(LevenbergMarquardt, AStepOntoABoundSolvesTheOthersAgain) {
   EXPECT_EQ(s.at_bound[0], 1);
 }
 
+// A large-residual problem (Dennis & Schnabel, "Numerical Methods for
+// Unconstrained Optimization", example 10.2.4): r = (u + 1, l u^2 + u - 1).
+// u = 0 is stationary for every l (J^T r = 1 - 1), with cost 2 and true
+// curvature 2 (2 - 2 l) against Gauss-Newton's 2 J^T J = 4: at l = -0.99
+// the Gauss-Newton step overshoots the minimum by a factor 2 - 0.01, so
+// steps that shrink the damping after every success oscillate about it and
+// lower the cost by about 2 % each (a cohort patient with chi^2 ~ 14000
+// ran to 300 iterations so). The gain ratio's damping converges in a few.
+TEST(LevenbergMarquardt, ALargeResidualProblemConvergesWhereGaussNewtonOscillates) {
+  constexpr double l = -0.99;
+  int evaluations = 0;
+  const ResidualFunction large = [&](const Eigen::VectorXd& u, Eigen::VectorXd* r,
+                                     Eigen::MatrixXd* J) {
+    ++evaluations;
+    *r = Eigen::Vector2d(u[0] + 1.0, l * u[0] * u[0] + u[0] - 1.0);
+    if (J) {
+      J->resize(2, 1);
+      *J << 1.0, 2.0 * l * u[0] + 1.0;
+    }
+    return true;
+  };
+  LeastSquaresOptions o = Lm();
+  o.max_iterations = 300;
+  const LeastSquaresSummary s = SolveBoundedLeastSquares(large, Eigen::VectorXd::Constant(1, 0.5),
+                                                         Eigen::VectorXd::Constant(1, -2.0),
+                                                         Eigen::VectorXd::Constant(1, 2.0), o);
+  ASSERT_TRUE(s.succeeded) << s.status << " after " << s.iterations;
+  EXPECT_TRUE(s.stationary);
+  EXPECT_NEAR(s.u[0], 0.0, 1e-6);
+  EXPECT_NEAR(s.cost, 2.0, 1e-10);
+  // Shrinking the damping tenfold after every taken step: 300 iterations
+  // and not stationary (max_decrease 4e-3).
+  EXPECT_LE(s.iterations, 30);
+}
+
 }  // namespace
 }  // namespace spine

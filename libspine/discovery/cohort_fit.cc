@@ -10,17 +10,12 @@
 
 #include "core/covariance.h"
 #include "core/parallel_for.h"
+#include "optim/internal/bounded_levenberg_marquardt.h"
 #include "optim/least_squares_nlp.h"
 
 namespace spine {
 namespace {
 
-/// Levenberg-Marquardt damping: start, growth on a rejected step, and the
-/// value past which no step lowers the cost (the shared parameters are at
-/// their optimum to the cost's resolution).
-constexpr double kInitialDamping = 1e-3;
-constexpr double kDampingGrowth = 10.0;
-constexpr double kMaxDamping = 1e10;
 /// Floor of a diagonal entry of H in the damping (a parameter the cohort
 /// does not inform still gets a finite step).
 constexpr double kMinCurvature = 1e-12;
@@ -274,7 +269,10 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
     result.message = "every patient's own fit failed, the first: " + result.excluded.front();
     return result;
   }
-  double damping = kInitialDamping;
+  // Its update from the gain ratio: the profiled cost of a cohort that
+  // lacks an effect is a large-residual problem, where Gauss-Newton steps
+  // overshoot.
+  LevenbergMarquardtDamping damping;
   std::string stop = "no shared parameter";
   bool converged = true;
   int failed_trials = 0;  // trial points whose own fits failed (rejected steps)
@@ -283,7 +281,7 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
     result.outer_iterations = it + 1;
     Eigen::MatrixXd A = cost.hessian;
     for (Eigen::Index i = 0; i < A.rows(); ++i)
-      A(i, i) += damping * std::max(cost.hessian(i, i), kMinCurvature);
+      A(i, i) += damping.lambda() * std::max(cost.hessian(i, i), kMinCurvature);
     const Eigen::VectorXd step = A.ldlt().solve(-cost.gradient);
     const Eigen::VectorXd trial = (shared + step).cwiseMax(lower).cwiseMin(upper);
     if ((trial - shared).cwiseAbs().maxCoeff() < options.step_tolerance) {
@@ -300,17 +298,17 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
     }
     if (evaluated && trial_cost.F < cost.F) {
       const double decrease = cost.F - trial_cost.F;
+      const Eigen::VectorXd d = trial - shared;
+      damping.Taken(decrease, -(cost.gradient.dot(d) + 0.5 * d.dot(cost.hessian * d)));
       shared = trial;
       own = std::move(own_trial);
       cost = std::move(trial_cost);
-      damping = std::max(kInitialDamping * 1e-3, damping / kDampingGrowth);
       if (decrease < options.cost_tolerance) {
         stop = "the cost decrease fell below its tolerance";
         break;
       }
     } else {
-      damping *= kDampingGrowth;
-      if (damping > kMaxDamping) {
+      if (!damping.Refused()) {
         stop = "no step lowers the cost";
         break;
       }

@@ -9,14 +9,13 @@
 namespace spine {
 namespace {
 
-/// Damping: the start (close to Gauss-Newton), its change on a taken and a
-/// rejected step, and the value past which no step lowers the cost (the
-/// point is a minimum to the cost's resolution).
-constexpr double kInitialDamping = 1e-3;
-constexpr double kDampingDecrease = 0.1;
-constexpr double kDampingIncrease = 10.0;
+/// Bounds of the damping: below, the step is Gauss-Newton's to working
+/// precision; above, no step lowers the cost.
 constexpr double kMinDamping = 1e-12;
 constexpr double kMaxDamping = 1e12;
+/// The floor of the damping's factor after a taken step (see the header).
+constexpr double kMinDampingFactor = 0.1;
+
 /// Floor of a diagonal entry of the scaling D, relative to the largest (a
 /// variable the residuals do not inform still gets a finite step).
 constexpr double kRelativeCurvatureFloor = 1e-12;
@@ -112,6 +111,19 @@ Eigen::VectorXi AtBounds(const Eigen::VectorXd& u, const Eigen::VectorXd& lower,
   return at;
 }
 
+void LevenbergMarquardtDamping::Taken(double decrease, double predicted) {
+  const double rho = predicted > 0.0 ? decrease / predicted : 1.0;
+  const double c = 2.0 * std::min(rho, 1.0) - 1.0;
+  lambda_ = std::max(kMinDamping, lambda_ * std::max(kMinDampingFactor, 1.0 - c * c * c));
+  growth_ = kInitialGrowth;
+}
+
+bool LevenbergMarquardtDamping::Refused() {
+  lambda_ *= growth_;
+  growth_ *= 2.0;
+  return lambda_ <= kMaxDamping;
+}
+
 LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& residuals,
                                                    const Eigen::VectorXd& u0,
                                                    const Eigen::VectorXd& lower,
@@ -129,7 +141,7 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
     summary.max_decrease = summary.cost = std::numeric_limits<double>::infinity();
     return summary;
   }
-  double damping = kInitialDamping;
+  LevenbergMarquardtDamping damping;
   std::string status = "LM_Maximum_Iterations_Exceeded";
   bool converged = false;
   Eigen::VectorXd g = scale * 2.0 * x.J.transpose() * x.r;
@@ -155,7 +167,7 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
     bool taken = false;
     while (!taken) {
       Eigen::MatrixXd A = H;
-      for (Eigen::Index i = 0; i < n; ++i) A(i, i) += damping * std::max(H(i, i), floor);
+      for (Eigen::Index i = 0; i < n; ++i) A(i, i) += damping.lambda() * std::max(H(i, i), floor);
       const Eigen::VectorXd d = BoxStep(A, g, free, x.u, lower, upper);
       Point trial;
       trial.u = (x.u + d).cwiseMax(lower).cwiseMin(upper);
@@ -169,9 +181,13 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
       }
       if (EvaluateAt(residuals, scale, &trial) && trial.cost < x.cost) {
         const double decrease = x.cost - trial.cost;
+        // The Gauss-Newton model's decrease along the step actually taken
+        // (clamped to the box): -(g.d + d^T H d / 2).
+        const Eigen::VectorXd taken_d = trial.u - x.u;
+        const double predicted = -(g.dot(taken_d) + 0.5 * taken_d.dot(H * taken_d));
         x = std::move(trial);
         g = scale * 2.0 * x.J.transpose() * x.r;
-        damping = std::max(kMinDamping, damping * kDampingDecrease);
+        damping.Taken(decrease, predicted);
         taken = true;
         if (decrease <= kRelativeCostChange * (1.0 + x.cost)) {
           status = "LM_Converged";
@@ -179,8 +195,7 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
         }
         break;
       }
-      damping *= kDampingIncrease;
-      if (damping > kMaxDamping) {
+      if (!damping.Refused()) {
         // Steps too short to move u are caught above, so this is a point
         // where r could not be evaluated along any damped step.
         status = "LM_No_Descent";

@@ -14,8 +14,10 @@
 //     (Marquardt's scaling: invariant to each variable's units); a
 //     variable whose step would leave the box is put on its bound and the
 //     others solved for again;
-//   - a step that lowers the cost is taken and lambda shrinks; otherwise
-//     (or if r cannot be evaluated there) lambda grows.
+//   - a step that lowers the cost is taken, and lambda shrinks or grows
+//     with the ratio of the decrease to the model's prediction
+//     (LevenbergMarquardtDamping); otherwise (or if r cannot be evaluated
+//     there) lambda grows.
 // It stops when the first-order bound on what the cost could still lose in
 // the box (LeastSquaresSummary::max_decrease) is at most
 // options.negligible_decrease, when a taken step changes neither the cost
@@ -35,6 +37,39 @@ double FirstOrderMaxDecrease(const Eigen::VectorXd& u, const Eigen::VectorXd& g,
 /// lower / upper bound, 0 inside.
 Eigen::VectorXi AtBounds(const Eigen::VectorXd& u, const Eigen::VectorXd& lower,
                          const Eigen::VectorXd& upper);
+
+/// The damping lambda of a Levenberg-Marquardt iteration (the step solves
+/// (H + lambda D) d = -g) and its update from the gain ratio rho = actual /
+/// predicted decrease of a taken step, Nielsen's rule (Madsen, Nielsen &
+/// Tingleff, "Methods for non-linear least squares problems", 2004,
+/// eq. 3.16): lambda *= max(1/10, 1 - (2 rho - 1)^3); after a refused step
+/// lambda *= nu, nu *= 2 (nu back to 2 on a taken one). Nielsen's floor is
+/// 1/3; 1/10 keeps the tenfold decrease after a step the model predicted
+/// well (a linear problem reaches the exact Gauss-Newton step as fast as
+/// with a fixed 1/10).
+///
+/// A fixed decrease after every taken step instead lets a large-residual
+/// problem (a cost in the thousands, where the Gauss-Newton curvature is
+/// half the true one along a valley) overshoot the valley on every step,
+/// each lowering the cost by a thousandth of the model's prediction: a
+/// cohort patient's fit ran to 300 iterations that way. Shared by the
+/// patients' solver below and the cohort's shared-parameter steps.
+class LevenbergMarquardtDamping {
+ public:
+  double lambda() const { return lambda_; }
+  /// After a taken step: its decrease of the cost and the Gauss-Newton
+  /// model's prediction -(g.d + d^T H d / 2) for it.
+  void Taken(double decrease, double predicted);
+  /// After a refused step; false once lambda passes 1e12 (no damped step
+  /// lowers the cost: a minimum to the cost's resolution).
+  bool Refused();
+
+ private:
+  static constexpr double kInitial = 1e-3;  ///< close to Gauss-Newton
+  static constexpr double kInitialGrowth = 2.0;
+  double lambda_ = kInitial;
+  double growth_ = kInitialGrowth;
+};
 
 LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& residuals,
                                                    const Eigen::VectorXd& u0,
