@@ -10,12 +10,14 @@
 // times a factor drawn uniformly in 1 +- spread (--spread, default 0.3);
 // seeds consecutive from --first-seed. Prints per cohort what was named,
 // the true candidate's held-out gain G, signed-rank p and patients
-// positive, its shared estimate +- SD and whether the cohort's own mean
+// positive, its shared estimate +- SD (and the two SDs it is the larger
+// of: measurement noise, the patient-clustered sandwich) and whether the cohort's own mean
 // size (the default times the mean of the patients' factors, 0 for those
-// without the effect) lies within 2 SD, the held-out excess chi^2 (chi^2 minus its observation
-// count) before and after the named effect, the share of patients whose
-// own estimate is 2 SD from the null, the wall time; then per effect and
-// size the cohorts named right, named wrong, and the median time.
+// without the effect) and the population's (the default times the share
+// with the effect: the factors' mean is 1) lie within 2 SD, the held-out excess chi^2 (chi^2 minus
+// its observation count) before and after the named effect, the share of patients whose own
+// estimate is 2 SD from the null, the wall time; then per effect and size the cohorts named right,
+// named wrong, and the median time.
 //
 //   bench_cohort_search [--sizes 10,20] [--cohorts C=10] [--first-seed S=20000]
 //                       [--effect NAME|none]... [--variant NAME]... [--share F=1]
@@ -245,7 +247,8 @@ int main(int argc, char** argv) {
   const spine::MorphometryTable M = spine::LoadMorphometryTable(spine::DefaultMorphometryPath());
   std::printf(
       "| hidden | N | cohort | seeds | named | truth's G | truth's p (positive) | truth's shared ± "
-      "SD | cohort's mean size within 2 SD | excess chi2 before -> after | own 2 SD from null | "
+      "SD (noise, robust) | within 2 SD of the cohort's mean size, the population's | excess chi2 "
+      "before -> after | own 2 SD from null | "
       "excluded, "
       "held-out failed | s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::map<std::pair<std::string, int>, Tally> tallies;
@@ -305,12 +308,17 @@ int main(int argc, char** argv) {
         // effect), so the mean over the cohort's patients.
         if (hidden.effect && truth && truth->name == effect_name)
           nominal = NominalValue(*hidden.effect) * scale_sum / size;
+        // The population's: the factors' mean is 1.
+        double population = std::nan("");
+        if (hidden.effect && truth && truth->name == effect_name)
+          population = NominalValue(*hidden.effect) * with_effect / size;
         int held_failed = 0;
         for (const spine::CohortPatientGap& g : r.patients) held_failed += g.failed.empty() ? 0 : 1;
         char row[1024];
         std::snprintf(
             row, sizeof row,
-            "| %s | %d | %d | %d-%d | %s | %s%s | %.4f (%d) | %.3f ± %.3f | %s | %.0f -> %.0f | "
+            "| %s | %d | %d | %d-%d | %s | %s%s | %.4f (%d) | %.3f ± %.3f (%.3f, %.3f) | %s, %s | "
+            "%.0f -> %.0f | "
             "%.0f %% | %zu, %d | %.0f |",
             hidden.name.c_str(), size, k, first, seed - 1,
             r.status == spine::CohortDiscoveryStatus::kCompleted ? named.c_str() : "failed",
@@ -320,8 +328,13 @@ int main(int argc, char** argv) {
             truth ? truth->heldout_p : std::nan(""), truth ? truth->positive_patients : 0,
             truth && truth->fitted ? truth->estimate[0] : std::nan(""),
             truth && truth->fitted ? truth->sd[0] : std::nan(""),
+            truth && truth->fitted ? truth->sd_noise[0] : std::nan(""),
+            truth && truth->fitted ? truth->sd_robust[0] : std::nan(""),
             std::isfinite(nominal) && truth && truth->fitted
                 ? (std::abs(truth->estimate[0] - nominal) <= 2.0 * truth->sd[0] ? "yes" : "no")
+                : "-",
+            std::isfinite(population) && truth && truth->fitted
+                ? (std::abs(truth->estimate[0] - population) <= 2.0 * truth->sd[0] ? "yes" : "no")
                 : "-",
             r.gap_before.chi2 - r.gap_before.observations,
             r.gap_after.chi2 - r.gap_after.observations,

@@ -63,5 +63,40 @@ TEST(CohortNaming, GainsWithinTheSolversResolutionAreTies) {
   EXPECT_DOUBLE_EQ(c.heldout_p, 14.0 / 1024.0);
 }
 
+// The passing candidate with the largest held-out gain is named, unless a
+// fitted candidate that explains more in sample could not be held out:
+// then nothing, and why. One that was not fitted at all (no in-sample gain
+// to compare) or explains less does not stop the name.
+TEST(CohortNaming, ACandidateThatExplainsMoreButCouldNotBeHeldOutLeavesItUndecided) {
+  auto candidate = [](const char* name, bool fitted, bool heldout, bool passes, double in_sample,
+                      double heldout_gain) {
+    CohortCandidate c;
+    c.name = name;
+    c.fitted = fitted;
+    c.heldout = heldout;
+    c.passes = passes;
+    c.in_sample_gain = in_sample;
+    c.heldout_gain = heldout_gain;
+    c.message = "fold 1: the iteration limit";
+    return c;
+  };
+  std::vector<CohortCandidate> cs = {candidate("a", true, true, true, 500.0, 300.0),
+                                     candidate("b", true, true, true, 900.0, 700.0),
+                                     candidate("c", true, true, false, 2000.0, 50.0),
+                                     candidate("d", false, false, false, 0.0, 0.0),
+                                     candidate("e", true, false, false, 800.0, 0.0)};
+  std::string why;
+  EXPECT_EQ(NameCohortCandidate(cs, &why), 1);  // b; c fails the test, d and e explain less
+  EXPECT_TRUE(why.empty());
+  cs[4].in_sample_gain = 950.0;  // e now explains more than b, unheld
+  EXPECT_EQ(NameCohortCandidate(cs, &why), -1);
+  EXPECT_NE(why.find("e explains more"), std::string::npos) << why;
+  EXPECT_NE(why.find("the iteration limit"), std::string::npos) << why;
+  cs[1].passes = false;
+  cs[0].passes = false;  // nothing passes: none, and not undecided
+  EXPECT_EQ(NameCohortCandidate(cs, &why), -1);
+  EXPECT_TRUE(why.empty());
+}
+
 }  // namespace
 }  // namespace spine

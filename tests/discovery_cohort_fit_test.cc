@@ -228,5 +228,56 @@ TEST(CohortFit, TheInnerSolverAndTheThreadCountDoNotChangeTheFit) {
   EXPECT_GT(std::abs(from_baseline.TotalGain()), 1.0) << "a gain this small checks nothing";
 }
 
+// The patient-clustered sandwich against a second estimate of the same
+// spread, the leave-one-patient-out jackknife (each patient left out in
+// turn and the cohort refitted: var = (N - 1) / N sum (theta_-i -
+// mean)^2), on plausible phantoms whose tilt sizes differ (x 0.7 .. 1.3):
+// both see the patients' spread, which the measurement-noise SD 2 H^-1
+// does not.
+TEST(CohortFit, TheSandwichAgreesWithTheJackknifeAndSeesThePatientsSpread) {
+  const std::vector<uint64_t> seeds = {641, 642, 643, 644, 645, 646, 647};
+  const std::vector<double> scales = {0.7, 1.3, 0.9, 1.2, 0.8, 1.1, 1.0};
+  const Cohort c = MakeCohort(seeds, {HiddenEffect::kMobilePelvis}, scales);
+  const auto library = CandidateEffects();
+  const std::vector<const Effect*> effects = {FindCandidate(library, "mobile_pelvis")};
+  ASSERT_NE(effects[0], nullptr);
+  CohortFitOptions options;
+  options.threads = 2;
+  const CohortFit fit = FitCohortVariantModel(c.Members(), effects, options);
+  ASSERT_TRUE(fit.succeeded) << fit.message;
+  ASSERT_TRUE(fit.excluded.empty()) << fit.message;
+  const size_t n = seeds.size();
+  std::vector<double> left_out;
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<CohortMember> others;
+    CohortFitOptions warm = options;
+    warm.shared_start = fit.shared;
+    for (size_t p = 0; p < n; ++p) {
+      if (p == i) continue;
+      others.push_back(c.Members()[p]);
+      warm.own_start.push_back(fit.own[p]);
+    }
+    const CohortFit f = FitCohortVariantModel(others, effects, warm);
+    ASSERT_TRUE(f.succeeded) << i << ": " << f.message;
+    left_out.push_back(f.shared[0]);
+  }
+  double mean = 0.0;
+  for (double t : left_out) mean += t / n;
+  double ss = 0.0;
+  for (double t : left_out) ss += (t - mean) * (t - mean);
+  const double jackknife_sd = std::sqrt((n - 1.0) / n * ss);
+  const double robust_sd = std::sqrt(fit.shared_covariance_robust(0, 0));
+  const double noise_sd = std::sqrt(fit.shared_covariance(0, 0));
+  std::printf("tilt %.4f: sandwich SD %.5f, jackknife %.5f, noise %.5f\n", fit.shared[0], robust_sd,
+              jackknife_sd, noise_sd);
+  // Two estimates of one spread, which differ by O(1/N) (the jackknife
+  // carries each patient's leverage): measured 0.0186 against 0.0191. A
+  // factor 2 in H (the SD off by 1.4) fails. The noise SD misses the
+  // spread (measured 25 times smaller).
+  EXPECT_GT(robust_sd, jackknife_sd / 1.3);
+  EXPECT_LT(robust_sd, jackknife_sd * 1.3);
+  EXPECT_GT(robust_sd, 5.0 * noise_sd);
+}
+
 }  // namespace
 }  // namespace spine

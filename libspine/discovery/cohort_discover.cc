@@ -142,6 +142,28 @@ bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
   return sum > c->threshold && test.n > 0 && test.p_value < options.heldout_alpha;
 }
 
+int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::string* undecided) {
+  int named = -1;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const CohortCandidate& c = candidates[i];
+    if (!c.heldout || !c.passes) continue;
+    if (named < 0 || c.heldout_gain > candidates[named].heldout_gain) named = static_cast<int>(i);
+  }
+  undecided->clear();
+  if (named < 0) return named;
+  const CohortCandidate& best = candidates[named];
+  for (const CohortCandidate& c : candidates) {
+    if (c.fitted && !c.heldout && c.in_sample_gain > best.in_sample_gain) {
+      *undecided = c.name + " explains more of the cohort in sample (gain " +
+                   Fixed(c.in_sample_gain, 1) + " chi2 against " + best.name + "'s " +
+                   Fixed(best.in_sample_gain, 1) + ") but could not be held out, so " + best.name +
+                   " is not named: " + c.message;
+      return -1;
+    }
+  }
+  return named;
+}
+
 CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& cohort,
                                             const CohortDiscoveryOptions& options) {
   CohortDiscoveryResult result;
@@ -221,7 +243,9 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     }
     c.fitted = true;
     c.estimate = fit.shared;
-    c.sd = fit.shared_covariance.diagonal().cwiseSqrt() * std::sqrt(result.dispersion);
+    c.sd_noise = fit.shared_covariance.diagonal().cwiseSqrt() * std::sqrt(result.dispersion);
+    c.sd_robust = fit.shared_covariance_robust.diagonal().cwiseSqrt();
+    c.sd = c.sd_noise.cwiseMax(c.sd_robust);
     for (size_t k = 0; k < members.size(); ++k) {
       if (std::isfinite(fit.patient_chi2[k]))
         c.in_sample_gain += baseline.patient_chi2[in[k]] - fit.patient_chi2[k];
@@ -259,13 +283,7 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     result.candidates.push_back(std::move(c));
   }
 
-  // Naming: the largest held-out gain among the candidates that pass the test.
-  for (size_t i = 0; i < result.candidates.size(); ++i) {
-    const CohortCandidate& c = result.candidates[i];
-    if (!c.heldout || !c.passes) continue;
-    if (result.named < 0 || c.heldout_gain > result.candidates[result.named].heldout_gain)
-      result.named = static_cast<int>(i);
-  }
+  result.named = NameCohortCandidate(result.candidates, &result.undecided);
 
   // The held-out gap per patient: its own alpha without the effect, and with
   // the named effect's shared parameters fitted on the other folds.
@@ -339,6 +357,8 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     m << "; named " << c.name << " = " << Fixed(c.estimate[0], 3) << " ± " << Fixed(c.sd[0], 3)
       << " (held-out gain " << Fixed(c.heldout_gain, 1) << " chi2 on patients not fitted, "
       << c.positive_patients << " patients positive, p " << Fixed(c.heldout_p, 4) << ")";
+  } else if (!result.undecided.empty()) {
+    m << "; undecided: " << result.undecided;
   } else {
     m << "; no missing effect named";
     int best = -1;  // the largest held-out gain, to say how far it fell short

@@ -73,8 +73,13 @@ struct CohortCandidate {
   bool fitted = false;
   std::string message;  ///< the fit's stop, or why it was not fitted
   std::vector<std::string> parameter_names;
-  Eigen::VectorXd estimate;     ///< shared by the cohort, in the effect's units
-  Eigen::VectorXd sd;           ///< sqrt(diag 2 H^-1) x sqrt(c_hat) (the overdispersion)
+  Eigen::VectorXd estimate;  ///< shared by the cohort, in the effect's units
+  /// The estimate's SD: the larger of the measurement-noise SD
+  /// sqrt(diag 2 H^-1) x sqrt(c_hat) (c_hat the overdispersion) and the
+  /// patient-clustered sandwich's (CohortFit::shared_covariance_robust:
+  /// patients whose sizes or model errors differ), each kept.
+  Eigen::VectorXd sd;
+  Eigen::VectorXd sd_noise, sd_robust;
   Eigen::VectorXd null_value;   ///< the effect absent
   double in_sample_gain = 0.0;  ///< baseline chi^2 minus the shared fit's, same patients
   bool heldout = false;         ///< the held-out gain was measured
@@ -118,7 +123,11 @@ struct CohortDiscoveryResult {
   double dispersion = 1.0;                  ///< c_hat = max(1, baseline chi^2 / n)
   std::vector<CohortCandidate> candidates;  ///< in the library's order
   int named = -1;                           ///< index into candidates (-1: none)
-  std::vector<CohortPatientGap> patients;   ///< in the cohort's order
+  /// Why nothing is named although a candidate passed the held-out test
+  /// (empty otherwise): a candidate with a larger in-sample gain could not
+  /// be held out (its folds failed), so it may be the missing effect.
+  std::string undecided;
+  std::vector<CohortPatientGap> patients;  ///< in the cohort's order
   Gap gap_before, gap_after;  ///< over the patients with a gap: chi^2 summed, RMS pooled
   bool unexplained_residual = false;
   /// Every patient's residual rows (physical units), held out before and
@@ -132,6 +141,13 @@ struct CohortDiscoveryResult {
 /// and threshold (from `parameters`) and returns whether both tests pass.
 bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
                        const CohortDiscoveryOptions& options, CohortCandidate* c);
+
+/// The candidate named (an index, -1: none): the largest held-out gain
+/// among those that pass the held-out test, unless a fitted candidate with
+/// a larger in-sample gain could not be held out (it may be the missing
+/// effect; naming the next one would be a guess): then none, and
+/// `undecided` says why (else it is cleared).
+int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::string* undecided);
 
 /// Runs the cohort search. Preconditions: every member has both bending
 /// sides; models and patients outlive the call. At least two patients.

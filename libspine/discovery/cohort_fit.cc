@@ -83,6 +83,7 @@ class CohortProblem {
     for (int p = 0; p < n; ++p) {
       if (!excluded_[p].empty()) {
         cost->patient_chi2.push_back(std::numeric_limits<double>::quiet_NaN());
+        cost->patient_gradient.emplace_back();
         continue;
       }
       PatientTerms& t = terms[p];
@@ -93,6 +94,7 @@ class CohortProblem {
         }
         excluded_[p] = t.failure;
         cost->patient_chi2.push_back(std::numeric_limits<double>::quiet_NaN());
+        cost->patient_gradient.emplace_back();
         continue;
       }
       (*own)[p] = std::move(t.u);
@@ -101,6 +103,7 @@ class CohortProblem {
       cost->observations += t.observations;
       cost->gradient += t.gradient;
       cost->hessian += t.hessian;
+      cost->patient_gradient.push_back(t.gradient);
     }
     return true;
   }
@@ -335,9 +338,25 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
   result.shared_covariance =
       shared.size() > 0 ? Eigen::MatrixXd(2.0 * PseudoInverse(cost.hessian, &unconstrained))
                         : Eigen::MatrixXd();
+  result.shared_covariance_robust = result.shared_covariance;
+  int fitted = 0;
+  Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(shared.size(), shared.size());
+  for (const Eigen::VectorXd& g : cost.patient_gradient) {
+    if (g.size() != shared.size()) continue;
+    meat += g * g.transpose();
+    ++fitted;
+  }
+  if (shared.size() > 0 && fitted >= 2) {
+    // shared_covariance is 2 H^-1 (H's pseudo-inverse).
+    const Eigen::MatrixXd H_inv = 0.5 * result.shared_covariance;
+    result.shared_covariance_robust =
+        static_cast<double>(fitted) / (fitted - 1) * H_inv * meat * H_inv;
+  }
   for (Eigen::Index i = 0; i < unconstrained.size(); ++i) {
-    if (unconstrained[i] > kUnconstrainedWeight)
+    if (unconstrained[i] > kUnconstrainedWeight) {
       result.shared_covariance(i, i) = std::numeric_limits<double>::infinity();
+      result.shared_covariance_robust(i, i) = std::numeric_limits<double>::infinity();
+    }
   }
   result.own = std::move(own);
   result.patient_chi2 = cost.patient_chi2;

@@ -15,7 +15,14 @@
 // complement
 //   H = 2 sum_p (J_s^T J_s - J_s^T J_u (J_u^T J_u)^-1 J_u^T J_s)
 // over each patient's free own parameters (those at a bound drop out).
-// The shared parameters' covariance is 2 H^-1 (residuals in SD units).
+// The shared parameters' covariance is 2 H^-1 (residuals in SD units) when
+// the model is right; robust to a wrong one (patients whose effect sizes
+// differ, a model geometry error of each patient), the patient-clustered
+// sandwich
+//   C = N / (N - 1) H^-1 (sum_p g_p g_p^T) H^-1,   g_p = 2 J_s,p^T r_p,
+// each patient's gradient at the optimum (White 1980; Liang & Zeger 1986,
+// with the small-sample factor of Hansen's CR1). With the model right both
+// estimate the same, E[g_p g_p^T] = 2 H_p.
 
 #include <string>
 #include <vector>
@@ -73,8 +80,11 @@ struct CohortFit {
   /// The effects' parameters, shared (the order of `effects`, each
   /// Effect::NumParameters()).
   Eigen::VectorXd shared;
-  /// Their covariance, 2 H^-1 (H the Schur-complement Hessian above).
+  /// Their covariance, 2 H^-1 (H the Schur-complement Hessian above), and
+  /// the patient-clustered sandwich (the file comment; with fewer than two
+  /// patients fitted, the first).
   Eigen::MatrixXd shared_covariance;
+  Eigen::MatrixXd shared_covariance_robust;
   /// Per patient, its own parameters (VariantModel order: ln alpha of its
   /// segments, the two amplitude offsets) at `shared`.
   std::vector<Eigen::VectorXd> own;
@@ -96,6 +106,8 @@ struct ProfiledCost {
   Eigen::VectorXd gradient;
   Eigen::MatrixXd hessian;
   std::vector<double> patient_chi2;
+  /// Per patient its part of `gradient`, 2 J_s,p^T r_p (empty: left out).
+  std::vector<Eigen::VectorXd> patient_gradient;
   int observations = 0;
 };
 bool EvaluateProfiledCost(const std::vector<CohortMember>& cohort,

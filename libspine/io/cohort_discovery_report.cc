@@ -52,6 +52,7 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
                      {"dispersion", r.dispersion}};
   doc["named_effect"] =
       r.named >= 0 ? json(r.candidates[static_cast<size_t>(r.named)].name) : json(nullptr);
+  doc["undecided"] = r.undecided.empty() ? json(nullptr) : json(r.undecided);
   json candidates = json::array();
   for (const CohortCandidate& c : r.candidates) {
     json j = {{"name", c.name},
@@ -65,6 +66,8 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
     if (c.fitted) {
       j["estimate"] = Numbers(c.estimate);
       j["sd"] = Numbers(c.sd);
+      j["sd_noise"] = Numbers(c.sd_noise);
+      j["sd_robust"] = Numbers(c.sd_robust);
       j["in_sample_gain_chi2"] = c.in_sample_gain;
       j["heldout_gain_chi2"] = c.heldout ? json(c.heldout_gain) : json(nullptr);
       j["naming_threshold_chi2"] = c.threshold;
