@@ -37,7 +37,6 @@
 #include <string>
 #include <vector>
 
-#include "core/parallel_for.h"
 #include "core/random.h"
 #include "discovery/cohort_discover.h"
 #include "discovery/cohort_fit.h"
@@ -78,19 +77,10 @@ CohortRun RunCohort(const std::vector<spine::CohortMember>& members, const spine
   if (!run.base.succeeded || !run.fit.succeeded) return run;
   // Each patient's own estimate (pooled by the caller), as
   // spine-discover --cohort fits them.
-  run.own.assign(members.size(), std::nan(""));
-  run.own_sd.assign(members.size(), std::nan(""));
-  spine::ParallelFor(static_cast<int>(members.size()), options.threads, [&](int p) {
-    spine::CohortFitOptions one_options = options;
-    one_options.threads = 1;
-    one_options.shared_start = run.fit.shared;
-    one_options.own_start = {run.fit.own[p]};
-    const spine::CohortFit one =
-        spine::FitCohortVariantModel({members[p]}, {candidate}, one_options);
-    if (!one.succeeded) return;
-    run.own[p] = one.shared[0];
-    run.own_sd[p] = std::sqrt(one.shared_covariance(0, 0));
-  });
+  const spine::OwnEstimates own =
+      spine::FitEachPatientAlone(members, {candidate}, run.fit, options);
+  run.own = own.estimate;
+  run.own_sd = own.sd;
   const double t_held = Seconds();
   run.held = spine::HoldOutByPatient(members, {candidate},
                                      std::min(folds, static_cast<int>(members.size())), options,

@@ -172,6 +172,42 @@ TEST(CohortFit, HeldOutGainIsNothingWithoutTheEffectOnIdealPhantoms) {
   EXPECT_FALSE(HoldOutByPatient(c.Members(), effects, 3).succeeded);  // 3 folds of 2
 }
 
+// Each patient alone (FitEachPatientAlone) recovers its own tilt on ideal
+// phantoms whose tilts differ (0.2 rad per rad of amplitude x 0.6, 1.4):
+// the shared fit lies between them, each patient's own fit at its truth.
+TEST(CohortFit, EachPatientAloneRecoversItsOwnSizeOnIdealPhantoms) {
+  const auto library = CandidateEffects();
+  const std::vector<const Effect*> effects = {FindCandidate(library, "mobile_pelvis")};
+  ASSERT_NE(effects[0], nullptr);
+  Cohort c;
+  const std::vector<uint64_t> seeds = {651, 652};
+  const std::vector<double> scales = {0.6, 1.4};
+  c.phantoms.reserve(seeds.size());
+  c.models.reserve(seeds.size());
+  PhantomOptions o = IdealPhantomOptions(PhantomOptions());
+  o.effects = {HiddenEffect::kMobilePelvis};
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    PhantomOptions oi = ScaleHiddenEffectSizes(o, scales[i]);
+    oi.seed = seeds[i];
+    c.phantoms.push_back(MakePhantom(oi, testing::Table1(), testing::Morphometry()));
+    c.models.push_back(
+        BuildSpineModel(c.phantoms.back().patient, testing::Table1(), testing::Morphometry()));
+  }
+  const CohortFit fit = FitCohortVariantModel(c.Members(), effects);
+  ASSERT_TRUE(fit.succeeded) << fit.message;
+  const double truth[2] = {o.pelvic_tilt_per_amplitude * scales[0],
+                           o.pelvic_tilt_per_amplitude * scales[1]};
+  EXPECT_GT(fit.shared[0], truth[0] + 0.02);
+  EXPECT_LT(fit.shared[0], truth[1] - 0.02);
+  const OwnEstimates own = FitEachPatientAlone(c.Members(), effects, fit);
+  ASSERT_EQ(own.estimate.size(), seeds.size());
+  for (size_t p = 0; p < seeds.size(); ++p) {
+    EXPECT_NEAR(own.estimate[p], truth[p], 1e-3) << p;
+    EXPECT_GT(own.sd[p], 0.0) << p;
+    EXPECT_LT(own.sd[p], 0.01) << p;
+  }
+}
+
 // The patients' own fits by the in-process Levenberg-Marquardt (the
 // default) and by Ipopt reach the same optimum on plausible phantoms (noisy
 // films, perturbed joints), and the fit on two threads is the fit on one

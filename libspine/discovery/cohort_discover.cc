@@ -7,7 +7,6 @@
 #include <memory>
 #include <sstream>
 
-#include "core/parallel_for.h"
 #include "core/signed_rank.h"
 #include "discovery/effect.h"
 
@@ -269,16 +268,11 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     // Each patient's own estimate, pooled.
     c.own.assign(cohort.size(), kNaN);
     c.own_sd.assign(cohort.size(), kNaN);
-    ParallelFor(static_cast<int>(members.size()), options.fit.threads, [&](int k) {
-      CohortFitOptions one_options = options.fit;
-      one_options.threads = 1;
-      one_options.shared_start = fit.shared;
-      one_options.own_start = {fit.own[k]};
-      const CohortFit one = FitCohortVariantModel({members[k]}, effects, one_options);
-      if (!one.succeeded || !one.excluded.empty()) return;
-      c.own[in[k]] = one.shared[0];
-      c.own_sd[in[k]] = std::sqrt(one.shared_covariance(0, 0));
-    });
+    const OwnEstimates own = FitEachPatientAlone(members, effects, fit, options.fit);
+    for (size_t k = 0; k < members.size(); ++k) {
+      c.own[in[k]] = own.estimate[k];
+      c.own_sd[in[k]] = own.sd[k];
+    }
     c.pooled = PoolPatientEstimates(c.own, c.own_sd, c.null_value[0]);
     result.candidates.push_back(std::move(c));
   }

@@ -365,6 +365,27 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
   return result;
 }
 
+OwnEstimates FitEachPatientAlone(const std::vector<CohortMember>& cohort,
+                                 const std::vector<const Effect*>& effects, const CohortFit& fit,
+                                 const CohortFitOptions& options) {
+  OwnEstimates out;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.estimate.assign(cohort.size(), nan);
+  out.sd.assign(cohort.size(), nan);
+  if (fit.own.size() != cohort.size() || fit.shared.size() == 0) return out;
+  ParallelFor(static_cast<int>(cohort.size()), options.threads, [&](int p) {
+    CohortFitOptions one_options = options;
+    one_options.threads = 1;
+    one_options.shared_start = fit.shared;
+    one_options.own_start = {fit.own[p]};
+    const CohortFit one = FitCohortVariantModel({cohort[p]}, effects, one_options);
+    if (!one.succeeded || !one.excluded.empty()) return;
+    out.estimate[p] = one.shared[0];
+    out.sd[p] = std::sqrt(one.shared_covariance(0, 0));
+  });
+  return out;
+}
+
 double CohortHeldOut::TotalGain() const {
   double gain = 0.0;
   for (size_t p = 0; p < chi2_with.size() && p < chi2_without.size(); ++p) {

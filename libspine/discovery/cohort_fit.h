@@ -123,6 +123,18 @@ CohortFit FitCohortVariantModel(const std::vector<CohortMember>& cohort,
                                 const std::vector<const Effect*>& effects,
                                 const CohortFitOptions& options = {});
 
+/// Each patient's own estimate of the effects' first parameter: the fit of
+/// `effects` to that patient alone, warm-started from the cohort's `fit`
+/// (shared and own parameters), on options.threads threads. Per patient
+/// (the cohort's order) the estimate and its SD, sqrt of 2 H^-1's first
+/// diagonal entry; NaN where that patient's fit failed.
+struct OwnEstimates {
+  std::vector<double> estimate, sd;
+};
+OwnEstimates FitEachPatientAlone(const std::vector<CohortMember>& cohort,
+                                 const std::vector<const Effect*>& effects, const CohortFit& fit,
+                                 const CohortFitOptions& options = {});
+
 /// A cohort effect's gain on patients it was not fitted to: the patients
 /// split into `folds` folds (patient i in fold i mod folds); the shared
 /// parameters fitted on the other folds; each held-out patient's own
