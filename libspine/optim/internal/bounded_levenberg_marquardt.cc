@@ -142,13 +142,13 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
     return summary;
   }
   LevenbergMarquardtDamping damping;
-  std::string status = "LM_Maximum_Iterations_Exceeded";
-  bool converged = false;
+  // How the iteration ended (the summary's status names them).
+  enum class Stop { kIterationLimit, kConverged, kNoDescent };
+  Stop stop = Stop::kIterationLimit;
   Eigen::VectorXd g = scale * 2.0 * x.J.transpose() * x.r;
   for (int it = 0; it < options.max_iterations; ++it) {
     if (FirstOrderMaxDecrease(x.u, g, lower, upper) <= options.negligible_decrease) {
-      status = "LM_Converged";
-      converged = true;
+      stop = Stop::kConverged;
       break;
     }
     // Free variables: not held at a bound by a gradient pointing out.
@@ -158,8 +158,7 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
       if (!held && upper[i] > lower[i]) free.push_back(i);
     }
     if (free.empty()) {
-      status = "LM_Converged";
-      converged = true;
+      stop = Stop::kConverged;
       break;
     }
     const Eigen::MatrixXd H = 2.0 * scale * x.J.transpose() * x.J;
@@ -175,8 +174,7 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
       const double step = (trial.u - x.u).cwiseAbs().maxCoeff();
       if (!d_finite || step <= kRelativeStep * (1.0 + x.u.cwiseAbs().maxCoeff())) {
         // The damped step no longer moves u: a minimum to working precision.
-        status = "LM_Converged";
-        converged = true;
+        stop = Stop::kConverged;
         break;
       }
       if (EvaluateAt(residuals, scale, &trial) && trial.cost < x.cost) {
@@ -190,22 +188,24 @@ LeastSquaresSummary SolveBoundedLevenbergMarquardt(const ResidualFunction& resid
         damping.Taken(decrease, predicted);
         taken = true;
         if (decrease <= kRelativeCostChange * (1.0 + x.cost)) {
-          status = "LM_Converged";
-          converged = true;
+          stop = Stop::kConverged;
         }
         break;
       }
       if (!damping.Refused()) {
         // Steps too short to move u are caught above, so this is a point
         // where r could not be evaluated along any damped step.
-        status = "LM_No_Descent";
+        stop = Stop::kNoDescent;
         break;
       }
     }
     summary.iterations = it + 1;
-    if (converged || status == "LM_No_Descent") break;
+    if (stop != Stop::kIterationLimit) break;
   }
-  summary.status = status;
+  const bool converged = stop == Stop::kConverged;
+  summary.status = converged                  ? "LM_Converged"
+                   : stop == Stop::kNoDescent ? "LM_No_Descent"
+                                              : "LM_Maximum_Iterations_Exceeded";
   summary.u = x.u;
   summary.cost = x.cost;
   summary.max_decrease = FirstOrderMaxDecrease(x.u, g, lower, upper);
