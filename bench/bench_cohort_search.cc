@@ -11,13 +11,16 @@
 // seeds consecutive from --first-seed. Prints per cohort what was named,
 // the true candidate's held-out gain G, signed-rank p and patients
 // positive, its shared estimate +- SD (and the two SDs it is the larger
-// of: measurement noise, the patient-clustered sandwich) and whether the cohort's own mean
-// size (the default times the mean of the patients' factors, 0 for those
-// without the effect) and the population's (the default times the share
-// with the effect: the factors' mean is 1) lie within 2 SD, the held-out excess chi^2 (chi^2 minus
-// its observation count) before and after the named effect, the share of patients whose own
-// estimate is 2 SD from the null, the wall time; then per effect and size the cohorts named right,
-// named wrong, and the median time.
+// of: measurement noise, the patient-clustered sandwich) and whether the
+// cohort's own mean size (the default times the mean of the patients'
+// factors, 0 for those without the effect) and the population's (the
+// default times the share with the effect: the factors' mean is 1) lie
+// within 2 SD, the held-out excess chi^2 (chi^2 minus its observation
+// count) before and after the named effect, the share of patients whose
+// own estimate is 2 SD from the null, the wall time; after it every
+// candidate's held-out gain, p and patients positive (+: passes). Then per
+// effect and size the cohorts named right, named wrong, left undecided
+// (CohortDiscoveryResult::undecided), and the median time.
 //
 //   bench_cohort_search [--sizes 10,20] [--cohorts C=10] [--first-seed S=20000]
 //                       [--effect NAME|none]... [--variant NAME]... [--share F=1]
@@ -187,7 +190,7 @@ spine::Phantom MakeHiddenPhantom(const Hidden& hidden, uint64_t seed, double sca
 }
 
 struct Tally {
-  int cohorts = 0, right = 0, wrong = 0;
+  int cohorts = 0, right = 0, wrong = 0, undecided = 0;
   std::vector<double> seconds;
 };
 
@@ -348,17 +351,30 @@ int main(int argc, char** argv) {
             std::printf("candidate %s not %s: %s\n", c.name.c_str(),
                         c.fitted ? "held out" : "fitted", c.message.c_str());
         }
+        // Every candidate's held-out gain, p and patients positive (+:
+        // passes the test), for other naming rules to be read off.
+        std::printf("gains:");
+        for (const spine::CohortCandidate& c : r.candidates) {
+          if (c.heldout)
+            std::printf(" %s %.0f %.4f %d%s;", c.name.c_str(), c.heldout_gain, c.heldout_p,
+                        c.positive_patients, c.passes ? "+" : "");
+        }
+        std::printf("\n");
+        if (!r.undecided.empty()) {
+          ++tally.undecided;
+          std::printf("undecided: %s\n", r.undecided.c_str());
+        }
         std::fflush(stdout);
       }
     }
   }
   std::printf(
-      "\n| hidden | N | cohorts | named right | named wrong | median s |\n"
-      "|---|---|---|---|---|---|\n");
+      "\n| hidden | N | cohorts | named right | named wrong | undecided | median s |\n"
+      "|---|---|---|---|---|---|---|\n");
   for (auto& [key, t] : tallies) {
     std::sort(t.seconds.begin(), t.seconds.end());
-    std::printf("| %s | %d | %d | %d | %d | %.0f |\n", key.first.c_str(), key.second, t.cohorts,
-                t.right, t.wrong, t.seconds[t.seconds.size() / 2]);
+    std::printf("| %s | %d | %d | %d | %d | %d | %.0f |\n", key.first.c_str(), key.second,
+                t.cohorts, t.right, t.wrong, t.undecided, t.seconds[t.seconds.size() / 2]);
   }
   return 0;
 }

@@ -63,10 +63,12 @@ TEST(CohortNaming, GainsWithinTheSolversResolutionAreTies) {
   EXPECT_DOUBLE_EQ(c.heldout_p, 14.0 / 1024.0);
 }
 
-// The passing candidate with the largest held-out gain is named, unless a
-// fitted candidate that explains more in sample could not be held out:
-// then nothing, and why. One that was not fitted at all (no in-sample gain
-// to compare) or explains less does not stop the name.
+// The candidate with the largest held-out gain is named if it passes,
+// unless a fitted candidate that explains more in sample could not be held
+// out: then nothing, and why. One that was not fitted at all (no in-sample
+// gain to compare) or explains less does not stop the name. When the
+// largest gain fails the test, a smaller one that passes is not named in
+// its place.
 TEST(CohortNaming, ACandidateThatExplainsMoreButCouldNotBeHeldOutLeavesItUndecided) {
   auto candidate = [](const char* name, bool fitted, bool heldout, bool passes, double in_sample,
                       double heldout_gain) {
@@ -92,6 +94,12 @@ TEST(CohortNaming, ACandidateThatExplainsMoreButCouldNotBeHeldOutLeavesItUndecid
   EXPECT_EQ(NameCohortCandidate(cs, &why), -1);
   EXPECT_NE(why.find("e explains more"), std::string::npos) << why;
   EXPECT_NE(why.find("the iteration limit"), std::string::npos) << why;
+  cs[4].in_sample_gain = 800.0;
+  cs[2].heldout_gain = 2000.0;  // c: the largest gain, failing the test
+  cs[2].positive_patients = 20;
+  EXPECT_EQ(NameCohortCandidate(cs, &why), -1);
+  EXPECT_NE(why.find("c has the largest held-out gain"), std::string::npos) << why;
+  EXPECT_NE(why.find("helps only 20"), std::string::npos) << why;
   cs[1].passes = false;
   cs[0].passes = false;  // nothing passes: none, and not undecided
   EXPECT_EQ(NameCohortCandidate(cs, &why), -1);

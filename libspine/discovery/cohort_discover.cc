@@ -142,15 +142,31 @@ bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
 }
 
 int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::string* undecided) {
-  int named = -1;
+  undecided->clear();
+  // The candidates in the order of their held-out gain; the first is
+  // tested.
+  int top = -1;
   for (size_t i = 0; i < candidates.size(); ++i) {
     const CohortCandidate& c = candidates[i];
-    if (!c.heldout || !c.passes) continue;
-    if (named < 0 || c.heldout_gain > candidates[named].heldout_gain) named = static_cast<int>(i);
+    if (c.heldout && (top < 0 || c.heldout_gain > candidates[top].heldout_gain))
+      top = static_cast<int>(i);
   }
-  undecided->clear();
-  if (named < 0) return named;
-  const CohortCandidate& best = candidates[named];
+  if (top < 0) return -1;
+  const CohortCandidate& best = candidates[top];
+  // Another candidate that passes would be named only in the top one's
+  // place: a weaker candidate that mimics part of it.
+  bool another_passes = false;
+  for (const CohortCandidate& c : candidates) another_passes |= c.heldout && c.passes;
+  if (!best.passes) {
+    if (another_passes) {
+      *undecided = best.name + " has the largest held-out gain (" + Fixed(best.heldout_gain, 1) +
+                   " chi2) but helps only " + std::to_string(best.positive_patients) +
+                   " of the patients held out (signed-rank p " + Fixed(best.heldout_p, 4) +
+                   "), so no smaller candidate is named in its place: an effect in part of the "
+                   "cohort, or on too few patients to tell";
+    }
+    return -1;
+  }
   for (const CohortCandidate& c : candidates) {
     if (c.fitted && !c.heldout && c.in_sample_gain > best.in_sample_gain) {
       *undecided = c.name + " explains more of the cohort in sample (gain " +
@@ -160,7 +176,7 @@ int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::str
       return -1;
     }
   }
-  return named;
+  return top;
 }
 
 CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& cohort,

@@ -124,8 +124,9 @@ struct CohortDiscoveryResult {
   std::vector<CohortCandidate> candidates;  ///< in the library's order
   int named = -1;                           ///< index into candidates (-1: none)
   /// Why nothing is named although a candidate passed the held-out test
-  /// (empty otherwise): a candidate with a larger in-sample gain could not
-  /// be held out (its folds failed), so it may be the missing effect.
+  /// (empty otherwise; NameCohortCandidate): the largest held-out gain did
+  /// not pass, or a candidate with a larger in-sample gain could not be
+  /// held out.
   std::string undecided;
   std::vector<CohortPatientGap> patients;  ///< in the cohort's order
   Gap gap_before, gap_after;  ///< over the patients with a gap: chi^2 summed, RMS pooled
@@ -142,11 +143,14 @@ struct CohortDiscoveryResult {
 bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
                        const CohortDiscoveryOptions& options, CohortCandidate* c);
 
-/// The candidate named (an index, -1: none): the largest held-out gain
-/// among those that pass the held-out test, unless a fitted candidate with
-/// a larger in-sample gain could not be held out (it may be the missing
-/// effect; naming the next one would be a guess): then none, and
-/// `undecided` says why (else it is cleared).
+/// The candidate named (an index, -1: none): the one with the largest
+/// held-out gain, if it passes the held-out test, unless a fitted candidate
+/// with a larger in-sample gain could not be held out (it may be the
+/// missing effect). When the largest gain fails the test, nothing is named
+/// even if a smaller one passes: a candidate that mimics part of the top
+/// one (e.g. the preload for a pelvis tilt in half of a cohort) would be a
+/// wrong name. `undecided` says why nothing is named while a candidate
+/// passed (else it is cleared).
 int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::string* undecided);
 
 /// Runs the cohort search. Preconditions: every member has both bending
