@@ -80,12 +80,14 @@ TEST(CohortNaming, ACandidateThatExplainsMoreButCouldNotBeHeldOutLeavesItUndecid
     c.in_sample_gain = in_sample;
     c.heldout_gain = heldout_gain;
     c.message = "fold 1: the iteration limit";
+    c.threshold = 2.0;
+    c.patient_heldout_gain.assign(30, 1.0);
     return c;
   };
   std::vector<CohortCandidate> cs = {candidate("a", true, true, true, 500.0, 300.0),
                                      candidate("b", true, true, true, 900.0, 700.0),
                                      candidate("c", true, true, false, 2000.0, 50.0),
-                                     candidate("d", false, false, false, 0.0, 0.0),
+                                     candidate("d", false, false, false, 5000.0, 0.0),
                                      candidate("e", true, false, false, 800.0, 0.0)};
   std::string why;
   EXPECT_EQ(NameCohortCandidate(cs, &why), 1);  // b; c fails the test, d and e explain less
@@ -99,7 +101,17 @@ TEST(CohortNaming, ACandidateThatExplainsMoreButCouldNotBeHeldOutLeavesItUndecid
   cs[2].positive_patients = 20;
   EXPECT_EQ(NameCohortCandidate(cs, &why), -1);
   EXPECT_NE(why.find("c has the largest held-out gain"), std::string::npos) << why;
-  EXPECT_NE(why.find("helps only 20"), std::string::npos) << why;
+  EXPECT_NE(why.find("helps only 20 of the 30"), std::string::npos) << why;
+  // Ranked by the gain above the floor: a two-parameter candidate just
+  // under its floor of 4 does not stop a one-parameter one above its 2.
+  for (CohortCandidate& x : cs) x.passes = false;
+  cs[0].passes = true;
+  cs[0].heldout_gain = 3.0;
+  cs[1].heldout_gain = 3.5;
+  cs[1].threshold = 4.0;
+  cs[2].heldout_gain = 1.0;
+  cs[4].in_sample_gain = 0.0;
+  EXPECT_EQ(NameCohortCandidate(cs, &why), 0) << why;
   cs[1].passes = false;
   cs[0].passes = false;  // nothing passes: none, and not undecided
   EXPECT_EQ(NameCohortCandidate(cs, &why), -1);

@@ -308,8 +308,8 @@ TEST(CohortFit, TheSandwichAgreesWithTheJackknifeAndSeesThePatientsSpread) {
               jackknife_sd, noise_sd);
   // Two estimates of one spread, which differ by O(1/N) (the jackknife
   // carries each patient's leverage): measured 0.0186 against 0.0191. A
-  // factor 2 in H (the SD off by 1.4) fails. The noise SD misses the
-  // spread (measured 25 times smaller).
+  // factor 2 in H (the SD off by 2) or in the gradients' sum (by 1.4)
+  // fails. The noise SD misses the spread (measured 25 times smaller).
   EXPECT_GT(robust_sd, jackknife_sd / 1.3);
   EXPECT_LT(robust_sd, jackknife_sd * 1.3);
   EXPECT_GT(robust_sd, 5.0 * noise_sd);

@@ -40,7 +40,8 @@ Eigen::Isometry3d LabFromXray() {
   return X_LG;
 }
 
-std::vector<Eigen::Vector3d> Transformed(const Eigen::Isometry3d& X, std::vector<Eigen::Vector3d> p) {
+std::vector<Eigen::Vector3d> Transformed(const Eigen::Isometry3d& X,
+                                         std::vector<Eigen::Vector3d> p) {
   for (auto& q : p) q = X * q;
   return p;
 }
@@ -90,7 +91,8 @@ TEST(TrialRegistration, NoisyBentStandingFrameRegistersWithinItsNoiseAndPassesTh
   EXPECT_LT(Eigen::AngleAxisd(error.rotation()).angle(), units::DegToRad(2.0));
   EXPECT_NO_THROW(CheckTrialFrameFit(fit, TrialRegistrationOptions(), "t.trc"));
   // In G as read (no lab transform) the same frame passes as G.
-  const TrialFrameFit in_G = FitTrialFrame(model, p_G, {}, TrialRegistrationOptions(), "frame 7", 7);
+  const TrialFrameFit in_G =
+      FitTrialFrame(model, p_G, {}, TrialRegistrationOptions(), "frame 7", 7);
   EXPECT_NO_THROW(CheckTrialInXrayFrame(in_G, TrialRegistrationOptions(), "t.trc", "as read"));
   EXPECT_LT(in_G.rotation_rad, units::DegToRad(2.0));
   EXPECT_LT(in_G.shift_m, 0.02);
@@ -140,8 +142,8 @@ TEST(TrialRegistration, StaticFramesReduceToTheMedianAndTheirSpread) {
   // One marker at x = 0, 1, 2, 3, 100 mm (one outlier frame), one never seen.
   std::vector<std::vector<Eigen::Vector3d>> frames;
   for (const double x_mm : {3.0, 0.0, 100.0, 1.0, 2.0}) {
-    frames.push_back({Eigen::Vector3d(units::MmToM(x_mm), 0.5, 1.0),
-                      Eigen::Vector3d::Constant(std::nan(""))});
+    frames.push_back(
+        {Eigen::Vector3d(units::MmToM(x_mm), 0.5, 1.0), Eigen::Vector3d::Constant(std::nan(""))});
   }
   const StaticTrialMarkers s = ReduceStaticFrames(frames, 2);
   EXPECT_EQ(s.num_frames, 5);
@@ -164,8 +166,7 @@ TEST(MarkerMap, RenamesTheLabsLabelsAndReportsWhatItDoesNotAccountFor) {
   map.entries = {{"Pat:T1mid", "T1_mid", 2}, {"Pat:T4LL", "T4_LL", 3}, {"Pat:GONE", "L3_L", 4}};
   const MarkerMapApplication a =
       ApplyMarkerMap(map, model, {"Pat:T1mid", "Pat:T4LL", "T7_mid", "Pat:ELBOW"}, "t.c3d");
-  EXPECT_EQ(a.marker_names,
-            (std::vector<std::string>{"T1_mid", "T4_LL", "T7_mid", "Pat:ELBOW"}));
+  EXPECT_EQ(a.marker_names, (std::vector<std::string>{"T1_mid", "T4_LL", "T7_mid", "Pat:ELBOW"}));
   ASSERT_EQ(a.mapped.size(), 2u);
   EXPECT_EQ(a.mapped[1], (std::pair<std::string, std::string>{"Pat:T4LL", "T4_LL"}));
   EXPECT_EQ(a.map_labels_absent_from_trial, (std::vector<std::string>{"Pat:GONE"}));

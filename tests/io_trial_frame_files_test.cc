@@ -45,14 +45,16 @@ TEST(LabToXray, InlineNumbersAreRowMajorWithTheTranslationInMillimetres) {
 }
 
 TEST(LabToXray, AcceptsAMatrixAsMatlabOrNumpyPrintsItAndAFewDigits) {
-  const Eigen::Isometry3d a = ParseLabToXray("[[0,1,0,300];[-1,0,0,1500];[0,0,1,-800];[0,0,0,1]]", "f");
+  const Eigen::Isometry3d a =
+      ParseLabToXray("[[0,1,0,300];[-1,0,0,1500];[0,0,1,-800];[0,0,0,1]]", "f");
   const Eigen::Isometry3d b = ParseLabToXray("0 1 0 300\n-1 0 0 1500\n0 0 1 -800\n0 0 0 1\n", "f");
   EXPECT_LT((a.matrix() - b.matrix()).cwiseAbs().maxCoeff(), 1e-15);
   // cos/sin of 30 deg to 4 decimals: orthonormal to ~1e-4, made a rotation.
   const Eigen::Isometry3d c =
       ParseLabToXray("0.8660 -0.5000 0 10, 0.5000 0.8660 0 20, 0 0 1 30, 0 0 0 1", "f");
-  EXPECT_LT((c.linear().transpose() * c.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
-            1e-12);
+  EXPECT_LT(
+      (c.linear().transpose() * c.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+      1e-12);
   EXPECT_NEAR(Eigen::AngleAxisd(c.linear()).angle(), 30.0 * 3.14159265358979 / 180.0, 1e-4);
   // A missing file whose name is a number is reported as one number, not as
   // a file: the message names the count.
@@ -79,8 +81,7 @@ TEST(LabToXray, RefusesWhatIsNotARigidTransformNamingWhy) {
   EXPECT_NE(Refusal("1.01,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1").find("not orthonormal"),
             std::string::npos);
   EXPECT_NE(Refusal("-1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1").find("reflection"), std::string::npos);
-  EXPECT_NE(Refusal("1,0,0,1e9, 0,1,0,0, 0,0,1,0, 0,0,0,1").find("translation"),
-            std::string::npos);
+  EXPECT_NE(Refusal("1,0,0,1e9, 0,1,0,0, 0,0,1,0, 0,0,0,1").find("translation"), std::string::npos);
   EXPECT_NE(Refusal("1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1e999").find("(4,4) '1e999'"),
             std::string::npos)
       << Refusal("1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1e999");
@@ -104,8 +105,7 @@ TEST(MarkerMapFile, ReadsASpreadsheetsCsvAndNamesTheLineOfAnEmptyCell) {
     ReadMarkerMap(bad);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.csv: line 3: empty avatar_marker"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("bad.csv: line 3: empty avatar_marker"), std::string::npos)
         << e.what();
   }
   const std::string no_column = Write(dir, "cols.csv", "label,marker\nA,T1_mid\n");

@@ -289,6 +289,7 @@ TEST(LevenbergMarquardt, ALargeResidualProblemConvergesWhereGaussNewtonOscillate
   // Shrinking the damping tenfold after every taken step: 300 iterations
   // and not stationary (max_decrease 4e-3).
   EXPECT_LE(s.iterations, 30);
+  EXPECT_LE(evaluations, 60);  // refused steps included
 }
 
 }  // namespace

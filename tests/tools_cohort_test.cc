@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -96,6 +97,9 @@ TEST_F(CohortSearch, NamesASharedSagittalStiffnessAndTheHeldOutGapShrinks) {
   EXPECT_FALSE(c["identifiable_from_one_patient"].get<bool>());
   const double estimate = c["estimate"][0], sd = c["sd"][0];
   EXPECT_GT(sd, 0.0);
+  // The SD is the larger of the noise SD and the patient-clustered one.
+  EXPECT_DOUBLE_EQ(sd, std::max(c["sd_noise"][0].get<double>(), c["sd_robust"][0].get<double>()));
+  EXPECT_TRUE(r["undecided"].is_null()) << r["undecided"];
   EXPECT_LT(std::abs(estimate - kTrueLnBeta), 2.0 * sd) << estimate << " ± " << sd;
   EXPECT_GT(c["heldout_gain_chi2"].get<double>(), c["naming_threshold_chi2"].get<double>());
   // The gap before and after is each held-out patient's, and it shrinks in

@@ -49,7 +49,8 @@ Table3Run RunTable3(PhantomDifficulty difficulty) {
     PhantomOptions o;
     o.seed = kFirstSeed + i;
     const PhantomSettings settings = MakePhantomSettings(difficulty, o);
-    const Phantom phantom = MakePhantom(settings.patient, testing::Table1(), testing::Morphometry());
+    const Phantom phantom =
+        MakePhantom(settings.patient, testing::Table1(), testing::Morphometry());
     const PhantomScan scan = MakePhantomScan(phantom, testing::Morphometry(), settings.protocol);
     const PhantomMarkerTrial trial = MakeLateralBendingTrial(phantom, scan, settings.trial);
     ScanMarkerSet markers;
@@ -93,8 +94,8 @@ Table3Run RunTable3(PhantomDifficulty difficulty) {
   std::ostringstream t;
   char cell[160];
   t << "Phantom lateral-bending trials, " << PhantomDifficultyName(difficulty) << " setting, "
-    << kPatients << " patients (seeds " << kFirstSeed << ".." << kFirstSeed + kPatients - 1
-    << "), " << frames << " frames (" << converged
+    << kPatients << " patients (seeds " << kFirstSeed << ".." << kFirstSeed + kPatients - 1 << "), "
+    << frames << " frames (" << converged
     << " converged), 18 skin markers. Mean absolute error (SD) against the truth, as Table 3 of "
        "the 2023 paper.\n\n";
   std::snprintf(cell, sizeof cell,
@@ -122,7 +123,8 @@ Table3Run RunTable3(PhantomDifficulty difficulty) {
 }
 
 TEST(Validation, MarkerIkOnPhantomTrialsReproducesTable3Of2023) {
-  for (PhantomDifficulty difficulty : {PhantomDifficulty::kStandard, PhantomDifficulty::kClinical}) {
+  for (PhantomDifficulty difficulty :
+       {PhantomDifficulty::kStandard, PhantomDifficulty::kClinical}) {
     const Table3Run run = RunTable3(difficulty);
     std::printf("%s\n", run.table.c_str());
     const std::string suffix =

@@ -78,8 +78,7 @@ void RunTable2(PhantomDifficulty difficulty) {
   const char* names[3] = {"left thoracic", "right thoracic", "left lumbar"};
   std::ostringstream t;
   t << "Phantom cohort of " << kCohortSize << " patients, " << PhantomDifficultyName(difficulty)
-    << " setting (seeds " << kFirstSeed << ".."
-    << kFirstSeed + kCohortSize - 1
+    << " setting (seeds " << kFirstSeed << ".." << kFirstSeed + kCohortSize - 1
     << "), sequential protocol. Each cell: this cohort / Petit 2004.\n\n"
     << "| Ferguson angle, deg | standing | bending left | bending right | simulated left initial | "
        "left personalised | simulated right initial | right personalised |\n"

@@ -143,13 +143,14 @@ bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
 
 int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::string* undecided) {
   undecided->clear();
-  // The candidates in the order of their held-out gain; the first is
+  // The candidates in the order of their held-out gain above their floor
+  // (the floor grows with the parameters: AIC's penalty); the first is
   // tested.
   int top = -1;
+  auto excess = [](const CohortCandidate& c) { return c.heldout_gain - c.threshold; };
   for (size_t i = 0; i < candidates.size(); ++i) {
     const CohortCandidate& c = candidates[i];
-    if (c.heldout && (top < 0 || c.heldout_gain > candidates[top].heldout_gain))
-      top = static_cast<int>(i);
+    if (c.heldout && (top < 0 || excess(c) > excess(candidates[top]))) top = static_cast<int>(i);
   }
   if (top < 0) return -1;
   const CohortCandidate& best = candidates[top];
@@ -159,11 +160,18 @@ int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::str
   for (const CohortCandidate& c : candidates) another_passes |= c.heldout && c.passes;
   if (!best.passes) {
     if (another_passes) {
-      *undecided = best.name + " has the largest held-out gain (" + Fixed(best.heldout_gain, 1) +
-                   " chi2) but helps only " + std::to_string(best.positive_patients) +
-                   " of the patients held out (signed-rank p " + Fixed(best.heldout_p, 4) +
-                   "), so no smaller candidate is named in its place: an effect in part of the "
-                   "cohort, or on too few patients to tell";
+      int held = 0;
+      for (double g : best.patient_heldout_gain) held += std::isfinite(g) ? 1 : 0;
+      *undecided =
+          best.name + " has the largest held-out gain (" + Fixed(best.heldout_gain, 1) +
+          " chi2) but " +
+          (best.heldout_gain > best.threshold
+               ? "helps only " + std::to_string(best.positive_patients) + " of the " +
+                     std::to_string(held) + " patients held out (signed-rank p " +
+                     Fixed(best.heldout_p, 4) + ")"
+               : "not above its floor of " + Fixed(best.threshold, 1) + " chi2") +
+          ", so no smaller candidate is named in its place: an effect in part of the cohort, "
+          "or on too few patients to tell";
     }
     return -1;
   }

@@ -144,7 +144,8 @@ bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
                        const CohortDiscoveryOptions& options, CohortCandidate* c);
 
 /// The candidate named (an index, -1: none): the one with the largest
-/// held-out gain, if it passes the held-out test, unless a fitted candidate
+/// held-out gain above its floor (CohortCandidate::threshold, which grows
+/// with its parameters), if it passes the held-out test, unless a fitted candidate
 /// with a larger in-sample gain could not be held out (it may be the
 /// missing effect). When the largest gain fails the test, nothing is named
 /// even if a smaller one passes: a candidate that mimics part of the top

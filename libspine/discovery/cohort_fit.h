@@ -22,7 +22,10 @@
 //   C = N / (N - 1) H^-1 (sum_p g_p g_p^T) H^-1,   g_p = 2 J_s,p^T r_p,
 // each patient's gradient at the optimum (White 1980; Liang & Zeger 1986,
 // with the small-sample factor of Hansen's CR1). With the model right both
-// estimate the same, E[g_p g_p^T] = 2 H_p.
+// estimate the same, E[g_p g_p^T] = 2 H_p. H is the Gauss-Newton Hessian:
+// where the residuals are large and curved the true curvature differs
+// from it (on patients fitted without a tilt they have it was larger,
+// which makes both SDs too large).
 
 #include <string>
 #include <vector>

@@ -58,7 +58,9 @@ class LevenbergMarquardtDamping {
  public:
   double lambda() const { return lambda_; }
   /// After a taken step: its decrease of the cost and the Gauss-Newton
-  /// model's prediction -(g.d + d^T H d / 2) for it.
+  /// model's prediction -(g.d + d^T H d / 2) for it, g and H the gradient
+  /// and Gauss-Newton Hessian of that cost (2 scale J^T r, 2 scale J^T J
+  /// for the cost scale |r|^2). A prediction <= 0 counts as rho = 1.
   void Taken(double decrease, double predicted);
   /// After a refused step; false once lambda passes 1e12 (no damped step
   /// lowers the cost: a minimum to the cost's resolution).
