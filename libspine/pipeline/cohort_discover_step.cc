@@ -78,7 +78,7 @@ CohortDiscoveryResult RunCohortDiscoverStep(const std::string& manifest_path,
       if (!c.fitted || !c.pooled.valid) continue;
       for (const NamedFile& f :
            RenderCohortForestPlot(c.parameter_names.front(), result.patient_ids, c.own, c.own_sd,
-                                  c.pooled, c.null_value[0]))
+                                  c.pooled, c.null_value[0], c.estimate[0], c.sd[0]))
         out.WriteFile("forest_" + c.name + f.file_name.substr(f.file_name.find('.')), f.bytes);
     }
   }

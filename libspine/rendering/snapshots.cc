@@ -365,11 +365,12 @@ std::vector<NamedFile> RenderCohortForestPlot(const std::string& parameter,
                                               const std::vector<std::string>& patient_ids,
                                               const std::vector<double>& estimates,
                                               const std::vector<double>& sds,
-                                              const PooledEstimates& pooled, double null_value) {
+                                              const PooledEstimates& pooled, double null_value,
+                                              double shared, double shared_sd) {
   if (estimates.size() != patient_ids.size() || sds.size() != patient_ids.size())
     throw std::invalid_argument("RenderCohortForestPlot: one estimate and SD per patient");
   ForestChart chart;
-  chart.title = "Each patient's estimate of " + parameter + " (2 SD) and the cohort's (2 SE)";
+  chart.title = "Each patient's estimate of " + parameter + " (2 SD) and the cohort's";
   chart.x_label = parameter + " (dashed: no effect)";
   chart.items = patient_ids;
   for (size_t i = 0; i < estimates.size(); ++i) {
@@ -378,9 +379,16 @@ std::vector<NamedFile> RenderCohortForestPlot(const std::string& parameter,
     chart.low.push_back(usable ? estimates[i] - 2.0 * sds[i] : kNaN);
     chart.high.push_back(usable ? estimates[i] + 2.0 * sds[i] : kNaN);
   }
+  if (std::isfinite(shared)) {
+    chart.items.push_back("shared fit (2 SD)");
+    const bool usable = std::isfinite(shared_sd) && shared_sd > 0.0;
+    chart.values.push_back(shared);
+    chart.low.push_back(usable ? shared - 2.0 * shared_sd : kNaN);
+    chart.high.push_back(usable ? shared + 2.0 * shared_sd : kNaN);
+  }
   if (pooled.valid) {
     char label[96];
-    std::snprintf(label, sizeof label, "cohort (between-patient SD %.3g)", pooled.tau);
+    std::snprintf(label, sizeof label, "pooled (2 SE; between-patient SD %.3g)", pooled.tau);
     chart.pooled_label = label;
     chart.pooled = pooled.mean;
     chart.pooled_low = pooled.mean - 2.0 * pooled.mean_sd;
@@ -389,7 +397,7 @@ std::vector<NamedFile> RenderCohortForestPlot(const std::string& parameter,
   chart.reference = null_value;
   PlotOptions options;
   options.width_px = 1000;
-  options.height_px = std::max(360, 140 + 34 * static_cast<int>(patient_ids.size() + 1));
+  options.height_px = std::max(360, 140 + 34 * static_cast<int>(chart.items.size() + 1));
   std::vector<NamedFile> out;
   AddFigure([&](const PlotOptions& o) { return PlotForest(chart, o); }, options, "forest", &out);
   return out;

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -145,13 +146,15 @@ class FilmstripPicker {
 
 /// forest (.png, .svg, .pdf): each patient's own estimate of an effect's
 /// `parameter` with its 2 SD interval (an estimate without a finite SD is
-/// left out) and, below, the cohort's random-effects mean with its 2 SE
-/// interval (PoolPatientEstimates), over a dashed line at the null value.
-std::vector<NamedFile> RenderCohortForestPlot(const std::string& parameter,
-                                              const std::vector<std::string>& patient_ids,
-                                              const std::vector<double>& estimates,
-                                              const std::vector<double>& sds,
-                                              const PooledEstimates& pooled, double null_value);
+/// left out), the cohort's shared fit with its 2 SD (a row after the
+/// patients; none when `shared` is NaN) and, below, the random-effects
+/// mean of the patients' estimates with its 2 SE interval
+/// (PoolPatientEstimates), over a dashed line at the null value.
+std::vector<NamedFile> RenderCohortForestPlot(
+    const std::string& parameter, const std::vector<std::string>& patient_ids,
+    const std::vector<double>& estimates, const std::vector<double>& sds,
+    const PooledEstimates& pooled, double null_value,
+    double shared = std::numeric_limits<double>::quiet_NaN(), double shared_sd = 0.0);
 
 /// The order in which marker charts list `names`: cranial to caudal by the
 /// vertebra a name starts with ("T4", "T4_L", "L1_R"; letters and digits up
