@@ -18,7 +18,8 @@
 // within 2 SD, the held-out excess chi^2 (chi^2 minus its observation
 // count) before and after the named effect, the share of patients whose
 // own estimate is 2 SD from the null, the wall time; after it every
-// candidate's held-out gain, p and patients positive (+: passes). Then per
+// candidate's held-out gain, p and patients positive (+: passes) and
+// whether the unexplained residual is reported. Then per
 // effect and size the cohorts named right, named wrong, left undecided
 // (CohortDiscoveryResult::undecided), and the median time.
 //
@@ -359,7 +360,7 @@ int main(int argc, char** argv) {
             std::printf(" %s %.0f %.4f %d%s;", c.name.c_str(), c.heldout_gain, c.heldout_p,
                         c.positive_patients, c.passes ? "+" : "");
         }
-        std::printf("\n");
+        std::printf(" unexplained residual: %s\n", r.unexplained_residual ? "yes" : "no");
         if (!r.undecided.empty()) {
           ++tally.undecided;
           std::printf("undecided: %s\n", r.undecided.c_str());
