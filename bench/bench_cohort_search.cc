@@ -316,6 +316,11 @@ int main(int argc, char** argv) {
         double population = std::nan("");
         if (hidden.effect && truth && truth->name == effect_name)
           population = NominalValue(*hidden.effect) * with_effect / size;
+        // Whether a size lies within 2 SD of the true candidate's estimate.
+        auto Within2Sd = [&](double size) {
+          if (!std::isfinite(size) || !truth || !truth->fitted) return "-";
+          return std::abs(truth->estimate[0] - size) <= 2.0 * truth->sd[0] ? "yes" : "no";
+        };
         int held_failed = 0;
         for (const spine::CohortPatientGap& g : r.patients) held_failed += g.failed.empty() ? 0 : 1;
         char row[1024];
@@ -333,14 +338,8 @@ int main(int argc, char** argv) {
             truth && truth->fitted ? truth->estimate[0] : std::nan(""),
             truth && truth->fitted ? truth->sd[0] : std::nan(""),
             truth && truth->fitted ? truth->sd_noise[0] : std::nan(""),
-            truth && truth->fitted ? truth->sd_robust[0] : std::nan(""),
-            std::isfinite(nominal) && truth && truth->fitted
-                ? (std::abs(truth->estimate[0] - nominal) <= 2.0 * truth->sd[0] ? "yes" : "no")
-                : "-",
-            std::isfinite(population) && truth && truth->fitted
-                ? (std::abs(truth->estimate[0] - population) <= 2.0 * truth->sd[0] ? "yes" : "no")
-                : "-",
-            r.gap_before.chi2 - r.gap_before.observations,
+            truth && truth->fitted ? truth->sd_robust[0] : std::nan(""), Within2Sd(nominal),
+            Within2Sd(population), r.gap_before.chi2 - r.gap_before.observations,
             r.gap_after.chi2 - r.gap_after.observations,
             truth ? 100.0 * truth->pooled.share_away_from_null : std::nan(""), r.excluded.size(),
             held_failed, seconds);

@@ -154,11 +154,11 @@ int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::str
   }
   if (top < 0) return -1;
   const CohortCandidate& best = candidates[top];
-  // Another candidate that passes would be named only in the top one's
-  // place: a weaker candidate that mimics part of it.
-  bool another_passes = false;
-  for (const CohortCandidate& c : candidates) another_passes |= c.heldout && c.passes;
   if (!best.passes) {
+    // Another candidate that passes would be named only in the top one's
+    // place: a weaker candidate that mimics part of it.
+    bool another_passes = false;
+    for (const CohortCandidate& c : candidates) another_passes |= c.heldout && c.passes;
     if (another_passes) {
       int held = 0;
       for (double g : best.patient_heldout_gain) held += std::isfinite(g) ? 1 : 0;
