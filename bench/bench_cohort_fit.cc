@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
           models.push_back(spine::BuildSpineModel(phantoms.back().patient, K, M));
         }
         std::vector<spine::CohortMember> members;
-        for (int p = 0; p < size; ++p) members.push_back({&models[p], &phantoms[p].patient});
+        for (int p = 0; p < size; ++p) members.push_back({&models[p], &phantoms[p].patient, {}});
         const CohortRun run = RunCohort(members, candidate, folds, options);
         const spine::CohortFit& base = run.base;
         const spine::CohortFit& fit = run.fit;

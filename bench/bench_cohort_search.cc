@@ -191,7 +191,8 @@ spine::Phantom MakeHiddenPhantom(const Hidden& hidden, uint64_t seed, double sca
 }
 
 struct Tally {
-  int cohorts = 0, right = 0, wrong = 0, undecided = 0;
+  int cohorts = 0, right = 0, wrong = 0, undecided = 0, by_own_searches = 0;
+  std::vector<double> shares;  // named_share of the cohorts named right
   std::vector<double> seconds;
 };
 
@@ -287,7 +288,11 @@ int main(int argc, char** argv) {
           models.push_back(spine::BuildSpineModel(phantoms.back().patient, K, M));
         }
         std::vector<spine::CohortMember> members;
-        for (int p = 0; p < size; ++p) members.push_back({&models[p], &phantoms[p].patient});
+        const spine::ModelBuilder build = [&](const spine::Patient& patient,
+                                              const spine::ModelOptions& mo) {
+          return spine::BuildSpineModel(patient, K, M, mo);
+        };
+        for (int p = 0; p < size; ++p) members.push_back({&models[p], &phantoms[p].patient, build});
         const double t0 = Seconds();
         const spine::CohortDiscoveryResult r = spine::DiscoverCohortEffects(members, options);
         const double seconds = Seconds() - t0;
@@ -297,6 +302,14 @@ int main(int argc, char** argv) {
         const std::string named = r.named >= 0 ? r.candidates[r.named].name : "none";
         if (named == effect_name) ++tally.right;
         if (named != "none" && named != effect_name) ++tally.wrong;
+        if (r.named_by == "own_searches") ++tally.by_own_searches;
+        if (named == effect_name && std::isfinite(r.named_share))
+          tally.shares.push_back(r.named_share);
+        const std::string named_cell =
+            named + (r.named_by == "own_searches" ? " (own searches)" : "") +
+            (std::isfinite(r.named_share)
+                 ? " share " + std::to_string(std::lround(100.0 * r.named_share)) + " %"
+                 : "");
         // The true candidate's row (none: the best held-out gain's).
         const spine::CohortCandidate* truth = nullptr;
         for (const spine::CohortCandidate& c : r.candidates) {
@@ -330,7 +343,7 @@ int main(int argc, char** argv) {
             "%.0f -> %.0f | "
             "%.0f %% | %zu, %d | %.0f |",
             hidden.name.c_str(), size, k, first, seed - 1,
-            r.status == spine::CohortDiscoveryStatus::kCompleted ? named.c_str() : "failed",
+            r.status == spine::CohortDiscoveryStatus::kCompleted ? named_cell.c_str() : "failed",
             truth && effect_name == "none" ? (truth->name + " ").c_str() : "",
             truth && truth->heldout ? std::to_string(std::lround(truth->heldout_gain)).c_str()
                                     : "-",
@@ -356,8 +369,12 @@ int main(int argc, char** argv) {
         std::printf("gains:");
         for (const spine::CohortCandidate& c : r.candidates) {
           if (c.heldout)
-            std::printf(" %s %.0f %.4f %d%s;", c.name.c_str(), c.heldout_gain, c.heldout_p,
+            std::printf(" %s %.0f %.4f %d%s", c.name.c_str(), c.heldout_gain, c.heldout_p,
                         c.positive_patients, c.passes ? "+" : "");
+          if (c.heldout && c.own_search_patients > 0)
+            std::printf(" own %d/%d%s", c.own_search_named, c.own_search_patients,
+                        c.own_search_supports ? "+" : "");
+          if (c.heldout) std::printf(";");
         }
         std::printf(" unexplained residual: %s\n", r.unexplained_residual ? "yes" : "no");
         if (!r.undecided.empty()) {
@@ -369,12 +386,19 @@ int main(int argc, char** argv) {
     }
   }
   std::printf(
-      "\n| hidden | N | cohorts | named right | named wrong | undecided | median s |\n"
-      "|---|---|---|---|---|---|---|\n");
+      "\n| hidden | N | cohorts | named right | named wrong | undecided | named by the own "
+      "searches | share named right, median | median s |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   for (auto& [key, t] : tallies) {
     std::sort(t.seconds.begin(), t.seconds.end());
-    std::printf("| %s | %d | %d | %d | %d | %d | %.0f |\n", key.first.c_str(), key.second,
-                t.cohorts, t.right, t.wrong, t.undecided, t.seconds[t.seconds.size() / 2]);
+    std::sort(t.shares.begin(), t.shares.end());
+    const double share_median =
+        t.shares.empty()
+            ? std::nan("")
+            : 0.5 * (t.shares[(t.shares.size() - 1) / 2] + t.shares[t.shares.size() / 2]);
+    std::printf("| %s | %d | %d | %d | %d | %d | %d | %.0f %% | %.0f |\n", key.first.c_str(),
+                key.second, t.cohorts, t.right, t.wrong, t.undecided, t.by_own_searches,
+                100.0 * share_median, t.seconds[t.seconds.size() / 2]);
   }
   return 0;
 }

@@ -31,7 +31,8 @@ function(libspine_test_suite folder)
 endfunction()
 
 libspine_test_suite(core core_rotation_test.cc core_output_dir_test.cc core_csv_test.cc
-  core_input_file_test.cc core_sha256_test.cc core_signed_rank_test.cc core_parallel_for_test.cc)
+  core_input_file_test.cc core_sha256_test.cc core_signed_rank_test.cc core_parallel_for_test.cc
+  core_binomial_tail_test.cc)
 libspine_test_suite(anatomy anatomy_vertebral_frame_test.cc anatomy_marker_trial_stream_test.cc)
 libspine_test_suite(mesh
   mesh_triangle_mesh_test.cc

@@ -8,8 +8,21 @@
 #include <cmath>
 #include <vector>
 
+#include "test_support.h"
+
 namespace spine {
 namespace {
+
+// P(X >= k), X ~ Binomial(n, 0.1), by the definition's sum.
+double BinomialTailForTest(int k, int n) {
+  double p = 0.0;
+  for (int j = k; j <= n; ++j) {
+    double c = 1.0;  // C(n, j)
+    for (int i = 1; i <= j; ++i) c = c * (n - j + i) / i;
+    p += c * std::pow(0.1, j) * std::pow(0.9, n - j);
+  }
+  return p;
+}
 
 bool Passes(const std::vector<double>& gains, int parameters, CohortCandidate* c) {
   return PassesHeldOutTest(gains, parameters, CohortDiscoveryOptions(), c);
@@ -116,6 +129,124 @@ TEST(CohortNaming, ACandidateThatExplainsMoreButCouldNotBeHeldOutLeavesItUndecid
   cs[0].passes = false;  // nothing passes: none, and not undecided
   EXPECT_EQ(NameCohortCandidate(cs, &why), -1);
   EXPECT_TRUE(why.empty());
+}
+
+// The patients' own searches on the cohort's name: a candidate one patient
+// can name is named by the shared route only where its own searches support
+// it; a stiffness candidate (which no single patient can name) keeps the
+// shared route's name; when the shared route names nothing, the candidate
+// the own searches support on the most patients is named for part of the
+// cohort.
+TEST(CohortNaming, TheOwnSearchesConfirmOrNameACandidateOnePatientCanShow) {
+  auto candidate = [](const char* name, bool identifiable, int own_named, int own_patients) {
+    CohortCandidate c;
+    c.name = name;
+    c.fitted = c.heldout = true;
+    c.not_identifiable_from_one_patient = identifiable ? "" : "its alpha absorbs it";
+    c.own_search_named = own_named;
+    c.own_search_patients = own_patients;
+    c.own_search_p = BinomialTailForTest(own_named, own_patients);
+    c.own_search_supports = own_patients > 0 && own_named > 0 && c.own_search_p < 0.01;
+    return c;
+  };
+  std::vector<CohortCandidate> cs = {candidate("stiffness", false, 0, 0),
+                                     candidate("pelvis", true, 0, 20),
+                                     candidate("slide", true, 0, 20)};
+  std::string by, why;
+  // The slide passes the shared route, its own searches name it on no one.
+  EXPECT_EQ(ResolveCohortName(cs, 2, "", &by, &why), -1);
+  EXPECT_TRUE(by.empty());
+  EXPECT_NE(why.find("own searches name it on 0 of 20"), std::string::npos) << why;
+  // Supported (12 of 20 against a false-name rate of 0.1): named, shared.
+  cs[2] = candidate("slide", true, 12, 20);
+  EXPECT_EQ(ResolveCohortName(cs, 2, "", &by, &why), 2);
+  EXPECT_EQ(by, "shared");
+  EXPECT_TRUE(why.empty());
+  // A stiffness candidate keeps its name; so does one whose own searches
+  // did not run (no patient's model builder).
+  EXPECT_EQ(ResolveCohortName(cs, 0, "", &by, &why), 0);
+  EXPECT_EQ(by, "shared");
+  cs[1] = candidate("pelvis", true, 0, 0);
+  EXPECT_EQ(ResolveCohortName(cs, 1, "", &by, &why), 1);
+  // Nothing shared: the pelvis in 9 of 20, the slide in 5 of 20 (p 0.043,
+  // not supported), in part of the cohort: the pelvis, and the shared
+  // route's undecided is answered.
+  cs[1] = candidate("pelvis", true, 9, 20);
+  cs[2] = candidate("slide", true, 5, 20);
+  EXPECT_EQ(ResolveCohortName(cs, -1, "pelvis has the largest held-out gain", &by, &why), 1);
+  EXPECT_EQ(by, "own_searches");
+  EXPECT_TRUE(why.empty());
+  // Both supported: the one on more patients.
+  cs[2] = candidate("slide", true, 11, 20);
+  EXPECT_EQ(ResolveCohortName(cs, -1, "", &by, &why), 2);
+  // None supported: nothing, the shared route's undecided kept.
+  cs[1] = candidate("pelvis", true, 2, 20);
+  cs[2] = candidate("slide", true, 1, 20);
+  EXPECT_EQ(ResolveCohortName(cs, -1, "pelvis has the largest held-out gain", &by, &why), -1);
+  EXPECT_EQ(why, "pelvis has the largest held-out gain");
+}
+
+// A tilting pelvis in every patient, its candidate left out of the search:
+// the scapular slide takes up the tilt's motion of the T4 markers and
+// predicts every held-out patient better, but no patient's own search names
+// it (their gains count for gain / c_hat against a calibrated penalty):
+// nothing is named and the residual is reported unexplained.
+TEST(CohortSearch, AnEffectOutsideTheLibraryGetsNoNameFromAPartialMimic) {
+  const std::vector<uint64_t> seeds = {1201, 1202, 1203, 1204, 1205, 1206, 1207, 1208};
+  const std::vector<double> scales = {0.7, 1.3, 0.9, 1.1, 0.8, 1.2, 1.0, 0.75};
+  const testing::PhantomCohort c = testing::MakePhantomCohort(
+      seeds, std::vector<std::vector<HiddenEffect>>(seeds.size(), {HiddenEffect::kMobilePelvis}),
+      scales);
+  CohortDiscoveryOptions options;
+  options.candidates = {"scapular_marker_sliding"};
+  options.fit.threads = 2;
+  const CohortDiscoveryResult r = DiscoverCohortEffects(c.Members(), options);
+  ASSERT_EQ(r.status, CohortDiscoveryStatus::kCompleted) << r.message;
+  ASSERT_EQ(r.candidates.size(), 1u);
+  const CohortCandidate& slide = r.candidates[0];
+  EXPECT_TRUE(slide.passes) << r.message;  // the shared route alone would name it
+  EXPECT_EQ(slide.own_search_patients, 8);
+  EXPECT_EQ(slide.own_search_named, 0);
+  EXPECT_EQ(r.named, -1);
+  EXPECT_NE(r.undecided.find("own searches name it on 0 of 8"), std::string::npos) << r.undecided;
+  EXPECT_TRUE(r.unexplained_residual);
+}
+
+// The tilt in half of a cohort: a size shared by all helps the four with it
+// about as much as it harms the four without, so the shared route cannot
+// name it; the patients' own searches name it on exactly those four
+// (binomial p 0.005 at the false-name rate 0.1), and the held-out gap falls
+// on them alone.
+TEST(CohortSearch, AnEffectInHalfOfTheCohortIsNamedByThePatientsOwnSearches) {
+  const std::vector<uint64_t> seeds = {1211, 1212, 1213, 1214, 1215, 1216, 1217, 1218};
+  std::vector<std::vector<HiddenEffect>> effects(seeds.size());
+  for (size_t i = 0; i < 4; ++i) effects[i] = {HiddenEffect::kMobilePelvis};
+  const testing::PhantomCohort c =
+      testing::MakePhantomCohort(seeds, effects, {0.7, 1.3, 0.9, 1.1, 1, 1, 1, 1});
+  CohortDiscoveryOptions options;
+  options.candidates = {"mobile_pelvis"};
+  options.fit.threads = 2;
+  const CohortDiscoveryResult r = DiscoverCohortEffects(c.Members(), options);
+  ASSERT_EQ(r.status, CohortDiscoveryStatus::kCompleted) << r.message;
+  ASSERT_EQ(r.named, 0) << r.message;
+  EXPECT_EQ(r.named_by, "own_searches") << r.message;
+  EXPECT_DOUBLE_EQ(r.named_share, 0.5);
+  EXPECT_NEAR(r.candidates[0].own_search_p, BinomialTailForTest(4, 8), 1e-15);
+  for (size_t p = 0; p < seeds.size(); ++p) {
+    const CohortPatientGap& g = r.patients[p];
+    ASSERT_TRUE(g.failed.empty()) << g.failed;
+    const bool has = p < 4;
+    EXPECT_EQ(!r.own_searches[p].named_effects.empty(), has) << p;
+    // The excess over the observations' count at least halved where the
+    // tilt is; unchanged elsewhere.
+    if (has) {
+      EXPECT_LT(g.after.chi2 - g.after.observations, 0.5 * (g.before.chi2 - g.before.observations))
+          << p;
+    } else {
+      EXPECT_EQ(g.after.chi2, g.before.chi2) << p;
+    }
+  }
+  EXPECT_LT(r.gap_after.midpoint_rms_mm, r.gap_before.midpoint_rms_mm);
 }
 
 }  // namespace

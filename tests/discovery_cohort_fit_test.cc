@@ -16,34 +16,14 @@
 namespace spine {
 namespace {
 
-// Phantoms of `seeds` with `effect` hidden (none: kNone) at the phantom's
-// default size times scales[i], with their radiograph markers and models.
-struct Cohort {
-  std::vector<Phantom> phantoms;
-  std::vector<SpineModel> models;
-  std::vector<CohortMember> Members() const {
-    std::vector<CohortMember> m;
-    for (size_t i = 0; i < phantoms.size(); ++i) m.push_back({&models[i], &phantoms[i].patient});
-    return m;
-  }
-};
+using Cohort = testing::PhantomCohort;
 
+// Phantoms of `seeds`, each with `effects` hidden at the phantom's default
+// sizes times scales[i].
 Cohort MakeCohort(const std::vector<uint64_t>& seeds, const std::vector<HiddenEffect>& effects,
                   const std::vector<double>& scales) {
-  Cohort c;
-  c.phantoms.reserve(seeds.size());
-  c.models.reserve(seeds.size());
-  for (size_t i = 0; i < seeds.size(); ++i) {
-    PhantomOptions o;
-    o.seed = seeds[i];
-    o.effects = effects;
-    o = ScaleHiddenEffectSizes(o, scales[i]);
-    c.phantoms.push_back(MakePhantom(o, testing::Table1(), testing::Morphometry()));
-    AddRadiographMarkers(testing::Morphometry(), &c.phantoms.back());
-    c.models.push_back(
-        BuildSpineModel(c.phantoms.back().patient, testing::Table1(), testing::Morphometry()));
-  }
-  return c;
+  return testing::MakePhantomCohort(
+      seeds, std::vector<std::vector<HiddenEffect>>(seeds.size(), effects), scales);
 }
 
 // The profiled cost's gradient (the envelope theorem) against central

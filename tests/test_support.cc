@@ -16,6 +16,7 @@
 #include "core/rotation.h"
 #include "io/patient_json.h"
 #include "io/tables.h"
+#include "phantom/marker_trial.h"
 #include "testing/synthetic_motion.h"
 
 namespace spine::testing {
@@ -124,6 +125,34 @@ std::string MakeTempDir(const std::string& stem) {
                    ("libspine-" + stem + "-" + std::to_string(rng() % 1000000000));
   std::filesystem::create_directories(dir);
   return dir.string();
+}
+
+std::vector<CohortMember> PhantomCohort::Members() const {
+  std::vector<CohortMember> m;
+  const ModelBuilder build = [](const Patient& p, const ModelOptions& mo) {
+    return BuildSpineModel(p, Table1(), Morphometry(), mo);
+  };
+  for (size_t i = 0; i < phantoms.size(); ++i)
+    m.push_back({&models[i], &phantoms[i].patient, build});
+  return m;
+}
+
+PhantomCohort MakePhantomCohort(const std::vector<uint64_t>& seeds,
+                                const std::vector<std::vector<HiddenEffect>>& effects,
+                                const std::vector<double>& scales) {
+  PhantomCohort c;
+  c.phantoms.reserve(seeds.size());
+  c.models.reserve(seeds.size());
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    PhantomOptions o;
+    o.seed = seeds[i];
+    o.effects = effects[i];
+    o = ScaleHiddenEffectSizes(o, scales[i]);
+    c.phantoms.push_back(MakePhantom(o, Table1(), Morphometry()));
+    AddRadiographMarkers(Morphometry(), &c.phantoms.back());
+    c.models.push_back(BuildSpineModel(c.phantoms.back().patient, Table1(), Morphometry()));
+  }
+  return c;
 }
 
 }  // namespace spine::testing

@@ -4,14 +4,17 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "anatomy/morphometry.h"
 #include "anatomy/parametric_spine.h"
 #include "anatomy/patient.h"
+#include "discovery/cohort_fit.h"
 #include "ik/avatar_model.h"
 #include "ik/avatar_stiffness.h"
 #include "ik/ik_frame.h"
 #include "model/stiffness_matrix.h"
+#include "phantom/phantom_patient.h"
 
 namespace spine::testing {
 
@@ -36,6 +39,19 @@ MarkerFrame MarkersAt(const AvatarModel& model, const AvatarPose& pose, double n
 double MaxVertebraPositionError(const AvatarBodyFrames& a, const AvatarBodyFrames& b);
 /// A straight, symmetric spine (no curves, no sagittal profile).
 Patient StraightSpine();
+
+/// Phantoms of `seeds` with `effects` hidden at the phantom's default sizes
+/// times scales[i], with their radiograph markers and models (Table 1, the
+/// default morphometry).
+struct PhantomCohort {
+  std::vector<Phantom> phantoms;
+  std::vector<SpineModel> models;
+  /// Each member with a builder of its model (for its own search).
+  std::vector<CohortMember> Members() const;
+};
+PhantomCohort MakePhantomCohort(const std::vector<uint64_t>& seeds,
+                                const std::vector<std::vector<HiddenEffect>>& effects,
+                                const std::vector<double>& scales);
 /// Count, mean and sample SD of a stream of values (cohort statistics).
 class RunningStat {
  public:

@@ -65,7 +65,7 @@ class CohortSearch : public ::testing::Test {
   static const ToolRun& NullRun() {
     static const ToolRun run = Run(LIBSPINE_SPINE_DISCOVER,
                                    "--cohort null.csv --candidate sagittal_stiffness "
-                                   "--folds 3 --out null");
+                                   "--candidate mobile_pelvis --folds 3 --out null");
     return run;
   }
   static void TearDownTestSuite() {
@@ -139,6 +139,20 @@ TEST_F(CohortSearch, NamesNothingWithoutAHiddenEffectAndReportsTheUnreadablePati
   EXPECT_NE(why.find("missing-patient"), std::string::npos) << why;
   EXPECT_NE(why.find("line 10"), std::string::npos) << why;
   EXPECT_EQ(r["patients"].size(), 8u);
+  EXPECT_TRUE(r["named_by"].is_null());
+  EXPECT_TRUE(r["named_share"].is_null());
+  // The pelvis (one patient's films can show it) was looked for in every
+  // patient's own search too; the sagittal stiffness (they cannot) was not.
+  ASSERT_EQ(r["candidates"][1]["name"], "mobile_pelvis");
+  EXPECT_TRUE(r["candidates"][0]["own_searches"].is_null());
+  const json& own = r["candidates"][1]["own_searches"];
+  ASSERT_TRUE(own.is_object()) << own;
+  EXPECT_EQ(own["patients"], 8);
+  EXPECT_LE(own["named"].get<int>(), 1);
+  EXPECT_FALSE(own["supports"].get<bool>());
+  int searched = 0;
+  for (const json& p : r["patient_gaps"]) searched += p.contains("own_search_named") ? 1 : 0;
+  EXPECT_EQ(searched, 8);
   // Nothing named: the gap after is the gap before.
   EXPECT_DOUBLE_EQ(r["gap_after"]["chi2"].get<double>(), r["gap_before"]["chi2"].get<double>());
   EXPECT_FALSE(fs::exists(*dir_ + "/null/residuals.png"));  // no --snapshot

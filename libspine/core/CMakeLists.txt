@@ -20,6 +20,7 @@ target_sources(libspine PRIVATE
   sha256.cc
   provenance.cc
   signed_rank.cc
+  binomial_tail.cc
   parallel_for.cc
 )
 find_package(Threads REQUIRED)

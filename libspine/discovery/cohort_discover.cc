@@ -7,6 +7,8 @@
 #include <memory>
 #include <sstream>
 
+#include "core/binomial_tail.h"
+#include "core/parallel_for.h"
 #include "core/signed_rank.h"
 #include "discovery/effect.h"
 
@@ -111,6 +113,10 @@ bool CohortDiscoveryOptions::IsValid(std::string* error) const {
     problem = "gain_resolution_chi2 must be >= 0";
   } else if (!(unexplained_chi2_per_observation > 0.0)) {
     problem = "unexplained_chi2_per_observation must be > 0";
+  } else if (!(own_search_false_rate > 0.0 && own_search_false_rate < 1.0)) {
+    problem = "own_search_false_rate must lie in (0, 1)";
+  } else if (!own_search.IsValid(&problem)) {
+    problem = "own_search: " + problem;
   }
   if (problem.empty()) {
     const auto library = CandidateEffects();
@@ -185,6 +191,44 @@ int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::str
     }
   }
   return top;
+}
+
+int ResolveCohortName(const std::vector<CohortCandidate>& candidates, int shared,
+                      const std::string& shared_undecided, std::string* by,
+                      std::string* undecided) {
+  *undecided = shared_undecided;
+  by->clear();
+  const auto searched = [](const CohortCandidate& c) {
+    return c.not_identifiable_from_one_patient.empty() && c.own_search_patients > 0;
+  };
+  const auto counted = [](const CohortCandidate& c) {
+    return std::to_string(c.own_search_named) + " of " + std::to_string(c.own_search_patients) +
+           " (binomial p " + Fixed(c.own_search_p, 4) + ")";
+  };
+  if (shared >= 0) {
+    const CohortCandidate& c = candidates[static_cast<size_t>(shared)];
+    if (!searched(c) || c.own_search_supports) {
+      *by = "shared";
+      return shared;
+    }
+    *undecided = c.name + " predicts the patients held out better (gain " +
+                 Fixed(c.heldout_gain, 1) + " chi2, " + std::to_string(c.positive_patients) +
+                 " patients positive, p " + Fixed(c.heldout_p, 4) +
+                 ") but the patients' own searches name it on " + counted(c) +
+                 ", no more than their false names: it takes up part of a misfit it does not "
+                 "explain";
+  }
+  int best = -1;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const CohortCandidate& c = candidates[i];
+    if (searched(c) && c.own_search_supports &&
+        (best < 0 || c.own_search_named > candidates[static_cast<size_t>(best)].own_search_named))
+      best = static_cast<int>(i);
+  }
+  if (best < 0) return -1;
+  *by = "own_searches";
+  undecided->clear();
+  return best;
 }
 
 CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& cohort,
@@ -301,7 +345,55 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     result.candidates.push_back(std::move(c));
   }
 
-  result.named = NameCohortCandidate(result.candidates, &result.undecided);
+  // Each patient's own search, first round, for the candidates one
+  // patient's films can show.
+  result.own_searches.assign(cohort.size(), DiscoveryResult());
+  std::vector<std::string> searchable;
+  for (const CohortCandidate& c : result.candidates) {
+    if (c.not_identifiable_from_one_patient.empty()) searchable.push_back(c.name);
+  }
+  if (options.own_searches && !searchable.empty()) {
+    DiscoveryOptions o = options.own_search;
+    o.noise = options.fit.noise;
+    o.max_effects = 1;
+    for (const auto& effect : library) {
+      if (std::find(searchable.begin(), searchable.end(), effect->Name()) == searchable.end())
+        o.excluded_candidates.push_back(effect->Name());
+    }
+    ParallelFor(static_cast<int>(members.size()), options.fit.threads, [&](int k) {
+      const CohortMember& m = members[static_cast<size_t>(k)];
+      if (m.build)
+        result.own_searches[in[static_cast<size_t>(k)]] =
+            DiscoverMissingEffects(*m.patient, m.build, o);
+    });
+    for (CohortCandidate& c : result.candidates) {
+      if (!c.not_identifiable_from_one_patient.empty()) continue;
+      for (const DiscoveryResult& own : result.own_searches) {
+        if (own.status != DiscoveryStatus::kCompleted || own.rounds.empty()) continue;
+        for (const CandidateScore& score : own.rounds.front()) {
+          if (score.name == c.name && score.applicable) ++c.own_search_patients;
+        }
+        if (!own.named_effects.empty() && own.named_effects.front().name == c.name)
+          ++c.own_search_named;
+      }
+      c.own_search_p = c.own_search_patients > 0
+                           ? BinomialUpperTail(c.own_search_named, c.own_search_patients,
+                                               options.own_search_false_rate)
+                           : kNaN;
+      c.own_search_supports = c.own_search_patients > 0 && c.own_search_named > 0 &&
+                              c.own_search_p < options.heldout_alpha;
+    }
+  }
+
+  std::string shared_undecided;
+  const int shared = NameCohortCandidate(result.candidates, &shared_undecided);
+  result.named = ResolveCohortName(result.candidates, shared, shared_undecided, &result.named_by,
+                                   &result.undecided);
+  if (result.named >= 0) {
+    const CohortCandidate& c = result.candidates[static_cast<size_t>(result.named)];
+    if (c.not_identifiable_from_one_patient.empty() && c.own_search_patients > 0)
+      result.named_share = static_cast<double>(c.own_search_named) / c.own_search_patients;
+  }
 
   // The held-out gap per patient: its own alpha without the effect, and with
   // the named effect's shared parameters fitted on the other folds.
@@ -313,12 +405,43 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
       if (why.find("patient " + g.id + ":") == 0) g.failed = why;
     }
   }
-  const CohortHeldOut* held =
-      result.named >= 0 ? &held_of[static_cast<size_t>(result.named)].front() : nullptr;
+  const bool by_own_searches = result.named_by == "own_searches";
+  const CohortHeldOut* held = result.named >= 0 && !by_own_searches
+                                  ? &held_of[static_cast<size_t>(result.named)].front()
+                                  : nullptr;
   const Effect* named_effect =
       result.named >= 0 ? FindCandidate(library, result.candidates[result.named].name) : nullptr;
   for (size_t k = 0; k < members.size(); ++k) {
     CohortPatientGap& gap = result.patients[in[k]];
+    if (by_own_searches) {
+      // The patient's own held-out prediction (within-patient folds, its
+      // chi^2 with the geometry covariance), with the effect where its own
+      // search names it.
+      const DiscoveryResult& own = result.own_searches[in[k]];
+      if (own.status != DiscoveryStatus::kCompleted) {
+        gap.failed = "its own search did not complete: " + own.message;
+        continue;
+      }
+      const bool has = !own.named_effects.empty() &&
+                       own.named_effects.front().name ==
+                           result.candidates[static_cast<size_t>(result.named)].name;
+      Tally before, after;
+      for (const ObservableResidual& r : own.residuals) {
+        ObservableResidual row = r;
+        if (!has) row.after = row.before;
+        before.Add(row.label, row.before / row.label.unit);
+        after.Add(row.label, row.after / row.label.unit);
+        result.residuals.push_back(row);
+        result.patient_of_residual.push_back(static_cast<int>(in[k]));
+      }
+      gap.before = own.gap_before;
+      gap.after = has ? own.gap_after : own.gap_before;
+      before.chi2 = gap.before.chi2;
+      after.chi2 = gap.after.chi2;
+      before_all.Add(before);
+      after_all.Add(after);
+      continue;
+    }
     Eigen::VectorXd own_without = baseline.own[in[k]];
     if (held && held->own_without[k].size() > 0) own_without = held->own_without[k];
     std::vector<ObservableResidual> rows_before, rows_after;
@@ -370,11 +493,22 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
 
   std::ostringstream m;
   m << members.size() << " of " << cohort.size() << " patients searched";
-  if (result.named >= 0) {
+  if (result.named >= 0 && by_own_searches) {
+    const CohortCandidate& c = result.candidates[result.named];
+    m << "; named " << c.name << " in " << c.own_search_named << " of " << c.own_search_patients
+      << " patients by their own searches (binomial p " << Fixed(c.own_search_p, 4)
+      << " at a false-name rate of " << options.own_search_false_rate
+      << "), not by a size shared by the cohort (held-out gain " << Fixed(c.heldout_gain, 1)
+      << " chi2, " << c.positive_patients << " patients positive, p " << Fixed(c.heldout_p, 4)
+      << "): an effect in part of the cohort; the gap is each patient's own";
+  } else if (result.named >= 0) {
     const CohortCandidate& c = result.candidates[result.named];
     m << "; named " << c.name << " = " << Fixed(c.estimate[0], 3) << " ± " << Fixed(c.sd[0], 3)
       << " (held-out gain " << Fixed(c.heldout_gain, 1) << " chi2 on patients not fitted, "
       << c.positive_patients << " patients positive, p " << Fixed(c.heldout_p, 4) << ")";
+    if (std::isfinite(result.named_share))
+      m << ", named by " << c.own_search_named << " of " << c.own_search_patients
+        << " patients' own searches";
   } else if (!result.undecided.empty()) {
     m << "; undecided: " << result.undecided;
   } else {
@@ -399,10 +533,11 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
   // The signed-rank test's smallest p over n patients is 2^-n.
   const int smallest_cohort =
       static_cast<int>(std::floor(std::log2(1.0 / options.heldout_alpha))) + 1;
-  if (static_cast<int>(members.size()) < smallest_cohort) {
+  if (static_cast<int>(members.size()) < smallest_cohort && result.named < 0) {
     m << "; with fewer than " << smallest_cohort
-      << " patients no effect can be named (the signed-rank test cannot reach p < "
-      << options.heldout_alpha << ")";
+      << " patients no size shared by the cohort can be named (the signed-rank test cannot "
+         "reach p < "
+      << options.heldout_alpha << "), only an effect the patients' own searches find";
   }
   if (result.unexplained_residual) m << "; unexplained residual remains";
   result.message = m.str();

@@ -26,6 +26,7 @@
 // after is each patient's held-out prediction: its own alpha fitted without
 // the effect, and with the shared parameters fitted on the other folds.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,19 @@ struct CohortDiscoveryOptions {
   double unexplained_chi2_per_observation = 2.0;
   /// Candidates searched, by name (empty: the whole library).
   std::vector<std::string> candidates;
+  /// Run each patient's own search (DiscoverMissingEffects, its first round,
+  /// with `own_search`'s options) for the candidates one patient's films can
+  /// show (Effect::NotIdentifiableFromOnePatient empty), and hold the
+  /// cohort's name of such a candidate to them (ResolveCohortName).
+  bool own_searches = true;
+  DiscoveryOptions own_search;
+  /// The rate at which a patient's own search names a candidate that is not
+  /// there: the per-patient search is required to name nothing on 9 of 10
+  /// patients without an effect; measured 0 of 30 calibration and 0 of 20
+  /// test phantoms (with and without an effect outside the library), so
+  /// 0.1 is an upper bound. The own searches support a candidate when the
+  /// binomial tail of its count at this rate is below heldout_alpha.
+  double own_search_false_rate = 0.1;
   bool IsValid(std::string* error) const;
 };
 
@@ -99,6 +113,15 @@ struct CohortCandidate {
   PooledEstimates pooled;
   /// Effect::NotIdentifiableFromOnePatient (empty: one patient can name it).
   std::string not_identifiable_from_one_patient;
+  /// For a candidate one patient can name: how many patients' own searches
+  /// ran (own_search_patients) and named it first (own_search_named), the
+  /// binomial tail P(X >= own_search_named) at
+  /// CohortDiscoveryOptions::own_search_false_rate (NaN: none ran), and
+  /// whether that is below heldout_alpha.
+  int own_search_patients = 0;
+  int own_search_named = 0;
+  double own_search_p = 0.0;
+  bool own_search_supports = false;
 };
 
 /// One patient's held-out gap before and after the named effect.
@@ -123,12 +146,26 @@ struct CohortDiscoveryResult {
   double dispersion = 1.0;                  ///< c_hat = max(1, baseline chi^2 / n)
   std::vector<CohortCandidate> candidates;  ///< in the library's order
   int named = -1;                           ///< index into candidates (-1: none)
+  /// How it was named: "shared" (its shared parameters predict patients the
+  /// fit never saw; for a candidate one patient can name, confirmed by the
+  /// patients' own searches) or "own_searches" (the patients' own searches
+  /// name it on more patients than chance, the shared fit did not: an
+  /// effect in part of the cohort); empty when nothing is named.
+  std::string named_by;
+  /// The share of patients that have the named effect: those whose own
+  /// search names it, for a candidate one patient can name; NaN for the
+  /// others (one patient's films cannot tell; the pooled own estimates'
+  /// share away from the null is in the candidate).
+  double named_share = std::numeric_limits<double>::quiet_NaN();
   /// Why nothing is named although a candidate passed the held-out test
   /// (empty otherwise; NameCohortCandidate): the largest held-out gain did
   /// not pass, or a candidate with a larger in-sample gain could not be
   /// held out.
   std::string undecided;
   std::vector<CohortPatientGap> patients;  ///< in the cohort's order
+  /// Each patient's own search (in the cohort's order; status
+  /// kInvalidOptions where it did not run).
+  std::vector<DiscoveryResult> own_searches;
   Gap gap_before, gap_after;  ///< over the patients with a gap: chi^2 summed, RMS pooled
   bool unexplained_residual = false;
   /// Every patient's residual rows (physical units), held out before and
@@ -153,6 +190,21 @@ bool PassesHeldOutTest(const std::vector<double>& patient_gains, int parameters,
 /// wrong name. `undecided` says why nothing is named while a candidate
 /// passed (else it is cleared).
 int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::string* undecided);
+
+/// The cohort's name after the patients' own searches, from the shared
+/// route's (NameCohortCandidate's `shared` and `shared_undecided`). A
+/// candidate one patient can name, whose own searches ran, is named by the
+/// shared route only if they support it (own_search_supports): a tilting
+/// pelvis moves the scapular markers too, so a scapular slide fitted to a
+/// cohort with a tilt outside the library predicts held-out patients better
+/// while no patient's own films name it. When the shared route names nothing
+/// (or is refused so), the candidate one patient can name that the own
+/// searches support on the most patients is named "own_searches" (an effect
+/// in part of the cohort: a shared size helps the patients with it about as
+/// much as it harms the others). Sets `by` ("shared", "own_searches" or
+/// empty) and `undecided`; returns the index (-1: none).
+int ResolveCohortName(const std::vector<CohortCandidate>& candidates, int shared,
+                      const std::string& shared_undecided, std::string* by, std::string* undecided);
 
 /// Runs the cohort search. Preconditions: every member has both bending
 /// sides; models and patients outlive the call. At least two patients.

@@ -33,6 +33,7 @@
 #include <Eigen/Core>
 
 #include "anatomy/patient.h"
+#include "discovery/discover.h"
 #include "discovery/effect.h"
 #include "discovery/variant_model.h"
 #include "model/spine_model.h"
@@ -41,10 +42,14 @@
 namespace spine {
 
 /// One patient of a cohort: its own model (built from its reconstruction)
-/// and its data. Both must outlive the fit.
+/// and its data. Both must outlive the fit. `build` rebuilds the model from
+/// a perturbed reconstruction for the patient's own search
+/// (DiscoverMissingEffects' geometry covariance; the cohort fit itself does
+/// not use it; empty: that patient's own search is not run).
 struct CohortMember {
   const SpineModel* model = nullptr;
   const Patient* patient = nullptr;
+  ModelBuilder build;
 };
 
 struct CohortFitOptions {

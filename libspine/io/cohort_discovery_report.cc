@@ -52,6 +52,8 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
                      {"dispersion", r.dispersion}};
   doc["named_effect"] =
       r.named >= 0 ? json(r.candidates[static_cast<size_t>(r.named)].name) : json(nullptr);
+  doc["named_by"] = r.named_by.empty() ? json(nullptr) : json(r.named_by);
+  doc["named_share"] = Number(r.named_share);
   doc["undecided"] = r.undecided.empty() ? json(nullptr) : json(r.undecided);
   json candidates = json::array();
   for (const CohortCandidate& c : r.candidates) {
@@ -63,6 +65,11 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
               {"identifiable_from_one_patient", c.not_identifiable_from_one_patient.empty()}};
     if (!c.not_identifiable_from_one_patient.empty())
       j["why_not_identifiable_from_one_patient"] = c.not_identifiable_from_one_patient;
+    j["own_searches"] = c.own_search_patients > 0 ? json{{"patients", c.own_search_patients},
+                                                         {"named", c.own_search_named},
+                                                         {"binomial_p", Number(c.own_search_p)},
+                                                         {"supports", c.own_search_supports}}
+                                                  : json(nullptr);
     if (c.fitted) {
       j["estimate"] = Numbers(c.estimate);
       j["sd"] = Numbers(c.sd);
@@ -92,6 +99,12 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
   json patients = json::array();
   for (const CohortPatientGap& g : r.patients) {
     json j = {{"id", g.id}};
+    const size_t p = patients.size();
+    if (p < r.own_searches.size() && r.own_searches[p].status == DiscoveryStatus::kCompleted) {
+      const DiscoveryResult& own = r.own_searches[p];
+      j["own_search_named"] =
+          own.named_effects.empty() ? json(nullptr) : json(own.named_effects.front().name);
+    }
     if (g.failed.empty()) {
       j["gap_before"] = GapJson(g.before);
       j["gap_after"] = GapJson(g.after);
@@ -111,7 +124,8 @@ std::string CohortCandidatesCsv(const CohortDiscoveryResult& r) {
   std::ostringstream out;
   out << "candidate,fitted,named,estimate,sd,null_value,in_sample_gain_chi2,heldout_gain_chi2,"
          "naming_threshold_chi2,heldout_signed_rank_p,heldout_positive_patients,"
-         "pooled_mean,pooled_mean_sd,between_patient_sd,share_own_away_from_null\n";
+         "pooled_mean,pooled_mean_sd,between_patient_sd,share_own_away_from_null,"
+         "own_search_named_patients,own_search_patients,own_search_binomial_p\n";
   for (size_t i = 0; i < r.candidates.size(); ++i) {
     const CohortCandidate& c = r.candidates[i];
     const bool has = c.fitted && c.estimate.size() > 0;
@@ -124,7 +138,13 @@ std::string CohortCandidatesCsv(const CohortDiscoveryResult& r) {
         << (c.heldout ? std::to_string(c.positive_patients) : "") << ','
         << Cell(pooled ? c.pooled.mean : NAN) << ',' << Cell(pooled ? c.pooled.mean_sd : NAN) << ','
         << Cell(pooled ? c.pooled.tau : NAN) << ','
-        << Cell(pooled ? c.pooled.share_away_from_null : NAN) << '\n';
+        << Cell(pooled ? c.pooled.share_away_from_null : NAN) << ',';
+    if (c.own_search_patients > 0) {
+      out << c.own_search_named << ',' << c.own_search_patients << ',' << Cell(c.own_search_p);
+    } else {
+      out << ",,";
+    }
+    out << '\n';
   }
   return out.str();
 }
@@ -136,7 +156,7 @@ std::string CohortPatientsCsv(const CohortDiscoveryResult& r) {
   out << "patient_id,failed,chi2_before,chi2_after,observations,midpoint_rms_mm_before,"
          "midpoint_rms_mm_after,ferguson_rms_deg_before,ferguson_rms_deg_after,"
          "marker_rms_mm_before,marker_rms_mm_after,named_own_estimate,named_own_sd,"
-         "named_shrunken_estimate,named_heldout_gain_chi2\n";
+         "named_shrunken_estimate,named_heldout_gain_chi2,own_search_named\n";
   for (size_t p = 0; p < r.patients.size(); ++p) {
     const CohortPatientGap& g = r.patients[p];
     const bool ok = g.failed.empty();
@@ -159,6 +179,11 @@ std::string CohortPatientsCsv(const CohortDiscoveryResult& r) {
     } else {
       out << ",,,";
     }
+    out << ',';
+    if (p < r.own_searches.size() && r.own_searches[p].status == DiscoveryStatus::kCompleted)
+      out << (r.own_searches[p].named_effects.empty()
+                  ? "none"
+                  : r.own_searches[p].named_effects.front().name);
     out << '\n';
   }
   return out.str();

@@ -53,7 +53,13 @@ CohortDiscoveryResult RunCohortDiscoverStep(const std::string& manifest_path,
   for (const StepInputs& in : inputs)
     models.push_back(BuildSpineModel(in.patient, in.stiffness, in.morphometry));
   std::vector<CohortMember> members;
-  for (size_t p = 0; p < inputs.size(); ++p) members.push_back({&models[p], &inputs[p].patient});
+  for (size_t p = 0; p < inputs.size(); ++p) {
+    const StepInputs& in = inputs[p];
+    members.push_back(
+        {&models[p], &in.patient, [&in](const Patient& patient, const ModelOptions& mo) {
+           return BuildSpineModel(patient, in.stiffness, in.morphometry, mo);
+         }});
+  }
   CohortDiscoveryResult result = DiscoverCohortEffects(members, options);
   result.excluded.insert(result.excluded.begin(), read_failures.begin(), read_failures.end());
   if (!read_failures.empty()) {
@@ -70,8 +76,11 @@ CohortDiscoveryResult RunCohortDiscoverStep(const std::string& manifest_path,
     for (const CohortPatientGap& g : result.patients) with_gap += g.failed.empty() ? 1 : 0;
     const std::string scope = ", " + std::to_string(with_gap) + " patients";
     const std::string after =
-        result.named >= 0 ? "with " + result.candidates[static_cast<size_t>(result.named)].name
-                          : "no effect named";
+        result.named < 0 ? "no effect named"
+        : result.named_by == "own_searches"
+            ? "with " + result.candidates[static_cast<size_t>(result.named)].name +
+                  " where each patient's own search names it"
+            : "with " + result.candidates[static_cast<size_t>(result.named)].name;
     for (const NamedFile& f : RenderResidualPlots(result.residuals, scope, after))
       out.WriteFile(f.file_name, f.bytes);
     for (const CohortCandidate& c : result.candidates) {
