@@ -30,7 +30,7 @@
 //
 // --variant hides an effect whose form differs from the phantom's own,
 // generated here, outside the phantom code (PhantomOptions'
-// extra_level_factor and extra_sagittal_factor, or the films edited after
+// extra_level_factor, extra_sagittal_factor and extra_amplitude_rad, or the films edited after
 // the phantom was made); the candidate it should name in brackets:
 //   preload_lumbar_step   every unit from T12-L1 down 1 + s stiffer, the
 //                         rest not (a step, not the phantom's ramp in the
@@ -48,8 +48,13 @@
 //                         the bending side's scapula and cranially on the
 //                         other (not the phantom's slide in T4's frame,
 //                         medial and caudal) [scapular_marker_sliding]
+//   pelvis_fixed_tilt     the spine bends 5 degrees further toward each side
+//                         than its film reads (PhantomOptions::
+//                         extra_amplitude_rad: a reference line tilted by a
+//                         fixed angle, not the phantom's share 0.2 of the
+//                         amplitude) [mobile_pelvis]
 // each at the phantom's default size times the patient's factor (s = 0.8 x
-// factor, f = 0.45^factor, beta = 3^factor, 15 mm x factor).
+// factor, f = 0.45^factor, beta = 3^factor, 15 mm x factor, 5 deg x factor).
 //
 // --skip C draws the first C cohorts' seeds and factors without running
 // them (to re-run one cohort of a table alone: the same seeds, factors and
@@ -131,7 +136,8 @@ std::optional<Hidden> ParseHidden(const std::string& name, bool variant) {
        {std::pair<const char*, const char*>{"preload_lumbar_step", "preload_stiffening"},
         {"apex_gaussian", "apex_concentration"},
         {"sagittal_thoracic", "sagittal_stiffness"},
-        {"scapular_lab_slide", "scapular_marker_sliding"}}) {
+        {"scapular_lab_slide", "scapular_marker_sliding"},
+        {"pelvis_fixed_tilt", "mobile_pelvis"}}) {
     if (name == v) return Hidden{name, c, std::nullopt};
   }
   return std::nullopt;
@@ -141,6 +147,9 @@ std::optional<Hidden> ParseHidden(const std::string& name, bool variant) {
 constexpr int kFirstLumbarJoint = 11;
 constexpr double kApexSigmaLevels = 1.5;
 constexpr double kLabSlideM = 0.015;
+// The fixed tilt of the film's reference line: the default tilt (0.2 of
+// the amplitude) at a mean film amplitude of about 20 degrees.
+constexpr double kFixedTiltRad = 5.0 * 3.14159265358979323846 / 180.0;
 
 // One phantom of `seed` with `hidden` at `scale` of its default size.
 spine::Phantom MakeHiddenPhantom(const Hidden& hidden, uint64_t seed, double scale,
@@ -169,6 +178,8 @@ spine::Phantom MakeHiddenPhantom(const Hidden& hidden, uint64_t seed, double sca
       }
     }
     o.extra_level_factor = f;
+  } else if (hidden.name == "pelvis_fixed_tilt") {
+    o.extra_amplitude_rad = {kFixedTiltRad * scale, kFixedTiltRad * scale};
   } else if (hidden.name == "sagittal_thoracic") {
     for (int j = 0; j < kFirstLumbarJoint + 1; ++j) f[j] = std::pow(o.sagittal_beta, scale);
     o.extra_sagittal_factor = f;

@@ -142,6 +142,46 @@ TEST(Phantom, TheCallersPerJointFactorsActAsTheBuiltInEffects) {
   EXPECT_NE(why.find("within [0.05, 20]"), std::string::npos) << why;
 }
 
+// The caller's fixed extra amplitude (PhantomOptions::extra_amplitude_rad)
+// bends the truth as the built-in pelvic tilt does when it equals that
+// tilt's extra A k / (1 - k) for the same film amplitudes A; out of
+// [0, 0.3] rad it is refused.
+TEST(Phantom, TheCallersExtraAmplitudeActsAsTheBuiltInTilt) {
+  PhantomOptions builtin;
+  builtin.seed = 92;
+  builtin.amplitude_rad = std::array<double, 2>{0.35, 0.30};
+  builtin.effects = {HiddenEffect::kMobilePelvis};
+  PhantomOptions given;
+  given.seed = 92;
+  given.amplitude_rad = builtin.amplitude_rad;
+  const double k = builtin.pelvic_tilt_per_amplitude;
+  for (int s = 0; s < 2; ++s)
+    given.extra_amplitude_rad[s] = (*builtin.amplitude_rad)[s] * k / (1 - k);
+  const Phantom a = MakePhantom(builtin, testing::Table1(), testing::Morphometry());
+  const Phantom b = MakePhantom(given, testing::Table1(), testing::Morphometry());
+  double largest = 0.0;  // m
+  for (int s = 0; s < 2; ++s) {
+    for (Level v = 0; v < kNumVertebrae; ++v) {
+      largest = std::max(
+          largest,
+          (a.truth.bent_X_G_V[s][v].translation() - b.truth.bent_X_G_V[s][v].translation()).norm());
+    }
+  }
+  EXPECT_LT(largest, 1e-9);
+  // And it is a real change: without it the truths differ by millimetres.
+  PhantomOptions plain = given;
+  plain.extra_amplitude_rad = {};
+  const Phantom c = MakePhantom(plain, testing::Table1(), testing::Morphometry());
+  EXPECT_GT(
+      (a.truth.bent_X_G_V[0][0].translation() - c.truth.bent_X_G_V[0][0].translation()).norm(),
+      1e-3);
+  PhantomOptions bad = given;
+  bad.extra_amplitude_rad[1] = -0.1;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("extra_amplitude_rad"), std::string::npos) << why;
+}
+
 TEST(Phantom, MeasurementsCarryNoiseAndTheTruthIsRicher) {
   PhantomOptions o;
   o.seed = 9;

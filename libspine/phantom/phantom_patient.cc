@@ -160,6 +160,9 @@ bool PhantomOptions::IsValid(std::string* error) const {
         return fail("extra level and sagittal factors must be within [0.05, 20]");
     }
   }
+  for (double a : extra_amplitude_rad) {
+    if (!(a >= 0.0 && a <= 0.3)) return fail("extra_amplitude_rad must be within [0, 0.3] rad");
+  }
   return true;
 }
 
@@ -309,8 +312,10 @@ Phantom MakePhantom(const PhantomOptions& options, const StiffnessTable& stiffne
       BendingOptions bo;
       bo.side = side;
       // With a mobile pelvis the radiograph's reference line tilts toward the
-      // bending by k times the spine's tilt: the film reads (1 - k) of it.
-      bo.target_amplitude_rad = truth.amplitude_rad[s] / (1.0 - truth.pelvic_tilt_per_amplitude);
+      // bending by k times the spine's tilt: the film reads (1 - k) of it;
+      // a caller's fixed tilt adds to that.
+      bo.target_amplitude_rad = truth.amplitude_rad[s] / (1.0 - truth.pelvic_tilt_per_amplitude) +
+                                options.extra_amplitude_rad[s];
       const BendingSummary b = simulator.Solve(bo);
       if (!b.IsSolutionUsable()) {
         last_failure = "truth bending did not converge: " + b.message;

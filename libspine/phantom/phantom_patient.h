@@ -95,6 +95,11 @@ struct PhantomOptions {
   /// --variant). Each within [0.05, 20].
   std::optional<std::array<double, kNumJoints>> extra_level_factor;
   std::optional<std::array<double, kNumJoints>> extra_sagittal_factor;
+  /// Truth structure given by the caller: the truth bends this much further
+  /// toward each side (left, right) than its film reads, rad, on top of the
+  /// mobile pelvis's share (a film reference tilted by a fixed angle rather
+  /// than in proportion to the amplitude). Each within [0, 0.3].
+  std::array<double, 2> extra_amplitude_rad{};
 
   bool IsValid(std::string* error) const;
 };
