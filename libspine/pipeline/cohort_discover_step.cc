@@ -85,9 +85,17 @@ CohortDiscoveryResult RunCohortDiscoverStep(const std::string& manifest_path,
       out.WriteFile(f.file_name, f.bytes);
     for (const CohortCandidate& c : result.candidates) {
       if (!c.fitted || !c.pooled.valid) continue;
+      // The patients whose own search names the candidate, marked.
+      std::vector<std::string> labels = result.patient_ids;
+      for (size_t p = 0; p < labels.size() && p < result.own_searches.size(); ++p) {
+        const DiscoveryResult& own = result.own_searches[p];
+        if (c.own_search_patients > 0 && !own.named_effects.empty() &&
+            own.named_effects.front().name == c.name)
+          labels[p] += " (named alone)";
+      }
       for (const NamedFile& f :
-           RenderCohortForestPlot(c.parameter_names.front(), result.patient_ids, c.own, c.own_sd,
-                                  c.pooled, c.null_value[0], c.estimate[0], c.sd[0]))
+           RenderCohortForestPlot(c.parameter_names.front(), labels, c.own, c.own_sd, c.pooled,
+                                  c.null_value[0], c.estimate[0], c.sd[0]))
         out.WriteFile("forest_" + c.name + f.file_name.substr(f.file_name.find('.')), f.bytes);
     }
   }
