@@ -407,9 +407,12 @@ int main(int argc, char** argv) {
         t.shares.empty()
             ? std::nan("")
             : 0.5 * (t.shares[(t.shares.size() - 1) / 2] + t.shares[t.shares.size() / 2]);
-    std::printf("| %s | %d | %d | %d | %d | %d | %d | %.0f %% | %.0f |\n", key.first.c_str(),
-                key.second, t.cohorts, t.right, t.wrong, t.undecided, t.by_own_searches,
-                100.0 * share_median, t.seconds[t.seconds.size() / 2]);
+    const std::string share_cell = std::isfinite(share_median)
+                                       ? std::to_string(std::lround(100.0 * share_median)) + " %"
+                                       : "-";
+    std::printf("| %s | %d | %d | %d | %d | %d | %d | %s | %.0f |\n", key.first.c_str(), key.second,
+                t.cohorts, t.right, t.wrong, t.undecided, t.by_own_searches, share_cell.c_str(),
+                t.seconds[t.seconds.size() / 2]);
   }
   return 0;
 }

@@ -28,6 +28,13 @@ TEST(BinomialUpperTail, LargeCohortsAgreeWithTheNormalApproximation) {
   // Complements: P(X >= k) + P(X <= k - 1) = 1, the lower tail by symmetry
   // X ~ Bin(n, q)  <=>  n - X ~ Bin(n, 1 - q).
   EXPECT_NEAR(BinomialUpperTail(10, 40, 0.1) + BinomialUpperTail(31, 40, 0.9), 1.0, 1e-12);
+  // Far below the mean the first terms underflow; the tail is 1 - 0.9^8000.
+  EXPECT_NEAR(BinomialUpperTail(1, 8000, 0.1), 1.0, 1e-15);
+  // At the mean of a fair coin: P(X >= 500 | 1000) = 1/2 + P(X = 500) / 2.
+  const double p500 =
+      std::exp(std::lgamma(1001.0) - 2.0 * std::lgamma(501.0) - 1000.0 * std::log(2.0));
+  EXPECT_NEAR(BinomialUpperTail(500, 1000, 0.5), 0.5 + 0.5 * p500, 1e-12);
+  EXPECT_NEAR(BinomialUpperTail(501, 1000, 0.5), 0.5 - 0.5 * p500, 1e-12);
 }
 
 }  // namespace

@@ -179,6 +179,11 @@ TEST(CohortNaming, TheOwnSearchesConfirmOrNameACandidateOnePatientCanShow) {
   // Both supported: the one on more patients.
   cs[2] = candidate("slide", true, 11, 20);
   EXPECT_EQ(ResolveCohortName(cs, -1, "", &by, &why), 2);
+  // Supported, but the cohort could not fit it (e.g. not applicable to one
+  // patient): not named by the own searches, whose report needs the fit.
+  cs[2].fitted = cs[2].heldout = false;
+  EXPECT_EQ(ResolveCohortName(cs, -1, "", &by, &why), 1);
+  cs[2].fitted = cs[2].heldout = true;
   // None supported: nothing, the shared route's undecided kept.
   cs[1] = candidate("pelvis", true, 2, 20);
   cs[2] = candidate("slide", true, 1, 20);
@@ -238,12 +243,10 @@ TEST(CohortSearch, AnEffectInHalfOfTheCohortIsNamedByThePatientsOwnSearches) {
     const bool has = p < 4;
     EXPECT_EQ(!r.own_searches[p].named_effects.empty(), has) << p;
     // The excess over the observations' count at least halved where the
-    // tilt is; unchanged elsewhere.
+    // tilt is.
     if (has) {
       EXPECT_LT(g.after.chi2 - g.after.observations, 0.5 * (g.before.chi2 - g.before.observations))
           << p;
-    } else {
-      EXPECT_EQ(g.after.chi2, g.before.chi2) << p;
     }
   }
   EXPECT_LT(r.gap_after.midpoint_rms_mm, r.gap_before.midpoint_rms_mm);

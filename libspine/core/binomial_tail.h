@@ -5,8 +5,10 @@
 // summed term by term from j = k with the ratio of consecutive terms
 // C(n, j + 1) q^{j+1} (1-q)^{n-j-1} / (C(n, j) q^j (1-q)^{n-j})
 //   = (n - j) q / ((j + 1)(1 - q)),
-// the first term by lgamma. The one-sided exact binomial test of "more
-// successes than q explains" (Clopper & Pearson's tail).
+// the first term by lgamma; for k at or below the mean n q, as 1 minus the
+// lower tail summed from j = k - 1 down (far below the mean the upper
+// tail's first terms underflow while the tail is near 1). The one-sided
+// exact binomial test of "more successes than q explains".
 
 namespace spine {
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <iomanip>
 #include <limits>
 #include <memory>
@@ -198,8 +199,11 @@ int ResolveCohortName(const std::vector<CohortCandidate>& candidates, int shared
                       std::string* undecided) {
   *undecided = shared_undecided;
   by->clear();
+  // A candidate the own searches looked for, fitted and held out by the
+  // cohort (its shared numbers are reported with the name).
   const auto searched = [](const CohortCandidate& c) {
-    return c.not_identifiable_from_one_patient.empty() && c.own_search_patients > 0;
+    return c.not_identifiable_from_one_patient.empty() && c.own_search_patients > 0 && c.fitted &&
+           c.heldout;
   };
   const auto counted = [](const CohortCandidate& c) {
     return std::to_string(c.own_search_named) + " of " + std::to_string(c.own_search_patients) +
@@ -362,9 +366,15 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
     }
     ParallelFor(static_cast<int>(members.size()), options.fit.threads, [&](int k) {
       const CohortMember& m = members[static_cast<size_t>(k)];
-      if (m.build)
-        result.own_searches[in[static_cast<size_t>(k)]] =
-            DiscoverMissingEffects(*m.patient, m.build, o);
+      if (!m.build) return;
+      DiscoveryResult& own = result.own_searches[in[static_cast<size_t>(k)]];
+      try {
+        own = DiscoverMissingEffects(*m.patient, m.build, o);
+      } catch (const std::exception& e) {  // that patient's failure, not the cohort's
+        own = DiscoveryResult();
+        own.status = DiscoveryStatus::kFitFailed;
+        own.message = std::string("its own search threw: ") + e.what();
+      }
     });
     for (CohortCandidate& c : result.candidates) {
       if (!c.not_identifiable_from_one_patient.empty()) continue;
@@ -419,7 +429,8 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
       // search names it.
       const DiscoveryResult& own = result.own_searches[in[k]];
       if (own.status != DiscoveryStatus::kCompleted) {
-        gap.failed = "its own search did not complete: " + own.message;
+        gap.failed = own.message.empty() ? "its own search did not run (no model builder)"
+                                         : "its own search did not complete: " + own.message;
         continue;
       }
       const bool has = !own.named_effects.empty() &&

@@ -120,7 +120,7 @@ struct CohortCandidate {
   /// whether that is below heldout_alpha.
   int own_search_patients = 0;
   int own_search_named = 0;
-  double own_search_p = 0.0;
+  double own_search_p = std::numeric_limits<double>::quiet_NaN();
   bool own_search_supports = false;
 };
 
@@ -158,9 +158,10 @@ struct CohortDiscoveryResult {
   /// share away from the null is in the candidate).
   double named_share = std::numeric_limits<double>::quiet_NaN();
   /// Why nothing is named although a candidate passed the held-out test
-  /// (empty otherwise; NameCohortCandidate): the largest held-out gain did
-  /// not pass, or a candidate with a larger in-sample gain could not be
-  /// held out.
+  /// (empty otherwise; NameCohortCandidate, ResolveCohortName): the largest
+  /// held-out gain did not pass, a candidate with a larger in-sample gain
+  /// could not be held out, or the patients' own searches do not support
+  /// the one that passed.
   std::string undecided;
   std::vector<CohortPatientGap> patients;  ///< in the cohort's order
   /// Each patient's own search (in the cohort's order; status
@@ -199,7 +200,8 @@ int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::str
 /// cohort with a tilt outside the library predicts held-out patients better
 /// while no patient's own films name it. When the shared route names nothing
 /// (or is refused so), the candidate one patient can name that the own
-/// searches support on the most patients is named "own_searches" (an effect
+/// searches support on the most patients (fitted and held out by the
+/// cohort) is named "own_searches" (an effect
 /// in part of the cohort: a shared size helps the patients with it about as
 /// much as it harms the others). Sets `by` ("shared", "own_searches" or
 /// empty) and `undecided`; returns the index (-1: none).

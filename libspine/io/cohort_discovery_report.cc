@@ -172,10 +172,12 @@ std::string CohortPatientsCsv(const CohortDiscoveryResult& r) {
         << Cell(ok ? g.after.ferguson_rms_deg : NAN) << ','
         << Cell(ok ? g.before.marker_rms_mm : NAN) << ',' << Cell(ok ? g.after.marker_rms_mm : NAN)
         << ',';
-    if (named) {
+    if (named && p < named->own.size() && p < named->patient_heldout_gain.size()) {
       out << Cell(named->own[p]) << ',' << Cell(named->own_sd[p]) << ','
-          << Cell(named->pooled.valid ? named->pooled.shrunken[p] : NAN) << ','
-          << Cell(named->patient_heldout_gain[p]);
+          << Cell(named->pooled.valid && p < named->pooled.shrunken.size()
+                      ? named->pooled.shrunken[p]
+                      : NAN)
+          << ',' << Cell(named->patient_heldout_gain[p]);
     } else {
       out << ",,,";
     }
