@@ -147,6 +147,7 @@ TEST(CohortNaming, TheOwnSearchesConfirmOrNameACandidateOnePatientCanShow) {
     c.own_search_patients = own_patients;
     c.own_search_p = BinomialTailForTest(own_named, own_patients);
     c.own_search_supports = own_patients > 0 && own_named > 0 && c.own_search_p < 0.01;
+    c.own_search_confirms = own_patients > 0 && own_named > 0 && c.own_search_p < 0.05;
     return c;
   };
   std::vector<CohortCandidate> cs = {candidate("stiffness", false, 0, 0),
@@ -162,6 +163,12 @@ TEST(CohortNaming, TheOwnSearchesConfirmOrNameACandidateOnePatientCanShow) {
   EXPECT_EQ(ResolveCohortName(cs, 2, "", &by, &why), 2);
   EXPECT_EQ(by, "shared");
   EXPECT_TRUE(why.empty());
+  // 5 of 20 (p 0.043): enough to confirm a shared name, not to name alone.
+  cs[2] = candidate("slide", true, 5, 20);
+  EXPECT_EQ(ResolveCohortName(cs, 2, "", &by, &why), 2);
+  EXPECT_EQ(ResolveCohortName(cs, -1, "", &by, &why), -1);
+  cs[2] = candidate("slide", true, 4, 20);  // p 0.13
+  EXPECT_EQ(ResolveCohortName(cs, 2, "", &by, &why), -1);
   // A stiffness candidate keeps its name; so does one whose own searches
   // did not run (no patient's model builder).
   EXPECT_EQ(ResolveCohortName(cs, 0, "", &by, &why), 0);

@@ -116,6 +116,8 @@ bool CohortDiscoveryOptions::IsValid(std::string* error) const {
     problem = "unexplained_chi2_per_observation must be > 0";
   } else if (!(own_search_false_rate > 0.0 && own_search_false_rate < 1.0)) {
     problem = "own_search_false_rate must lie in (0, 1)";
+  } else if (!(own_search_confirm_alpha > 0.0 && own_search_confirm_alpha < 0.5)) {
+    problem = "own_search_confirm_alpha must lie in (0, 0.5)";
   } else if (!own_search.IsValid(&problem)) {
     problem = "own_search: " + problem;
   }
@@ -211,7 +213,7 @@ int ResolveCohortName(const std::vector<CohortCandidate>& candidates, int shared
   };
   if (shared >= 0) {
     const CohortCandidate& c = candidates[static_cast<size_t>(shared)];
-    if (!searched(c) || c.own_search_supports) {
+    if (!searched(c) || c.own_search_confirms) {
       *by = "shared";
       return shared;
     }
@@ -390,8 +392,9 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
                            ? BinomialUpperTail(c.own_search_named, c.own_search_patients,
                                                options.own_search_false_rate)
                            : kNaN;
-      c.own_search_supports = c.own_search_patients > 0 && c.own_search_named > 0 &&
-                              c.own_search_p < options.heldout_alpha;
+      const bool some = c.own_search_patients > 0 && c.own_search_named > 0;
+      c.own_search_supports = some && c.own_search_p < options.heldout_alpha;
+      c.own_search_confirms = some && c.own_search_p < options.own_search_confirm_alpha;
     }
   }
 

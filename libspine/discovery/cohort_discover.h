@@ -78,6 +78,11 @@ struct CohortDiscoveryOptions {
   /// 0.1 is an upper bound. The own searches support a candidate when the
   /// binomial tail of its count at this rate is below heldout_alpha.
   double own_search_false_rate = 0.1;
+  /// The level at which the own searches confirm a name the shared route
+  /// gave (its own test already passed at heldout_alpha): a name then needs
+  /// both tests to pass, whose false-name rate is at most the smaller of
+  /// their levels, so this one is not divided among the candidates.
+  double own_search_confirm_alpha = 0.05;
   bool IsValid(std::string* error) const;
 };
 
@@ -117,11 +122,13 @@ struct CohortCandidate {
   /// ran (own_search_patients) and named it first (own_search_named), the
   /// binomial tail P(X >= own_search_named) at
   /// CohortDiscoveryOptions::own_search_false_rate (NaN: none ran), and
-  /// whether that is below heldout_alpha.
+  /// whether that is below heldout_alpha (supports: may name it alone) and
+  /// below own_search_confirm_alpha (confirms: a shared name stands).
   int own_search_patients = 0;
   int own_search_named = 0;
   double own_search_p = std::numeric_limits<double>::quiet_NaN();
   bool own_search_supports = false;
+  bool own_search_confirms = false;
 };
 
 /// One patient's held-out gap before and after the named effect.
@@ -195,7 +202,7 @@ int NameCohortCandidate(const std::vector<CohortCandidate>& candidates, std::str
 /// The cohort's name after the patients' own searches, from the shared
 /// route's (NameCohortCandidate's `shared` and `shared_undecided`). A
 /// candidate one patient can name, whose own searches ran, is named by the
-/// shared route only if they support it (own_search_supports): a tilting
+/// shared route only if they confirm it (own_search_confirms): a tilting
 /// pelvis moves the scapular markers too, so a scapular slide fitted to a
 /// cohort with a tilt outside the library predicts held-out patients better
 /// while no patient's own films name it. When the shared route names nothing

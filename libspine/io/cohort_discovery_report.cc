@@ -68,7 +68,8 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
     j["own_searches"] = c.own_search_patients > 0 ? json{{"patients", c.own_search_patients},
                                                          {"named", c.own_search_named},
                                                          {"binomial_p", Number(c.own_search_p)},
-                                                         {"supports", c.own_search_supports}}
+                                                         {"supports", c.own_search_supports},
+                                                         {"confirms", c.own_search_confirms}}
                                                   : json(nullptr);
     if (c.fitted) {
       j["estimate"] = Numbers(c.estimate);
