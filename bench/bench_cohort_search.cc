@@ -26,7 +26,7 @@
 //   bench_cohort_search [--sizes 10,20] [--cohorts C=10] [--first-seed S=20000]
 //                       [--effect NAME|none]... [--variant NAME]... [--share F=1]
 //                       [--spread S=0.3] [--candidate NAME]... [--folds K=4] [--threads T=1]
-//                       [--skip C=0]
+//                       [--skip C=0] [--own-searches yes|no]
 //
 // --variant hides an effect whose form differs from the phantom's own,
 // generated here, outside the phantom code (PhantomOptions'
@@ -243,12 +243,15 @@ int main(int argc, char** argv) {
       options.fit.threads = std::atoi(argv[++i]);
     } else if (a == "--skip" && i + 1 < argc) {
       skip = std::atoi(argv[++i]);
+    } else if (a == "--own-searches" && i + 1 < argc) {
+      // no: the shared route alone (to time the own searches' share).
+      options.own_searches = std::string(argv[++i]) != "no";
     } else {
       std::fprintf(stderr,
                    "usage: bench_cohort_search [--sizes N,N...] [--cohorts C] [--first-seed S] "
                    "[--effect NAME|none]... [--variant NAME]... [--share F] [--spread S] "
                    "[--candidate NAME]... "
-                   "[--folds K] [--threads T] [--skip C]\n");
+                   "[--folds K] [--threads T] [--skip C] [--own-searches yes|no]\n");
       return 2;
     }
   }
