@@ -1,5 +1,7 @@
 #include "pipeline/cohort_discover_step.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -7,6 +9,7 @@
 #include "core/error.h"
 #include "core/output_dir.h"
 #include "core/version.h"
+#include "discovery/effect.h"
 #include "io/cohort_discovery_report.h"
 #include "model/spine_model.h"
 #include "pipeline/manifest.h"
@@ -83,15 +86,26 @@ CohortDiscoveryResult RunCohortDiscoverStep(const std::string& manifest_path,
             : "with " + result.candidates[static_cast<size_t>(result.named)].name;
     for (const NamedFile& f : RenderResidualPlots(result.residuals, scope, after))
       out.WriteFile(f.file_name, f.bytes);
+    const auto library = CandidateEffects();
     for (const CohortCandidate& c : result.candidates) {
       if (!c.fitted || !c.pooled.valid) continue;
-      // The patients whose own search names the candidate, marked.
+      // The patients whose own search names the candidate, and those whose
+      // own estimate sits at the candidate's bound (its interval is then
+      // not a confidence interval), marked.
+      const Effect* effect = FindCandidate(library, c.name);
       std::vector<std::string> labels = result.patient_ids;
-      for (size_t p = 0; p < labels.size() && p < result.own_searches.size(); ++p) {
-        const DiscoveryResult& own = result.own_searches[p];
-        if (c.own_search_patients > 0 && !own.named_effects.empty() &&
-            own.named_effects.front().name == c.name)
+      for (size_t p = 0; p < labels.size(); ++p) {
+        const DiscoveryResult* own =
+            p < result.own_searches.size() ? &result.own_searches[p] : nullptr;
+        if (own && c.own_search_patients > 0 && !own->named_effects.empty() &&
+            own->named_effects.front().name == c.name)
           labels[p] += " (named alone)";
+        if (effect && p < c.own.size() && std::isfinite(c.own[p])) {
+          const double lo = effect->Lower()[0], hi = effect->Upper()[0];
+          // A bound is reached to the solvers' resolution of the parameter.
+          const double tol = 1e-6 * std::max(1.0, hi - lo);
+          if (c.own[p] <= lo + tol || c.own[p] >= hi - tol) labels[p] += " (at bound)";
+        }
       }
       for (const NamedFile& f :
            RenderCohortForestPlot(c.parameter_names.front(), labels, c.own, c.own_sd, c.pooled,
