@@ -385,8 +385,7 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
         for (const CandidateScore& score : own.rounds.front()) {
           if (score.name == c.name && score.applicable) ++c.own_search_patients;
         }
-        if (!own.named_effects.empty() && own.named_effects.front().name == c.name)
-          ++c.own_search_named;
+        if (FirstNamedEffect(own) == c.name) ++c.own_search_named;
       }
       c.own_search_p = c.own_search_patients > 0
                            ? BinomialUpperTail(c.own_search_named, c.own_search_patients,
@@ -436,9 +435,8 @@ CohortDiscoveryResult DiscoverCohortEffects(const std::vector<CohortMember>& coh
                                          : "its own search did not complete: " + own.message;
         continue;
       }
-      const bool has = !own.named_effects.empty() &&
-                       own.named_effects.front().name ==
-                           result.candidates[static_cast<size_t>(result.named)].name;
+      const bool has =
+          FirstNamedEffect(own) == result.candidates[static_cast<size_t>(result.named)].name;
       Tally before, after;
       for (const ObservableResidual& r : own.residuals) {
         ObservableResidual row = r;

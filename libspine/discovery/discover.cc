@@ -158,6 +158,10 @@ bool DiscoveryOptions::IsValid(std::string* error) const {
   return true;
 }
 
+std::string FirstNamedEffect(const DiscoveryResult& r) {
+  return r.named_effects.empty() ? std::string() : r.named_effects.front().name;
+}
+
 DiscoveryResult DiscoverMissingEffects(const Patient& patient, const ModelBuilder& build,
                                        const DiscoveryOptions& options) {
   DiscoveryResult result;

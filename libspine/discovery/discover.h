@@ -157,6 +157,9 @@ struct DiscoveryResult {
   Eigen::VectorXd parameters;
 };
 
+/// The effect a search named first ("" when it named none).
+std::string FirstNamedEffect(const DiscoveryResult& r);
+
 /// Builds the patient's model from a (possibly perturbed) reconstruction
 /// and model options (joint offsets), e.g. BuildSpineModel with the
 /// stiffness and morphometry tables.

@@ -102,9 +102,8 @@ std::string CohortDiscoveryResultToJson(const std::string& cohort_name,
     json j = {{"id", g.id}};
     const size_t p = patients.size();
     if (p < r.own_searches.size() && r.own_searches[p].status == DiscoveryStatus::kCompleted) {
-      const DiscoveryResult& own = r.own_searches[p];
-      j["own_search_named"] =
-          own.named_effects.empty() ? json(nullptr) : json(own.named_effects.front().name);
+      const std::string first = FirstNamedEffect(r.own_searches[p]);
+      j["own_search_named"] = first.empty() ? json(nullptr) : json(first);
     }
     if (g.failed.empty()) {
       j["gap_before"] = GapJson(g.before);
@@ -183,10 +182,10 @@ std::string CohortPatientsCsv(const CohortDiscoveryResult& r) {
       out << ",,,";
     }
     out << ',';
-    if (p < r.own_searches.size() && r.own_searches[p].status == DiscoveryStatus::kCompleted)
-      out << (r.own_searches[p].named_effects.empty()
-                  ? "none"
-                  : r.own_searches[p].named_effects.front().name);
+    if (p < r.own_searches.size() && r.own_searches[p].status == DiscoveryStatus::kCompleted) {
+      const std::string first = FirstNamedEffect(r.own_searches[p]);
+      out << (first.empty() ? "none" : first);
+    }
     out << '\n';
   }
   return out.str();

@@ -95,10 +95,7 @@ CohortDiscoveryResult RunCohortDiscoverStep(const std::string& manifest_path,
       const Effect* effect = FindCandidate(library, c.name);
       std::vector<std::string> labels = result.patient_ids;
       for (size_t p = 0; p < labels.size(); ++p) {
-        const DiscoveryResult* own =
-            p < result.own_searches.size() ? &result.own_searches[p] : nullptr;
-        if (own && c.own_search_patients > 0 && !own->named_effects.empty() &&
-            own->named_effects.front().name == c.name)
+        if (p < result.own_searches.size() && FirstNamedEffect(result.own_searches[p]) == c.name)
           labels[p] += " (named alone)";
         if (effect && p < c.own.size() && std::isfinite(c.own[p])) {
           const double lo = effect->Lower()[0], hi = effect->Upper()[0];
